@@ -1,0 +1,14 @@
+"""The two ways a solver run can fail: bad input at the door, or a solution that blew up."""
+
+
+class SolverInputError(ValueError):
+    """A parameter or geometry the solver cannot accept; the message names the field."""
+
+
+class BlowUpError(RuntimeError):
+    """The solution became non-finite or violated CFL; the message names the step and time."""
+
+    def __init__(self, message: str, step: int, time: float) -> None:
+        super().__init__(message)
+        self.step = step
+        self.time = time

@@ -1,0 +1,105 @@
+"""What we measure on a flow: energy, momentum, divergence, vorticity, and the force and
+torque on a structure, either from its Lagrangian forces or from the traction on one face.
+
+Sign convention: every force and torque returned here acts ON the structure, counter-
+clockwise torque positive.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+def kinetic_energy(u: np.ndarray, v: np.ndarray, h: float, rho: float = 1.0) -> float:
+    return 0.5 * rho * float(np.sum(u * u) + np.sum(v * v)) * h * h
+
+
+def momentum(u: np.ndarray, v: np.ndarray, h: float, rho: float = 1.0) -> np.ndarray:
+    return rho * h * h * np.array([u.sum(), v.sum()])
+
+
+def divergence(u: np.ndarray, v: np.ndarray, h: float) -> np.ndarray:
+    """Cell-centred discrete divergence, the quantity the projection zeroes."""
+    return (np.roll(u, -1, axis=0) - u + np.roll(v, -1, axis=1) - v) / h
+
+
+def vorticity(u: np.ndarray, v: np.ndarray, h: float) -> np.ndarray:
+    """dv/dx - du/dy at the cell corners (i h, j h)."""
+    return (v - np.roll(v, 1, axis=0) - u + np.roll(u, 1, axis=1)) / h
+
+
+def polygon_area(points: np.ndarray) -> float:
+    x, y = points[:, 0], points[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+
+
+def lagrangian_force_torque(points: np.ndarray, forces: np.ndarray, centre: np.ndarray) -> tuple[np.ndarray, float]:
+    """The structure pushes +F_k into the fluid, so the fluid pushes -sum F_k back on it."""
+    r = points - centre
+    force = -forces.sum(axis=0)
+    torque = -float(np.sum(r[:, 0] * forces[:, 1] - r[:, 1] * forces[:, 0]))
+    return force, torque
+
+
+@njit(cache=True, inline="always")
+def _bilinear(f, sx, sy, mask):
+    i0 = int(np.floor(sx))
+    j0 = int(np.floor(sy))
+    tx = sx - i0
+    ty = sy - j0
+    i1 = (i0 + 1) & mask
+    j1 = (j0 + 1) & mask
+    i0 &= mask
+    j0 &= mask
+    return ((1 - tx) * ((1 - ty) * f[i0, j0] + ty * f[i0, j1])
+            + tx * ((1 - ty) * f[i1, j0] + ty * f[i1, j1]))
+
+
+@njit(cache=True)
+def _stress_samples(u, v, p, h, points, out):
+    """out[k] = (p, du/dx, du/dy, dv/dx, dv/dy) at each point, each from its natural MAC location."""
+    n = u.shape[0]
+    mask = n - 1
+    dudx = np.empty_like(u)
+    dvdy = np.empty_like(u)
+    dudy = np.empty_like(u)
+    dvdx = np.empty_like(u)
+    for i in range(n):
+        ip = (i + 1) & mask
+        im = (i - 1) & mask
+        for j in range(n):
+            jp = (j + 1) & mask
+            jm = (j - 1) & mask
+            dudx[i, j] = (u[ip, j] - u[i, j]) / h  # centre
+            dvdy[i, j] = (v[i, jp] - v[i, j]) / h  # centre
+            dudy[i, j] = (u[i, j] - u[i, jm]) / h  # corner
+            dvdx[i, j] = (v[i, j] - v[im, j]) / h  # corner
+    for k in range(points.shape[0]):
+        cx = points[k, 0] / h
+        cy = points[k, 1] / h
+        out[k, 0] = _bilinear(p, cx - 0.5, cy - 0.5, mask)
+        out[k, 1] = _bilinear(dudx, cx - 0.5, cy - 0.5, mask)
+        out[k, 2] = _bilinear(dudy, cx, cy, mask)
+        out[k, 3] = _bilinear(dvdx, cx, cy, mask)
+        out[k, 4] = _bilinear(dvdy, cx - 0.5, cy - 0.5, mask)
+
+
+def traction_force_torque(u, v, p, h, mu, points, normals, lengths, centre) -> tuple[np.ndarray, float]:
+    """Integrate t = (-p I + mu (grad u + grad u^T)) n over sample points on a face.
+
+    `normals` point from the structure into the fluid and `lengths` are the arc lengths each
+    sample stands for. Samples should sit outside the delta kernel's support (>= 2h off the
+    membrane), where the fluid stress is smooth.
+    """
+    pts = np.ascontiguousarray(points, dtype=np.float64)
+    s = np.empty((len(pts), 5))
+    _stress_samples(u, v, p, h, pts, s)
+    pr, ux, uy, vx, vy = s.T
+    nx, ny = normals[:, 0], normals[:, 1]
+    tx = -pr * nx + mu * (2 * ux * nx + (uy + vx) * ny)
+    ty = -pr * ny + mu * ((uy + vx) * nx + 2 * vy * ny)
+    force = np.array([np.sum(tx * lengths), np.sum(ty * lengths)])
+    r = pts - centre
+    torque = float(np.sum((r[:, 0] * ty - r[:, 1] * tx) * lengths))
+    return force, torque

@@ -1,0 +1,66 @@
+"""Rigid immersed boundaries (walls, obstacles, caves): markers held by proportional-integral feedback.
+
+Each step, with U_k the fluid velocity interpolated at marker k and E_k the accumulated slip
+displacement (E_k += dt (U_k - U_b)), the boundary pushes the point force
+
+    F_k = -(rho / dt) / a_k * [ beta (U_k - U_b) + (alpha / dt) E_k ]
+
+into the fluid, where a_k = sum_l (J S)_kl is the row sum of the interpolate-after-spread
+operator. The fluid's response to F is u += (dt/rho) S F, so the markers see (dt/rho) J S F;
+dividing by the row sum makes every mode of the feedback loop see a gain in (0, 1], for
+straight walls, corners and walls closer than a kernel width alike. The integral term holds
+a steady pressure load with zero slip. The loop's characteristic polynomial for a mode of
+gain s is z^2 + (s (alpha + beta) - 2) z + 1 - s beta; with beta = 1, alpha = 1/2 its roots
+are 0 and 1/2 at s = 1 and stay inside the unit circle for all s in (0, 1]. No stiffness
+enters, so dt is limited by the fluid alone, unlike tethers or penalty springs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .delta import interpolate, spread
+from .errors import SolverInputError
+
+BETA = 1.0
+ALPHA = 0.5
+
+
+@dataclass
+class RigidBoundary:
+    """Fixed markers, sampled at spacing <= h/2 so no fluid passes between kernels."""
+
+    name: str
+    points: np.ndarray
+    velocity: tuple[float, float] = (0.0, 0.0)
+    slip: np.ndarray = field(default=None)  # accumulated slip displacement E, part of the state
+
+    def __post_init__(self) -> None:
+        self.points = np.ascontiguousarray(self.points, dtype=np.float64)
+        if self.points.ndim != 2 or self.points.shape[1] != 2 or len(self.points) == 0:
+            raise SolverInputError(f"rigid '{self.name}'.points: need a non-empty (n, 2) array")
+        if self.slip is None:
+            self.slip = np.zeros_like(self.points)
+        self.slip = np.ascontiguousarray(self.slip, dtype=np.float64)
+        self.forces = np.zeros_like(self.points)
+        self.marker_velocity = np.zeros_like(self.points)
+        self._row_sum: np.ndarray | None = None
+
+    def prepare(self, n: int, h: float) -> None:
+        """Row sums of J S, by spreading unit forces once and interpolating them back."""
+        fu = np.zeros((n, n))
+        fv = np.zeros((n, n))
+        ones = np.ones_like(self.points)
+        spread(fu, fv, self.points, ones, h, 1.0)
+        rows = np.empty_like(self.points)
+        interpolate(fu, fv, self.points, h, rows)
+        self._row_sum = rows
+
+    def feedback(self, u: np.ndarray, v: np.ndarray, h: float, dt: float, rho: float) -> np.ndarray:
+        interpolate(u, v, self.points, h, self.marker_velocity)
+        slip_velocity = self.marker_velocity - np.asarray(self.velocity)
+        self.slip += dt * slip_velocity
+        np.multiply(-(rho / dt) / self._row_sum, BETA * slip_velocity + (ALPHA / dt) * self.slip, out=self.forces)
+        return self.forces

@@ -1,0 +1,259 @@
+"""The simulation: fluid state, immersed structures, and the one time-step function.
+
+A step from t^n to t^{n+1} = t^n + dt:
+  1. elastic bodies compute their spring, hinge and load forces at X^n;
+  2. rigid boundaries compute their feedback forces from u^n at their markers;
+  3. one fused pass builds r = u^n + dt (-AB2 advection + nu/2 L u^n + fringe);
+  4. all Lagrangian forces are spread into r (times dt/rho);
+  5. the FFT solve applies the implicit viscous half and projects: u^{n+1};
+  6. elastic markers move with the new velocity: X^{n+1} = X^n + dt J(X^n) u^{n+1}.
+Explicit coupling keeps the step at two FFT pairs and a few Numba passes; the rigid feedback
+needs no stiffness, so dt is limited by the fluid and the elastic bodies only.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Callable, Sequence
+
+import numpy as np
+
+from .delta import interpolate, spread
+from .errors import BlowUpError, SolverInputError
+from .flow import Fringe, momentum_rhs
+from .grid import Grid
+from .poisson import Projector
+from .rigid import RigidBoundary
+from .structure import ElasticBody, Loads
+
+CHECKPOINT_VERSION = 1
+
+
+@dataclass(frozen=True)
+class Fluid:
+    rho: float
+    mu: float
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.rho) and self.rho > 0):
+            raise SolverInputError(f"fluid.rho: must be positive, got {self.rho!r}")
+        if not (np.isfinite(self.mu) and self.mu > 0):
+            raise SolverInputError(f"fluid.mu: must be positive (Reynolds number finite), got {self.mu!r}")
+
+    @property
+    def nu(self) -> float:
+        return self.mu / self.rho
+
+
+class Simulation:
+    def __init__(
+        self,
+        grid: Grid,
+        fluid: Fluid,
+        dt: float,
+        bodies: Sequence[ElasticBody] = (),
+        rigids: Sequence[RigidBoundary] = (),
+        fringe: Fringe | None = None,
+        threads: int = 1,
+        cfl_limit: float = 1.0,
+    ) -> None:
+        if not (np.isfinite(dt) and dt > 0):
+            raise SolverInputError(f"dt: must be positive, got {dt!r}")
+        self.grid, self.fluid, self.dt = grid, fluid, float(dt)
+        self.bodies = list(bodies)
+        self.rigids = list(rigids)
+        names = [s.name for s in self.structures]
+        if len(set(names)) != len(names):
+            raise SolverInputError(f"structures: names must be unique, got {names}")
+        for s in self.structures:
+            grid.check_inside(s.points, f"{type(s).__name__} '{s.name}'")
+        self.fringe = fringe
+        self.threads = int(threads)
+        self.cfl_limit = float(cfl_limit)
+        n = grid.n
+        if fringe is None:
+            self._fringe_u = np.zeros(n)
+            self._fringe_v = np.zeros(n)
+            self._free_stream = (0.0, 0.0)
+        else:
+            self._fringe_u, self._fringe_v = fringe.profiles(grid, self.dt)
+            self._free_stream = (float(fringe.velocity[0]), float(fringe.velocity[1]))
+        self._projector = Projector(grid, fluid.nu, self.dt, threads=self.threads)
+        self._current = 0
+        self.nold_u = np.zeros((n, n))
+        self.nold_v = np.zeros((n, n))
+        self.step_index = 0
+        for w in self.rigids:
+            w.prepare(n, grid.h)
+        self._marker_velocity = {b.name: np.zeros_like(b.points) for b in self.bodies}
+
+    # --- state -----------------------------------------------------------------------------
+    @property
+    def structures(self) -> list:
+        return [*self.bodies, *self.rigids]
+
+    @property
+    def u(self) -> np.ndarray:
+        return self._projector.fields[self._current][0]
+
+    @property
+    def v(self) -> np.ndarray:
+        return self._projector.fields[self._current][1]
+
+    @property
+    def time(self) -> float:
+        return self.step_index * self.dt
+
+    def set_velocity(self, u: np.ndarray, v: np.ndarray, project: bool = True) -> None:
+        """Set the velocity field; by default project it so the initial state is divergence free."""
+        buf = self._projector.fields[self._current]
+        buf[0], buf[1] = u, v
+        if project:
+            self._projector.solve(self._current, viscous=False)
+
+    def pressure(self) -> np.ndarray:
+        """Cell-centred pressure of the last step (zero box mean)."""
+        return self._projector.pressure(self.fluid.rho)
+
+    def marker_velocity(self, name: str) -> np.ndarray:
+        """Velocity of an elastic body's markers in the last step."""
+        return self._marker_velocity[name]
+
+    def structure(self, name: str):
+        for s in self.structures:
+            if s.name == name:
+                return s
+        raise KeyError(name)
+
+    # --- the time step ---------------------------------------------------------------------
+    def step(self) -> None:
+        h, dt, rho = self.grid.h, self.dt, self.fluid.rho
+        t = self.time
+        u, v = self.u, self.v
+        for b in self.bodies:
+            b.compute_forces(t)
+        for w in self.rigids:
+            w.feedback(u, v, h, dt, rho)
+
+        nxt = 1 - self._current
+        r = self._projector.fields[nxt]
+        a, b_ = (1.5, 0.5) if self.step_index > 0 else (1.0, 0.0)
+        umax, vmax = momentum_rhs(u, v, self.nold_u, self.nold_v, a, b_, h, dt, self.fluid.nu,
+                                  self._fringe_u, self._fringe_v, *self._free_stream, r[0], r[1])
+        self._check(umax, vmax)
+        for s in self.structures:
+            spread(r[0], r[1], s.points, s.forces, h, dt / rho)
+        self._projector.solve(nxt)
+        self._current = nxt
+
+        u, v = self.u, self.v
+        for b in self.bodies:
+            vel = self._marker_velocity[b.name]
+            interpolate(u, v, b.points, h, vel)
+            b.points += dt * vel
+        self.step_index += 1
+        for b in self.bodies:
+            self._check_body(b)
+
+    def _check(self, umax: float, vmax: float) -> None:
+        if not (np.isfinite(umax) and np.isfinite(vmax)):
+            raise BlowUpError(
+                f"solution blew up: velocity is not finite at step {self.step_index} (t = {self.time:.6g})",
+                self.step_index, self.time)
+        cfl = max(umax, vmax) * self.dt / self.grid.h
+        if cfl > self.cfl_limit:
+            raise BlowUpError(
+                f"solution blew up: CFL = {cfl:.3g} > {self.cfl_limit:g} at step {self.step_index} "
+                f"(t = {self.time:.6g}, max |u| = {max(umax, vmax):.3g})", self.step_index, self.time)
+
+    def _check_body(self, b: ElasticBody) -> None:
+        x = b.points
+        if not np.all(np.isfinite(x)):
+            raise BlowUpError(f"solution blew up: body '{b.name}' markers are not finite at step "
+                              f"{self.step_index} (t = {self.time:.6g})", self.step_index, self.time)
+        if x.min() < 0.0 or x.max() >= self.grid.length:
+            raise BlowUpError(f"body '{b.name}' left the box [0, {self.grid.length:g})^2 at step "
+                              f"{self.step_index} (t = {self.time:.6g})", self.step_index, self.time)
+
+    def run(self, steps: int, callback: Callable[["Simulation"], None] | None = None, every: int = 1) -> None:
+        """Advance `steps` steps, calling callback(sim) after every `every`-th one (progress, sensing)."""
+        for k in range(int(steps)):
+            self.step()
+            if callback is not None and (k + 1) % every == 0:
+                callback(self)
+
+    # --- checkpoint ------------------------------------------------------------------------
+    def save(self, path: str | os.PathLike) -> Path:
+        """Write every array needed to continue bit for bit, atomically (temporary file, then rename)."""
+        path = Path(path)
+        data: dict[str, np.ndarray] = {
+            "version": np.array(CHECKPOINT_VERSION),
+            "grid": np.array([self.grid.n, self.grid.length]),
+            "fluid": np.array([self.fluid.rho, self.fluid.mu]),
+            "dt": np.array(self.dt), "threads": np.array(self.threads), "cfl_limit": np.array(self.cfl_limit),
+            "step_index": np.array(self.step_index),
+            "u": self.u, "v": self.v, "nold_u": self.nold_u, "nold_v": self.nold_v,
+        }
+        if self.fringe is not None:
+            f = self.fringe
+            data["fringe"] = np.array([f.x0, f.x1, f.velocity[0], f.velocity[1], f.rate])
+        for k, b in enumerate(self.bodies):
+            data[f"body{k}.name"] = np.array(b.name)
+            for fl in fields(ElasticBody):
+                if fl.name not in ("name", "loads"):
+                    data[f"body{k}.{fl.name}"] = getattr(b, fl.name)
+            for fl in fields(Loads):
+                data[f"body{k}.loads.{fl.name}"] = np.asarray(getattr(b.loads, fl.name))
+        for k, w in enumerate(self.rigids):
+            data[f"rigid{k}.name"] = np.array(w.name)
+            data[f"rigid{k}.points"] = w.points
+            data[f"rigid{k}.velocity"] = np.asarray(w.velocity)
+            data[f"rigid{k}.slip"] = w.slip
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+        try:
+            with os.fdopen(fd, "wb") as fh:
+                np.savez(fh, **data)
+            os.replace(tmp, path)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
+        return path
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> "Simulation":
+        try:
+            z = dict(np.load(path, allow_pickle=False))
+        except (OSError, ValueError) as e:
+            raise SolverInputError(f"{path}: not a readable checkpoint ({e})") from None
+        if int(z.get("version", -1)) != CHECKPOINT_VERSION:
+            raise SolverInputError(f"{path}: checkpoint version {z.get('version')} is not {CHECKPOINT_VERSION}")
+        grid = Grid(int(z["grid"][0]), float(z["grid"][1]))
+        fluid = Fluid(float(z["fluid"][0]), float(z["fluid"][1]))
+        fringe = None
+        if "fringe" in z:
+            x0, x1, fu, fv, rate = z["fringe"]
+            fringe = Fringe(float(x0), float(x1), (float(fu), float(fv)), float(rate))
+        bodies, rigids = [], []
+        k = 0
+        while f"body{k}.name" in z:
+            kw = {fl.name: z[f"body{k}.{fl.name}"] for fl in fields(ElasticBody) if fl.name not in ("name", "loads")}
+            lk = {fl.name: z[f"body{k}.loads.{fl.name}"] for fl in fields(Loads)}
+            lk["frequency"], lk["phase"] = float(lk["frequency"]), float(lk["phase"])
+            bodies.append(ElasticBody(name=str(z[f"body{k}.name"]), loads=Loads(**lk), **kw))
+            k += 1
+        k = 0
+        while f"rigid{k}.name" in z:
+            rigids.append(RigidBoundary(str(z[f"rigid{k}.name"]), z[f"rigid{k}.points"],
+                                        tuple(float(c) for c in z[f"rigid{k}.velocity"]), z[f"rigid{k}.slip"]))
+            k += 1
+        sim = cls(grid, fluid, float(z["dt"]), bodies, rigids, fringe,
+                  threads=int(z["threads"]), cfl_limit=float(z["cfl_limit"]))
+        sim.set_velocity(z["u"], z["v"], project=False)
+        sim.nold_u[:] = z["nold_u"]
+        sim.nold_v[:] = z["nold_v"]
+        sim.step_index = int(z["step_index"])
+        return sim
