@@ -153,10 +153,9 @@ class Simulation:
         for b in self.bodies:
             vel = self._marker_velocity[b.name]
             interpolate(u, v, b.points, h, vel)
+            self._check_body(b, vel)
             b.points += dt * vel
         self.step_index += 1
-        for b in self.bodies:
-            self._check_body(b)
 
     def _check(self, umax: float, vmax: float) -> None:
         if not (np.isfinite(umax) and np.isfinite(vmax)):
@@ -169,11 +168,17 @@ class Simulation:
                 f"solution blew up: CFL = {cfl:.3g} > {self.cfl_limit:g} at step {self.step_index} "
                 f"(t = {self.time:.6g}, max |u| = {max(umax, vmax):.3g})", self.step_index, self.time)
 
-    def _check_body(self, b: ElasticBody) -> None:
-        x = b.points
-        if not np.all(np.isfinite(x)):
-            raise BlowUpError(f"solution blew up: body '{b.name}' markers are not finite at step "
+    def _check_body(self, b: ElasticBody, velocity: np.ndarray) -> None:
+        speed = float(np.abs(velocity).max())
+        if not np.isfinite(speed):
+            raise BlowUpError(f"solution blew up: body '{b.name}' marker velocity is not finite at step "
                               f"{self.step_index} (t = {self.time:.6g})", self.step_index, self.time)
+        cfl = speed * self.dt / self.grid.h
+        if cfl > self.cfl_limit:
+            raise BlowUpError(f"solution blew up: body '{b.name}' markers move at CFL = {cfl:.3g} > "
+                              f"{self.cfl_limit:g} at step {self.step_index} (t = {self.time:.6g})",
+                              self.step_index, self.time)
+        x = b.points + self.dt * velocity
         if x.min() < 0.0 or x.max() >= self.grid.length:
             raise BlowUpError(f"body '{b.name}' left the box [0, {self.grid.length:g})^2 at step "
                               f"{self.step_index} (t = {self.time:.6g})", self.step_index, self.time)

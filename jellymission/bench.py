@@ -1,0 +1,87 @@
+"""Solver throughput on the benchmark scene, measured against the yardstick FFT pair (DESIGN section 7).
+
+The scene is what a mission step costs: a 159-marker elastic ring standing in for the bell
+(springs and hinges, the bell's marker count and spacing), a rigid circle of diameter d0 and
+a straight wall across the box, all sampled at h/2, at rho = 100, mu = 0.005, dt = 1e-3 in the
+1.6-wide box. The yardstick is one scipy.fft.rfft2 + irfft2 of a float64 array of the same
+grid with workers=1, whatever FFT the solver itself uses; both are timed in this process so
+the ratio survives a noisy machine.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import scipy.fft
+
+from solvers import ElasticBody, Fluid, Grid, RigidBoundary, Simulation
+
+D0 = 0.1
+BOX = 1.6
+DT = 1e-3
+PERIOD = 2.0
+BELL_MARKERS = 159
+BELL_SPACING = 0.0015625
+
+
+def _median_ms(fn, repeats: int) -> float:
+    times = np.empty(repeats)
+    for k in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times[k] = time.perf_counter() - t0
+    return float(np.median(times) * 1e3)
+
+
+def scene(n: int, threads: int = 1, extra_markers: int = 0) -> Simulation:
+    """The benchmark scene on an n^2 grid; `extra_markers` adds a rigid cloud for marker scaling."""
+    grid = Grid(n, BOX)
+    h = grid.h
+    radius = BELL_MARKERS * BELL_SPACING / (2 * np.pi)
+    th = np.linspace(0, 2 * np.pi, BELL_MARKERS, endpoint=False)
+    ring = np.c_[0.8 + radius * np.cos(th), 0.8 + radius * np.sin(th)]
+    idx = np.arange(BELL_MARKERS)
+    springs = np.c_[idx, (idx + 1) % BELL_MARKERS]
+    hinges = np.c_[(idx - 1) % BELL_MARKERS, idx, (idx + 1) % BELL_MARKERS]
+    rest, angle = ElasticBody.rest_state(ring, springs, hinges)
+    bell = ElasticBody("bell", ring, springs, 67.6 / BELL_SPACING, rest, hinges, 0.5, angle)
+
+    m = int(np.ceil(np.pi * D0 / (h / 2)))
+    tc = np.linspace(0, 2 * np.pi, m, endpoint=False)
+    circle = RigidBoundary("circle", np.c_[0.4 + 0.5 * D0 * np.cos(tc), 0.8 + 0.5 * D0 * np.sin(tc)])
+    wy = np.arange(0.0, BOX, h / 2)
+    wall = RigidBoundary("wall", np.c_[np.full_like(wy, 1.2), wy])
+    rigids = [circle, wall]
+    if extra_markers:
+        rng = np.random.default_rng(0)
+        rigids.append(RigidBoundary("cloud", rng.uniform(0.05, BOX - 0.05, size=(extra_markers, 2))))
+    return Simulation(grid, Fluid(100.0, 0.005), DT, [bell], rigids, threads=threads)
+
+
+def yardstick_ms(n: int, repeats: int = 50) -> float:
+    a = np.random.default_rng(0).standard_normal((n, n))
+    return _median_ms(lambda: scipy.fft.irfft2(scipy.fft.rfft2(a, workers=1), s=a.shape, workers=1), repeats)
+
+
+def bench(n: int, threads: int = 1, steps: int = 60, warmup: int = 10, extra_markers: int = 0) -> dict:
+    sim = scene(n, threads, extra_markers)
+    for _ in range(warmup):  # compiles or loads the Numba cache, lets AB2 start
+        sim.step()
+    fft_ms = yardstick_ms(n)
+    step_ms = _median_ms(sim.step, steps)
+    markers = sum(len(s.points) for s in sim.structures)
+    return {
+        "grid": n,
+        "box": BOX,
+        "h": sim.grid.h,
+        "d0_over_h": D0 / sim.grid.h,
+        "markers": markers,
+        "threads": threads,
+        "dt": DT,
+        "fft_pair_ms": fft_ms,
+        "step_ms": step_ms,
+        "ratio_step_to_fft_pair": step_ms / fft_ms,
+        "ns_per_cell_step": step_ms * 1e6 / n**2,
+        "seconds_per_period": step_ms * 1e-3 * PERIOD / DT,
+    }

@@ -1,0 +1,10 @@
+"""The one exception for bad input: a one-line message naming the file or field and the problem."""
+
+
+class GeometryError(ValueError):
+    """Bad geometry or position given by the user; the CLI maps it to exit code 2."""
+
+    def __init__(self, source: str, problem: str):
+        self.source = source
+        self.problem = " ".join(problem.split())
+        super().__init__(f"{source}: {self.problem}")

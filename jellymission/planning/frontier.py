@@ -1,0 +1,97 @@
+"""Frontiers: observed free cells next to unknown cells, clustered and ranked by path cost against gain."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+from scipy import ndimage, sparse
+from scipy.sparse import csgraph
+
+from ..scales import D0
+from .maze import SQRT2, Maze
+
+FOUR = ndimage.generate_binary_structure(2, 1)
+EIGHT = ndimage.generate_binary_structure(2, 2)
+
+
+class FrontierConfig(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    gain_weight: float = Field(
+        0.25, ge=0,
+        description="cell steps of path one frontier cell of gain is worth; small values finish the "
+        "nearest open end first, as the paper's swimmer does",
+    )
+    arrive_radius: float = Field(D0, gt=0, description="a goal this close that stays a frontier is blacklisted")
+    blacklist_radius: float = Field(D0, ge=0, description="frontier cells this close to a blacklisted one are dropped")
+    patience: int = Field(80, gt=0, description="decisions (20 periods) a goal may be chased before it is dropped")
+
+
+@dataclass(frozen=True)
+class Frontier:
+    cells: np.ndarray  # flat indices of the cluster's cells
+    goal: int  # the cluster's cell cheapest to reach
+    cost: float  # path cost to the goal, in cell steps
+
+    @property
+    def gain(self) -> int:
+        return len(self.cells)
+
+
+def frontier_cells(maze: Maze) -> np.ndarray:
+    """bool per cell: observed, not blocked, and 4-adjacent to an unknown cell.
+
+    4-adjacency matters: a blocked chain of wall cells is only 8-connected, so an interior cell can touch
+    the unknown outside of a cave diagonally through the chain.
+    """
+    shape = (maze.ny, maze.nx)
+    unknown = maze.unknown.reshape(shape)
+    free = (maze.observed & ~maze.blocked).reshape(shape)
+    return (free & ndimage.binary_dilation(unknown, structure=FOUR)).ravel()
+
+
+def path_costs(maze: Maze, source: int, passable: np.ndarray, cell_penalty: np.ndarray) -> np.ndarray:
+    """Cost (cell steps, same weights as A*) from `source` to every cell; inf where unreachable."""
+    ok = passable.copy()
+    ok[source] = True
+    grid = ok.reshape(maze.ny, maze.nx)
+    index = np.arange(maze.size).reshape(maze.ny, maze.nx)
+    tails, heads, steps = [], [], []
+
+    def link(a, b, valid, step):
+        tails.append(a[valid]); heads.append(b[valid]); steps.append(np.full(int(valid.sum()), step))
+
+    link(index[:, :-1], index[:, 1:], grid[:, :-1] & grid[:, 1:], 1.0)
+    link(index[:-1, :], index[1:, :], grid[:-1, :] & grid[1:, :], 1.0)
+    link(index[:-1, :-1], index[1:, 1:], grid[:-1, :-1] & grid[1:, 1:] & grid[:-1, 1:] & grid[1:, :-1], SQRT2)
+    link(index[:-1, 1:], index[1:, :-1], grid[:-1, 1:] & grid[1:, :-1] & grid[:-1, :-1] & grid[1:, 1:], SQRT2)
+    a, b, step = (np.concatenate(x) for x in (tails, heads, steps))
+    # Both directions: the penalty belongs to the cell entered.
+    rows = np.concatenate([a, b])
+    cols = np.concatenate([b, a])
+    weights = np.concatenate([step, step]) + cell_penalty[cols]
+    graph = sparse.csr_matrix((weights, (rows, cols)), shape=(maze.size, maze.size))
+    return csgraph.dijkstra(graph, directed=True, indices=source)
+
+
+def frontiers(maze: Maze, costs: np.ndarray, excluded: np.ndarray) -> list[Frontier]:
+    """Clusters (8-connected) of frontier cells not excluded, each with its cheapest cell as goal."""
+    mask = frontier_cells(maze) & ~excluded
+    labels, count = ndimage.label(mask.reshape(maze.ny, maze.nx), structure=EIGHT)
+    labels = labels.ravel()
+    found = []
+    for label in range(1, count + 1):
+        cells = np.flatnonzero(labels == label)
+        goal = int(cells[np.argmin(costs[cells])])
+        found.append(Frontier(cells, goal, float(costs[goal])))
+    return found
+
+
+def best(found: list[Frontier], config: FrontierConfig) -> Frontier | None:
+    """The reachable frontier with the lowest cost - gain_weight * gain."""
+    reachable = [f for f in found if np.isfinite(f.cost)]
+    if not reachable:
+        return None
+    return min(reachable, key=lambda f: f.cost - config.gain_weight * f.gain)

@@ -1,0 +1,145 @@
+"""Orchestration of one decision: sense, update the maze, pick the goal (target, frontier or home), A*, pilot."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from ..geometry import World
+from ..scales import D0
+from ..sensing import SeenMap, Sensor, SensingConfig
+from . import frontier as frontiers
+from .astar import CostConfig, astar, penalty
+from .frontier import FrontierConfig
+from .maze import Maze, MazeConfig
+from .pilot import pilot
+
+Mode = Literal["target", "explore", "home", "arrived", "unreachable"]
+
+
+class NavigationConfig(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    sensing: SensingConfig = SensingConfig()
+    maze: MazeConfig = MazeConfig()
+    cost: CostConfig = CostConfig()
+    frontier: FrontierConfig = FrontierConfig()
+    goal_tolerance: float = Field(D0, gt=0, description="a target or home closer than this is reached")
+
+
+
+@dataclass(frozen=True)
+class Decision:
+    mode: Mode  # what the swimmer does now; "arrived" and "unreachable" end the trip
+    pilot: np.ndarray | None  # the point to swim towards
+    goal: np.ndarray | None  # target, frontier cell centre or start
+    path: np.ndarray  # (p, 2) planned path, swimmer's cell first
+    coverage: float  # fraction of the boundary length seen so far
+
+
+class Navigator:
+    """Replans at every decision from what the swimmer has seen. With a target it goes there (unknown
+    space counts as free); without one it explores by frontiers until the boundary is fully seen,
+    then goes back to the start through known free space."""
+
+    def __init__(
+        self,
+        world: World,
+        start: np.ndarray,
+        target: np.ndarray | None = None,
+        config: NavigationConfig = NavigationConfig(),
+    ):
+        self.world = world
+        self.config = config
+        self.start = world.check_position(start, "start")
+        self.target = None if target is None else world.check_position(target, "target")
+        self.sensor = Sensor(world, config.sensing)
+        self.seen = SeenMap(self.sensor)
+        self.maze = Maze(world.domain, config.maze)
+        self.mode: Mode = "explore" if target is None else "target"
+        self.excluded = np.zeros(self.maze.size, dtype=bool)
+        self.goal_cell: int | None = None
+        self.chased = 0
+        self.exhausted = False  # exploration ended because no reachable frontier was left
+
+    def sense(self, position: np.ndarray) -> None:
+        probes = self.maze.within(position, self.config.sensing.radius)
+        sighting = self.sensor.look(position, self.maze.centres[probes])
+        fresh = self.seen.add(sighting)
+        self.maze.block(self.sensor.markers.points[fresh])
+        self.maze.observe(probes[sighting.probes])
+        self.maze.observe(self.maze.index(position)[None])
+
+    def decide(self, position: np.ndarray) -> Decision:
+        position = np.asarray(position, dtype=float)
+        self.sense(position)
+        if self.mode == "explore" and self.seen.complete:
+            self.mode = "home"
+        here = int(self.maze.index(position))
+        passable = self.maze.passable(unknown_free=self.mode == "target")
+        cell_penalty = penalty(self.maze, self.config.cost)
+
+        if self.mode == "explore":
+            path = self._explore(position, here, passable, cell_penalty)
+            if path is None:
+                self.exhausted = True
+                self.mode = "home"
+        if self.mode in ("target", "home"):
+            goal = self.target if self.mode == "target" else self.start
+            if np.hypot(*(goal - position)) <= self.config.goal_tolerance:
+                return self._end("arrived", goal)
+            path = astar(self.maze, here, int(self.maze.index(goal)), passable, cell_penalty)
+            if path is None:
+                return self._end("unreachable", goal)
+            points = self.maze.centres[path]
+            points[-1] = goal
+        else:
+            points = self.maze.centres[path]
+            goal = points[-1]
+        radius = self.config.sensing.radius
+        walls = self.seen.walls_near(position, radius + self.config.sensing.marker_spacing)
+        aim = pilot(self.maze, passable, position, points, radius, walls, target=goal)
+        return Decision(self.mode, aim, goal, points, self.seen.coverage)
+
+    def _end(self, mode: Mode, goal: np.ndarray) -> Decision:
+        self.mode = mode
+        return Decision(mode, None, goal, np.zeros((0, 2)), self.seen.coverage)
+
+    def _explore(self, position, here, passable, cell_penalty) -> list[int] | None:
+        """Path to the current frontier goal, choosing a new one when it is cleared, reached or stale."""
+        config = self.config.frontier
+        is_frontier = frontiers.frontier_cells(self.maze)
+        costs = None
+        while True:
+            goal = self.goal_cell
+            if goal is not None:
+                reached = np.hypot(*(self.maze.centres[goal] - position)) <= config.arrive_radius
+                if is_frontier[goal] and (reached or self.chased >= config.patience):
+                    self._blacklist(goal)
+                if not is_frontier[goal] or self.excluded[goal]:
+                    goal = None
+            if goal is None:
+                if costs is None:
+                    costs = frontiers.path_costs(self.maze, here, passable, cell_penalty)
+                found = frontiers.frontiers(self.maze, costs, self.excluded)
+                for unreachable in (f for f in found if not np.isfinite(f.cost)):
+                    self.excluded[unreachable.cells] = True
+                choice = frontiers.best(found, config)
+                if choice is None:
+                    self.goal_cell = None
+                    return None
+                goal = choice.goal
+                self.chased = 0
+            self.goal_cell = goal
+            path = astar(self.maze, here, goal, passable, cell_penalty)
+            if path is not None:
+                self.chased += 1
+                return path
+            self._blacklist(goal)
+
+    def _blacklist(self, cell: int) -> None:
+        self.excluded[cell] = True
+        self.excluded[self.maze.within(self.maze.centres[cell], self.config.frontier.blacklist_radius)] = True

@@ -1,0 +1,62 @@
+"""The pilot: the point on the path, in line of sight, nearest to distance R; the target itself when close."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..occlusion import hidden
+from .maze import Maze
+
+
+def line_of_sight(
+    maze: Maze, passable: np.ndarray, eye: np.ndarray, points: np.ndarray, walls: np.ndarray
+) -> np.ndarray:
+    """(m,) bool: the line eye -> point crosses none of the seen `walls` ((k, 2, 2) segments) and, past
+    the first cell, runs through passable cells only.
+
+    The first cell is spared because a swimmer brushing a wall has a blocked cell right beside it;
+    the exact wall segments still forbid any line through that wall.
+    """
+    if len(points) == 0:
+        return np.zeros(0, dtype=bool)
+    offset = points - eye
+    length = np.sqrt(np.sum(offset**2, axis=1))
+    # Samples at a quarter cell cannot step over a cell the line passes through by more than that.
+    count = max(2, int(np.ceil(length.max() / (maze.cell / 4))) + 1)
+    t = np.linspace(0.0, 1.0, count)
+    samples = eye + offset[:, None, :] * t[None, :, None]
+    near = t[None, :] * length[:, None] < maze.cell
+    clear = (passable[maze.index(samples)] | near).all(axis=1)
+    clear[clear] = ~hidden(eye, points[clear], walls)
+    return clear
+
+
+def pilot(
+    maze: Maze,
+    passable: np.ndarray,
+    eye: np.ndarray,
+    path: np.ndarray,
+    radius: float,
+    walls: np.ndarray,
+    target: np.ndarray | None = None,
+) -> np.ndarray:
+    """Pilot point for the swimmer at `eye` following `path` ((p, 2) cell centres, start first).
+
+    Candidates lie within `radius` so that the line to the pilot is one the sensor has checked; of those
+    in line of sight, the one nearest to `radius`, the later one on the path when two tie.
+    """
+    eye = np.asarray(eye, dtype=float)
+    if target is not None:
+        target = np.asarray(target, dtype=float)
+        if np.hypot(*(target - eye)) <= radius and line_of_sight(maze, passable, eye, target[None], walls)[0]:
+            return target
+    fallback = path[min(1, len(path) - 1)]
+    distance = np.sqrt(np.sum((path - eye) ** 2, axis=1))
+    candidates = np.flatnonzero(distance <= radius)
+    if len(candidates) == 0:
+        return fallback
+    visible = candidates[line_of_sight(maze, passable, eye, path[candidates], walls)]
+    if len(visible) == 0:
+        return fallback
+    gap = np.abs(distance[visible] - radius)
+    return path[visible[::-1][np.argmin(gap[::-1])]]

@@ -1,0 +1,107 @@
+"""Sensing: the boundary markers and free-space probes visible within range R, and the running map of them."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from .geometry import World
+from .occlusion import hidden
+from .scales import D0
+
+
+class SensingConfig(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    radius: float = Field(4 * D0, gt=0, description="sensing range R around the mass centre")
+    marker_spacing: float = Field(
+        D0 / 20, gt=0,
+        description="spacing of the boundary points the swimmer can see; a tenth of a maze cell, so that "
+        "a wall never passes through a cell without leaving a point in it",
+    )
+
+
+@dataclass(frozen=True)
+class Sighting:
+    markers: np.ndarray  # indices of the boundary markers seen
+    probes: np.ndarray  # bool per probe point: within range and in line of sight
+
+
+class Sensor:
+    """The swimmer's eye: sees a marker when it is within R and the sight line crosses no other boundary."""
+
+    def __init__(self, world: World, config: SensingConfig = SensingConfig()):
+        self.config = config
+        self.markers = world.markers(config.marker_spacing)
+        self.segments = self.markers.segments
+        n = len(self.markers.points)
+        own = np.full((n, 2), -1, dtype=np.int64)
+        edges = self.markers.edges
+        # Each marker starts at most one edge and ends at most one.
+        own[edges[:, 0], 0] = np.arange(len(edges))
+        own[edges[:, 1], 1] = np.arange(len(edges))
+        self._own = own
+
+    def look(self, eye: np.ndarray, probes: np.ndarray | None = None) -> Sighting:
+        eye = np.asarray(eye, dtype=float)
+        radius = self.config.radius
+        points = self.markers.points
+        d2 = np.sum((points - eye) ** 2, axis=1)
+        candidates = np.flatnonzero(d2 <= radius * radius)
+        # An edge can cut a sight line only inside the range disc, so one end lies within R + spacing.
+        reach = (radius + self.config.marker_spacing) ** 2
+        near = d2 <= reach
+        edges = self.markers.edges
+        chosen = np.flatnonzero(near[edges[:, 0]] | near[edges[:, 1]])
+        local = np.full(len(edges) + 1, -1, dtype=np.int64)  # slot -1 keeps "no edge" as -1
+        local[chosen] = np.arange(len(chosen))
+        segments = self.segments[chosen]
+        own = local[self._own[candidates]]
+        seen = candidates[~hidden(eye, points[candidates], segments, own)]
+        if probes is None:
+            visible = np.zeros(0, dtype=bool)
+        else:
+            probes = np.asarray(probes, dtype=float)
+            visible = np.sum((probes - eye) ** 2, axis=1) <= radius * radius
+            inside = np.flatnonzero(visible)
+            visible[inside] = ~hidden(eye, probes[inside], segments)
+        return Sighting(seen, visible)
+
+
+class SeenMap:
+    """Everything seen so far: a flag per boundary marker, and the coverage of the boundary length."""
+
+    def __init__(self, sensor: Sensor):
+        self.sensor = sensor
+        self.seen = np.zeros(len(sensor.markers.points), dtype=bool)
+
+    def add(self, sighting: Sighting) -> np.ndarray:
+        """Record a sighting; returns the markers seen for the first time."""
+        fresh = sighting.markers[~self.seen[sighting.markers]]
+        self.seen[fresh] = True
+        return fresh
+
+    @property
+    def points(self) -> np.ndarray:
+        return self.sensor.markers.points[self.seen]
+
+    @property
+    def coverage(self) -> float:
+        """Fraction of the total boundary length seen, 0..1 (1.0 for a world without boundaries)."""
+        weights = self.sensor.markers.weights
+        total = weights.sum()
+        return float(weights[self.seen].sum() / total) if total > 0 else 1.0
+
+    def walls_near(self, eye: np.ndarray, radius: float) -> np.ndarray:
+        """(k, 2, 2) edges between two seen markers with an end within `radius` of eye."""
+        markers = self.sensor.markers
+        edges = markers.edges
+        near = self.seen & (np.sum((markers.points - eye) ** 2, axis=1) <= radius * radius)
+        chosen = self.seen[edges[:, 0]] & self.seen[edges[:, 1]] & (near[edges[:, 0]] | near[edges[:, 1]])
+        return self.sensor.segments[chosen]
+
+    @property
+    def complete(self) -> bool:
+        return bool(self.seen.all())

@@ -1,0 +1,29 @@
+"""Internal forces only: total fluid momentum stays zero; projected fields stay divergence free."""
+
+import numpy as np
+
+from conftest import ellipse_ring, ring_body
+from solvers import Fluid, Grid, Simulation, divergence, momentum
+
+
+def test_internal_forces_keep_momentum_zero():
+    grid = Grid(64, 1.0)
+    ring = ring_body(ellipse_ring(0.2, 0.1, (0.37, 0.52), grid.h / 2), stiffness=200.0, rest_scale=0.5, bending=1e-3)
+    sim = Simulation(grid, Fluid(1.0, 0.01), 5e-4, [ring])
+    peak = 0.0
+    worst = 0.0
+    for _ in range(20):
+        sim.run(20)
+        speed = float(np.abs(sim.u).max())
+        peak = max(peak, speed)
+        worst = max(worst, float(np.abs(momentum(sim.u, sim.v, grid.h)).max()))
+    print(f"peak |u| {peak:.3e}, worst |total momentum| {worst:.3e}")
+    assert peak > 1e-2  # the ring really drives the fluid
+    assert worst < 1e-13 * peak * grid.length**2 * 64  # round-off on a 64^2 sum
+
+
+def test_projection_leaves_discrete_divergence_at_round_off(scene):
+    sim = scene()
+    sim.run(30)
+    div = divergence(sim.u, sim.v, sim.grid.h)
+    assert np.abs(div).max() < 1e-10 * np.abs(sim.u).max() / sim.grid.h

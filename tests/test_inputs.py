@@ -1,0 +1,60 @@
+"""Bad solver input is refused at the door with a message naming the field."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from solvers import ElasticBody, Fluid, Fringe, Grid, RigidBoundary, Simulation, SolverInputError
+
+
+@pytest.mark.parametrize("n", [100, 0, 7])
+def test_grid_must_be_power_of_two(n):
+    with pytest.raises(SolverInputError, match="grid.n"):
+        Grid(n, 1.0)
+
+
+@pytest.mark.parametrize("dt", [0.0, -1e-3, float("nan")])
+def test_dt_must_be_positive(dt):
+    with pytest.raises(SolverInputError, match="dt"):
+        Simulation(Grid(16, 1.0), Fluid(1.0, 0.01), dt)
+
+
+def test_zero_viscosity_is_refused():
+    with pytest.raises(SolverInputError, match="fluid.mu"):
+        Fluid(1.0, 0.0)
+
+
+def test_marker_outside_box_is_named():
+    wall = RigidBoundary("wall", np.array([[0.5, 0.5], [1.2, 0.5]]))
+    with pytest.raises(SolverInputError, match=r"'wall'.*marker 1 at \(1.2, 0.5\).*outside"):
+        Simulation(Grid(16, 1.0), Fluid(1.0, 0.01), 1e-3, rigids=[wall])
+
+
+def test_bad_spring_index_is_named():
+    with pytest.raises(SolverInputError, match="springs"):
+        ElasticBody("bell", np.zeros((3, 2)) + 0.5, [[0, 3]], 1.0, 1.0)
+
+
+def test_fringe_too_strong_is_refused():
+    with pytest.raises(SolverInputError, match="fringe.rate"):
+        Simulation(Grid(16, 1.0), Fluid(1.0, 0.01), 1e-2, fringe=Fringe(0.1, 0.3, (1.0, 0.0), rate=500.0))
+
+
+def test_cli_bad_grid_exits_2_with_one_line():
+    p = subprocess.run([sys.executable, "-m", "jellymission.cli", "bench", "--grid", "100"],
+                       capture_output=True, text=True)
+    assert p.returncode == 2
+    assert p.stderr.strip().count("\n") == 0 and "grid.n" in p.stderr
+
+
+def test_cli_bench_json_fields():
+    p = subprocess.run([sys.executable, "-m", "jellymission.cli", "bench", "--grid", "64", "--steps", "5", "--json"],
+                       capture_output=True, text=True, check=True)
+    out = json.loads(p.stdout)
+    for key in ("grid", "ns_per_cell_step", "fft_pair_ms", "step_ms", "ratio_step_to_fft_pair", "seconds_per_period"):
+        assert key in out
+    assert out["grid"] == 64 and out["step_ms"] > 0
+    assert out["seconds_per_period"] == pytest.approx(out["step_ms"] * 2.0, rel=1e-9)
