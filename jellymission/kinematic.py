@@ -24,12 +24,16 @@ class KinematicConfig(BaseModel):
         "in ten periods",
     )
     substeps: int = Field(4, ge=1, description="integration steps per decision (T/4)")
+    body_radius: float = Field(
+        D0 / 2, ge=0, description="the centre keeps this far from walls, as the bell (radius d0/2) does"
+    )
 
 
 class KinematicSwimmer:
     """Heading turns towards the pilot at a bounded rate; speed falls with the cosine of the heading
     error (zero when the pilot is behind), so that the swimmer turns on the spot like the real one
-    drifting. A move that would touch or cross a boundary slides along one axis or is refused."""
+    drifting. A move that would cross a wall or bring the centre within the body radius of one (unless
+    it moves away) slides along one axis or is refused, and is counted in `refused`."""
 
     def __init__(self, world: World, position, heading: float = np.pi / 2,
                  config: KinematicConfig = KinematicConfig()):
@@ -62,16 +66,22 @@ class KinematicSwimmer:
         if not step.any():
             return
         here = self.position
-        if not self.world.crosses(here, here + step):
+        if self._allowed(here, here + step):
             self.position = here + step
             return
         self.refused += 1
         for axis in np.argsort(-np.abs(step)):
             slide = np.zeros(2)
             slide[axis] = step[axis]
-            if slide.any() and not self.world.crosses(here, here + slide):
+            if slide.any() and self._allowed(here, here + slide):
                 self.position = here + slide
                 return
+
+    def _allowed(self, here: np.ndarray, there: np.ndarray) -> bool:
+        if self.world.crosses(here, there):
+            return False
+        gap = self.world.wall_distance(there)
+        return gap >= self.config.body_radius or gap > self.world.wall_distance(here)
 
 
 def _wrap(angle: float) -> float:

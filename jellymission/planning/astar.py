@@ -21,6 +21,9 @@ class CostConfig(BaseModel):
     penalty_radius: float = Field(
         2 * D0, gt=0, description="clearance beyond which a cell costs no penalty (the wall-effect range, 2 d0)"
     )
+    sight_clearance: float = Field(
+        D0, ge=0, description="the line to the pilot keeps to cells at least this far from blocked ones"
+    )
 
 
 def penalty(maze: Maze, config: CostConfig) -> np.ndarray:

@@ -26,7 +26,14 @@ class FrontierConfig(BaseModel):
     )
     arrive_radius: float = Field(D0, gt=0, description="a goal this close that stays a frontier is blacklisted")
     blacklist_radius: float = Field(D0, ge=0, description="frontier cells this close to a blacklisted one are dropped")
-    patience: int = Field(80, gt=0, description="decisions (20 periods) a goal may be chased before it is dropped")
+    observe_margin: float = Field(
+        D0, ge=0,
+        description="free cells count as observed only within R minus this, so that a cell is not "
+        "observed before the wall points beside it are within R",
+    )
+    patience: int = Field(
+        40, gt=0, description="decisions (10 periods, a U-turn) a goal may be chased without getting closer"
+    )
 
 
 @dataclass(frozen=True)

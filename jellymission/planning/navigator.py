@@ -62,11 +62,12 @@ class Navigator:
         self.mode: Mode = "explore" if target is None else "target"
         self.excluded = np.zeros(self.maze.size, dtype=bool)
         self.goal_cell: int | None = None
-        self.chased = 0
+        self.chased = 0  # decisions since the path to the goal last got shorter
+        self.closest = np.inf  # shortest path to the goal so far, in cells
         self.exhausted = False  # exploration ended because no reachable frontier was left
 
     def sense(self, position: np.ndarray) -> None:
-        probes = self.maze.within(position, self.config.sensing.radius)
+        probes = self.maze.within(position, self.config.sensing.radius - self.config.frontier.observe_margin)
         sighting = self.sensor.look(position, self.maze.centres[probes])
         fresh = self.seen.add(sighting)
         self.maze.block(self.sensor.markers.points[fresh])
@@ -101,7 +102,7 @@ class Navigator:
             goal = points[-1]
         radius = self.config.sensing.radius
         walls = self.seen.walls_near(position, radius + self.config.sensing.marker_spacing)
-        aim = pilot(self.maze, passable, position, points, radius, walls, target=goal)
+        aim = pilot(self.maze, passable, position, points, radius, walls, goal, self.config.cost.sight_clearance)
         return Decision(self.mode, aim, goal, points, self.seen.coverage)
 
     def _end(self, mode: Mode, goal: np.ndarray) -> Decision:
@@ -132,11 +133,13 @@ class Navigator:
                     self.goal_cell = None
                     return None
                 goal = choice.goal
-                self.chased = 0
+                self.chased, self.closest = 0, np.inf
             self.goal_cell = goal
             path = astar(self.maze, here, goal, passable, cell_penalty)
             if path is not None:
                 self.chased += 1
+                if len(path) < self.closest:
+                    self.chased, self.closest = 0, len(path)
                 return path
             self._blacklist(goal)
 

@@ -12,10 +12,10 @@ def line_of_sight(
     maze: Maze, passable: np.ndarray, eye: np.ndarray, points: np.ndarray, walls: np.ndarray
 ) -> np.ndarray:
     """(m,) bool: the line eye -> point crosses none of the seen `walls` ((k, 2, 2) segments) and, past
-    the first cell, runs through passable cells only.
+    the first cell and a half, runs through `passable` cells only.
 
-    The first cell is spared because a swimmer brushing a wall has a blocked cell right beside it;
-    the exact wall segments still forbid any line through that wall.
+    The start is spared because a swimmer brushing a wall has blocked cells right beside it; the exact
+    wall segments still forbid any line through that wall.
     """
     if len(points) == 0:
         return np.zeros(0, dtype=bool)
@@ -25,7 +25,7 @@ def line_of_sight(
     count = max(2, int(np.ceil(length.max() / (maze.cell / 4))) + 1)
     t = np.linspace(0.0, 1.0, count)
     samples = eye + offset[:, None, :] * t[None, :, None]
-    near = t[None, :] * length[:, None] < maze.cell
+    near = t[None, :] * length[:, None] < 1.5 * maze.cell
     clear = (passable[maze.index(samples)] | near).all(axis=1)
     clear[clear] = ~hidden(eye, points[clear], walls)
     return clear
@@ -39,13 +39,16 @@ def pilot(
     radius: float,
     walls: np.ndarray,
     target: np.ndarray | None = None,
+    clearance: float = 0.0,
 ) -> np.ndarray:
     """Pilot point for the swimmer at `eye` following `path` ((p, 2) cell centres, start first).
 
     Candidates lie within `radius` so that the line to the pilot is one the sensor has checked; of those
-    in line of sight, the one nearest to `radius`, the later one on the path when two tie.
+    in line of sight, the one nearest to `radius`, the later one on the path when two tie. The line of
+    sight may only cross cells at least `clearance` from a blocked cell, so that it does not shave corners.
     """
     eye = np.asarray(eye, dtype=float)
+    passable = passable & (maze.clearance() >= clearance)
     if target is not None:
         target = np.asarray(target, dtype=float)
         if np.hypot(*(target - eye)) <= radius and line_of_sight(maze, passable, eye, target[None], walls)[0]:
