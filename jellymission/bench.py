@@ -10,6 +10,8 @@ the ratio survives a noisy machine.
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import time
 
 import numpy as np
@@ -25,6 +27,24 @@ BELL_MARKERS = 159
 BELL_SPACING = 0.0015625
 
 
+def steady_allocator() -> None:
+    """Keep freed large blocks in glibc's heap instead of returning them to the OS.
+
+    scipy's FFT allocates its output on every call; in a fresh process glibc maps those
+    blocks anew each time and the page faults add ~50% to a 512^2 pair, an amount that then
+    depends on the allocator's history. With trimming and mmap off, both the yardstick and
+    the step measure arithmetic, which is the comparison we want (and the stricter one).
+    """
+    name = ctypes.util.find_library("c")
+    if not name:
+        return
+    libc = ctypes.CDLL(name)
+    if hasattr(libc, "mallopt"):
+        m_trim_threshold, m_mmap_threshold = -1, -3
+        libc.mallopt(m_mmap_threshold, 1 << 30)
+        libc.mallopt(m_trim_threshold, (1 << 31) - 1)
+
+
 def _median_ms(fn, repeats: int) -> float:
     times = np.empty(repeats)
     for k in range(repeats):
@@ -34,7 +54,7 @@ def _median_ms(fn, repeats: int) -> float:
     return float(np.median(times) * 1e3)
 
 
-def scene(n: int, threads: int = 1, extra_markers: int = 0) -> Simulation:
+def scene(n: int, threads: int | None = None, extra_markers: int = 0) -> Simulation:
     """The benchmark scene on an n^2 grid; `extra_markers` adds a rigid cloud for marker scaling."""
     grid = Grid(n, BOX)
     h = grid.h
@@ -64,7 +84,8 @@ def yardstick_ms(n: int, repeats: int = 50) -> float:
     return _median_ms(lambda: scipy.fft.irfft2(scipy.fft.rfft2(a, workers=1), s=a.shape, workers=1), repeats)
 
 
-def bench(n: int, threads: int = 1, steps: int = 60, warmup: int = 10, extra_markers: int = 0) -> dict:
+def bench(n: int, threads: int | None = None, steps: int = 60, warmup: int = 10, extra_markers: int = 0) -> dict:
+    steady_allocator()
     sim = scene(n, threads, extra_markers)
     for _ in range(warmup):  # compiles or loads the Numba cache, lets AB2 start
         sim.step()
@@ -77,7 +98,8 @@ def bench(n: int, threads: int = 1, steps: int = 60, warmup: int = 10, extra_mar
         "h": sim.grid.h,
         "d0_over_h": D0 / sim.grid.h,
         "markers": markers,
-        "threads": threads,
+        "threads": sim.threads,
+        "fft": f"fftw-{sim.fft_effort}",
         "dt": DT,
         "fft_pair_ms": fft_ms,
         "step_ms": step_ms,

@@ -9,8 +9,8 @@ QUICK (third-order upwind-biased) face values, (a, b) = (3/2, 1/2) for Adams-Bas
 (1, 0) on the first step, and L is the 5-point Laplacian whose other half is implicit (Crank-
 Nicolson, in poisson.py). QUICK instead of central differences because the cell Reynolds
 number reaches ~60 at Re = 1000 on d0/32, where central fluxes ring; its O(h^3) diffusion
-leaves second-order convergence intact. The same pass returns max|u| and max|v| so the
-blow-up check costs nothing extra.
+leaves second-order convergence intact. The kernel also returns max|u| and max|v| for the
+blow-up check.
 """
 
 from __future__ import annotations
@@ -32,51 +32,51 @@ def _quick(vel, qm, q0, q1, q2):
     return 0.75 * q1 + 0.375 * q0 - 0.125 * q2
 
 
-# The four QUICK fluxes, each named by (momentum component, flux direction) and located where
-# the MAC grid puts it: uu and vv at cell centres, uv and vu at cell corners (i h, j h).
 @njit(cache=True, inline="always")
-def _flux_uu(u, i, j, im, ip, ipp):
-    adv = 0.5 * (u[i, j] + u[ip, j])
-    return adv * _quick(adv, u[im, j], u[i, j], u[ip, j], u[ipp, j])
-
-
-@njit(cache=True, inline="always")
-def _flux_uv(u, v, i, j, im, jmm, jm, jp):
-    adv = 0.5 * (v[im, j] + v[i, j])
-    return adv * _quick(adv, u[i, jmm], u[i, jm], u[i, j], u[i, jp])
-
-
-@njit(cache=True, inline="always")
-def _flux_vv(v, i, j, jm, jp, jpp):
-    adv = 0.5 * (v[i, j] + v[i, jp])
-    return adv * _quick(adv, v[i, jm], v[i, j], v[i, jp], v[i, jpp])
-
-
-@njit(cache=True, inline="always")
-def _flux_vu(u, v, i, j, imm, im, ip, jm):
-    adv = 0.5 * (u[i, jm] + u[i, j])
-    return adv * _quick(adv, v[imm, j], v[im, j], v[i, j], v[ip, j])
+def _point(u, v, nold_u, nold_v, ru, rv, i, im, imm, ip, ipp, j, jm, jmm, jp, jpp,
+           a, b, inv_h, dt, visc, lam_u, lam_v, u_inf, v_inf):
+    """Both momentum components at MAC index (i, j); fluxes named by face (east, west, north, south)."""
+    uc = u[i, j]
+    vc = v[i, j]
+    # x-momentum at the x-face (i, j+1/2): uu fluxes at cell centres, uv fluxes at corners
+    adv = 0.5 * (uc + u[ip, j])
+    f_e = adv * _quick(adv, u[im, j], uc, u[ip, j], u[ipp, j])
+    adv = 0.5 * (u[im, j] + uc)
+    f_w = adv * _quick(adv, u[imm, j], u[im, j], uc, u[ip, j])
+    adv = 0.5 * (v[im, jp] + v[i, jp])
+    f_n = adv * _quick(adv, u[i, jm], uc, u[i, jp], u[i, jpp])
+    adv = 0.5 * (v[im, j] + vc)
+    f_s = adv * _quick(adv, u[i, jmm], u[i, jm], uc, u[i, jp])
+    n_x = (f_e - f_w + f_n - f_s) * inv_h
+    lap = u[ip, j] + u[im, j] + u[i, jp] + u[i, jm] - 4.0 * uc
+    ru[i, j] = uc + dt * (-(a * n_x - b * nold_u[i, j]) + visc * lap + lam_u * (u_inf - uc))
+    nold_u[i, j] = n_x
+    # y-momentum at the y-face (i+1/2, j): vv fluxes at cell centres, vu fluxes at corners
+    adv = 0.5 * (vc + v[i, jp])
+    g_n = adv * _quick(adv, v[i, jm], vc, v[i, jp], v[i, jpp])
+    adv = 0.5 * (v[i, jm] + vc)
+    g_s = adv * _quick(adv, v[i, jmm], v[i, jm], vc, v[i, jp])
+    adv = 0.5 * (u[ip, jm] + u[ip, j])
+    g_e = adv * _quick(adv, v[im, j], vc, v[ip, j], v[ipp, j])
+    adv = 0.5 * (u[i, jm] + uc)
+    g_w = adv * _quick(adv, v[imm, j], v[im, j], vc, v[ip, j])
+    n_y = (g_e - g_w + g_n - g_s) * inv_h
+    lap = v[ip, j] + v[im, j] + v[i, jp] + v[i, jm] - 4.0 * vc
+    rv[i, j] = vc + dt * (-(a * n_y - b * nold_v[i, j]) + visc * lap + lam_v * (v_inf - vc))
+    nold_v[i, j] = n_y
 
 
 @njit(cache=True)
 def momentum_rhs(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe_v, u_inf, v_inf, ru, rv):
     """Fill ru, rv with the explicit right-hand side; overwrite nold_* with N^n. Returns (max|u|, max|v|).
 
-    Each flux is evaluated once: the west faces reuse the previous row's east faces and the
-    south faces the previous point's north faces, which halves the work of the naive stencil.
+    The two columns at each end of a row wrap periodically; the interior runs on plain
+    indices, which the compiler schedules far better than masked ones.
     """
     n = u.shape[0]
     mask = n - 1  # n is a power of two, so & replaces the modulo in periodic indexing
     inv_h = 1.0 / h
     visc = 0.5 * nu / (h * h)
-    umax = 0.0
-    vmax = 0.0
-    west_uu = np.empty(n)
-    west_vu = np.empty(n)
-    for j in range(n):
-        jm = (j - 1) & mask
-        west_uu[j] = _flux_uu(u, n - 1, j, n - 2, 0, 1)
-        west_vu[j] = _flux_vu(u, v, 0, j, n - 2, n - 1, 1, jm)
     for i in range(n):
         im = (i - 1) & mask
         imm = (i - 2) & mask
@@ -84,43 +84,24 @@ def momentum_rhs(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe_v, u_in
         ipp = (i + 2) & mask
         lam_u = fringe_u[i]
         lam_v = fringe_v[i]
-        south_uv = _flux_uv(u, v, i, 0, im, n - 2, n - 1, 1)
-        south_vv = _flux_vv(v, i, n - 1, n - 2, 0, 1)
-        for j in range(n):
-            jm = (j - 1) & mask
-            jp = (j + 1) & mask
-            jpp = (j + 2) & mask
-            uc = u[i, j]
-            vc = v[i, j]
+        for j in (0, 1, n - 2, n - 1):
+            _point(u, v, nold_u, nold_v, ru, rv, i, im, imm, ip, ipp, j, (j - 1) & mask, (j - 2) & mask,
+                   (j + 1) & mask, (j + 2) & mask, a, b, inv_h, dt, visc, lam_u, lam_v, u_inf, v_inf)
+        for j in range(2, n - 2):
+            _point(u, v, nold_u, nold_v, ru, rv, i, im, imm, ip, ipp, j, j - 1, j - 2, j + 1, j + 2,
+                   a, b, inv_h, dt, visc, lam_u, lam_v, u_inf, v_inf)
+    return _abs_max(u), _abs_max(v)
 
-            # x-momentum at the x-face (i, j+1/2)
-            f_e = _flux_uu(u, i, j, im, ip, ipp)
-            f_n = _flux_uv(u, v, i, jp, im, jm, j, jpp)
-            nu_x = (f_e - west_uu[j] + f_n - south_uv) * inv_h
-            west_uu[j] = f_e
-            south_uv = f_n
-            lap = u[ip, j] + u[im, j] + u[i, jp] + u[i, jm] - 4.0 * uc
-            ru[i, j] = uc + dt * (-(a * nu_x - b * nold_u[i, j]) + visc * lap + lam_u * (u_inf - uc))
-            nold_u[i, j] = nu_x
 
-            # y-momentum at the y-face (i+1/2, j)
-            g_n = _flux_vv(v, i, j, jm, jp, jpp)
-            g_e = _flux_vu(u, v, ip, j, im, i, ipp, jm)
-            nu_y = (g_e - west_vu[j] + g_n - south_vv) * inv_h
-            west_vu[j] = g_e
-            south_vv = g_n
-            lap = v[ip, j] + v[im, j] + v[i, jp] + v[i, jm] - 4.0 * vc
-            rv[i, j] = vc + dt * (-(a * nu_y - b * nold_v[i, j]) + visc * lap + lam_v * (v_inf - vc))
-            nold_v[i, j] = nu_y
-
-            # NaN-propagating maxima: a NaN makes the comparison true once and then sticks
-            au = abs(uc)
-            if au > umax or au != au:
-                umax = au
-            av = abs(vc)
-            if av > vmax or av != av:
-                vmax = av
-    return umax, vmax
+@njit(cache=True)
+def _abs_max(f):
+    """max |f|, NaN if any entry is NaN (a NaN makes the comparison true once and then sticks)."""
+    m = 0.0
+    for x in f.ravel():
+        ax = abs(x)
+        if ax > m or ax != ax:
+            m = ax
+    return m
 
 
 @dataclass(frozen=True)

@@ -21,6 +21,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from . import plans
 from .delta import interpolate, spread
 from .errors import BlowUpError, SolverInputError
 from .flow import Fringe, momentum_rhs
@@ -30,6 +31,16 @@ from .rigid import RigidBoundary
 from .structure import ElasticBody, Loads
 
 CHECKPOINT_VERSION = 1
+
+
+def default_threads() -> int:
+    """FFTW threads for a lone run: the cores this process may use, at most 4 (FFTs of these
+    sizes gain little beyond). Process pools should pass threads=1 per worker."""
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        cores = os.cpu_count() or 1
+    return max(1, min(4, cores))
 
 
 @dataclass(frozen=True)
@@ -57,8 +68,10 @@ class Simulation:
         bodies: Sequence[ElasticBody] = (),
         rigids: Sequence[RigidBoundary] = (),
         fringe: Fringe | None = None,
-        threads: int = 1,
+        threads: int | None = None,
         cfl_limit: float = 1.0,
+        fft_effort: str = "measure",
+        _wisdom: tuple[bytes, ...] | None = None,
     ) -> None:
         if not (np.isfinite(dt) and dt > 0):
             raise SolverInputError(f"dt: must be positive, got {dt!r}")
@@ -71,7 +84,10 @@ class Simulation:
         for s in self.structures:
             grid.check_inside(s.points, f"{type(s).__name__} '{s.name}'")
         self.fringe = fringe
-        self.threads = int(threads)
+        self.threads = default_threads() if threads is None else int(threads)
+        if self.threads < 1:
+            raise SolverInputError(f"threads: must be >= 1, got {threads}")
+        self.fft_effort = fft_effort
         self.cfl_limit = float(cfl_limit)
         n = grid.n
         if fringe is None:
@@ -81,7 +97,10 @@ class Simulation:
         else:
             self._fringe_u, self._fringe_v = fringe.profiles(grid, self.dt)
             self._free_stream = (float(fringe.velocity[0]), float(fringe.velocity[1]))
-        self._projector = Projector(grid, fluid.nu, self.dt, threads=self.threads)
+        try:
+            self._projector = Projector(grid, fluid.nu, self.dt, self.threads, fft_effort, _wisdom)
+        except ValueError as e:
+            raise SolverInputError(str(e)) from None
         self._current = 0
         self.nold_u = np.zeros((n, n))
         self.nold_v = np.zeros((n, n))
@@ -199,6 +218,7 @@ class Simulation:
             "grid": np.array([self.grid.n, self.grid.length]),
             "fluid": np.array([self.fluid.rho, self.fluid.mu]),
             "dt": np.array(self.dt), "threads": np.array(self.threads), "cfl_limit": np.array(self.cfl_limit),
+            "fft_effort": np.array(self.fft_effort), "fftw_wisdom": plans.pack(self._projector.wisdom),
             "step_index": np.array(self.step_index),
             "u": self.u, "v": self.v, "nold_u": self.nold_u, "nold_v": self.nold_v,
         }
@@ -255,8 +275,9 @@ class Simulation:
             rigids.append(RigidBoundary(str(z[f"rigid{k}.name"]), z[f"rigid{k}.points"],
                                         tuple(float(c) for c in z[f"rigid{k}.velocity"]), z[f"rigid{k}.slip"]))
             k += 1
-        sim = cls(grid, fluid, float(z["dt"]), bodies, rigids, fringe,
-                  threads=int(z["threads"]), cfl_limit=float(z["cfl_limit"]))
+        sim = cls(grid, fluid, float(z["dt"]), bodies, rigids, fringe, threads=int(z["threads"]),
+                  cfl_limit=float(z["cfl_limit"]), fft_effort=str(z["fft_effort"]),
+                  _wisdom=plans.unpack(z["fftw_wisdom"]))
         sim.set_velocity(z["u"], z["v"], project=False)
         sim.nold_u[:] = z["nold_u"]
         sim.nold_v[:] = z["nold_v"]

@@ -1,0 +1,76 @@
+import numpy as np
+import pytest
+
+from jellymission.geometry import World, circle, wall
+from jellymission.occlusion import hidden
+from jellymission.sensing import SeenMap, Sensor, SensingConfig
+
+DOMAIN = (0.0, 0.0, 1.6, 1.6)
+EYE = np.array([0.5, 0.8])
+
+
+def seen_of(world, eye=EYE, config=SensingConfig()):
+    sensor = Sensor(world, config)
+    seen = SeenMap(sensor)
+    seen.add(sensor.look(eye))
+    return sensor, seen
+
+
+def test_point_behind_a_wall_is_hidden():
+    target = circle((0.75, 0.8), 0.03)
+    world = World(domain=DOMAIN, obstacles=[target], walls=[wall((0.62, 0.6), (0.62, 1.0))])
+    sensor, seen = seen_of(world)
+    on_target = sensor.markers.line == 0
+    assert not seen.seen[on_target].any()
+    # The wall itself is seen, and only its face: a wall marker is never hidden by the wall's own edges.
+    assert seen.seen[sensor.markers.line == 1].all()
+
+
+def test_point_seen_through_a_gap():
+    target = circle((0.75, 0.8), 0.03)
+    gap = [wall((0.62, 0.6), (0.62, 0.77)), wall((0.62, 0.83), (0.62, 1.0))]
+    world = World(domain=DOMAIN, obstacles=[target], walls=gap)
+    sensor, seen = seen_of(world)
+    on_target = sensor.markers.line == 0
+    facing = on_target & (sensor.markers.points[:, 0] < 0.75)
+    assert seen.seen[on_target].any()
+    # Through a 0.06 slot at 0.12 from the eye only the part of the front face inside the slot's cone shows.
+    slope = np.abs(sensor.markers.points[:, 1] - EYE[1]) / (sensor.markers.points[:, 0] - EYE[0])
+    assert not seen.seen[on_target & (slope > 0.03 / 0.12 + 1e-9)].any()
+    assert seen.seen[facing & (slope < 0.1)].all()
+
+
+def test_far_side_of_a_circle_is_hidden_by_its_near_side():
+    # Seen from distance d, a circle of radius r shows the arc of half-angle arccos(r / d).
+    r, d = 0.1, 0.3
+    world = World(domain=DOMAIN, obstacles=[circle((EYE[0] + d, EYE[1]), r)])
+    _, seen = seen_of(world, config=SensingConfig(marker_spacing=0.001))
+    assert seen.coverage == pytest.approx(np.arccos(r / d) / np.pi, abs=0.01)
+
+
+def test_range_limits_sight():
+    world = World(domain=DOMAIN, obstacles=[circle((1.2, 0.8), 0.05)])
+    _, far = seen_of(world)  # 0.65 away, beyond R = 0.4
+    assert far.coverage == 0.0
+    _, near = seen_of(world, config=SensingConfig(radius=0.8))
+    assert near.coverage > 0.3
+
+
+def test_running_map_accumulates_and_completes():
+    world = World(domain=DOMAIN, obstacles=[circle((0.8, 0.8), 0.1)])
+    sensor = Sensor(world)
+    seen = SeenMap(sensor)
+    coverage = []
+    for angle in np.linspace(0, 2 * np.pi, 9)[:-1]:
+        fresh = seen.add(sensor.look(np.array([0.8, 0.8]) + 0.3 * np.array([np.cos(angle), np.sin(angle)])))
+        assert not np.isin(fresh, np.flatnonzero(~seen.seen)).any()
+        coverage.append(seen.coverage)
+    assert np.all(np.diff(coverage) >= 0) and seen.complete and coverage[-1] == pytest.approx(1.0)
+
+
+def test_hidden_kernel_on_a_crossing():
+    segments = np.array([[[1.0, -1.0], [1.0, 1.0]]])
+    targets = np.array([[2.0, 0.0], [0.5, 0.0], [2.0, 3.0]])
+    assert hidden(np.zeros(2), targets, segments).tolist() == [True, False, False]
+    # A target on the segment itself is not hidden by it.
+    assert hidden(np.zeros(2), np.array([[1.0, 0.0]]), segments).tolist() == [False]
