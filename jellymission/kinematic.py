@@ -32,8 +32,8 @@ class KinematicConfig(BaseModel):
 class KinematicSwimmer:
     """Heading turns towards the pilot at a bounded rate; speed falls with the cosine of the heading
     error (zero when the pilot is behind), so that the swimmer turns on the spot like the real one
-    drifting. A move that would cross a wall or bring the centre within the body radius of one (unless
-    it moves away) slides along one axis or is refused, and is counted in `refused`."""
+    drifting. A move that would cross a wall (counted in `crossings`) or bring the centre within the body
+    radius of one without moving away (counted in `contacts`) slides along one axis or is refused."""
 
     def __init__(self, world: World, position, heading: float = np.pi / 2,
                  config: KinematicConfig = KinematicConfig()):
@@ -42,7 +42,8 @@ class KinematicSwimmer:
         self.position = world.check_position(position, "start").copy()
         self.heading = float(heading)
         self.time = 0.0
-        self.refused = 0  # sub-steps whose move would have touched or crossed a wall
+        self.crossings = 0  # sub-steps whose straight move would have touched or crossed a wall
+        self.contacts = 0  # sub-steps refused because the body would have pressed into a wall
         self.track = [self.position.copy()]
 
     def advance(self, pilot: np.ndarray) -> None:
@@ -66,22 +67,28 @@ class KinematicSwimmer:
         if not step.any():
             return
         here = self.position
-        if self._allowed(here, here + step):
+        verdict = self._verdict(here, here + step)
+        if verdict == "free":
             self.position = here + step
             return
-        self.refused += 1
+        if verdict == "crossing":
+            self.crossings += 1
+        else:
+            self.contacts += 1
         for axis in np.argsort(-np.abs(step)):
             slide = np.zeros(2)
             slide[axis] = step[axis]
-            if slide.any() and self._allowed(here, here + slide):
+            if slide.any() and self._verdict(here, here + slide) == "free":
                 self.position = here + slide
                 return
 
-    def _allowed(self, here: np.ndarray, there: np.ndarray) -> bool:
+    def _verdict(self, here: np.ndarray, there: np.ndarray) -> str:
         if self.world.crosses(here, there):
-            return False
+            return "crossing"
         gap = self.world.wall_distance(there)
-        return gap >= self.config.body_radius or gap > self.world.wall_distance(here)
+        if gap >= self.config.body_radius or gap > self.world.wall_distance(here):
+            return "free"
+        return "contact"
 
 
 def _wrap(angle: float) -> float:

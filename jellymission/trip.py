@@ -20,7 +20,8 @@ class TripResult:
     explored_at_T: float | None  # time the boundary was fully seen, in periods
     path_length_d0: float
     coverage: float
-    refused: int  # swimmer moves that would have touched or crossed a wall
+    crossings: int  # swimmer moves refused because they would have touched or crossed a wall
+    contacts: int  # swimmer moves refused because the body would have pressed into a wall
     min_wall_distance_d0: float
     exhausted: bool  # exploration stopped because no reachable frontier was left
     track: np.ndarray = field(repr=False)  # (s, 2) positions, every sub-step
@@ -65,7 +66,8 @@ def kinematic_trip(
         explored_at_T=explored_at,
         path_length_d0=float(np.sum(np.hypot(steps[:, 0], steps[:, 1])) / D0),
         coverage=navigator.seen.coverage,
-        refused=body.refused,
+        crossings=body.crossings,
+        contacts=body.contacts,
         min_wall_distance_d0=nearest / D0,
         exhausted=navigator.exhausted,
         track=track,

@@ -1,5 +1,6 @@
 import numpy as np
 import pytest
+import shapely
 
 from jellymission.geometry import World, circle, wall
 from jellymission.occlusion import hidden
@@ -43,7 +44,8 @@ def test_point_seen_through_a_gap():
 def test_far_side_of_a_circle_is_hidden_by_its_near_side():
     # Seen from distance d, a circle of radius r shows the arc of half-angle arccos(r / d).
     r, d = 0.1, 0.3
-    world = World(domain=DOMAIN, obstacles=[circle((EYE[0] + d, EYE[1]), r)])
+    fine = shapely.Point(EYE[0] + d, EYE[1]).buffer(r, quad_segs=256)  # polygon edges widen the arc
+    world = World(domain=DOMAIN, obstacles=[fine])
     _, seen = seen_of(world, config=SensingConfig(marker_spacing=0.001))
     assert seen.coverage == pytest.approx(np.arccos(r / d) / np.pi, abs=0.01)
 

@@ -21,7 +21,13 @@ class Shape:
     role: str | None  # None: the file did not say; the caller decides
 
 
-def read_shapes(path: str | Path) -> list[Shape]:
+@dataclass(frozen=True)
+class Drawing:
+    shapes: list[Shape]
+    bbox: tuple[float, float, float, float] | None  # GeoJSON's top-level "bbox", taken as the domain
+
+
+def read_shapes(path: str | Path) -> Drawing:
     """Every shape in a GeoJSON (FeatureCollection, Feature or bare geometry) or WKT file."""
     path = Path(path)
     source = str(path)
@@ -38,10 +44,10 @@ def read_shapes(path: str | Path) -> list[Shape]:
         geometry = shapely.from_wkt(stripped.strip())
     except shapely.errors.GEOSException:
         raise GeometryError(source, "neither GeoJSON nor WKT (WKT parse failed)") from None
-    return [Shape(part, None) for part in _parts(geometry)]
+    return Drawing([Shape(part, None) for part in _parts(geometry)], None)
 
 
-def _from_geojson(text: str, source: str) -> list[Shape]:
+def _from_geojson(text: str, source: str) -> Drawing:
     try:
         document = json.loads(text)
     except json.JSONDecodeError as exc:
@@ -70,7 +76,12 @@ def _from_geojson(text: str, source: str) -> list[Shape]:
                 shapely.errors.GEOSException) as exc:
             raise GeometryError(source, f"{where}: malformed GeoJSON geometry ({exc})") from None
         shapes.extend(Shape(part, role) for part in _parts(geometry))
-    return shapes
+    bbox = document.get("bbox")
+    if bbox is not None:
+        if not (isinstance(bbox, list) and len(bbox) == 4 and all(isinstance(v, (int, float)) for v in bbox)):
+            raise GeometryError(source, f"bbox must be [xmin, ymin, xmax, ymax], got {bbox!r}")
+        bbox = tuple(float(v) for v in bbox)
+    return Drawing(shapes, bbox)
 
 
 def _parts(geometry: BaseGeometry) -> list[BaseGeometry]:

@@ -49,8 +49,8 @@ def as_polygon(shape: BaseGeometry | Sequence[Sequence[float]], source: str) -> 
         if points.ndim != 2 or points.shape[1] != 2 or len(points) < 3:
             raise GeometryError(source, f"a point list must be (n >= 3, 2), got shape {points.shape}")
         polygon = Polygon(points)
-    if polygon.is_empty or polygon.area <= 0.0:
-        raise GeometryError(source, "polygon has no area")
     if not shapely.is_valid(polygon):
         raise GeometryError(source, f"invalid polygon: {shapely.is_valid_reason(polygon)}")
+    if polygon.is_empty or polygon.area <= 0.0:
+        raise GeometryError(source, "polygon has no area")
     return polygon

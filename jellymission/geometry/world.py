@@ -55,15 +55,16 @@ class World:
         self.min_passage = float(min_passage)
         self._check_inside()
         self._check_overlaps()
-        if self.cave is not None and not passage.usable(self.free, self.min_passage):
-            width = passage.narrowest_width(self.free)
-            raise GeometryError(
-                source,
-                f"passage narrower than the swimmer can use: narrowest width {width:.4g} "
-                f"({width / D0:.3g} d0) < {self.min_passage:.4g} ({self.min_passage / D0:.3g} d0)",
-            )
         self.start = None if start is None else self.check_position(start, "start")
         self.target = None if target is None else self.check_position(target, "target")
+        where = [p for p in (self.start,) if p is not None]
+        if self.cave is not None and not passage.usable(self.free, self.min_passage, where):
+            width = passage.narrowest_width(self.free, where)
+            raise GeometryError(
+                source,
+                f"passage narrower than the swimmer can use: narrowest width {width:.3g} "
+                f"({width / D0:.3g} d0) < {self.min_passage:.4g} ({self.min_passage / D0:.3g} d0)",
+            )
 
     @classmethod
     def from_file(
@@ -76,11 +77,12 @@ class World:
         """A world from a GeoJSON/WKT file; unlabelled polygons are the cave unless `obstacles_file`.
 
         Roles come from each feature's `properties.role`: cave, obstacle, wall, start, target.
-        Without a domain the cave's bounds plus a margin of R = 4 d0 are used.
+        The domain is, in order: the argument, the GeoJSON `bbox`, the shapes' bounds plus R = 4 d0.
         """
         source = str(path)
+        drawing = read_shapes(path)
         found: dict[str, list[BaseGeometry]] = {role: [] for role in ("cave", "obstacle", "wall", "start", "target")}
-        for shape in read_shapes(path):
+        for shape in drawing.shapes:
             role = shape.role
             if role is None:
                 if isinstance(shape.geometry, Point):
@@ -101,12 +103,17 @@ class World:
         if cave is None and not found["obstacle"] and not found["wall"]:
             raise GeometryError(source, "no cave, obstacle or wall in the file")
         if domain is None:
+            domain = drawing.bbox
+        if domain is None:
             extent = shapely.GeometryCollection(found["cave"] + found["obstacle"] + found["wall"])
             xmin, ymin, xmax, ymax = extent.bounds
             margin = 4 * D0
             domain = (xmin - margin, ymin - margin, xmax + margin, ymax + margin)
-        start = kwargs.pop("start", None) or (found["start"][0].coords[0] if found["start"] else None)
-        target = kwargs.pop("target", None) or (found["target"][0].coords[0] if found["target"] else None)
+        start, target = kwargs.pop("start", None), kwargs.pop("target", None)
+        if start is None and found["start"]:
+            start = found["start"][0].coords[0]
+        if target is None and found["target"]:
+            target = found["target"][0].coords[0]
         return cls(domain=domain, cave=cave, obstacles=found["obstacle"], walls=found["wall"],
                    start=start, target=target, source=source, **kwargs)
 
@@ -187,6 +194,8 @@ class World:
             if obstacle.covers(where):
                 raise GeometryError(self.source, f"{label} is inside obstacle {i}")
         if self.cave is not None and not self.cave.contains(where):
+            if Polygon(self.cave.exterior).contains(where):
+                raise GeometryError(self.source, f"{label} is inside a pillar (a hole of the cave)")
             raise GeometryError(self.source, f"{label} is outside the cave")
         gap = self.wall_distance(xy)
         if gap < BELL_RADIUS:

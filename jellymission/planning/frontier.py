@@ -32,7 +32,7 @@ class FrontierConfig(BaseModel):
         "observed before the wall points beside it are within R",
     )
     patience: int = Field(
-        40, gt=0, description="decisions (10 periods, a U-turn) a goal may be chased without getting closer"
+        80, gt=0, description="decisions (20 periods, two U-turns) a goal may be chased without getting closer"
     )
 
 

@@ -1,0 +1,93 @@
+import numpy as np
+import pytest
+import shapely
+
+from jellymission.geometry import World, circle, random_obstacles
+from jellymission.kinematic import KinematicSwimmer
+from jellymission.planning import CostConfig, Maze, MazeConfig, Navigator, astar, penalty, pilot
+from jellymission.planning.frontier import frontier_cells
+from jellymission.trip import kinematic_trip
+
+D0 = 0.1
+FIELD = (0.0, 0.0, 3.2, 3.2)
+START, TARGET = (0.3, 0.3), (2.9, 2.9)
+
+
+def blank(n=16):
+    return Maze((0.0, 0.0, n * 0.05, n * 0.05), MazeConfig(cell=0.05))
+
+
+def cell(maze, row, col):
+    return row * maze.nx + col
+
+
+def test_astar_goes_through_the_gap_and_never_enters_blocked_cells():
+    maze = blank()
+    wall_cells = [cell(maze, r, 8) for r in range(16) if r != 12]
+    maze.blocked[wall_cells] = True
+    passable = maze.passable(unknown_free=True)
+    path = astar(maze, cell(maze, 2, 2), cell(maze, 2, 14), passable, penalty(maze, CostConfig()))
+    assert path is not None and cell(maze, 12, 8) in path
+    assert not maze.blocked[path].any()
+
+
+def test_astar_does_not_squeeze_between_diagonal_blocked_cells():
+    maze = blank()
+    # A staircase wall: every step is only diagonally connected, so the wall has diagonal gaps.
+    maze.blocked[[cell(maze, r, r) for r in range(16)]] = True
+    passable = maze.passable(unknown_free=True)
+    assert astar(maze, cell(maze, 12, 2), cell(maze, 2, 12), passable, penalty(maze, CostConfig())) is None
+
+
+def test_pilot_is_the_target_when_close_and_visible_else_on_the_path_near_r():
+    maze = blank(32)
+    passable = maze.passable(unknown_free=True)
+    eye = np.array([0.125, 0.125])
+    path = maze.centres[[cell(maze, 2, c) for c in range(2, 30)]]
+    no_walls = np.zeros((0, 2, 2))
+    near_target = np.array([0.3, 0.2])
+    assert np.array_equal(pilot(maze, passable, eye, path, 0.4, no_walls, near_target), near_target)
+    aim = pilot(maze, passable, eye, path, 0.4, no_walls, path[-1])
+    assert np.hypot(*(aim - eye)) == pytest.approx(0.4, abs=0.05)
+    # A seen wall between the swimmer and the target: the pilot stays on the swimmer's side.
+    walls = np.array([[[0.2, 0.0], [0.2, 0.4]]])
+    aim = pilot(maze, passable, eye, path, 0.4, walls, near_target)
+    assert aim[0] < 0.2
+
+
+def test_frontier_is_observed_free_space_next_to_unknown():
+    maze = blank()
+    maze.observed[[cell(maze, r, c) for r in range(4, 8) for c in range(4, 8)]] = True
+    maze.blocked[[cell(maze, 4, c) for c in range(4, 8)]] = True
+    front = frontier_cells(maze).reshape(maze.ny, maze.nx)
+    assert front[5:8, 4].all() and front[7, 4:8].all() and not front[6, 6] and not front[4].any()
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_random_field_reaches_target_without_entering_blocked_cells(seed):
+    obstacles = random_obstacles(seed, FIELD, 25, keep_clear=[START, TARGET], min_gap=0.1)
+    world = World(domain=FIELD, obstacles=obstacles, start=START, target=TARGET)
+    navigator = Navigator(world, START, TARGET)
+    body = KinematicSwimmer(world, START, heading=0.0)
+    decision = navigator.decide(body.position)
+    for _ in range(2000):
+        if decision.pilot is None:
+            break
+        cells = navigator.maze.index(decision.path[1:-1])
+        assert not navigator.maze.blocked[cells].any()
+        body.advance(decision.pilot)
+        decision = navigator.decide(body.position)
+    assert decision.mode == "arrived"
+    assert np.hypot(*(body.position - TARGET)) <= D0
+    assert body.crossings == 0
+    boundary = shapely.MultiLineString(list(world.boundary_lines))
+    assert not shapely.LineString(body.track).intersects(boundary)
+
+
+def test_enclosed_target_is_reported_unreachable():
+    # A ring of rock around the target: the swimmer goes round it until the seen ring closes.
+    ring = circle((1.6, 1.6), 0.5).difference(circle((1.6, 1.6), 0.3))
+    world = World(domain=FIELD, obstacles=[ring])
+    result = kinematic_trip(world, START, (1.6, 1.6), heading=0.0, max_periods=300)
+    assert result.mode == "unreachable" and not result.reached
+    assert result.t_over_T < 300
