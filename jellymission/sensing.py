@@ -36,37 +36,33 @@ class Sensor:
         self.config = config
         self.markers = world.markers(config.marker_spacing)
         self.segments = self.markers.segments
-        n = len(self.markers.points)
-        own = np.full((n, 2), -1, dtype=np.int64)
-        edges = self.markers.edges
-        # Each marker starts at most one edge and ends at most one.
-        own[edges[:, 0], 0] = np.arange(len(edges))
-        own[edges[:, 1], 1] = np.arange(len(edges))
-        self._own = own
+        outline = self.markers.outline
+        self._start, self._direction = outline[:, 0, :], outline[:, 1, :] - outline[:, 0, :]
 
     def look(self, eye: np.ndarray, probes: np.ndarray | None = None) -> Sighting:
         eye = np.asarray(eye, dtype=float)
         radius = self.config.radius
         points = self.markers.points
-        d2 = np.sum((points - eye) ** 2, axis=1)
-        candidates = np.flatnonzero(d2 <= radius * radius)
-        # An edge can cut a sight line only inside the range disc, so one end lies within R + spacing.
-        reach = (radius + self.config.marker_spacing) ** 2
-        near = d2 <= reach
-        edges = self.markers.edges
-        chosen = np.flatnonzero(near[edges[:, 0]] | near[edges[:, 1]])
-        local = np.full(len(edges) + 1, -1, dtype=np.int64)  # slot -1 keeps "no edge" as -1
+        candidates = np.flatnonzero(np.sum((points - eye) ** 2, axis=1) <= radius * radius)
+        # Occluders are the exact outline pieces (few) rather than the marker polyline (many); only
+        # pieces that come within R of the eye can cut a sight line.
+        relative = eye - self._start
+        length2 = np.maximum(np.sum(self._direction**2, axis=1), 1e-300)
+        t = np.clip(np.sum(relative * self._direction, axis=1) / length2, 0.0, 1.0)
+        gap2 = np.sum((relative - t[:, None] * self._direction) ** 2, axis=1)
+        chosen = np.flatnonzero(gap2 <= radius * radius)
+        local = np.full(len(self.markers.outline) + 1, -1, dtype=np.int64)  # slot -1 keeps "none" as -1
         local[chosen] = np.arange(len(chosen))
-        segments = self.segments[chosen]
-        own = local[self._own[candidates]]
-        seen = candidates[~hidden(eye, points[candidates], segments, own)]
+        occluders = self.markers.outline[chosen]
+        own = local[self.markers.own[candidates]]
+        seen = candidates[~hidden(eye, points[candidates], occluders, own)]
         if probes is None:
             visible = np.zeros(0, dtype=bool)
         else:
             probes = np.asarray(probes, dtype=float)
             visible = np.sum((probes - eye) ** 2, axis=1) <= radius * radius
             inside = np.flatnonzero(visible)
-            visible[inside] = ~hidden(eye, probes[inside], segments)
+            visible[inside] = ~hidden(eye, probes[inside], occluders)
         return Sighting(seen, visible)
 
 

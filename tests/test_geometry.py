@@ -120,3 +120,19 @@ def test_random_fields_and_caves_are_seeded():
     assert all(o.distance(shapely.Point(0.3, 0.3)) >= 0.2 for o in first)
     assert random_cave(3).polygon.equals(random_cave(3).polygon)
     assert not random_cave(3).polygon.equals(random_cave(4).polygon)
+
+
+def test_each_marker_lies_on_its_own_outline_pieces():
+    world = World(domain=(0, 0, 1.6, 1.6), cave=CAVE, obstacles=[circle((0.8, 0.8), 0.1)])
+    markers = world.markers(0.01)
+    first = markers.outline[markers.own[:, 0]]
+    assert _distance_to_pieces(markers.points, first).max() < 1e-12
+    second = markers.own[:, 1] >= 0
+    assert second.sum() >= 4  # the cave's corners are markers on two pieces
+    assert _distance_to_pieces(markers.points[second], markers.outline[markers.own[second, 1]]).max() < 1e-12
+
+
+def _distance_to_pieces(points, pieces):
+    start, direction = pieces[:, 0], pieces[:, 1] - pieces[:, 0]
+    t = np.clip(np.sum((points - start) * direction, axis=1) / np.sum(direction**2, axis=1), 0, 1)
+    return np.hypot(*(points - start - t[:, None] * direction).T)

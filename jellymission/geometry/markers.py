@@ -17,6 +17,8 @@ class Markers:
     edges: np.ndarray  # (k, 2) int64 marker indices of consecutive markers on one line
     line: np.ndarray  # (n,) int64 index of the boundary line each marker belongs to
     spacing: float
+    outline: np.ndarray  # (e, 2, 2) the exact straight pieces of every boundary line
+    own: np.ndarray  # (n, 2) int64 outline pieces each marker lies on (two at a vertex, else -1 second)
 
     @property
     def segments(self) -> np.ndarray:
@@ -31,7 +33,8 @@ def sample(lines: Sequence[BaseGeometry], spacing: float) -> Markers:
     geoms = np.asarray(lines, dtype=object)
     if geoms.size == 0:
         empty = np.zeros(0, dtype=np.int64)
-        return Markers(np.zeros((0, 2)), np.zeros(0), np.zeros((0, 2), np.int64), empty, spacing)
+        return Markers(np.zeros((0, 2)), np.zeros(0), np.zeros((0, 2), np.int64), empty, spacing,
+                       np.zeros((0, 2, 2)), np.zeros((0, 2), np.int64))
     length = shapely.length(geoms)
     closed = shapely.is_closed(geoms)
     # A closed line needs three markers to stay a ring; an open one needs its two ends.
@@ -53,4 +56,36 @@ def sample(lines: Sequence[BaseGeometry], spacing: float) -> Markers:
     following[last] = np.where(closed, starts, -1)
     keep = following >= 0
     edges = np.stack([np.arange(total)[keep], following[keep]], axis=1)
-    return Markers(points, weights, edges, line, float(spacing))
+    outline, own = _outline(geoms, line, local * step[line], closed)
+    return Markers(points, weights, edges, line, float(spacing), outline, own)
+
+
+def _outline(geoms: np.ndarray, line: np.ndarray, along: np.ndarray, closed: np.ndarray):
+    """The straight pieces of every line, and for each marker (at distance `along` on its line) the
+    pieces it lies on, so that occlusion tests can ignore a marker's own surface."""
+    pieces, own = [], np.full((len(line), 2), -1, dtype=np.int64)
+    offset = 0
+    for number, geom in enumerate(geoms):
+        xy = shapely.get_coordinates(geom)
+        count = len(xy) - 1
+        pieces.append(np.stack([xy[:-1], xy[1:]], axis=1))
+        cumulative = np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(xy, axis=0).T))))
+        mine = np.flatnonzero(line == number)
+        where = along[mine]
+        piece = np.clip(np.searchsorted(cumulative, where, side="right") - 1, 0, count - 1)
+        # Within rounding of a vertex the marker also lies on the neighbouring piece.
+        tolerance = 1e-9 * max(cumulative[-1], 1.0)
+        before = np.abs(where - cumulative[piece]) <= tolerance
+        after = np.abs(where - cumulative[piece + 1]) <= tolerance
+        second = np.full(len(mine), -1, dtype=np.int64)
+        second[before] = piece[before] - 1
+        second[after] = piece[after] + 1
+        if closed[number]:
+            second[(second == -1) & before] = count - 1
+            second[second == count] = 0
+        else:
+            second[(second < 0) | (second >= count)] = -1
+        own[mine, 0] = offset + piece
+        own[mine, 1] = np.where(second >= 0, offset + second, -1)
+        offset += count
+    return np.concatenate(pieces), own

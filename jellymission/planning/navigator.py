@@ -75,8 +75,14 @@ class Navigator:
         self.maze.observe(self.maze.index(position)[None])
 
     def decide(self, position: np.ndarray) -> Decision:
+        """One decision: sense from `position`, then replan."""
         position = np.asarray(position, dtype=float)
         self.sense(position)
+        return self.plan(position)
+
+    def plan(self, position: np.ndarray) -> Decision:
+        """Goal, A* path and pilot from what has been seen so far."""
+        position = np.asarray(position, dtype=float)
         if self.mode == "explore" and self.seen.complete:
             self.mode = "home"
         here = int(self.maze.index(position))
