@@ -19,7 +19,7 @@ class SensingConfig(BaseModel):
     marker_spacing: float = Field(
         D0 / 20, gt=0,
         description="spacing of the boundary points the swimmer can see; a tenth of a maze cell, so that "
-        "a wall never passes through a cell without leaving a point in it",
+        "a wall seldom crosses a cell without leaving a point in it (only across a corner tip)",
     )
 
 
