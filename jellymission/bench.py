@@ -54,7 +54,7 @@ def _median_ms(fn, repeats: int) -> float:
     return float(np.median(times) * 1e3)
 
 
-def scene(n: int, threads: int | None = None, extra_markers: int = 0) -> Simulation:
+def scene(n: int, threads: int = 1, extra_markers: int = 0) -> Simulation:
     """The benchmark scene on an n^2 grid; `extra_markers` adds a rigid cloud for marker scaling."""
     grid = Grid(n, BOX)
     h = grid.h
@@ -84,7 +84,7 @@ def yardstick_ms(n: int, repeats: int = 50) -> float:
     return _median_ms(lambda: scipy.fft.irfft2(scipy.fft.rfft2(a, workers=1), s=a.shape, workers=1), repeats)
 
 
-def bench(n: int, threads: int | None = None, steps: int = 60, warmup: int = 10, extra_markers: int = 0) -> dict:
+def bench(n: int, threads: int = 1, steps: int = 60, warmup: int = 10, extra_markers: int = 0) -> dict:
     steady_allocator()
     sim = scene(n, threads, extra_markers)
     for _ in range(warmup):  # compiles or loads the Numba cache, lets AB2 start

@@ -27,7 +27,7 @@ def _parser() -> argparse.ArgumentParser:
 
     b = sub.add_parser("bench", help="solver throughput against the yardstick FFT pair")
     b.add_argument("--grid", type=int, default=512, help="grid points per side (power of two)")
-    b.add_argument("--threads", type=int, default=None, help="FFTW threads (default: the solver's, cores up to 4)")
+    b.add_argument("--threads", type=int, default=1, help="FFTW threads (the solver's default is 1)")
     b.add_argument("--steps", type=int, default=60, help="timed steps (the median is reported)")
     b.add_argument("--json", action="store_true", help="print one JSON object")
     b.set_defaults(func=_bench)

@@ -9,8 +9,7 @@ QUICK (third-order upwind-biased) face values, (a, b) = (3/2, 1/2) for Adams-Bas
 (1, 0) on the first step, and L is the 5-point Laplacian whose other half is implicit (Crank-
 Nicolson, in poisson.py). QUICK instead of central differences because the cell Reynolds
 number reaches ~60 at Re = 1000 on d0/32, where central fluxes ring; its O(h^3) diffusion
-leaves second-order convergence intact. The kernel also returns max|u| and max|v| for the
-blow-up check.
+leaves second-order convergence intact.
 """
 
 from __future__ import annotations
@@ -33,75 +32,69 @@ def _quick(vel, qm, q0, q1, q2):
 
 
 @njit(cache=True, inline="always")
-def _point(u, v, nold_u, nold_v, ru, rv, i, im, imm, ip, ipp, j, jm, jmm, jp, jpp,
-           a, b, inv_h, dt, visc, lam_u, lam_v, u_inf, v_inf):
-    """Both momentum components at MAC index (i, j); fluxes named by face (east, west, north, south)."""
+def _x_momentum(u, v, nold_u, ru, i, im, imm, ip, ipp, j, jm, jmm, jp, jpp, a, b, inv_h, dt, visc, lam, u_inf):
+    """x-momentum at the x-face (i, j+1/2): uu fluxes at cell centres, uv fluxes at corners."""
     uc = u[i, j]
-    vc = v[i, j]
-    # x-momentum at the x-face (i, j+1/2): uu fluxes at cell centres, uv fluxes at corners
     adv = 0.5 * (uc + u[ip, j])
     f_e = adv * _quick(adv, u[im, j], uc, u[ip, j], u[ipp, j])
     adv = 0.5 * (u[im, j] + uc)
     f_w = adv * _quick(adv, u[imm, j], u[im, j], uc, u[ip, j])
     adv = 0.5 * (v[im, jp] + v[i, jp])
     f_n = adv * _quick(adv, u[i, jm], uc, u[i, jp], u[i, jpp])
-    adv = 0.5 * (v[im, j] + vc)
+    adv = 0.5 * (v[im, j] + v[i, j])
     f_s = adv * _quick(adv, u[i, jmm], u[i, jm], uc, u[i, jp])
     n_x = (f_e - f_w + f_n - f_s) * inv_h
     lap = u[ip, j] + u[im, j] + u[i, jp] + u[i, jm] - 4.0 * uc
-    ru[i, j] = uc + dt * (-(a * n_x - b * nold_u[i, j]) + visc * lap + lam_u * (u_inf - uc))
+    ru[i, j] = uc + dt * (-(a * n_x - b * nold_u[i, j]) + visc * lap + lam * (u_inf - uc))
     nold_u[i, j] = n_x
-    # y-momentum at the y-face (i+1/2, j): vv fluxes at cell centres, vu fluxes at corners
+
+
+@njit(cache=True, inline="always")
+def _y_momentum(u, v, nold_v, rv, i, im, imm, ip, ipp, j, jm, jmm, jp, jpp, a, b, inv_h, dt, visc, lam, v_inf):
+    """y-momentum at the y-face (i+1/2, j): vv fluxes at cell centres, vu fluxes at corners."""
+    vc = v[i, j]
     adv = 0.5 * (vc + v[i, jp])
     g_n = adv * _quick(adv, v[i, jm], vc, v[i, jp], v[i, jpp])
     adv = 0.5 * (v[i, jm] + vc)
     g_s = adv * _quick(adv, v[i, jmm], v[i, jm], vc, v[i, jp])
     adv = 0.5 * (u[ip, jm] + u[ip, j])
     g_e = adv * _quick(adv, v[im, j], vc, v[ip, j], v[ipp, j])
-    adv = 0.5 * (u[i, jm] + uc)
+    adv = 0.5 * (u[i, jm] + u[i, j])
     g_w = adv * _quick(adv, v[imm, j], v[im, j], vc, v[ip, j])
     n_y = (g_e - g_w + g_n - g_s) * inv_h
     lap = v[ip, j] + v[im, j] + v[i, jp] + v[i, jm] - 4.0 * vc
-    rv[i, j] = vc + dt * (-(a * n_y - b * nold_v[i, j]) + visc * lap + lam_v * (v_inf - vc))
+    rv[i, j] = vc + dt * (-(a * n_y - b * nold_v[i, j]) + visc * lap + lam * (v_inf - vc))
     nold_v[i, j] = n_y
 
 
 @njit(cache=True)
 def momentum_rhs(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe_v, u_inf, v_inf, ru, rv):
-    """Fill ru, rv with the explicit right-hand side; overwrite nold_* with N^n. Returns (max|u|, max|v|).
+    """Fill ru, rv with the explicit right-hand side; overwrite nold_* with N^n.
 
-    The two columns at each end of a row wrap periodically; the interior runs on plain
-    indices, which the compiler schedules far better than masked ones.
+    One pass per component, and within a row the two columns at each end (which wrap
+    periodically) apart from the interior (plain indices): both halve the cost, because the
+    compiler can then keep the stencil in registers and vectorise the interior.
     """
     n = u.shape[0]
     mask = n - 1  # n is a power of two, so & replaces the modulo in periodic indexing
     inv_h = 1.0 / h
     visc = 0.5 * nu / (h * h)
     for i in range(n):
-        im = (i - 1) & mask
-        imm = (i - 2) & mask
-        ip = (i + 1) & mask
-        ipp = (i + 2) & mask
-        lam_u = fringe_u[i]
-        lam_v = fringe_v[i]
+        im, imm, ip, ipp = (i - 1) & mask, (i - 2) & mask, (i + 1) & mask, (i + 2) & mask
         for j in (0, 1, n - 2, n - 1):
-            _point(u, v, nold_u, nold_v, ru, rv, i, im, imm, ip, ipp, j, (j - 1) & mask, (j - 2) & mask,
-                   (j + 1) & mask, (j + 2) & mask, a, b, inv_h, dt, visc, lam_u, lam_v, u_inf, v_inf)
+            _x_momentum(u, v, nold_u, ru, i, im, imm, ip, ipp, j, (j - 1) & mask, (j - 2) & mask,
+                        (j + 1) & mask, (j + 2) & mask, a, b, inv_h, dt, visc, fringe_u[i], u_inf)
         for j in range(2, n - 2):
-            _point(u, v, nold_u, nold_v, ru, rv, i, im, imm, ip, ipp, j, j - 1, j - 2, j + 1, j + 2,
-                   a, b, inv_h, dt, visc, lam_u, lam_v, u_inf, v_inf)
-    return _abs_max(u), _abs_max(v)
-
-
-@njit(cache=True)
-def _abs_max(f):
-    """max |f|, NaN if any entry is NaN (a NaN makes the comparison true once and then sticks)."""
-    m = 0.0
-    for x in f.ravel():
-        ax = abs(x)
-        if ax > m or ax != ax:
-            m = ax
-    return m
+            _x_momentum(u, v, nold_u, ru, i, im, imm, ip, ipp, j, j - 1, j - 2, j + 1, j + 2,
+                        a, b, inv_h, dt, visc, fringe_u[i], u_inf)
+    for i in range(n):
+        im, imm, ip, ipp = (i - 1) & mask, (i - 2) & mask, (i + 1) & mask, (i + 2) & mask
+        for j in (0, 1, n - 2, n - 1):
+            _y_momentum(u, v, nold_v, rv, i, im, imm, ip, ipp, j, (j - 1) & mask, (j - 2) & mask,
+                        (j + 1) & mask, (j + 2) & mask, a, b, inv_h, dt, visc, fringe_v[i], v_inf)
+        for j in range(2, n - 2):
+            _y_momentum(u, v, nold_v, rv, i, im, imm, ip, ipp, j, j - 1, j - 2, j + 1, j + 2,
+                        a, b, inv_h, dt, visc, fringe_v[i], v_inf)
 
 
 @dataclass(frozen=True)

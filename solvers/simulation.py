@@ -33,16 +33,6 @@ from .structure import ElasticBody, Loads
 CHECKPOINT_VERSION = 1
 
 
-def default_threads() -> int:
-    """FFTW threads for a lone run: the cores this process may use, at most 4 (FFTs of these
-    sizes gain little beyond). Process pools should pass threads=1 per worker."""
-    try:
-        cores = len(os.sched_getaffinity(0))
-    except AttributeError:  # not on Linux
-        cores = os.cpu_count() or 1
-    return max(1, min(4, cores))
-
-
 @dataclass(frozen=True)
 class Fluid:
     rho: float
@@ -68,7 +58,7 @@ class Simulation:
         bodies: Sequence[ElasticBody] = (),
         rigids: Sequence[RigidBoundary] = (),
         fringe: Fringe | None = None,
-        threads: int | None = None,
+        threads: int = 1,
         cfl_limit: float = 1.0,
         fft_effort: str = "measure",
         _wisdom: tuple[bytes, ...] | None = None,
@@ -84,7 +74,10 @@ class Simulation:
         for s in self.structures:
             grid.check_inside(s.points, f"{type(s).__name__} '{s.name}'")
         self.fringe = fringe
-        self.threads = default_threads() if threads is None else int(threads)
+        # one FFTW thread by default: with a second thread a step is ~25% faster on an idle
+        # machine but several times slower when the cores are shared (process pools, a busy
+        # laptop), since FFTW's threads wait for each other at every transform
+        self.threads = int(threads)
         if self.threads < 1:
             raise SolverInputError(f"threads: must be >= 1, got {threads}")
         self.fft_effort = fft_effort
@@ -160,9 +153,11 @@ class Simulation:
         nxt = 1 - self._current
         r = self._projector.fields[nxt]
         a, b_ = (1.5, 0.5) if self.step_index > 0 else (1.0, 0.0)
-        umax, vmax = momentum_rhs(u, v, self.nold_u, self.nold_v, a, b_, h, dt, self.fluid.nu,
-                                  self._fringe_u, self._fringe_v, *self._free_stream, r[0], r[1])
-        self._check(umax, vmax)
+        # numpy's max and min propagate NaN and vectorise; a Numba loop that must not drop
+        # NaN cannot, and cost five times more
+        self._check(max(u.max(), -u.min()), max(v.max(), -v.min()))
+        momentum_rhs(u, v, self.nold_u, self.nold_v, a, b_, h, dt, self.fluid.nu,
+                     self._fringe_u, self._fringe_v, *self._free_stream, r[0], r[1])
         for s in self.structures:
             spread(r[0], r[1], s.points, s.forces, h, dt / rho)
         self._projector.solve(nxt)

@@ -17,7 +17,7 @@ from jellymission.bench import bench
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--threads", type=int, default=None, help="FFTW threads (default: the solver's)")
+    p.add_argument("--threads", type=int, default=1, help="FFTW threads")
     p.add_argument("--json", action="store_true")
     a = p.parse_args()
     grids = [bench(n, a.threads, steps=40 if n < 1024 else 15) for n in (128, 256, 512, 1024)]
