@@ -5,8 +5,13 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 
 from solvers import SolverInputError
+
+from .errors import ConfigError, GeometryError
+
+BAD_INPUT = (SolverInputError, GeometryError, ConfigError)
 
 
 def _bench(args: argparse.Namespace) -> int:
@@ -21,6 +26,48 @@ def _bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _progress_bar(label: str, enabled: bool):
+    if not enabled:
+        return None
+    from tqdm import tqdm
+
+    bar = {}
+
+    def update(done: int, total: int) -> None:
+        if "bar" not in bar:
+            bar["bar"] = tqdm(total=total, desc=label, unit="decision", file=sys.stderr, leave=False)
+        bar["bar"].update(done - bar["bar"].n)
+        if done == total:
+            bar["bar"].close()
+
+    return update
+
+
+def _swim(args: argparse.Namespace) -> int:
+    from .actions import Action
+    from .swim import swim
+
+    action = Action.parse(args.action)
+    result = swim(action, args.periods, args.resolution, args.re, regulation=not args.no_regulation,
+                  progress=_progress_bar(f"swim A{int(action)}", not args.no_progress))
+    if args.json:
+        print(json.dumps(result))
+    else:
+        for key, value in result.items():
+            print(f"{key:>24}: {value:.4g}" if isinstance(value, float) else f"{key:>24}: {value}")
+    return 0
+
+
+def _wall_study(args: argparse.Namespace) -> int:
+    from .wall_study import run_study
+
+    summary = run_study(args.out, reynolds=args.re, distances=args.dw, periods=args.periods,
+                        resolution=args.resolution, workers=args.workers, cluster=args.cluster,
+                        progress=_progress_bar("wall study", not args.no_progress))
+    print(json.dumps({"out": str(args.out), "fig2b": summary["fig2b"]}, indent=1))
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="jellymission", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -31,6 +78,27 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--steps", type=int, default=60, help="timed steps (the median is reported)")
     b.add_argument("--json", action="store_true", help="print one JSON object")
     b.set_defaults(func=_bench)
+
+    s = sub.add_parser("swim", help="swim in open water with one fixed action")
+    s.add_argument("--action", default="A0", help="A0 forward, A1 right, A2 left, A3 drift")
+    s.add_argument("--periods", type=float, default=10.0)
+    s.add_argument("--resolution", type=int, default=16, help="grid cells per bell diameter (16 or 32)")
+    s.add_argument("--re", type=float, default=100.0, help="Reynolds number f d0^2 / nu")
+    s.add_argument("--no-regulation", action="store_true", help="apply the action in every quarter")
+    s.add_argument("--no-progress", action="store_true")
+    s.add_argument("--json", action="store_true", help="print one JSON object")
+    s.set_defaults(func=_swim)
+
+    w = sub.add_parser("wall-study", help="swimming beside a wall: the paper's figures 2(b), 6 and 7")
+    w.add_argument("--re", type=float, nargs="+", default=[10.0, 100.0, 1000.0])
+    w.add_argument("--dw", type=float, nargs="+", default=[1.0, 1.5, 2.0, 2.5, 3.0], help="wall distances in d0")
+    w.add_argument("--periods", type=float, default=10.0)
+    w.add_argument("--resolution", type=int, default=16)
+    w.add_argument("--out", type=Path, default=Path("out/wall-study"))
+    w.add_argument("--workers", type=int, default=None, help="local processes (default: one per core)")
+    w.add_argument("--cluster", default=None, help="address of a Dask scheduler to run the cases on")
+    w.add_argument("--no-progress", action="store_true")
+    w.set_defaults(func=_wall_study)
     return p
 
 
@@ -38,7 +106,7 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
         return args.func(args)
-    except SolverInputError as e:
+    except BAD_INPUT as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
 

@@ -8,3 +8,7 @@ class GeometryError(ValueError):
         self.source = source
         self.problem = " ".join(problem.split())
         super().__init__(f"{source}: {self.problem}")
+
+
+class ConfigError(ValueError):
+    """A bad option or configuration value; the message names the field. The CLI maps it to exit code 2."""

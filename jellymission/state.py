@@ -1,0 +1,83 @@
+"""The agent's state (15 with force feedback, 12 without) and the reward, as pure functions of raw
+per-decision records (swimmer.ROW_FIELDS rows), vectorised over an episode so that learning can
+relabel targets and mirror episodes without rerunning the fluid.
+
+Row k is the swimmer at the end of decision k. The state at k needs row k-1 too (the velocity
+and the axis rotation are per-decision differences), so an episode of K rows gives K-1 states.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .swimmer import ROW_FIELDS
+
+COL = {name: i for i, name in enumerate(ROW_FIELDS)}
+STATE_KINDS = {"force15": 15, "baseline12": 12}
+
+
+@dataclass(frozen=True)
+class RewardConstants:
+    """r = -min(theta^2, theta_cap) + clip(A v, 0, progress_cap) - B d (authors' code: A = 100, B = 1)."""
+
+    a: float = 100.0
+    b: float = 1.0
+    theta_cap: float = 3.0
+    progress_cap: float = 3.0
+    done_distance: float = 0.03
+
+
+def _cols(rows: np.ndarray, *names: str) -> np.ndarray:
+    return rows[:, [COL[n] for n in names]]
+
+
+def axis_angle(rows: np.ndarray) -> np.ndarray:
+    """Heading of the symmetry axis (centre -> apex), radians."""
+    d = _cols(rows, "apex_x", "apex_y") - _cols(rows, "centre_x", "centre_y")
+    return np.arctan2(d[:, 1], d[:, 0])
+
+
+def _wrap(a: np.ndarray) -> np.ndarray:
+    return (a + np.pi) % (2 * np.pi) - np.pi
+
+
+def geometry(rows: np.ndarray, target) -> tuple[np.ndarray, np.ndarray]:
+    """Distance to the target and the signed angle theta from the axis to the centre -> target line
+    (counter-clockwise positive), per row."""
+    to_target = np.asarray(target, float) - _cols(rows, "centre_x", "centre_y")
+    d = np.linalg.norm(to_target, axis=1)
+    theta = _wrap(np.arctan2(to_target[:, 1], to_target[:, 0]) - axis_angle(rows))
+    return d, theta
+
+
+def states(rows: np.ndarray, target, kind: str = "force15", sensor: str = "lagrangian") -> np.ndarray:
+    """States for rows[1:], shape (K-1, 15) or (K-1, 12)."""
+    if kind not in STATE_KINDS:
+        raise ValueError(f"state: must be one of {', '.join(STATE_KINDS)}, got {kind!r}")
+    prefix = {"lagrangian": "lag", "pressure_skin": "skin"}.get(sensor)
+    if prefix is None:
+        raise ValueError(f"sensor: must be lagrangian or pressure_skin, got {sensor!r}")
+    centre = _cols(rows, "centre_x", "centre_y")
+    keys = _cols(rows, "left_x", "left_y", "apex_x", "apex_y", "right_x", "right_y") - np.tile(centre, 3)
+    velocity = np.diff(centre, axis=0)
+    d, theta = geometry(rows, target)
+    omega = _wrap(np.diff(axis_angle(rows)))
+    parts = [keys[1:], velocity, d[1:, None], theta[1:, None], omega[:, None]]
+    if kind == "force15":
+        parts.append(_cols(rows, f"{prefix}_fx", f"{prefix}_fy", f"{prefix}_m")[1:])
+    # the quarter of the decision this state is used for: the one after row k's
+    parts.append((_cols(rows, "quarter")[1:] + 1) % 4)
+    return np.hstack(parts)
+
+
+def rewards(rows: np.ndarray, target, constants: RewardConstants = RewardConstants()) -> tuple[np.ndarray, np.ndarray]:
+    """Reward and done flag for each transition rows[k-1] -> rows[k]; v is the step's progress towards
+    the target (decrease of the distance)."""
+    d, theta = geometry(rows, target)
+    progress = d[:-1] - d[1:]
+    r = (-np.minimum(theta[1:] ** 2, constants.theta_cap)
+         + np.clip(constants.a * progress, 0.0, constants.progress_cap)
+         - constants.b * d[1:])
+    return r, d[1:] < constants.done_distance

@@ -1,0 +1,52 @@
+"""Open-water swimming with one fixed action: speed, heading change and cost (`jellymission swim`)."""
+
+from __future__ import annotations
+
+import time
+from typing import Callable
+
+import numpy as np
+
+from .actions import Action
+from .errors import ConfigError
+from .swimmer import FlowParameters, Swimmer
+from .scales import D0
+
+
+def swim(action: Action = Action.FORWARD, periods: float = 10, resolution: int = 16, reynolds: float = 100.0,
+         regulation: bool = True, progress: Callable[[int, int], None] | None = None) -> dict:
+    """Swim from rest in the 1.6 box, axis along +y, and summarise the motion."""
+    flow = FlowParameters(reynolds=reynolds, resolution=resolution)
+    swimmer = Swimmer(centre=(flow.box / 2, 0.35 * flow.box), heading=np.pi / 2, flow=flow, regulation=regulation)
+    decisions = int(round(periods * 4))
+    if decisions < 1:
+        raise ConfigError(f"periods: must be at least 0.25, got {periods}")
+    start, heading0 = swimmer.bell.centre(), swimmer.bell.heading()
+    headings = [heading0]
+    t0 = time.perf_counter()
+    for k in range(decisions):
+        swimmer.decide(action)
+        headings.append(swimmer.bell.heading())
+        if progress is not None:
+            progress(k + 1, decisions)
+    wall = time.perf_counter() - t0
+    end = swimmer.bell.centre()
+    turned = np.unwrap(headings)
+    axis0 = np.array([np.cos(heading0), np.sin(heading0)])
+    applied = np.bincount([r.action for r in swimmer.records], minlength=4)
+    return {
+        "action": f"A{int(action)}",
+        "periods": decisions / 4,
+        "resolution": resolution,
+        "reynolds": reynolds,
+        "regulation": regulation,
+        "speed_d0_per_period": float(np.linalg.norm(end - start) / D0 / (decisions / 4)),
+        "axial_displacement_d0": float(np.dot(end - start, axis0) / D0),
+        "heading_change_deg": float(np.degrees(turned[-1] - turned[0])),
+        "final_position": [float(end[0]), float(end[1])],
+        "start_position": [float(start[0]), float(start[1])],
+        "applied_actions": applied.tolist(),
+        "seconds_per_period": wall / (decisions / 4),
+        "markers": len(swimmer.bell.points),
+        "grid": swimmer.sim.grid.n,
+    }

@@ -1,0 +1,121 @@
+"""A swimmer in the fluid: one bell in a Simulation, advanced one decision (a quarter period) at a time.
+
+Each decision applies one action's muscle forces for T/4 and returns a raw record: the
+three key points and the mass centre at its end, both force sensors averaged over the
+quarter, the quarter index and the action. Everything the state, the reward and learning
+need is a pure function of these records (state.py), so targets can be relabelled later.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from solvers import Fluid, Grid, RigidBoundary, Simulation, SolverInputError
+
+from . import force_sensors
+from .actions import FORCES, Action, regulate
+from .bell import Bell, BellParameters
+from .scales import D0, PERIOD, QUARTER
+
+RHO = 100.0
+DT = 1e-3
+
+
+@dataclass(frozen=True)
+class FlowParameters:
+    reynolds: float = 100.0
+    resolution: int = 16  # grid cells per bell diameter d0
+    box: float = 1.6
+    dt: float = DT
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.reynolds) and self.reynolds > 0):
+            raise SolverInputError(f"reynolds: must be positive, got {self.reynolds!r}")
+        if self.resolution not in (8, 16, 32, 64):
+            raise SolverInputError(f"resolution: cells per d0 must be 8, 16, 32 or 64, got {self.resolution}")
+
+    @property
+    def mu(self) -> float:
+        """Re = U d0 / nu with U = f d0, so mu = rho f d0^2 / Re (0.005 at Re = 100)."""
+        return RHO * (1.0 / PERIOD) * D0**2 / self.reynolds
+
+    def grid(self) -> Grid:
+        return Grid(int(round(self.box * self.resolution / D0)), self.box)
+
+
+@dataclass
+class Record:
+    """One decision: what the swimmer did and what it felt, in world coordinates."""
+
+    time: float
+    quarter: int  # quarter of the period in which the decision was taken, 0..3
+    action: int  # the action applied (after regulation)
+    chosen: int  # the action asked for
+    key_points: np.ndarray  # (3, 2): left tip, apex, right tip at the end of the quarter
+    centre: np.ndarray  # (2,)
+    lagrangian: np.ndarray  # (3,): Fx, Fy, M averaged over the quarter
+    pressure_skin: np.ndarray  # (3,)
+
+    def as_row(self) -> np.ndarray:
+        return np.concatenate([[self.time, self.quarter, self.action, self.chosen], self.key_points.ravel(),
+                               self.centre, self.lagrangian, self.pressure_skin])
+
+
+ROW_FIELDS = ("time", "quarter", "action", "chosen", "left_x", "left_y", "apex_x", "apex_y", "right_x", "right_y",
+              "centre_x", "centre_y", "lag_fx", "lag_fy", "lag_m", "skin_fx", "skin_fy", "skin_m")
+
+
+class Swimmer:
+    def __init__(self, centre=(0.8, 0.6), heading: float = np.pi / 2, flow: FlowParameters = FlowParameters(),
+                 bell: BellParameters = BellParameters(), rigids: list[RigidBoundary] = (), regulation: bool = True,
+                 skin_every: int = 10, trace_every: int = 0, threads: int = 1) -> None:
+        self.flow = flow
+        grid = flow.grid()
+        self.bell = Bell(grid.h, centre, heading, bell)
+        self.sim = Simulation(grid, Fluid(RHO, flow.mu), flow.dt, [self.bell.body], list(rigids), threads=threads)
+        self.regulation = regulation
+        self.skin_every = skin_every
+        self.steps_per_quarter = int(round(QUARTER / flow.dt))
+        self.previous: Action | None = None
+        self.records: list[Record] = []
+        # optional fine time series (t, centre, heading, both sensors) every `trace_every` steps
+        self.trace_every = trace_every
+        self.trace: list[np.ndarray] = []
+
+    @property
+    def quarter(self) -> int:
+        return int(round(self.sim.time / QUARTER)) % 4
+
+    def sense(self) -> tuple[np.ndarray, np.ndarray]:
+        """Both sensors now: (Fx, Fy, M) on the swimmer, torque about its mass centre."""
+        c = self.bell.centre()
+        lag = force_sensors.lagrangian(self.bell, c)
+        skin = force_sensors.pressure_skin(self.sim, self.bell, c)
+        return lag, skin
+
+    def decide(self, chosen: Action | int) -> Record:
+        chosen = Action(chosen)
+        quarter = self.quarter
+        action = regulate(chosen, quarter, self.previous) if self.regulation else chosen
+        self.bell.set_forces(*FORCES[action])
+        lag = np.zeros(3)
+        skin = np.zeros(3)
+        samples = 0
+        for k in range(self.steps_per_quarter):
+            self.sim.step()
+            c = self.bell.centre()
+            now_lag = force_sensors.lagrangian(self.bell, c)
+            lag += now_lag
+            if (k + 1) % self.skin_every == 0:
+                skin += force_sensors.pressure_skin(self.sim, self.bell, c)
+                samples += 1
+            if self.trace_every and self.sim.step_index % self.trace_every == 0:
+                now_skin = force_sensors.pressure_skin(self.sim, self.bell, c)
+                self.trace.append(np.concatenate([[self.sim.time], c, [self.bell.heading()], now_lag, now_skin]))
+        record = Record(self.sim.time, quarter, int(action), int(chosen), self.bell.key_points(),
+                        self.bell.centre(), lag / self.steps_per_quarter, skin / max(samples, 1))
+        self.previous = action
+        self.records.append(record)
+        return record

@@ -1,0 +1,255 @@
+"""The wall-effect study (paper section 3, figures 2(b), 6 and 7): a swimmer choosing A0 throughout,
+with a straight side wall parallel to its axis at distance d_w from its mass centre, or none.
+
+Each case runs in its own process (a local pool, or a Dask cluster) and writes its result to
+DIR/cases/ as soon as it finishes, so an interrupted study resumes where it stopped. The
+figures' CSV files and PNG plots are made from all cases at the end:
+
+    fig2b_deflection.csv   deflection angle of the axis after t/T = periods, against d_w, per Re
+    fig6_signatures.csv    Re = 100, t/T <= 2: |F|, F angle and M against the wall-free run, x drift
+    fig7_torque.csv        torque at t/T = 0.1 over the wall-free torque, against d_w, per Re
+
+The wall lies on the swimmer's right (+x) at x = x_c + d_w; positive deflection is
+counter-clockwise, i.e. away from the wall.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import tempfile
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass
+from multiprocessing import get_context
+from pathlib import Path
+from typing import Callable, Iterable
+
+import numpy as np
+
+from solvers import RigidBoundary
+
+from .actions import Action
+from .errors import ConfigError
+from .scales import D0, PERIOD
+from .swimmer import FlowParameters, Swimmer
+
+TRACE_EVERY = 20  # steps: 0.01 T at dt = 1e-3
+START_Y = 0.35  # of the box: room ahead for ten periods
+
+
+@dataclass(frozen=True)
+class Case:
+    reynolds: float
+    wall_distance: float | None  # in d0; None is the wall-free reference
+    periods: float
+    resolution: int
+
+    @property
+    def key(self) -> str:
+        dw = "free" if self.wall_distance is None else f"dw{self.wall_distance:g}"
+        return f"re{self.reynolds:g}_{dw}_p{self.periods:g}_r{self.resolution}"
+
+
+def validate(reynolds: Iterable[float], distances: Iterable[float], periods: float, resolution: int) -> None:
+    flow = FlowParameters(resolution=resolution)
+    half_width = 0.5 * D0
+    margin = 2 * flow.grid().h  # the wall's and the bell's kernels must not overlap at rest
+    for re in reynolds:
+        if not (math.isfinite(re) and re > 0):
+            raise ConfigError(f"re: Reynolds numbers must be positive, got {re:g}")
+    for dw in distances:
+        if not math.isfinite(dw) or dw * D0 <= half_width + margin:
+            raise ConfigError(f"dw: a wall at {dw:g} d0 overlaps the swimmer (half width 0.5 d0 plus 2 cells)")
+        if dw * D0 >= flow.box / 2:
+            raise ConfigError(f"dw: a wall at {dw:g} d0 is outside the half box ({flow.box / 2 / D0:g} d0)")
+    if periods < 0.25:
+        raise ConfigError(f"periods: must be at least 0.25, got {periods:g}")
+
+
+def run_case(case: Case) -> dict:
+    """One swimmer, A0 throughout; returns its trace (t, centre, heading, both sensors)."""
+    flow = FlowParameters(reynolds=case.reynolds, resolution=case.resolution)
+    centre = np.array([flow.box / 2, START_Y * flow.box])
+    rigids = []
+    if case.wall_distance is not None:
+        h = flow.grid().h
+        y = np.arange(0.0, flow.box, h / 2)
+        rigids.append(RigidBoundary("wall", np.c_[np.full_like(y, centre[0] + case.wall_distance * D0), y]))
+    swimmer = Swimmer(centre, np.pi / 2, flow, rigids=rigids, trace_every=TRACE_EVERY)
+    for _ in range(int(round(case.periods * 4))):
+        swimmer.decide(Action.FORWARD)
+    return {"case": asdict(case), "trace": np.array(swimmer.trace).tolist()}
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    with os.fdopen(fd, "w") as fh:
+        fh.write(text)
+    os.replace(tmp, path)
+
+
+def run_study(out: Path, reynolds=(10.0, 100.0, 1000.0), distances=(1.0, 1.5, 2.0, 2.5, 3.0), periods: float = 10.0,
+              resolution: int = 16, workers: int | None = None, cluster: str | None = None,
+              progress: Callable[[int, int], None] | None = None) -> dict:
+    validate(reynolds, distances, periods, resolution)
+    out = Path(out)
+    (out / "cases").mkdir(parents=True, exist_ok=True)
+    cases = [Case(float(re), dw, float(periods), resolution) for re in reynolds for dw in (None, *map(float, distances))]
+    todo = [c for c in cases if not (out / "cases" / f"{c.key}.json").exists()]
+    done = len(cases) - len(todo)
+    if progress:
+        progress(done, len(cases))
+
+    def store(result: dict) -> None:
+        nonlocal done
+        key = Case(**result["case"]).key
+        _write_atomic(out / "cases" / f"{key}.json", json.dumps(result))
+        done += 1
+        if progress:
+            progress(done, len(cases))
+
+    if todo and cluster:
+        from dask.distributed import Client, as_completed as dask_completed
+
+        with Client(cluster) as client:
+            for future in dask_completed(client.map(run_case, todo, pure=False)):
+                store(future.result())
+    elif todo:
+        workers = workers or min(len(todo), os.cpu_count() or 1)
+        # spawn, not fork: FFTW and Numba threads of the parent must not be copied mid-state
+        with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
+            for future in as_completed([pool.submit(run_case, c) for c in todo]):
+                store(future.result())
+
+    results = {Case(**r["case"]).key: r for r in
+               (json.loads((out / "cases" / f"{c.key}.json").read_text()) for c in cases)}
+    return figures(out, cases, results)
+
+
+def _trace(result: dict) -> dict[str, np.ndarray]:
+    a = np.asarray(result["trace"])
+    return {"t": a[:, 0] / PERIOD, "x": a[:, 1], "y": a[:, 2], "heading": np.unwrap(a[:, 3]),
+            "lagrangian": a[:, 4:7], "pressure_skin": a[:, 7:10]}
+
+
+def figures(out: Path, cases: list[Case], results: dict[str, dict]) -> dict:
+    """Turn the case traces into the three figures' tables and plots."""
+    traces = {k: _trace(r) for k, r in results.items()}
+    reynolds = sorted({c.reynolds for c in cases})
+    distances = sorted({c.wall_distance for c in cases if c.wall_distance is not None})
+    free = {re: traces[Case(re, None, cases[0].periods, cases[0].resolution).key] for re in reynolds}
+
+    def tr(re, dw):
+        return traces[Case(re, dw, cases[0].periods, cases[0].resolution).key]
+
+    fig2b = []
+    for re in reynolds:
+        for dw in [None, *distances]:
+            t = tr(re, dw)
+            fig2b.append({"re": re, "dw_d0": "inf" if dw is None else dw,
+                          "deflection_deg": float(np.degrees(t["heading"][-1] - t["heading"][0])),
+                          "x_drift_d0": float((t["x"][-1] - t["x"][0]) / D0)})
+
+    fig6 = []
+    re6 = 100.0 if 100.0 in reynolds else reynolds[len(reynolds) // 2]
+    ref = free[re6]
+    for dw in distances:
+        t = tr(re6, dw)
+        n = min(len(t["t"]), len(ref["t"]))
+        keep = t["t"][:n] <= 2.0
+        for sensor in ("lagrangian", "pressure_skin"):
+            f, f0 = t[sensor][:n], ref[sensor][:n]
+            mag, mag0 = np.hypot(f[:, 0], f[:, 1]), np.hypot(f0[:, 0], f0[:, 1])
+            ang = np.degrees(np.arctan2(f[:, 1], f[:, 0]) - np.arctan2(f0[:, 1], f0[:, 0]))
+            ang = (ang + 180) % 360 - 180
+            for k in np.flatnonzero(keep):
+                fig6.append({"re": re6, "dw_d0": dw, "sensor": sensor, "t_over_T": float(t["t"][k]),
+                             "force_ratio": float(mag[k] / mag0[k]) if mag0[k] > 0 else float("nan"),
+                             "force_angle_change_deg": float(ang[k]),
+                             "torque": float(f[k, 2]), "torque_free": float(f0[k, 2]),
+                             "x_displacement_d0": float((t["x"][k] - t["x"][0]) / D0)})
+
+    fig7 = []
+    for re in reynolds:
+        t0 = free[re]
+        k0 = int(np.argmin(np.abs(t0["t"] - 0.1)))
+        for dw in distances:
+            t = tr(re, dw)
+            for sensor in ("lagrangian", "pressure_skin"):
+                m0 = t0[sensor][k0, 2]
+                fig7.append({"re": re, "dw_d0": dw, "sensor": sensor, "t_over_T": float(t["t"][k0]),
+                             "torque": float(t[sensor][k0, 2]), "torque_free": float(m0),
+                             "torque_ratio": float(t[sensor][k0, 2] / m0) if m0 != 0 else float("nan")})
+
+    for name, rows in (("fig2b_deflection", fig2b), ("fig6_signatures", fig6), ("fig7_torque", fig7)):
+        _write_csv(out / f"{name}.csv", rows)
+    _plot(out, fig2b, fig6, fig7, reynolds, distances)
+    summary = {"cases": [asdict(c) for c in cases], "fig2b": fig2b, "fig7": fig7}
+    _write_atomic(out / "summary.json", json.dumps(summary, indent=1))
+    return summary
+
+
+def _write_csv(path: Path, rows: list[dict]) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    with os.fdopen(fd, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    os.replace(tmp, path)
+
+
+def _plot(out: Path, fig2b, fig6, fig7, reynolds, distances) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    for re in reynolds:
+        rows = [r for r in fig2b if r["re"] == re and r["dw_d0"] != "inf"]
+        ax.plot([r["dw_d0"] for r in rows], [abs(r["deflection_deg"]) for r in rows], "o-", label=f"Re = {re:g}")
+    ax.set_xlabel("$d_w/d_0$")
+    ax.set_ylabel(r"$|\varphi|$ / deg after the run")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / "fig2b_deflection.png", dpi=130)
+    plt.close(fig)
+
+    fig, axes = plt.subplots(2, 4, figsize=(13, 5.5), sharex=True)
+    for row, sensor in enumerate(("lagrangian", "pressure_skin")):
+        for dw in distances:
+            rows = [r for r in fig6 if r["sensor"] == sensor and r["dw_d0"] == dw]
+            t = [r["t_over_T"] for r in rows]
+            axes[row, 0].plot(t, [r["force_ratio"] for r in rows], label=f"{dw:g}")
+            axes[row, 1].plot(t, [r["force_angle_change_deg"] for r in rows])
+            axes[row, 2].plot(t, [r["torque"] for r in rows])
+            axes[row, 3].plot(t, [r["x_displacement_d0"] for r in rows])
+        free_rows = [r for r in fig6 if r["sensor"] == sensor and r["dw_d0"] == distances[0]]
+        axes[row, 2].plot([r["t_over_T"] for r in free_rows], [r["torque_free"] for r in free_rows], "k--", label="no wall")
+        axes[row, 0].set_ylabel(f"{sensor}\n|F| / |F|no wall")
+        axes[row, 1].set_ylabel("F angle change / deg")
+        axes[row, 2].set_ylabel("M")
+        axes[row, 3].set_ylabel("x drift / d0")
+    axes[0, 0].legend(title="$d_w/d_0$", fontsize=7)
+    axes[0, 2].legend(fontsize=7)
+    for ax in axes[1]:
+        ax.set_xlabel("t/T")
+    fig.tight_layout()
+    fig.savefig(out / "fig6_signatures.png", dpi=110)
+    plt.close(fig)
+
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6), sharey=False)
+    for ax, sensor in zip(axes, ("lagrangian", "pressure_skin")):
+        for re in reynolds:
+            rows = [r for r in fig7 if r["sensor"] == sensor and r["re"] == re]
+            ax.plot([r["dw_d0"] for r in rows], [r["torque_ratio"] for r in rows], "o-", label=f"Re = {re:g}")
+        ax.axhline(1.0, color="k", lw=0.5)
+        ax.set_title(sensor)
+        ax.set_xlabel("$d_w/d_0$")
+        ax.set_ylabel("M / M no wall at t/T = 0.1")
+        ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / "fig7_torque.png", dpi=130)
+    plt.close(fig)

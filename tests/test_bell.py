@@ -1,0 +1,54 @@
+"""The bell's geometry, marker layout and muscle loads (DESIGN section 2)."""
+
+import numpy as np
+import pytest
+
+from jellymission.bell import DS_REF, Bell, BellParameters
+from jellymission.actions import FORCES, Action
+
+
+@pytest.mark.parametrize("h, markers, muscle", [(0.003125, 159, 19), (0.00625, 79, 9)])
+def test_marker_count_spacing_and_muscles(h, markers, muscle):
+    bell = Bell(h, (0.8, 0.8))
+    p = bell.points
+    assert len(p) == markers
+    spacing = np.linalg.norm(np.diff(p, axis=0), axis=1)
+    assert spacing.max() <= h / 2 + 1e-12 and spacing.min() > 0.99 * h / 2
+    assert len(bell.left_muscle) == len(bell.right_muscle) == muscle
+    assert bell.left_muscle[0] == 0 and bell.right_muscle[-1] == markers - 1  # next to the tips
+
+
+def test_bell_is_a_tenth_wide_and_tall_and_symmetric():
+    bell = Bell(0.003125, (0.8, 0.8))
+    p = bell.points - bell.centre()
+    assert np.ptp(p[:, 0]) == pytest.approx(0.1, abs=1e-3)
+    assert np.ptp(p[:, 1]) == pytest.approx(0.1, abs=2e-3)  # tips stop 0.6 ds short of the cut
+    assert np.allclose(p[::-1, 0], -p[:, 0]) and np.allclose(p[::-1, 1], p[:, 1])
+
+
+def test_placement_heading_and_centre():
+    bell = Bell(0.00625, (0.5, 0.7), heading=np.radians(30))
+    assert np.allclose(bell.centre(), (0.5, 0.7))
+    assert np.degrees(bell.heading()) == pytest.approx(30.0)
+    left, apex, right = bell.key_points()
+    assert np.linalg.norm(apex - bell.centre()) > np.linalg.norm(left - right) / 4
+
+
+def test_total_muscle_force_does_not_depend_on_the_grid():
+    totals = []
+    for h in (0.003125, 0.00625):
+        bell = Bell(h, (0.8, 0.8), params=BellParameters(force_scale=1.0))
+        bell.set_forces(*FORCES[Action.FORWARD])
+        totals.append(bell.body.loads.amplitude.sum())
+    # per-marker force scales with ds; the muscle arcs differ by one marker spacing
+    assert totals[0] == pytest.approx(2 * 19 * 0.003, rel=1e-3)
+    assert totals[1] == pytest.approx(totals[0], rel=0.06)
+    assert DS_REF == pytest.approx(0.1 / 64)
+
+
+def test_outer_face_normals_point_away_from_the_cavity():
+    bell = Bell(0.00625, (0.8, 0.8))
+    pts, normals, lengths = bell.outer_face(0.01)
+    apex = bell.n_half
+    assert normals[apex] == pytest.approx([0.0, 1.0], abs=1e-6)
+    assert lengths.sum() == pytest.approx(np.sum(np.linalg.norm(np.diff(bell.points, axis=0), axis=1)))

@@ -1,0 +1,40 @@
+"""The wall-study pipeline end to end on a coarse, short configuration: cases, resume, tables, plots."""
+
+import csv
+import subprocess
+import sys
+
+import pytest
+
+from jellymission.errors import ConfigError
+from jellymission.wall_study import run_study
+
+
+def test_study_writes_every_figure_and_resumes(tmp_path):
+    kwargs = dict(reynolds=[100.0], distances=[1.5], periods=0.5, resolution=8, workers=2)
+    run_study(tmp_path, **kwargs)
+    for name in ("fig2b_deflection", "fig6_signatures", "fig7_torque"):
+        assert (tmp_path / f"{name}.csv").stat().st_size > 0
+        assert (tmp_path / f"{name}.png").stat().st_size > 0
+    with open(tmp_path / "fig7_torque.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert {r["sensor"] for r in rows} == {"lagrangian", "pressure_skin"}
+    assert all(abs(float(r["t_over_T"]) - 0.1) < 0.011 for r in rows)
+    cases = sorted((tmp_path / "cases").iterdir())
+    assert len(cases) == 2
+    stamps = [p.stat().st_mtime_ns for p in cases]
+    run_study(tmp_path, **kwargs)  # everything is on disk: nothing is rerun
+    assert [p.stat().st_mtime_ns for p in cases] == stamps
+
+
+@pytest.mark.parametrize("kwargs, field", [({"distances": [0.5]}, "dw"), ({"reynolds": [0.0]}, "re")])
+def test_bad_study_parameters_are_named(tmp_path, kwargs, field):
+    with pytest.raises(ConfigError, match=field):
+        run_study(tmp_path / "x", **{"periods": 1, "resolution": 8, **kwargs})
+    assert not (tmp_path / "x").exists()
+
+
+def test_cli_overlapping_wall_exits_2(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "jellymission.cli", "wall-study", "--dw", "0.4", "--out", str(tmp_path / "o")],
+                       capture_output=True, text=True)
+    assert p.returncode == 2 and "dw" in p.stderr
