@@ -7,10 +7,12 @@ figures' CSV files and PNG plots are made from all cases at the end:
 
     fig2b_deflection.csv   deflection angle of the axis after t/T = periods, against d_w, per Re
     fig6_signatures.csv    Re = 100, t/T <= 2: |F|, F angle and M against the wall-free run, x drift
-    fig7_torque.csv        torque at t/T = 0.1 over the wall-free torque, against d_w, per Re
+    fig7_torque.csv        torque at t/T = 0.1 against d_w, per Re
 
 The wall lies on the swimmer's right (+x) at x = x_c + d_w; positive deflection is
-counter-clockwise, i.e. away from the wall.
+counter-clockwise, i.e. away from the wall. The paper divides torques by the wall-free
+torque, but our swimmer is mirror symmetric and its wall-free torque is zero to round-off,
+so torques are divided by |F| d0 of the wall-free run at the same instant instead.
 """
 
 from __future__ import annotations
@@ -169,6 +171,7 @@ def figures(out: Path, cases: list[Case], results: dict[str, dict]) -> dict:
                              "force_ratio": float(mag[k] / mag0[k]) if mag0[k] > 0 else float("nan"),
                              "force_angle_change_deg": float(ang[k]),
                              "torque": float(f[k, 2]), "torque_free": float(f0[k, 2]),
+                             "torque_over_free_force_d0": float(f[k, 2] / (mag0[k] * D0)) if mag0[k] > 0 else float("nan"),
                              "x_displacement_d0": float((t["x"][k] - t["x"][0]) / D0)})
 
     fig7 = []
@@ -178,17 +181,29 @@ def figures(out: Path, cases: list[Case], results: dict[str, dict]) -> dict:
         for dw in distances:
             t = tr(re, dw)
             for sensor in ("lagrangian", "pressure_skin"):
-                m0 = t0[sensor][k0, 2]
+                f0 = t0[sensor][k0]
+                scale = np.hypot(f0[0], f0[1]) * D0
                 fig7.append({"re": re, "dw_d0": dw, "sensor": sensor, "t_over_T": float(t["t"][k0]),
-                             "torque": float(t[sensor][k0, 2]), "torque_free": float(m0),
-                             "torque_ratio": float(t[sensor][k0, 2] / m0) if m0 != 0 else float("nan")})
+                             "torque": float(t[sensor][k0, 2]), "torque_free": float(f0[2]),
+                             "torque_over_free_force_d0": float(t[sensor][k0, 2] / scale)})
 
     for name, rows in (("fig2b_deflection", fig2b), ("fig6_signatures", fig6), ("fig7_torque", fig7)):
         _write_csv(out / f"{name}.csv", rows)
     _plot(out, fig2b, fig6, fig7, reynolds, distances)
-    summary = {"cases": [asdict(c) for c in cases], "fig2b": fig2b, "fig7": fig7}
+    summary = {"provenance": provenance(), "cases": [asdict(c) for c in cases], "fig2b": fig2b, "fig7": fig7}
     _write_atomic(out / "summary.json", json.dumps(summary, indent=1))
     return summary
+
+
+def provenance() -> dict:
+    """The resolved model and the package versions, so a figure can be traced to what made it."""
+    from importlib.metadata import version
+
+    from .bell import BellParameters
+
+    packages = ("jellymission", "numpy", "scipy", "numba", "pyfftw", "matplotlib")
+    return {"bell": asdict(BellParameters()), "flow": asdict(FlowParameters()), "trace_every_steps": TRACE_EVERY,
+            "versions": {p: version(p) for p in packages}}
 
 
 def _write_csv(path: Path, rows: list[dict]) -> None:
@@ -224,31 +239,28 @@ def _plot(out: Path, fig2b, fig6, fig7, reynolds, distances) -> None:
             t = [r["t_over_T"] for r in rows]
             axes[row, 0].plot(t, [r["force_ratio"] for r in rows], label=f"{dw:g}")
             axes[row, 1].plot(t, [r["force_angle_change_deg"] for r in rows])
-            axes[row, 2].plot(t, [r["torque"] for r in rows])
+            axes[row, 2].plot(t, [r["torque_over_free_force_d0"] for r in rows])
             axes[row, 3].plot(t, [r["x_displacement_d0"] for r in rows])
-        free_rows = [r for r in fig6 if r["sensor"] == sensor and r["dw_d0"] == distances[0]]
-        axes[row, 2].plot([r["t_over_T"] for r in free_rows], [r["torque_free"] for r in free_rows], "k--", label="no wall")
         axes[row, 0].set_ylabel(f"{sensor}\n|F| / |F|no wall")
         axes[row, 1].set_ylabel("F angle change / deg")
-        axes[row, 2].set_ylabel("M")
+        axes[row, 2].set_ylabel("M / (|F|no wall d0)")
         axes[row, 3].set_ylabel("x drift / d0")
     axes[0, 0].legend(title="$d_w/d_0$", fontsize=7)
-    axes[0, 2].legend(fontsize=7)
     for ax in axes[1]:
         ax.set_xlabel("t/T")
     fig.tight_layout()
     fig.savefig(out / "fig6_signatures.png", dpi=110)
     plt.close(fig)
 
-    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6), sharey=False)
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6), sharey=True)
     for ax, sensor in zip(axes, ("lagrangian", "pressure_skin")):
         for re in reynolds:
             rows = [r for r in fig7 if r["sensor"] == sensor and r["re"] == re]
-            ax.plot([r["dw_d0"] for r in rows], [r["torque_ratio"] for r in rows], "o-", label=f"Re = {re:g}")
-        ax.axhline(1.0, color="k", lw=0.5)
+            ax.semilogy([r["dw_d0"] for r in rows], [abs(r["torque_over_free_force_d0"]) for r in rows], "o-",
+                        label=f"Re = {re:g}")
         ax.set_title(sensor)
         ax.set_xlabel("$d_w/d_0$")
-        ax.set_ylabel("M / M no wall at t/T = 0.1")
+        ax.set_ylabel("|M| / (|F|no wall d0) at t/T = 0.1")
         ax.legend()
     fig.tight_layout()
     fig.savefig(out / "fig7_torque.png", dpi=130)

@@ -1,0 +1,66 @@
+"""Swimming checks of issue 3 (slow: tens of seconds to minutes each).
+
+Two of them fail with the present muscle model and are marked as expected failures, strictly,
+so that whoever fixes the model sees them pass: see the README's "Swimmer: status" section.
+"""
+
+import numpy as np
+import pytest
+
+from jellymission.actions import Action
+from jellymission.swim import swim
+from jellymission.swimmer import FlowParameters, Swimmer
+
+
+@pytest.mark.slow
+def test_forward_swimming_is_straight():
+    r = swim(Action.FORWARD, periods=10, resolution=16)
+    print(r)
+    assert abs(r["heading_change_deg"]) < 2.0  # the bell and its loads are mirror symmetric
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="A0 decelerates from 0.54 to 0.18 d0/T over 10 periods: mean 0.28")
+def test_forward_speed_in_the_authors_range():
+    r = swim(Action.FORWARD, periods=10, resolution=16)
+    assert 0.3 <= r["speed_d0_per_period"] <= 0.6
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="with tau along the bell towards the apex, A1 turns left (+24 deg in 4 T)")
+def test_a1_turns_right_and_a2_left():
+    right = swim(Action.RIGHT, periods=4, resolution=16)
+    left = swim(Action.LEFT, periods=4, resolution=16)
+    assert right["heading_change_deg"] <= -10.0
+    assert left["heading_change_deg"] >= 10.0
+
+
+@pytest.mark.slow
+def test_turns_mirror_each_other():
+    right = swim(Action.RIGHT, periods=4, resolution=16)
+    left = swim(Action.LEFT, periods=4, resolution=16)
+    print(right["heading_change_deg"], left["heading_change_deg"])
+    assert abs(right["heading_change_deg"]) >= 10.0
+    assert right["heading_change_deg"] == pytest.approx(-left["heading_change_deg"], abs=0.05)
+
+
+@pytest.mark.slow
+def test_drift_coasts_to_a_near_stop():
+    swimmer = Swimmer(centre=(0.8, 0.5), flow=FlowParameters(resolution=16))
+    track = [swimmer.bell.centre()]
+    for action in [Action.FORWARD] * 8 + [Action.DRIFT] * 8:
+        swimmer.decide(action)
+        track.append(swimmer.bell.centre())
+    track = np.array(track)
+    swimming = np.linalg.norm(track[8] - track[4]) / 0.1  # second period of A0
+    coasting = np.linalg.norm(track[16] - track[12]) / 0.1  # second period of A3
+    print(f"A0 {swimming:.3f} d0/T, then A3 {coasting:.4f} d0/T")
+    assert coasting < 0.1 * swimming
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="d0/32 swims 13% farther than d0/16 over 3 periods")
+def test_grid_convergence_of_forward_speed():
+    coarse = swim(Action.FORWARD, periods=3, resolution=16)
+    fine = swim(Action.FORWARD, periods=3, resolution=32)
+    assert abs(fine["speed_d0_per_period"] / coarse["speed_d0_per_period"] - 1) < 0.10
