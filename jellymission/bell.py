@@ -27,6 +27,7 @@ import numpy as np
 
 from solvers import ElasticBody, Loads
 
+from .errors import ConfigError
 from .scales import PERIOD
 
 SEMI_A = 0.05
@@ -35,7 +36,7 @@ CUT = -0.025
 DS_REF = 0.0015625
 HALF_SEGMENTS_REF = 79
 
-MuscleDirection = Literal["aim", "tip_tangent", "local_tangent", "tip_inward"]
+MuscleDirection = Literal["tip_tangent", "tip_inward", "aim"]
 
 
 @dataclass(frozen=True)
@@ -50,6 +51,15 @@ class BellParameters:
     muscle_direction: MuscleDirection = "tip_tangent"
     muscle_aim: float = 0.25  # "aim": towards the marker this fraction of the way from the other tip to the apex
     force_scale: float = 2.5  # on the authors' per-marker forces; provisional calibration, see README
+
+    def __post_init__(self) -> None:
+        if self.muscle_direction not in ("tip_tangent", "tip_inward", "aim"):
+            raise ConfigError(f"bell.muscle_direction: must be tip_tangent, tip_inward or aim, got {self.muscle_direction!r}")
+        for name in ("stretching", "bending", "frequency", "force_scale"):
+            if not getattr(self, name) > 0:
+                raise ConfigError(f"bell.{name}: must be positive, got {getattr(self, name)!r}")
+        if not (0 < self.muscle_fraction <= 0.5 and 0 <= self.muscle_aim <= 1):
+            raise ConfigError("bell.muscle_fraction must lie in (0, 0.5] and bell.muscle_aim in [0, 1]")
 
 
 def _ellipse_arc() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -114,17 +124,14 @@ class Bell:
             k = int(round(params.muscle_aim * self.n_half))
             to = np.concatenate([np.full(m, n - 1 - k), np.full(m, k)])
             frm = np.concatenate([np.zeros(m, np.int64), np.full(m, n - 1)])
-        elif params.muscle_direction == "tip_inward":
-            to = np.concatenate([np.zeros(m, np.int64), np.full(m, n - 1)])
-            frm = np.concatenate([np.full(m, 1), np.full(m, n - 2)])
         elif params.muscle_direction == "tip_tangent":
             # along the bell at the tip, towards the apex
             to = np.concatenate([np.full(m, 1), np.full(m, n - 2)])
             frm = np.concatenate([np.zeros(m, np.int64), np.full(m, n - 1)])
         else:
-            # along the bell at each muscle marker, towards the apex
-            to = np.concatenate([left + 1, right - 1])
-            frm = np.concatenate([left, right])
+            # tip_inward: the same tangent, pointing away from the apex (towards the axis: tips curl inward)
+            to = np.concatenate([np.zeros(m, np.int64), np.full(m, n - 1)])
+            frm = np.concatenate([np.full(m, 1), np.full(m, n - 2)])
         return Loads(at, to, frm, np.zeros((2 * m, 2)), np.zeros(2 * m), frequency=params.frequency)
 
     def set_forces(self, left: float, right: float) -> None:

@@ -52,3 +52,12 @@ def test_outer_face_normals_point_away_from_the_cavity():
     apex = bell.n_half
     assert normals[apex] == pytest.approx([0.0, 1.0], abs=1e-6)
     assert lengths.sum() == pytest.approx(np.sum(np.linalg.norm(np.diff(bell.points, axis=0), axis=1)))
+
+
+@pytest.mark.parametrize("kwargs, field", [({"muscle_direction": "sideways"}, "muscle_direction"),
+                                           ({"bending": -1.0}, "bending"), ({"force_scale": 0.0}, "force_scale")])
+def test_bad_bell_parameters_are_named(kwargs, field):
+    from jellymission.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=field):
+        BellParameters(**kwargs)
