@@ -17,13 +17,16 @@ BAD_INPUT = (SolverInputError, GeometryError, ConfigError)
 def _bench(args: argparse.Namespace) -> int:
     from .bench import bench
 
-    result = bench(args.grid, threads=args.threads, steps=args.steps)
-    if args.json:
-        print(json.dumps(result))
-    else:
-        for key, value in result.items():
-            print(f"{key:>24}: {value:.4g}" if isinstance(value, float) else f"{key:>24}: {value}")
+    _print(bench(args.grid, threads=args.threads, steps=args.steps), args.json)
     return 0
+
+
+def _print(result: dict, as_json: bool) -> None:
+    if as_json:
+        print(json.dumps(result))
+        return
+    for key, value in result.items():
+        print(f"{key:>24}: {value:.4g}" if isinstance(value, float) else f"{key:>24}: {value}")
 
 
 def _progress_bar(label: str, enabled: bool):
@@ -50,11 +53,7 @@ def _swim(args: argparse.Namespace) -> int:
     action = Action.parse(args.action)
     result = swim(action, args.periods, args.resolution, args.re, regulation=not args.no_regulation,
                   progress=_progress_bar(f"swim A{int(action)}", not args.no_progress))
-    if args.json:
-        print(json.dumps(result))
-    else:
-        for key, value in result.items():
-            print(f"{key:>24}: {value:.4g}" if isinstance(value, float) else f"{key:>24}: {value}")
+    _print(result, args.json)
     return 0
 
 

@@ -32,46 +32,50 @@ def _weights(s, w):
     return base
 
 
+@njit(cache=True, inline="always")
+def _interp_component(f, sx, sy, wx, wy, mask):
+    """sum of f over the 4x4 stencil at grid coordinates (sx, sy) of f's own lattice."""
+    bx = _weights(sx, wx)
+    by = _weights(sy, wy)
+    acc = 0.0
+    for a in range(4):
+        i = (bx + a) & mask
+        row = 0.0
+        for b in range(4):
+            row += wy[b] * f[i, (by + b) & mask]
+        acc += wx[a] * row
+    return acc
+
+
+@njit(cache=True, inline="always")
+def _spread_component(f, sx, sy, value, wx, wy, mask):
+    bx = _weights(sx, wx)
+    by = _weights(sy, wy)
+    for a in range(4):
+        i = (bx + a) & mask
+        wa = wx[a] * value
+        for b in range(4):
+            f[i, (by + b) & mask] += wa * wy[b]
+
+
 @njit(cache=True)
 def interpolate(u, v, points, h, out):
     """out[k] = sum_x (u, v)(x) delta_h(x - X_k) h^2 on the staggered grid."""
-    n = u.shape[0]
-    mask = n - 1
+    mask = u.shape[0] - 1
     wx = np.empty(4)
     wy = np.empty(4)
     inv_h = 1.0 / h
     for k in range(points.shape[0]):
         sx = points[k, 0] * inv_h
         sy = points[k, 1] * inv_h
-        # u at (i h, (j + 1/2) h)
-        bx = _weights(sx, wx)
-        by = _weights(sy - 0.5, wy)
-        acc = 0.0
-        for a in range(4):
-            i = (bx + a) & mask
-            row = 0.0
-            for b in range(4):
-                row += wy[b] * u[i, (by + b) & mask]
-            acc += wx[a] * row
-        out[k, 0] = acc
-        # v at ((i + 1/2) h, j h)
-        bx = _weights(sx - 0.5, wx)
-        by = _weights(sy, wy)
-        acc = 0.0
-        for a in range(4):
-            i = (bx + a) & mask
-            row = 0.0
-            for b in range(4):
-                row += wy[b] * v[i, (by + b) & mask]
-            acc += wx[a] * row
-        out[k, 1] = acc
+        out[k, 0] = _interp_component(u, sx, sy - 0.5, wx, wy, mask)  # u at (i h, (j + 1/2) h)
+        out[k, 1] = _interp_component(v, sx - 0.5, sy, wx, wy, mask)  # v at ((i + 1/2) h, j h)
 
 
 @njit(cache=True)
 def spread(fu, fv, points, forces, h, scale):
     """fu, fv += scale * sum_k F_k delta_h(x - X_k): point forces to force densities."""
-    n = fu.shape[0]
-    mask = n - 1
+    mask = fu.shape[0] - 1
     wx = np.empty(4)
     wy = np.empty(4)
     inv_h = 1.0 / h
@@ -79,19 +83,5 @@ def spread(fu, fv, points, forces, h, scale):
     for k in range(points.shape[0]):
         sx = points[k, 0] * inv_h
         sy = points[k, 1] * inv_h
-        fx = c * forces[k, 0]
-        fy = c * forces[k, 1]
-        bx = _weights(sx, wx)
-        by = _weights(sy - 0.5, wy)
-        for a in range(4):
-            i = (bx + a) & mask
-            wa = wx[a] * fx
-            for b in range(4):
-                fu[i, (by + b) & mask] += wa * wy[b]
-        bx = _weights(sx - 0.5, wx)
-        by = _weights(sy, wy)
-        for a in range(4):
-            i = (bx + a) & mask
-            wa = wx[a] * fy
-            for b in range(4):
-                fv[i, (by + b) & mask] += wa * wy[b]
+        _spread_component(fu, sx, sy - 0.5, c * forces[k, 0], wx, wy, mask)
+        _spread_component(fv, sx - 0.5, sy, c * forces[k, 1], wx, wy, mask)
