@@ -130,16 +130,6 @@ class Simulation:
         """Cell-centred pressure of the last step (zero box mean)."""
         return self._projector.pressure(self.fluid.rho)
 
-    def marker_velocity(self, name: str) -> np.ndarray:
-        """Velocity of an elastic body's markers in the last step."""
-        return self._marker_velocity[name]
-
-    def structure(self, name: str):
-        for s in self.structures:
-            if s.name == name:
-                return s
-        raise KeyError(name)
-
     # --- the time step ---------------------------------------------------------------------
     def step(self) -> None:
         h, dt, rho = self.grid.h, self.dt, self.fluid.rho

@@ -3,7 +3,7 @@
 import numpy as np
 
 from conftest import ellipse_ring, ring_body
-from solvers import Fluid, Grid, Simulation, divergence, momentum
+from solvers import Fluid, Grid, Simulation, divergence, momentum, vorticity
 
 
 def test_internal_forces_keep_momentum_zero():
@@ -27,3 +27,12 @@ def test_projection_leaves_discrete_divergence_at_round_off(scene):
     sim.run(30)
     div = divergence(sim.u, sim.v, sim.grid.h)
     assert np.abs(div).max() < 1e-10 * np.abs(sim.u).max() / sim.grid.h
+
+
+def test_vorticity_of_a_shear_wave_is_exact_for_the_mac_difference():
+    grid = Grid(32, 1.0)
+    k = 2 * np.pi
+    u = np.ones((32, 1)) * np.sin(k * grid.centres())[None, :]  # u(y) at the x-faces
+    w = vorticity(u, np.zeros((32, 32)), grid.h)  # at the corners y = j h
+    exact = -np.cos(k * grid.faces()) * np.sin(k * grid.h / 2) / (grid.h / 2)
+    assert np.allclose(w, exact[None, :], atol=1e-12)
