@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .errors import ConfigError
+from .force_sensors import check_name
 from .swimmer import ROW_FIELDS
 
 COL = {name: i for i, name in enumerate(ROW_FIELDS)}
@@ -55,10 +57,8 @@ def geometry(rows: np.ndarray, target) -> tuple[np.ndarray, np.ndarray]:
 def states(rows: np.ndarray, target, kind: str = "force15", sensor: str = "lagrangian") -> np.ndarray:
     """States for rows[1:], shape (K-1, 15) or (K-1, 12)."""
     if kind not in STATE_KINDS:
-        raise ValueError(f"state: must be one of {', '.join(STATE_KINDS)}, got {kind!r}")
-    prefix = {"lagrangian": "lag", "pressure_skin": "skin"}.get(sensor)
-    if prefix is None:
-        raise ValueError(f"sensor: must be lagrangian or pressure_skin, got {sensor!r}")
+        raise ConfigError(f"state: must be one of {', '.join(STATE_KINDS)}, got {kind!r}")
+    prefix = {"lagrangian": "lag", "pressure_skin": "skin"}[check_name(sensor)]
     centre = _cols(rows, "centre_x", "centre_y")
     keys = _cols(rows, "left_x", "left_y", "apex_x", "apex_y", "right_x", "right_y") - np.tile(centre, 3)
     velocity = np.diff(centre, axis=0)

@@ -17,6 +17,7 @@ from solvers import Fluid, Grid, RigidBoundary, Simulation, SolverInputError
 from . import force_sensors
 from .actions import FORCES, Action, regulate
 from .bell import Bell, BellParameters
+from .errors import ConfigError
 from .scales import D0, PERIOD, QUARTER
 
 RHO = 100.0
@@ -43,6 +44,12 @@ class FlowParameters:
 
     def grid(self) -> Grid:
         return Grid(int(round(self.box * self.resolution / D0)), self.box)
+
+
+def _min_distance(a: np.ndarray, b: np.ndarray) -> float:
+    from scipy.spatial import cKDTree
+
+    return float(cKDTree(b).query(a)[0].min())
 
 
 @dataclass
@@ -74,6 +81,11 @@ class Swimmer:
         self.flow = flow
         grid = flow.grid()
         self.bell = Bell(grid.h, centre, heading, bell)
+        for wall in rigids:
+            gap = _min_distance(self.bell.points, wall.points)
+            if gap <= 2 * grid.h:  # the two delta kernels would overlap: the wall would hold the bell
+                raise ConfigError(f"swimmer: the bell is {gap / D0:.3g} d0 from rigid '{wall.name}', "
+                                  f"closer than the kernel width 2h = {2 * grid.h / D0:.3g} d0")
         self.sim = Simulation(grid, Fluid(RHO, flow.mu), flow.dt, [self.bell.body], list(rigids), threads=threads)
         self.regulation = regulation
         self.skin_every = skin_every

@@ -64,3 +64,11 @@ def test_reward_matches_the_formula_and_relabels_with_the_target():
     assert r_side[0] == pytest.approx(-min((np.pi / 2) ** 2, 3.0) + 100 * progress - 0.5)
     _, done_close = rewards(rows, target=(0.5, 0.54), constants=RewardConstants())
     assert done_close[0]
+
+
+def test_unknown_sensor_and_state_kind_are_named():
+    rows = _rows([np.array([0.5, 0.5])] * 2, [np.pi / 2] * 2, [0, 1])
+    with pytest.raises(ConfigError, match="sensor"):
+        states(rows, (0, 0), sensor="sonar")
+    with pytest.raises(ConfigError, match="state"):
+        states(rows, (0, 0), kind="force16")

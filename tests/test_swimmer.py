@@ -77,3 +77,13 @@ def test_cli_swim_json():
 def test_cli_swim_bad_action_exits_2():
     p = subprocess.run([sys.executable, "-m", "jellymission.cli", "swim", "--action", "A7"], capture_output=True, text=True)
     assert p.returncode == 2 and "action" in p.stderr and p.stderr.count("\n") == 1
+
+
+def test_swimmer_overlapping_a_wall_is_refused():
+    from jellymission.errors import ConfigError
+    from solvers import RigidBoundary
+
+    y = np.arange(0.0, 1.6, 0.005)
+    wall = RigidBoundary("side wall", np.c_[np.full_like(y, 0.86), y])
+    with pytest.raises(ConfigError, match="side wall"):
+        Swimmer(centre=(0.8, 0.6), flow=COARSE, rigids=[wall])
