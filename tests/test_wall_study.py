@@ -38,3 +38,12 @@ def test_cli_overlapping_wall_exits_2(tmp_path):
     p = subprocess.run([sys.executable, "-m", "jellymission.cli", "wall-study", "--dw", "0.4", "--out", str(tmp_path / "o")],
                        capture_output=True, text=True)
     assert p.returncode == 2 and "dw" in p.stderr
+
+
+def test_study_runs_on_a_dask_cluster(tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
+        run_study(tmp_path, reynolds=[100.0], distances=[2.0], periods=0.25, resolution=8,
+                  cluster=cluster.scheduler_address)
+    assert len(list((tmp_path / "cases").iterdir())) == 2
+    assert (tmp_path / "fig2b_deflection.csv").exists()
