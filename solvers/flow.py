@@ -19,11 +19,15 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+# fused multiply-add only: no reassociation, no NaN/inf assumptions (the blow-up check needs
+# NaN to survive), so results stay deterministic; it speeds the advection pass up by ~30%
+FMA = {"contract"}
+
 from .errors import SolverInputError
 from .grid import Grid
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath=FMA)
 def _quick(vel, qm, q0, q1, q2):
     """Value on the face between q0 and q1, biased to the upstream side given the face velocity."""
     if vel > 0.0:
@@ -31,7 +35,7 @@ def _quick(vel, qm, q0, q1, q2):
     return 0.75 * q1 + 0.375 * q0 - 0.125 * q2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath=FMA)
 def _x_momentum(u, v, nold_u, ru, i, im, imm, ip, ipp, j, jm, jmm, jp, jpp, a, b, inv_h, dt, visc, lam, u_inf):
     """x-momentum at the x-face (i, j+1/2): uu fluxes at cell centres, uv fluxes at corners."""
     uc = u[i, j]
@@ -49,7 +53,7 @@ def _x_momentum(u, v, nold_u, ru, i, im, imm, ip, ipp, j, jm, jmm, jp, jpp, a, b
     nold_u[i, j] = n_x
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath=FMA)
 def _y_momentum(u, v, nold_v, rv, i, im, imm, ip, ipp, j, jm, jmm, jp, jpp, a, b, inv_h, dt, visc, lam, v_inf):
     """y-momentum at the y-face (i+1/2, j): vv fluxes at cell centres, vu fluxes at corners."""
     vc = v[i, j]
@@ -67,7 +71,7 @@ def _y_momentum(u, v, nold_v, rv, i, im, imm, ip, ipp, j, jm, jmm, jp, jpp, a, b
     nold_v[i, j] = n_y
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FMA)
 def momentum_rhs(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe_v, u_inf, v_inf, ru, rv):
     """Fill ru, rv with the explicit right-hand side; overwrite nold_* with N^n.
 
