@@ -1,9 +1,8 @@
 """Solver throughput on the benchmark scene, measured against the yardstick FFT pair (DESIGN section 7).
 
-The scene is what a mission step costs: a 159-marker elastic ring standing in for the bell
-(springs and hinges, the bell's marker count and spacing), a rigid circle of diameter d0 and
-a straight wall across the box, all sampled at h/2, at rho = 100, mu = 0.005, dt = 1e-3 in the
-1.6-wide box. The yardstick is one scipy.fft.rfft2 + irfft2 of a float64 array of the same
+The scene is what a mission step costs: the bell swimming with A0 (159 markers at d0/32, 79
+at d0/16), a rigid circle of diameter d0 and a straight wall across the box, all sampled at
+h/2, at rho = 100, mu = 0.005, dt = 1e-3 in the 1.6-wide box. The yardstick is one scipy.fft.rfft2 + irfft2 of a float64 array of the same
 grid with workers=1, whatever FFT the solver itself uses; both are timed in this process so
 the ratio survives a noisy machine.
 """
@@ -17,14 +16,14 @@ import time
 import numpy as np
 import scipy.fft
 
-from solvers import ElasticBody, Fluid, Grid, RigidBoundary, Simulation
+from solvers import Fluid, Grid, RigidBoundary, Simulation
 
-D0 = 0.1
+from .actions import FORCES, Action
+from .bell import Bell, BellParameters
+from .scales import D0, PERIOD
+
 BOX = 1.6
 DT = 1e-3
-PERIOD = 2.0
-BELL_MARKERS = 159
-BELL_SPACING = 0.0015625
 
 
 def steady_allocator() -> None:
@@ -58,14 +57,13 @@ def scene(n: int, threads: int = 1, extra_markers: int = 0) -> Simulation:
     """The benchmark scene on an n^2 grid; `extra_markers` adds a rigid cloud for marker scaling."""
     grid = Grid(n, BOX)
     h = grid.h
-    radius = BELL_MARKERS * BELL_SPACING / (2 * np.pi)
-    th = np.linspace(0, 2 * np.pi, BELL_MARKERS, endpoint=False)
-    ring = np.c_[0.8 + radius * np.cos(th), 0.8 + radius * np.sin(th)]
-    idx = np.arange(BELL_MARKERS)
-    springs = np.c_[idx, (idx + 1) % BELL_MARKERS]
-    hinges = np.c_[(idx - 1) % BELL_MARKERS, idx, (idx + 1) % BELL_MARKERS]
-    rest, angle = ElasticBody.rest_state(ring, springs, hinges)
-    bell = ElasticBody("bell", ring, springs, 67.6 / BELL_SPACING, rest, hinges, 0.5, angle)
+    # stiffness sets only stability, not cost: soften the bell on grids finer than d0/32, where
+    # explicit coupling at fixed dt needs it to fall steeply with h (h^5 for bending)
+    soften = min(1.0, (h / (D0 / 32)) ** 5)
+    defaults = BellParameters()
+    params = BellParameters(bending=defaults.bending * soften, stretching=defaults.stretching * soften)
+    bell = Bell(h, (0.8, 0.8), params=params)
+    bell.set_forces(*FORCES[Action.FORWARD])
 
     m = int(np.ceil(np.pi * D0 / (h / 2)))
     tc = np.linspace(0, 2 * np.pi, m, endpoint=False)
@@ -74,9 +72,21 @@ def scene(n: int, threads: int = 1, extra_markers: int = 0) -> Simulation:
     wall = RigidBoundary("wall", np.c_[np.full_like(wy, 1.2), wy])
     rigids = [circle, wall]
     if extra_markers:
+        # a rigid cloud kept a bell width clear of the bell: rigid markers inside the kernel of an
+        # elastic body hold it in place, which the swimmer's own checks refuse
         rng = np.random.default_rng(0)
-        rigids.append(RigidBoundary("cloud", rng.uniform(0.05, BOX - 0.05, size=(extra_markers, 2))))
-    return Simulation(grid, Fluid(100.0, 0.005), DT, [bell], rigids, threads=threads)
+        cloud = rng.uniform(0.05, BOX - 0.05, size=(3 * extra_markers, 2))
+        cloud = cloud[np.linalg.norm(cloud - bell.centre(), axis=1) > 1.5 * D0][:extra_markers]
+        rigids.append(RigidBoundary("cloud", cloud))
+    sim = Simulation(grid, Fluid(100.0, 0.005), DT, [bell.body], rigids, threads=threads)
+    # a background of eddies at swimming speed, so the upwind branches see mixed signs as in a
+    # developed flow rather than the perfectly predictable zeros of fluid at rest
+    x, y = grid.faces(), grid.centres()
+    k = 2 * np.pi * 4 / BOX
+    u = 0.05 * np.sin(k * x)[:, None] * np.cos(k * y)[None, :]
+    v = -0.05 * np.cos(k * y)[:, None] * np.sin(k * x)[None, :]
+    sim.set_velocity(u, v)
+    return sim
 
 
 def yardstick_ms(n: int, repeats: int = 50) -> float:

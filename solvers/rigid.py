@@ -8,7 +8,8 @@ displacement (E_k += dt (U_k - U_b)), the boundary pushes the point force
 into the fluid, where a_k = sum_l (J S)_kl is the row sum of the interpolate-after-spread
 operator. The fluid's response to F is u += (dt/rho) S F, so the markers see (dt/rho) J S F;
 dividing by the row sum makes every mode of the feedback loop see a gain in (0, 1], for
-straight walls, corners and walls closer than a kernel width alike. The integral term holds
+straight walls, corners and boundaries closer than a kernel width alike (the row sums run over
+all rigid markers together). The integral term holds
 a steady pressure load with zero slip. The loop's characteristic polynomial for a mode of
 gain s is z^2 + (s (alpha + beta) - 2) z + 1 - s beta; with beta = 1, alpha = 1/2 its roots
 are 0 and 1/2 at s = 1 and stay inside the unit circle for all s in (0, 1]. No stiffness
@@ -48,14 +49,14 @@ class RigidBoundary:
         self.marker_velocity = np.zeros_like(self.points)
         self._row_sum: np.ndarray | None = None
 
-    def prepare(self, n: int, h: float) -> None:
-        """Row sums of J S, by spreading unit forces once and interpolating them back."""
-        fu = np.zeros((n, n))
-        fv = np.zeros((n, n))
-        ones = np.ones_like(self.points)
-        spread(fu, fv, self.points, ones, h, 1.0)
+    def prepare(self, unit_u: np.ndarray, unit_v: np.ndarray, h: float) -> None:
+        """Row sums of J S: interpolate the field that unit forces on every rigid marker spread.
+
+        The sum must run over all rigid markers in the box, not only this boundary's: where two
+        boundaries come within a kernel width of each other their feedback loops share fluid,
+        and per-boundary sums would let the shared modes see a gain of up to 2."""
         rows = np.empty_like(self.points)
-        interpolate(fu, fv, self.points, h, rows)
+        interpolate(unit_u, unit_v, self.points, h, rows)
         self._row_sum = rows
 
     def feedback(self, u: np.ndarray, v: np.ndarray, h: float, dt: float, rho: float) -> np.ndarray:

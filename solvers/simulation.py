@@ -98,8 +98,12 @@ class Simulation:
         self.nold_u = np.zeros((n, n))
         self.nold_v = np.zeros((n, n))
         self.step_index = 0
-        for w in self.rigids:
-            w.prepare(n, grid.h)
+        if self.rigids:
+            unit_u, unit_v = np.zeros((n, n)), np.zeros((n, n))
+            for w in self.rigids:
+                spread(unit_u, unit_v, w.points, np.ones_like(w.points), grid.h, 1.0)
+            for w in self.rigids:
+                w.prepare(unit_u, unit_v, grid.h)
         self._marker_velocity = {b.name: np.zeros_like(b.points) for b in self.bodies}
 
     # --- state -----------------------------------------------------------------------------

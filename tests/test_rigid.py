@@ -49,3 +49,14 @@ def test_moving_wall_gives_couette_profile():
     # the regularised delta smears each wall over ~2h: an O(h) shift of the effective wall
     assert error < 1.5 * grid.h / 0.5
     assert np.abs(slip[:, 0] - 1.0).max() < 0.01
+
+
+def test_boundaries_sharing_fluid_stay_stable():
+    # Two walls on top of each other: each alone would push the full correction, together
+    # twice it, unless the gain is normalised over all rigid markers at once.
+    grid = Grid(64, 1.0)
+    walls = [full_span_wall(grid, 0.6, name="a"), full_span_wall(grid, 0.6 + grid.h / 3, name="b")]
+    sim = Simulation(grid, Fluid(1.0, 0.01), 2e-3, [], walls, Fringe(0.1, 0.4, (1.0, 0.0), rate=20.0))
+    sim.run(500)
+    assert abs(float(sim.u.mean())) < 1e-3
+    assert np.isfinite(sim.u).all() and np.abs(sim.u).max() < 2.0
