@@ -44,13 +44,18 @@ def steady_allocator() -> None:
         libc.mallopt(m_trim_threshold, (1 << 31) - 1)
 
 
-def _median_ms(fn, repeats: int) -> float:
-    times = np.empty(repeats)
-    for k in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times[k] = time.perf_counter() - t0
-    return float(np.median(times) * 1e3)
+def _interleaved_medians_ms(fns, repeats: int, block: int = 10) -> list[float]:
+    """Median time of each function over `repeats` calls, made in alternating blocks of `block`
+    back-to-back calls: each function runs warm, as it does in use, while a slow spell of a
+    shared machine falls on all of them alike and leaves their ratio in place."""
+    times: list[list[float]] = [[] for _ in fns]
+    while len(times[0]) < repeats:
+        for j, fn in enumerate(fns):
+            for _ in range(block):
+                t0 = time.perf_counter()
+                fn()
+                times[j].append(time.perf_counter() - t0)
+    return [float(np.median(t) * 1e3) for t in times]
 
 
 def scene(n: int, threads: int = 1, extra_markers: int = 0) -> Simulation:
@@ -89,9 +94,10 @@ def scene(n: int, threads: int = 1, extra_markers: int = 0) -> Simulation:
     return sim
 
 
-def yardstick_ms(n: int, repeats: int = 50) -> float:
+def yardstick(n: int):
+    """One scipy rfft2 + irfft2 pair of an n^2 float64 array, workers=1."""
     a = np.random.default_rng(0).standard_normal((n, n))
-    return _median_ms(lambda: scipy.fft.irfft2(scipy.fft.rfft2(a, workers=1), s=a.shape, workers=1), repeats)
+    return lambda: scipy.fft.irfft2(scipy.fft.rfft2(a, workers=1), s=a.shape, workers=1)
 
 
 def bench(n: int, threads: int = 1, steps: int = 60, warmup: int = 10, extra_markers: int = 0) -> dict:
@@ -99,8 +105,10 @@ def bench(n: int, threads: int = 1, steps: int = 60, warmup: int = 10, extra_mar
     sim = scene(n, threads, extra_markers)
     for _ in range(warmup):  # compiles or loads the Numba cache, lets AB2 start
         sim.step()
-    fft_ms = yardstick_ms(n)
-    step_ms = _median_ms(sim.step, steps)
+    pair = yardstick(n)
+    for _ in range(3):
+        pair()
+    step_ms, fft_ms = _interleaved_medians_ms([sim.step, pair], steps)
     markers = sum(len(s.points) for s in sim.structures)
     return {
         "grid": n,
