@@ -8,7 +8,7 @@ need is a pure function of these records (state.py), so targets can be relabelle
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .delta import interpolate, spread
+from .delta import interpolate
 from .errors import SolverInputError
 
 BETA = 1.0

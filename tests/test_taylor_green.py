@@ -1,7 +1,6 @@
 """Taylor-Green vortex: the exact decaying solution of Navier-Stokes on a periodic box."""
 
 import numpy as np
-import pytest
 
 from solvers import Fluid, Grid, Simulation, kinetic_energy
 
