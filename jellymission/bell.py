@@ -13,9 +13,10 @@ the initial turning angle at rest. Per-marker constants scale with 1/ds so that 
 continuum bell is the same on every grid.
 
 Muscles: the last quarter of each half (19 markers per side at d0/32) carries a point force
-F_i sin(2 pi f t) tau_i. The amplitude per marker is F_i ds / ds_ref with ds_ref = 1/640, so
-the action values of the paper (0.003, 0.001) are the authors' per-marker forces at their
-resolution and the total muscle force does not change with the grid.
+F_i s(t) tau_i, with s(t) = max(sin(2 pi f t), 0) by default (a muscle that pulls and lets the
+bell recoil) or the paper's sin(2 pi f t). The amplitude per marker is F_i ds / ds_ref with
+ds_ref = 1/640, so the action values of the paper (0.003, 0.001) are the authors' per-marker
+forces at their resolution and the total muscle force does not change with the grid.
 """
 
 from __future__ import annotations
@@ -42,17 +43,24 @@ MuscleDirection = Literal["tip_tangent", "tip_inward", "aim"]
 @dataclass(frozen=True)
 class BellParameters:
     stretching: float = 67.6  # kappa_s: per-spring stiffness is kappa_s / ds
-    # EI: per-hinge torsional stiffness is EI / ds. The authors' file value is EI = 8.25e-4, but an
-    # explicitly coupled bell that stiff blows up at d0/32 and dt = 1e-3 (limit ~2.5e-4, measured);
-    # 1.5e-4 keeps a margin of ~2 on both grids, and A0's speed at d0/16 moves <4% from 1e-4 to 8.25e-4
-    bending: float = 1.5e-4
+    bending: float = 8.25e-4  # EI, the authors' value: per-hinge torsional stiffness is EI / ds
     frequency: float = 1.0 / PERIOD
     muscle_fraction: float = 0.25  # of each half, next to the tip
-    muscle_direction: MuscleDirection = "tip_tangent"
-    muscle_aim: float = 0.25  # "aim": towards the marker this fraction of the way from the other tip to the apex
-    force_scale: float = 2.5  # on the authors' per-marker forces; provisional calibration, see README
+    # from each tip towards the opposite flank, aimed at the marker this fraction of the way from
+    # the other tip to the apex: 0.25 points 17 degrees above the chord, as the paper's figure 1(c)
+    # draws its muscle forces (see README for the other directions measured)
+    muscle_direction: MuscleDirection = "aim"
+    muscle_aim: float = 0.25
+    # "pull": F max(sin(2 pi f t), 0), a muscle that contracts the bell and lets it recoil; "sine":
+    # the paper's F sin(2 pi f t), whose negative half pushes the rim outward as hard as it pulls
+    stroke: str = "pull"
+    # on the paper's per-marker forces; 0.8 makes A0's mean speed over ten periods from rest at
+    # d0/16 the authors' 0.45 d0/T (1.0 gives 0.57)
+    force_scale: float = 0.8
 
     def __post_init__(self) -> None:
+        if self.stroke not in ("pull", "sine"):
+            raise ConfigError(f"bell.stroke: must be pull or sine, got {self.stroke!r}")
         if self.muscle_direction not in ("tip_tangent", "tip_inward", "aim"):
             raise ConfigError(f"bell.muscle_direction: must be tip_tangent, tip_inward or aim, got {self.muscle_direction!r}")
         for name in ("stretching", "bending", "frequency", "force_scale"):
@@ -132,7 +140,8 @@ class Bell:
             # tip_inward: the same tangent, pointing away from the apex (towards the axis: tips curl inward)
             to = np.concatenate([np.zeros(m, np.int64), np.full(m, n - 1)])
             frm = np.concatenate([np.full(m, 1), np.full(m, n - 2)])
-        return Loads(at, to, frm, np.zeros((2 * m, 2)), np.zeros(2 * m), frequency=params.frequency)
+        return Loads(at, to, frm, np.zeros((2 * m, 2)), np.zeros(2 * m), frequency=params.frequency,
+                     half_wave=params.stroke == "pull")
 
     def set_forces(self, left: float, right: float) -> None:
         """Muscle amplitudes (F1, F2) of the paper: per-marker forces at the reference spacing."""

@@ -62,11 +62,11 @@ def scene(n: int, threads: int = 1, extra_markers: int = 0) -> Simulation:
     """The benchmark scene on an n^2 grid; `extra_markers` adds a rigid cloud for marker scaling."""
     grid = Grid(n, BOX)
     h = grid.h
-    # stiffness sets only stability, not cost: soften the bell on grids finer than d0/32, where
-    # explicit coupling at fixed dt needs it to fall steeply with h (h^5 for bending)
-    soften = min(1.0, (h / (D0 / 32)) ** 5)
+    # stiffness sets only stability, not cost: at dt = 1e-3 explicit coupling holds the
+    # authors' bending on d0/16 only, so soften the bell on finer grids (h^5 for bending)
+    soften = min(1.0, (h / (D0 / 16)) ** 5)
     defaults = BellParameters()
-    params = BellParameters(bending=defaults.bending * soften, stretching=defaults.stretching * soften)
+    params = BellParameters(bending=defaults.bending * soften, stretching=defaults.stretching * min(1.0, soften * 32))
     bell = Bell(h, (0.8, 0.8), params=params)
     bell.set_forces(*FORCES[Action.FORWARD])
 

@@ -21,7 +21,10 @@ from .errors import ConfigError
 from .scales import D0, PERIOD, QUARTER
 
 RHO = 100.0
-DT = 1e-3
+# explicit coupling of the authors' bending stiffness (EI = 8.25e-4) is stable at dt = 1e-3 on
+# d0/16 but not on d0/32 (measured limit there: EI 2.5e-4 to 3e-4); the limit scales as
+# h^5 / dt^2, so finer grids step with dt ~ h^2.5
+STABLE_DT = {8: 1e-3, 16: 1e-3, 32: 5e-4, 64: 1e-4}
 
 
 @dataclass(frozen=True)
@@ -29,13 +32,19 @@ class FlowParameters:
     reynolds: float = 100.0
     resolution: int = 16  # grid cells per bell diameter d0
     box: float = 1.6
-    dt: float = DT
+    dt: float | None = None  # None: the stable step for the resolution (STABLE_DT)
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.reynolds) and self.reynolds > 0):
             raise SolverInputError(f"reynolds: must be positive, got {self.reynolds!r}")
-        if self.resolution not in (8, 16, 32, 64):
+        if self.resolution not in STABLE_DT:
             raise SolverInputError(f"resolution: cells per d0 must be 8, 16, 32 or 64, got {self.resolution}")
+        if self.dt is not None and not (np.isfinite(self.dt) and 0 < self.dt <= QUARTER):
+            raise SolverInputError(f"dt: must lie in (0, T/4], got {self.dt!r}")
+
+    @property
+    def step(self) -> float:
+        return STABLE_DT[self.resolution] if self.dt is None else self.dt
 
     @property
     def mu(self) -> float:
@@ -86,10 +95,10 @@ class Swimmer:
             if gap <= 2 * grid.h:  # the two delta kernels would overlap: the wall would hold the bell
                 raise ConfigError(f"swimmer: the bell is {gap / D0:.3g} d0 from rigid '{wall.name}', "
                                   f"closer than the kernel width 2h = {2 * grid.h / D0:.3g} d0")
-        self.sim = Simulation(grid, Fluid(RHO, flow.mu), flow.dt, [self.bell.body], list(rigids), threads=threads)
+        self.sim = Simulation(grid, Fluid(RHO, flow.mu), flow.step, [self.bell.body], list(rigids), threads=threads)
         self.regulation = regulation
         self.skin_every = skin_every
-        self.steps_per_quarter = int(round(QUARTER / flow.dt))
+        self.steps_per_quarter = int(round(QUARTER / flow.step))
         self.previous: Action | None = None
         self.records: list[Record] = []
         # optional fine time series (t, centre, heading, both sensors) every `trace_every` steps

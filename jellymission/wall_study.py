@@ -164,14 +164,17 @@ def figures(out: Path, cases: list[Case], results: dict[str, dict]) -> dict:
         for sensor in ("lagrangian", "pressure_skin"):
             f, f0 = t[sensor][:n], ref[sensor][:n]
             mag, mag0 = np.hypot(f[:, 0], f[:, 1]), np.hypot(f0[:, 0], f0[:, 1])
+            # where the wall-free force vanishes (no muscle load: the Lagrangian sensor reads
+            # zero while the bell recoils) ratios and angles are undefined; leave them out
+            mag0 = np.where(mag0 > 1e-9 * mag0.max(), mag0, np.nan)
             ang = np.degrees(np.arctan2(f[:, 1], f[:, 0]) - np.arctan2(f0[:, 1], f0[:, 0]))
-            ang = (ang + 180) % 360 - 180
+            ang = np.where(np.isnan(mag0), np.nan, (ang + 180) % 360 - 180)
             for k in np.flatnonzero(keep):
                 fig6.append({"re": re6, "dw_d0": dw, "sensor": sensor, "t_over_T": float(t["t"][k]),
-                             "force_ratio": float(mag[k] / mag0[k]) if mag0[k] > 0 else float("nan"),
+                             "force_ratio": float(mag[k] / mag0[k]),
                              "force_angle_change_deg": float(ang[k]),
                              "torque": float(f[k, 2]), "torque_free": float(f0[k, 2]),
-                             "torque_over_free_force_d0": float(f[k, 2] / (mag0[k] * D0)) if mag0[k] > 0 else float("nan"),
+                             "torque_over_free_force_d0": float(f[k, 2] / (mag0[k] * D0)),
                              "x_displacement_d0": float((t["x"][k] - t["x"][0]) / D0)})
 
     fig7 = []

@@ -89,8 +89,10 @@ class Loads:
     amplitude: np.ndarray
     frequency: float = 0.0
     phase: float = 0.0
+    half_wave: bool = False  # keep only the positive half of the sine: a muscle pulls, never pushes
 
     def __post_init__(self) -> None:
+        self.half_wave = bool(self.half_wave)
         self.at = np.asarray(self.at, dtype=np.int64).ravel()
         m = len(self.at)
         self.to = np.broadcast_to(np.asarray(self.to, dtype=np.int64), (m,)).copy()
@@ -105,7 +107,8 @@ class Loads:
     def factor(self, t: float) -> float:
         if self.frequency == 0.0:
             return float(np.cos(self.phase))
-        return float(np.sin(2.0 * np.pi * self.frequency * t + self.phase))
+        s = float(np.sin(2.0 * np.pi * self.frequency * t + self.phase))
+        return max(s, 0.0) if self.half_wave else s
 
 
 @dataclass

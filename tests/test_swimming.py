@@ -1,7 +1,7 @@
 """Swimming checks of issue 3 (slow: tens of seconds to minutes each).
 
-Two of them fail with the present muscle model and are marked as expected failures, strictly,
-so that whoever fixes the model sees them pass: see the README's "Swimmer: status" section.
+The grid-convergence check fails with the present muscle model and is marked as an expected
+failure, strictly, so that whoever fixes it sees it pass: see the README's swimmer section.
 """
 
 import numpy as np
@@ -20,14 +20,13 @@ def test_forward_swimming_is_straight():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="A0 decelerates from 0.54 to 0.18 d0/T over 10 periods: mean 0.28")
 def test_forward_speed_in_the_authors_range():
+    # the force scale is calibrated on this number (0.45), so this guards the calibration
     r = swim(Action.FORWARD, periods=10, resolution=16)
     assert 0.3 <= r["speed_d0_per_period"] <= 0.6
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="with tau along the bell towards the apex, A1 turns left (+24 deg in 4 T)")
 def test_a1_turns_right_and_a2_left():
     right = swim(Action.RIGHT, periods=4, resolution=16)
     left = swim(Action.LEFT, periods=4, resolution=16)
@@ -60,7 +59,7 @@ def test_drift_coasts_to_a_near_stop():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="d0/32 swims 13% farther than d0/16 over 3 periods")
+@pytest.mark.xfail(strict=True, reason="d0/32 swims about 30% farther than d0/16 over 3 periods")
 def test_grid_convergence_of_forward_speed():
     coarse = swim(Action.FORWARD, periods=3, resolution=16)
     fine = swim(Action.FORWARD, periods=3, resolution=32)
