@@ -87,3 +87,17 @@ def test_swimmer_overlapping_a_wall_is_refused():
     wall = RigidBoundary("side wall", np.c_[np.full_like(y, 0.86), y])
     with pytest.raises(ConfigError, match="side wall"):
         Swimmer(centre=(0.8, 0.6), flow=COARSE, rigids=[wall])
+
+
+def test_swimmer_checkpoint_resumes_bit_for_bit(tmp_path):
+    from solvers import Simulation
+
+    swimmer = Swimmer(flow=COARSE)
+    swimmer.decide(Action.RIGHT)  # the pull-stroke loads, with their amplitudes, are part of the state
+    path = swimmer.sim.save(tmp_path / "swim.npz")
+    swimmer.sim.run(120)
+    resumed = Simulation.load(path)
+    resumed.run(120)
+    assert np.array_equal(resumed.u, swimmer.sim.u)
+    assert np.array_equal(resumed.bodies[0].points, swimmer.bell.points)
+    assert resumed.bodies[0].loads.half_wave

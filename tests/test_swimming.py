@@ -44,7 +44,7 @@ def test_turns_mirror_each_other():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="A3 slows from 0.36 to 0.05 d0/T in two periods, then rides its own wake at 0.07-0.08")
+@pytest.mark.xfail(strict=True, reason="A3 keeps 0.17 of 0.21 d0/T in its second period: the bell rides its own jet")
 def test_drift_coasts_to_a_near_stop():
     swimmer = Swimmer(centre=(0.8, 0.5), flow=FlowParameters(resolution=16))
     track = [swimmer.bell.centre()]
