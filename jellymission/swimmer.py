@@ -129,11 +129,14 @@ class Swimmer:
             c = self.bell.centre()
             now_lag = force_sensors.lagrangian(self.bell, c)
             lag += now_lag
-            if (k + 1) % self.skin_every == 0:
-                skin += force_sensors.pressure_skin(self.sim, self.bell, c)
-                samples += 1
-            if self.trace_every and self.sim.step_index % self.trace_every == 0:
+            averaged = (k + 1) % self.skin_every == 0
+            traced = self.trace_every and self.sim.step_index % self.trace_every == 0
+            if averaged or traced:  # one traction evaluation serves both
                 now_skin = force_sensors.pressure_skin(self.sim, self.bell, c)
+            if averaged:
+                skin += now_skin
+                samples += 1
+            if traced:
                 self.trace.append(np.concatenate([[self.sim.time], c, [self.bell.heading()], now_lag, now_skin]))
         record = Record(self.sim.time, quarter, int(action), int(chosen), self.bell.key_points(),
                         self.bell.centre(), lag / self.steps_per_quarter, skin / max(samples, 1))

@@ -18,6 +18,7 @@ so torques are divided by |F| d0 of the wall-free run at the same instant instea
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 import os
@@ -210,12 +211,11 @@ def provenance() -> dict:
 
 
 def _write_csv(path: Path, rows: list[dict]) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    with os.fdopen(fd, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
-    os.replace(tmp, path)
+    text = io.StringIO()
+    w = csv.DictWriter(text, fieldnames=list(rows[0]))
+    w.writeheader()
+    w.writerows(rows)
+    _write_atomic(path, text.getvalue())
 
 
 def _plot(out: Path, fig2b, fig6, fig7, reynolds, distances) -> None:

@@ -43,46 +43,47 @@ def lagrangian_force_torque(points: np.ndarray, forces: np.ndarray, centre: np.n
 
 
 @njit(cache=True, inline="always")
-def _bilinear(f, sx, sy, mask):
+def _bilinear(kind, u, v, p, h, sx, sy, mask):
+    """Bilinear interpolation, at grid coordinates (sx, sy) of its own lattice, of one quantity:
+    0 p, 1 du/dx, 2 dvdy (cell centres), 3 du/dy, 4 dv/dx (corners), each MAC difference formed
+    at the four lattice points only, so sampling a face costs nothing per grid cell."""
     i0 = int(np.floor(sx))
     j0 = int(np.floor(sy))
     tx = sx - i0
     ty = sy - j0
-    i1 = (i0 + 1) & mask
-    j1 = (j0 + 1) & mask
-    i0 &= mask
-    j0 &= mask
-    return ((1 - tx) * ((1 - ty) * f[i0, j0] + ty * f[i0, j1])
-            + tx * ((1 - ty) * f[i1, j0] + ty * f[i1, j1]))
+    acc = 0.0
+    for a in range(2):
+        i = (i0 + a) & mask
+        wa = tx if a else 1.0 - tx
+        for b in range(2):
+            j = (j0 + b) & mask
+            wb = ty if b else 1.0 - ty
+            if kind == 0:
+                f = p[i, j]
+            elif kind == 1:
+                f = (u[(i + 1) & mask, j] - u[i, j]) / h
+            elif kind == 2:
+                f = (v[i, (j + 1) & mask] - v[i, j]) / h
+            elif kind == 3:
+                f = (u[i, j] - u[i, (j - 1) & mask]) / h
+            else:
+                f = (v[i, j] - v[(i - 1) & mask, j]) / h
+            acc += wa * wb * f
+    return acc
 
 
 @njit(cache=True)
 def _stress_samples(u, v, p, h, points, out):
     """out[k] = (p, du/dx, du/dy, dv/dx, dv/dy) at each point, each from its natural MAC location."""
-    n = u.shape[0]
-    mask = n - 1
-    dudx = np.empty_like(u)
-    dvdy = np.empty_like(u)
-    dudy = np.empty_like(u)
-    dvdx = np.empty_like(u)
-    for i in range(n):
-        ip = (i + 1) & mask
-        im = (i - 1) & mask
-        for j in range(n):
-            jp = (j + 1) & mask
-            jm = (j - 1) & mask
-            dudx[i, j] = (u[ip, j] - u[i, j]) / h  # centre
-            dvdy[i, j] = (v[i, jp] - v[i, j]) / h  # centre
-            dudy[i, j] = (u[i, j] - u[i, jm]) / h  # corner
-            dvdx[i, j] = (v[i, j] - v[im, j]) / h  # corner
+    mask = u.shape[0] - 1
     for k in range(points.shape[0]):
         cx = points[k, 0] / h
         cy = points[k, 1] / h
-        out[k, 0] = _bilinear(p, cx - 0.5, cy - 0.5, mask)
-        out[k, 1] = _bilinear(dudx, cx - 0.5, cy - 0.5, mask)
-        out[k, 2] = _bilinear(dudy, cx, cy, mask)
-        out[k, 3] = _bilinear(dvdx, cx, cy, mask)
-        out[k, 4] = _bilinear(dvdy, cx - 0.5, cy - 0.5, mask)
+        out[k, 0] = _bilinear(0, u, v, p, h, cx - 0.5, cy - 0.5, mask)
+        out[k, 1] = _bilinear(1, u, v, p, h, cx - 0.5, cy - 0.5, mask)
+        out[k, 2] = _bilinear(3, u, v, p, h, cx, cy, mask)
+        out[k, 3] = _bilinear(4, u, v, p, h, cx, cy, mask)
+        out[k, 4] = _bilinear(2, u, v, p, h, cx - 0.5, cy - 0.5, mask)
 
 
 def traction_force_torque(u, v, p, h, mu, points, normals, lengths, centre) -> tuple[np.ndarray, float]:
