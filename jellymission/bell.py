@@ -2,21 +2,27 @@
 
 Geometry (body frame, ellipse centre at the origin, symmetry axis +y): the ellipse
 x^2/a^2 + y^2/b^2 = 1 with a = 0.05, b = 0.075, kept above the cut y = -0.025, so the bell is
-about 0.1 wide and 0.1 tall. Markers sit at arc length k ds (k = 0, 1, ...) on both sides of
-the apex with ds = dx/2 exactly, as many as fit before the cut, ordered left tip -> apex ->
-right tip. At the authors' resolution (d0/32) that is 80 per side including the apex, 159
-in all (the half arc is 79.6 ds, so the tips stop 0.6 ds short of the cut); d0/16 gives 79.
+about 0.1 wide and 0.1 tall. The bell is the authors' arc: 79 ds_ref on each side of the apex (ds_ref =
+dx/2 on d0/32), so its tips stop 0.6 ds_ref short of the cut. Markers sit at arc length k ds
+on both sides of the apex, ordered left tip -> apex -> right tip, with ds the largest spacing
+<= dx/2 that divides that arc: 159 markers at ds = ds_ref on d0/32, 81 at ds = 79/40 ds_ref on
+d0/16, 317 on d0/64. The same arc on every grid matters: cutting it at whole multiples of dx/2
+instead leaves the d0/16 bell a full ds_ref shorter at each tip, and the muscles' lever arm
+about the apex 1.4% short.
 
 Elasticity: stretching springs between neighbours with stiffness kappa_s / ds, rest length
 the initial spacing; torsional springs at every interior marker with stiffness EI / ds and
 the initial turning angle at rest. Per-marker constants scale with 1/ds so that the
 continuum bell is the same on every grid.
 
-Muscles: the last quarter of each half (19 markers per side at d0/32) carries a point force
-F_i s(t) tau_i, with s(t) = max(sin(2 pi f t), 0) by default (a muscle that pulls and lets the
-bell recoil) or the paper's sin(2 pi f t). The amplitude per marker is F_i ds / ds_ref with
-ds_ref = 1/640, so the action values of the paper (0.003, 0.001) are the authors' per-marker
-forces at their resolution and the total muscle force does not change with the grid.
+Muscles: a force density along the arc next to each tip, F_i s(t) tau_i, with s(t) =
+max(sin(2 pi f t), 0) by default (a muscle that pulls and lets the bell recoil) or the paper's
+sin(2 pi f t). The authors put a point force F_i on each of the last 19 markers (floor(79/4),
+a quarter of each half) at ds_ref = 1/640. Read as the midpoint rule for a density F_i / ds_ref
+on the arc [-ds_ref/2, 18.5 ds_ref] from the tip, the same density is put on any grid: each
+marker carries F_i times its arc cell's overlap with that interval, over ds_ref. On d0/32
+this is the authors' load exactly; on d0/16 the ten markers carry 1.5, 2, ..., 2, 1.5 F_i,
+the same 19 F_i per side at the same place.
 """
 
 from __future__ import annotations
@@ -79,17 +85,30 @@ def _ellipse_arc() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return x, y, s
 
 
-def half_arc_length() -> float:
-    return float(_ellipse_arc()[2][-1] / 2)
+def marker_spacing(h: float) -> tuple[float, int]:
+    """Arc spacing ds <= h/2 and markers per half (apex excluded) that span the authors' half arc."""
+    n_half = int(np.ceil(HALF_SEGMENTS_REF * DS_REF / (h / 2) - 1e-9))
+    return HALF_SEGMENTS_REF * DS_REF / n_half, n_half
 
 
 def body_frame_points(h: float) -> np.ndarray:
-    """Bell markers for grid spacing h, spaced exactly h/2 along the arc from the apex."""
+    """Bell markers for grid spacing h, evenly spaced along the authors' arc from the apex."""
     x, y, s = _ellipse_arc()
-    ds = h / 2
-    n_half = int(np.floor(s[-1] / 2 / ds + 1e-9))
+    ds, n_half = marker_spacing(h)
     target = s[-1] / 2 + ds * np.arange(-n_half, n_half + 1)
     return np.c_[np.interp(target, s, x), np.interp(target, s, y)]
+
+
+def muscle_weights(ds: float, fraction: float) -> np.ndarray:
+    """Load per marker, in units of F_i, from the tip inwards: the overlap of each marker's arc cell
+    [k ds - ds/2, k ds + ds/2] with the authors' muscle [-ds_ref/2, (N - 1/2) ds_ref], over ds_ref.
+    The tip's cell reaches out to -ds_ref/2 whatever ds, so that the total is N on every grid."""
+    count = int(np.floor(HALF_SEGMENTS_REF * fraction))
+    lo, hi = -DS_REF / 2, (count - 0.5) * DS_REF
+    k = np.arange(int(np.ceil(hi / ds + 0.5)) + 1)
+    start = np.where(k == 0, lo, np.maximum(k * ds - ds / 2, lo))
+    w = (np.minimum(k * ds + ds / 2, hi) - start) / DS_REF
+    return w[w > 1e-12]
 
 
 def place(points: np.ndarray, centre: np.ndarray, heading: float) -> np.ndarray:
@@ -116,7 +135,8 @@ class Bell:
         springs = np.c_[idx[:-1], idx[1:]]
         hinges = np.c_[idx[:-2], idx[1:-1], idx[2:]]
         rest, angle = ElasticBody.rest_state(points, springs, hinges)
-        m = int(np.floor(self.n_half * params.muscle_fraction))
+        self.muscle_weight = muscle_weights(marker_spacing(h)[0], params.muscle_fraction)
+        m = len(self.muscle_weight)
         self.left_muscle = idx[:m]
         self.right_muscle = idx[n - m:]
         loads = self._loads(n, m, params)
@@ -145,10 +165,9 @@ class Bell:
 
     def set_forces(self, left: float, right: float) -> None:
         """Muscle amplitudes (F1, F2) of the paper: per-marker forces at the reference spacing."""
-        m = len(self.left_muscle)
-        scale = self.params.force_scale * self.ds / DS_REF
-        self.body.loads.amplitude[:m] = left * scale
-        self.body.loads.amplitude[m:] = right * scale
+        w = self.params.force_scale * self.muscle_weight
+        self.body.loads.amplitude[:len(w)] = left * w
+        self.body.loads.amplitude[len(w):] = right * w[::-1]
 
     @property
     def points(self) -> np.ndarray:
