@@ -63,6 +63,10 @@ class BellParameters:
     # on the paper's per-marker forces; 0.8 makes A0's mean speed over ten periods from rest at
     # d0/16 the authors' 0.45 d0/T (1.0 gives 0.57)
     force_scale: float = 0.8
+    # the paper's loads act on the bell from outside: their net force (and, for A1 and A2, torque)
+    # tows it. True takes that resultant back evenly over the bell, so only its deformation can
+    # propel it (see README, "Towed, not self-propelled")
+    self_propelled: bool = False
 
     def __post_init__(self) -> None:
         if self.stroke not in ("pull", "sine"):
@@ -161,7 +165,7 @@ class Bell:
             to = np.concatenate([np.zeros(m, np.int64), np.full(m, n - 1)])
             frm = np.concatenate([np.full(m, 1), np.full(m, n - 2)])
         return Loads(at, to, frm, np.zeros((2 * m, 2)), np.zeros(2 * m), frequency=params.frequency,
-                     half_wave=params.stroke == "pull")
+                     half_wave=params.stroke == "pull", internal=params.self_propelled)
 
     def set_forces(self, left: float, right: float) -> None:
         """Muscle amplitudes (F1, F2) of the paper: per-marker forces at the reference spacing."""

@@ -52,7 +52,7 @@ def _swim(args: argparse.Namespace) -> int:
 
     action = Action.parse(args.action)
     result = swim(action, args.periods, args.resolution, args.re, regulation=not args.no_regulation,
-                  progress=_progress_bar(f"swim A{int(action)}", not args.no_progress))
+                  self_propelled=args.self_propelled, progress=_progress_bar(f"swim A{int(action)}", not args.no_progress))
     _print(result, args.json)
     return 0
 
@@ -84,6 +84,8 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--resolution", type=int, default=16, help="grid cells per bell diameter (16 or 32)")
     s.add_argument("--re", type=float, default=100.0, help="Reynolds number f d0^2 / nu")
     s.add_argument("--no-regulation", action="store_true", help="apply the action in every quarter")
+    s.add_argument("--self-propelled", action="store_true",
+                   help="take the muscle loads' net force and torque back over the bell (the paper's loads tow it)")
     s.add_argument("--no-progress", action="store_true")
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.set_defaults(func=_swim)

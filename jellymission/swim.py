@@ -8,16 +8,18 @@ from typing import Callable
 import numpy as np
 
 from .actions import Action
+from .bell import BellParameters
 from .errors import ConfigError
 from .swimmer import FlowParameters, Swimmer
 from .scales import D0
 
 
 def swim(action: Action = Action.FORWARD, periods: float = 10, resolution: int = 16, reynolds: float = 100.0,
-         regulation: bool = True, progress: Callable[[int, int], None] | None = None) -> dict:
+         regulation: bool = True, self_propelled: bool = False, progress: Callable[[int, int], None] | None = None) -> dict:
     """Swim from rest in the 1.6 box, axis along +y, and summarise the motion."""
     flow = FlowParameters(reynolds=reynolds, resolution=resolution)
-    swimmer = Swimmer(centre=(flow.box / 2, 0.35 * flow.box), heading=np.pi / 2, flow=flow, regulation=regulation)
+    swimmer = Swimmer(centre=(flow.box / 2, 0.35 * flow.box), heading=np.pi / 2, flow=flow, regulation=regulation,
+                      bell=BellParameters(self_propelled=self_propelled))
     decisions = int(round(periods * 4))
     if decisions < 1:
         raise ConfigError(f"periods: must be at least 0.25, got {periods}")
@@ -40,6 +42,7 @@ def swim(action: Action = Action.FORWARD, periods: float = 10, resolution: int =
         "resolution": resolution,
         "reynolds": reynolds,
         "regulation": regulation,
+        "self_propelled": self_propelled,
         "speed_d0_per_period": float(np.linalg.norm(end - start) / D0 / (decisions / 4)),
         "axial_displacement_d0": float(np.dot(end - start, axis0) / D0),
         "heading_change_deg": float(np.degrees(turned[-1] - turned[0])),

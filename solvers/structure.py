@@ -19,7 +19,7 @@ from .errors import SolverInputError
 
 @njit(cache=True)
 def elastic_forces(x, springs, k_spring, rest, hinges, k_hinge, theta0,
-                   load_at, load_to, load_from, load_dir, load_amp, load_factor, out):
+                   load_at, load_to, load_from, load_dir, load_amp, load_factor, load_internal, out):
     """Sum the spring, hinge and load forces on every marker into `out` (overwritten)."""
     out[:] = 0.0
     for s in range(springs.shape[0]):
@@ -53,6 +53,15 @@ def elastic_forces(x, springs, k_spring, rest, hinges, k_hinge, theta0,
         out[c, 1] += m * gcy
         out[b, 0] -= m * (gax + gcx)
         out[b, 1] -= m * (gay + gcy)
+    n = x.shape[0]
+    cx = 0.0
+    cy = 0.0
+    for k in range(n):
+        cx += x[k, 0] / n
+        cy += x[k, 1] / n
+    fx = 0.0
+    fy = 0.0
+    torque = 0.0
     for p in range(load_at.shape[0]):
         k = load_at[p]
         if load_to[p] >= 0:
@@ -67,6 +76,18 @@ def elastic_forces(x, springs, k_spring, rest, hinges, k_hinge, theta0,
         f = load_amp[p] * load_factor
         out[k, 0] += f * dx
         out[k, 1] += f * dy
+        fx += f * dx
+        fy += f * dy
+        torque += (x[k, 0] - cx) * f * dy - (x[k, 1] - cy) * f * dx
+    if load_internal and n > 1:
+        # take the loads' resultant back as a uniform force and a rigid rotation field
+        inertia = 0.0
+        for k in range(n):
+            inertia += (x[k, 0] - cx) ** 2 + (x[k, 1] - cy) ** 2
+        w = torque / inertia
+        for k in range(n):
+            out[k, 0] -= fx / n - w * (x[k, 1] - cy)
+            out[k, 1] -= fy / n + w * (x[k, 0] - cx)
 
 
 def _ints(a, cols: int) -> np.ndarray:
@@ -90,9 +111,13 @@ class Loads:
     frequency: float = 0.0
     phase: float = 0.0
     half_wave: bool = False  # keep only the positive half of the sine: a muscle pulls, never pushes
+    # internal: the loads' net force and torque (about the markers' centroid) are taken back evenly
+    # from every marker, so the loads deform the body but cannot tow or spin it
+    internal: bool = False
 
     def __post_init__(self) -> None:
         self.half_wave = bool(self.half_wave)
+        self.internal = bool(self.internal)
         self.at = np.asarray(self.at, dtype=np.int64).ravel()
         m = len(self.at)
         self.to = np.broadcast_to(np.asarray(self.to, dtype=np.int64), (m,)).copy()
@@ -160,5 +185,5 @@ class ElasticBody:
         ld = self.loads
         elastic_forces(self.points, self.springs, self.spring_stiffness, self.spring_rest,
                        self.hinges, self.hinge_stiffness, self.hinge_rest,
-                       ld.at, ld.to, ld.frm, ld.direction, ld.amplitude, ld.factor(t), self.forces)
+                       ld.at, ld.to, ld.frm, ld.direction, ld.amplitude, ld.factor(t), ld.internal, self.forces)
         return self.forces

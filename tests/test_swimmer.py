@@ -40,6 +40,26 @@ def test_lagrangian_sensor_is_minus_the_unbalanced_muscle_force():
     assert lag[:2] == pytest.approx(-applied.sum(axis=0), rel=1e-6, abs=1e-12)
 
 
+def test_self_propelled_bell_puts_no_net_force_or_torque_into_the_fluid():
+    from jellymission.bell import BellParameters
+    from solvers import momentum
+
+    swimmer = Swimmer(flow=COARSE, bell=BellParameters(self_propelled=True))
+    towed = Swimmer(flow=COARSE)
+    for s in (swimmer, towed):
+        s.decide(Action.RIGHT)  # unequal loads: the paper's version has a net force and torque
+        s.bell.body.compute_forces(0.3)  # at the shape the sensor sums over
+    lag, _ = swimmer.sense()
+    towed_lag, _ = towed.sense()
+    assert np.abs(towed_lag).max() > 1e-3
+    assert np.abs(lag).max() < 1e-12 * np.abs(towed_lag).max()
+    p = momentum(swimmer.sim.u, swimmer.sim.v, swimmer.sim.grid.h)
+    p_towed = momentum(towed.sim.u, towed.sim.v, towed.sim.grid.h)
+    assert np.abs(p).max() < 1e-12 * np.abs(p_towed).max()  # the towed bell has pushed the box's fluid
+    displacement = np.linalg.norm(swimmer.bell.points - Swimmer(flow=COARSE).bell.points, axis=1).max()
+    assert displacement > 0.01 * 0.1  # the loads still move the markers (0.025 d0 after a quarter)
+
+
 def test_regulation_turns_a_turn_into_a_glide():
     swimmer = Swimmer(flow=COARSE)
     swimmer.decide(Action.LEFT)
