@@ -15,9 +15,9 @@ from .scales import D0
 
 
 def swim(action: Action = Action.FORWARD, periods: float = 10, resolution: int = 16, reynolds: float = 100.0,
-         regulation: bool = True, self_propelled: bool = False, progress: Callable[[int, int], None] | None = None) -> dict:
-    """Swim from rest in the 1.6 box, axis along +y, and summarise the motion."""
-    flow = FlowParameters(reynolds=reynolds, resolution=resolution)
+         regulation: bool = True, self_propelled: bool = False, box: float = 1.6, progress: Callable[[int, int], None] | None = None) -> dict:
+    """Swim from rest in the periodic box (side 1.6 = 16 d0 unless told), axis along +y, and summarise the motion."""
+    flow = FlowParameters(reynolds=reynolds, resolution=resolution, box=box)
     swimmer = Swimmer(centre=(flow.box / 2, 0.35 * flow.box), heading=np.pi / 2, flow=flow, regulation=regulation,
                       bell=BellParameters(self_propelled=self_propelled))
     decisions = int(round(periods * 4))

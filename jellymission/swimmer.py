@@ -23,8 +23,8 @@ from .scales import D0, PERIOD, QUARTER
 RHO = 100.0
 # explicit coupling of the authors' bending stiffness (EI = 8.25e-4) is stable at dt = 1e-3 on
 # d0/16 but not on d0/32 (measured limit there: EI 2.5e-4 to 3e-4); the limit scales as
-# h^5 / dt^2, so finer grids step with dt ~ h^2.5
-STABLE_DT = {8: 1e-3, 16: 1e-3, 32: 5e-4, 64: 1e-4}
+# h^5 / dt^2, so finer grids step with dt ~ h^2.5 (d0/64 at 1e-4 blew up at t = 0.3)
+STABLE_DT = {8: 1e-3, 16: 1e-3, 32: 5e-4, 64: 5e-5}
 
 
 @dataclass(frozen=True)

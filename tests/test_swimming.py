@@ -1,7 +1,8 @@
 """Swimming checks of issue 3 (slow: tens of seconds to minutes each).
 
-The grid-convergence check fails with the present muscle model and is marked as an expected
-failure, strictly, so that whoever fixes it sees it pass: see the README's swimmer section.
+Two checks fail with the paper's muscle loads and are strict expected failures, so that whoever
+fixes them sees them pass: see the README's swimmer section ("Towed, not self-propelled" and
+"Grid convergence").
 """
 
 import numpy as np
@@ -44,7 +45,7 @@ def test_turns_mirror_each_other():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="A3 keeps 0.17 of 0.21 d0/T in its second period: the bell rides its own jet")
+@pytest.mark.xfail(strict=True, reason="A3 keeps 0.18 of 0.23 d0/T in its second period: the fluid the loads towed carries the massless bell on")
 def test_drift_coasts_to_a_near_stop():
     swimmer = Swimmer(centre=(0.8, 0.5), flow=FlowParameters(resolution=16))
     track = [swimmer.bell.centre()]
@@ -59,7 +60,7 @@ def test_drift_coasts_to_a_near_stop():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="d0/32 swims about 30% farther than d0/16 over 3 periods")
+@pytest.mark.xfail(strict=True, reason="d0/32 swims 20% farther than d0/16 over 3 periods (first-order IB error)")
 def test_grid_convergence_of_forward_speed():
     coarse = swim(Action.FORWARD, periods=3, resolution=16)
     fine = swim(Action.FORWARD, periods=3, resolution=32)
