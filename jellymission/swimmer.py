@@ -21,10 +21,12 @@ from .errors import ConfigError
 from .scales import D0, PERIOD, QUARTER
 
 RHO = 100.0
-# explicit coupling of the authors' bending stiffness (EI = 8.25e-4) is stable at dt = 1e-3 on
-# d0/16 but not on d0/32 (measured limit there: EI 2.5e-4 to 3e-4); the limit scales as
-# h^5 / dt^2, so finer grids step with dt ~ h^2.5 (d0/64 at 1e-4 blew up at t = 0.3)
-STABLE_DT = {8: 1e-3, 16: 1e-3, 32: 5e-4, 64: 5e-5}
+# How each grid steps by default. Explicit coupling of the authors' bending stiffness is stable
+# at dt = 1e-3 on d0/16 but needs 5e-4 on d0/32 and 5e-5 on d0/64 (its limit goes as h^2.5).
+# Implicit coupling (solvers/coupling.py) costs about 2.4 explicit steps on d0/32 and lifts the
+# limit: the first period's distance moves by 0.1% between the two (d0/32: explicit 5e-4 against
+# implicit 2e-3; d0/64: explicit 5e-5 against implicit 1e-3), at 1.8x and 6x less time per period.
+STEPPING = {8: ("explicit", 1e-3), 16: ("explicit", 1e-3), 32: ("implicit", 2e-3), 64: ("implicit", 1e-3)}
 
 
 @dataclass(frozen=True)
@@ -32,19 +34,26 @@ class FlowParameters:
     reynolds: float = 100.0
     resolution: int = 16  # grid cells per bell diameter d0
     box: float = 1.6
-    dt: float | None = None  # None: the stable step for the resolution (STABLE_DT)
+    dt: float | None = None  # None: the resolution's default (STEPPING)
+    coupling: str | None = None  # "explicit" or "implicit"; None: the resolution's default (STEPPING)
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.reynolds) and self.reynolds > 0):
             raise SolverInputError(f"reynolds: must be positive, got {self.reynolds!r}")
-        if self.resolution not in STABLE_DT:
+        if self.resolution not in STEPPING:
             raise SolverInputError(f"resolution: cells per d0 must be 8, 16, 32 or 64, got {self.resolution}")
         if self.dt is not None and not (np.isfinite(self.dt) and 0 < self.dt <= QUARTER):
             raise SolverInputError(f"dt: must lie in (0, T/4], got {self.dt!r}")
+        if self.coupling not in (None, "explicit", "implicit"):
+            raise SolverInputError(f"coupling: must be explicit or implicit, got {self.coupling!r}")
 
     @property
     def step(self) -> float:
-        return STABLE_DT[self.resolution] if self.dt is None else self.dt
+        return STEPPING[self.resolution][1] if self.dt is None else self.dt
+
+    @property
+    def coupling_scheme(self) -> str:
+        return STEPPING[self.resolution][0] if self.coupling is None else self.coupling
 
     @property
     def mu(self) -> float:
@@ -95,7 +104,8 @@ class Swimmer:
             if gap <= 2 * grid.h:  # the two delta kernels would overlap: the wall would hold the bell
                 raise ConfigError(f"swimmer: the bell is {gap / D0:.3g} d0 from rigid '{wall.name}', "
                                   f"closer than the kernel width 2h = {2 * grid.h / D0:.3g} d0")
-        self.sim = Simulation(grid, Fluid(RHO, flow.mu), flow.step, [self.bell.body], list(rigids), threads=threads)
+        self.sim = Simulation(grid, Fluid(RHO, flow.mu), flow.step, [self.bell.body], list(rigids), threads=threads,
+                              coupling=flow.coupling_scheme)
         self.regulation = regulation
         self.skin_every = skin_every
         self.steps_per_quarter = int(round(QUARTER / flow.step))

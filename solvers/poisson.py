@@ -23,8 +23,9 @@ from .grid import Grid
 
 
 @njit(cache=True, fastmath=FMA)
-def _project(spec, dx_re, dx_im, dy_re, dy_im, inv_lap, helm, phi_hat):
-    """In place: spec <- P H spec (viscous solve, then projection); phi_hat <- the potential.
+def _project(spec, dx_re, dx_im, dy_re, dy_im, inv_lap, helm, phi_hat, accumulate):
+    """In place: spec <- P H spec (viscous solve, then projection); phi_hat <- the potential
+    (or phi_hat += it, for a second solve whose field is added to the first).
 
     `spec` and `phi_hat` are float views (..., 2) of the complex arrays: spelled-out real
     arithmetic runs 1.4x faster than Numba's complex type, which guards every product
@@ -50,8 +51,12 @@ def _project(spec, dx_re, dx_im, dy_re, dy_im, inv_lap, helm, phi_hat):
             spec[0, i, j, 1] = ai + xr * pi - xi * pr
             spec[1, i, j, 0] = br + yr * pr + yi * pi
             spec[1, i, j, 1] = bi + yr * pi - yi * pr
-            phi_hat[i, j, 0] = pr
-            phi_hat[i, j, 1] = pi
+            if accumulate:
+                phi_hat[i, j, 0] += pr
+                phi_hat[i, j, 1] += pi
+            else:
+                phi_hat[i, j, 0] = pr
+                phi_hat[i, j, 1] = pi
 
 
 class Projector:
@@ -105,12 +110,13 @@ class Projector:
         self._no_viscosity = np.full_like(lap, 1.0 / (n * n))
         self.dt = dt
 
-    def solve(self, buffer: int, viscous: bool = True) -> None:
-        """Project fields[buffer] (holding r on entry) in place: on exit it holds u^{n+1}."""
+    def solve(self, buffer: int, viscous: bool = True, accumulate: bool = False) -> None:
+        """Project fields[buffer] (holding r on entry) in place: on exit it holds u^{n+1}.
+        accumulate adds this solve's potential to the last one's (a correction to be added)."""
         self._forward[buffer].execute()
         helm = self.helm if viscous else self._no_viscosity
         _project(self.spectrum.view(np.float64).reshape(*self.spectrum.shape, 2), *self._symbols,
-                 self.inv_lap, helm, self.phi_hat.view(np.float64).reshape(*self.phi_hat.shape, 2))
+                 self.inv_lap, helm, self.phi_hat.view(np.float64).reshape(*self.phi_hat.shape, 2), accumulate)
         self._backward[buffer].execute()
 
     def pressure(self, rho: float) -> np.ndarray:

@@ -6,9 +6,13 @@ A step from t^n to t^{n+1} = t^n + dt:
   3. one fused pass builds r = u^n + dt (-AB2 advection + nu/2 L u^n + fringe);
   4. all Lagrangian forces are spread into r (times dt/rho);
   5. the FFT solve applies the implicit viscous half and projects: u^{n+1};
-  6. elastic markers move with the new velocity: X^{n+1} = X^n + dt J(X^n) u^{n+1}.
-Explicit coupling keeps the step at two FFT pairs and a few Numba passes; the rigid feedback
-needs no stiffness, so dt is limited by the fluid and the elastic bodies only.
+  6. with coupling="implicit", the elastic bodies' linearised force change over the step is
+     solved for with the markers' new velocity (coupling.py) and given to the fluid by a
+     second projection;
+  7. elastic markers move with the new velocity: X^{n+1} = X^n + dt J(X^n) u^{n+1}.
+Explicit coupling keeps the step at two FFT pairs and a few Numba passes, but stiff bodies
+limit dt (as h^2.5 for bending); implicit coupling costs two more FFT pairs and one dense
+solve per body, and leaves dt to the fluid. The rigid feedback needs no stiffness either way.
 """
 
 from __future__ import annotations
@@ -22,6 +26,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from . import plans
+from .coupling import implicit_elastic_force
 from .delta import interpolate, spread
 from .errors import BlowUpError, SolverInputError
 from .flow import Fringe, momentum_rhs
@@ -61,11 +66,15 @@ class Simulation:
         threads: int = 1,
         cfl_limit: float = 1.0,
         fft_effort: str = "measure",
+        coupling: str = "explicit",
         _wisdom: tuple[bytes, ...] | None = None,
     ) -> None:
         if not (np.isfinite(dt) and dt > 0):
             raise SolverInputError(f"dt: must be positive, got {dt!r}")
         self.grid, self.fluid, self.dt = grid, fluid, float(dt)
+        if coupling not in ("explicit", "implicit"):
+            raise SolverInputError(f"coupling: must be explicit or implicit, got {coupling!r}")
+        self.coupling = coupling
         self.bodies = list(bodies)
         self.rigids = list(rigids)
         names = [s.name for s in self.structures]
@@ -152,9 +161,13 @@ class Simulation:
         self._check(max(u.max(), -u.min()), max(v.max(), -v.min()))
         momentum_rhs(u, v, self.nold_u, self.nold_v, a, b_, h, dt, self.fluid.nu,
                      self._fringe_u, self._fringe_v, *self._free_stream, r[0], r[1])
+        stiff = [b for b in self.bodies if len(b.springs) or len(b.hinges)] if self.coupling == "implicit" else []
+        loads = {b.name: b.load_forces(t) for b in stiff}
         for s in self.structures:
-            spread(r[0], r[1], s.points, s.forces, h, dt / rho)
+            spread(r[0], r[1], s.points, loads.get(s.name, s.forces), h, dt / rho)
         self._projector.solve(nxt)
+        if stiff:
+            self._implicit_elastic(stiff, loads, nxt)
         self._current = nxt
 
         u, v = self.u, self.v
@@ -164,6 +177,23 @@ class Simulation:
             self._check_body(b, vel)
             b.points += dt * vel
         self.step_index += 1
+
+    def _implicit_elastic(self, bodies: list[ElasticBody], loads: dict, nxt: int) -> None:
+        """Add the stiff bodies' implicit elastic forces to the fluid just solved (without them) into
+        fields[nxt]. The other buffer (u^n) is free by now and holds their field."""
+        h, dt, rho = self.grid.h, self.dt, self.fluid.rho
+        new = self._projector.fields[nxt]
+        spare = self._projector.fields[1 - nxt]
+        spare[:] = 0.0
+        for b in bodies:
+            vel = self._marker_velocity[b.name]
+            interpolate(new[0], new[1], b.points, h, vel)
+            load = loads[b.name]
+            elastic = implicit_elastic_force(b, b.forces - load, vel, h, self.grid.length, dt, rho)
+            b.forces[:] = load + elastic  # what the fluid receives this step, for the sensors
+            spread(spare[0], spare[1], b.points, elastic, h, dt / rho)
+        self._projector.solve(1 - nxt, accumulate=True)
+        new += spare
 
     def _check(self, umax: float, vmax: float) -> None:
         if not (np.isfinite(umax) and np.isfinite(vmax)):
@@ -207,7 +237,7 @@ class Simulation:
             "grid": np.array([self.grid.n, self.grid.length]),
             "fluid": np.array([self.fluid.rho, self.fluid.mu]),
             "dt": np.array(self.dt), "threads": np.array(self.threads), "cfl_limit": np.array(self.cfl_limit),
-            "fft_effort": np.array(self.fft_effort), "fftw_wisdom": plans.pack(self._projector.wisdom),
+            "fft_effort": np.array(self.fft_effort), "coupling": np.array(self.coupling), "fftw_wisdom": plans.pack(self._projector.wisdom),
             "step_index": np.array(self.step_index),
             "u": self.u, "v": self.v, "nold_u": self.nold_u, "nold_v": self.nold_v,
         }
@@ -266,6 +296,7 @@ class Simulation:
             k += 1
         sim = cls(grid, fluid, float(z["dt"]), bodies, rigids, fringe, threads=int(z["threads"]),
                   cfl_limit=float(z["cfl_limit"]), fft_effort=str(z["fft_effort"]),
+                  coupling=str(z.get("coupling", "explicit")),
                   _wisdom=plans.unpack(z["fftw_wisdom"]))
         sim.set_velocity(z["u"], z["v"], project=False)
         sim.nold_u[:] = z["nold_u"]

@@ -181,6 +181,16 @@ class ElasticBody:
         theta = np.arctan2(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0], np.einsum("ij,ij->i", e1, e2))
         return rest, theta
 
+    def load_forces(self, t: float) -> np.ndarray:
+        """The loads alone (springs and hinges left out), in a new array."""
+        ld = self.loads
+        out = np.empty_like(self.points)
+        none = np.zeros((0, 2), np.int64)
+        elastic_forces(self.points, none, self.spring_stiffness[:0], self.spring_rest[:0], np.zeros((0, 3), np.int64),
+                       self.hinge_stiffness[:0], self.hinge_rest[:0],
+                       ld.at, ld.to, ld.frm, ld.direction, ld.amplitude, ld.factor(t), ld.internal, out)
+        return out
+
     def compute_forces(self, t: float) -> np.ndarray:
         ld = self.loads
         elastic_forces(self.points, self.springs, self.spring_stiffness, self.spring_rest,

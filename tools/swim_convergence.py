@@ -1,10 +1,10 @@
 """Grid convergence of the forward speed: A0 from rest for a few periods on d0/16, d0/32, d0/64.
 
-The box is 0.8 (8 d0) so that d0/64 fits in a 512^2 grid; each grid steps with its stable
-explicit dt (FlowParameters.step). Prints the distance swum per period, the change from the
+The box is 0.8 (8 d0) so that d0/64 fits in a 512^2 grid; each grid steps with its default
+coupling and dt (jellymission.swimmer.STEPPING). Prints the distance swum per period, the change from the
 next coarser grid, and the observed order (with a Richardson estimate if it is at least 0.5)
 when three grids ran.
-d0/64 takes about a quarter of an hour on one core.
+d0/64 takes about two and a half minutes on one core.
 
     python tools/swim_convergence.py [--periods 3] [--resolutions 16 32 64] [--self-propelled] [--json]
 """

@@ -1,0 +1,167 @@
+"""Implicit elastic coupling: the elastic force at the end of the step, for stiff bodies at large dt.
+
+Explicit coupling spreads F(X^n) and moves the markers with the new velocity. A bending mode
+of wavelength lambda then oscillates against the fluid's added mass, and the step is stable
+only while dt^2 EI k^5 / rho stays below a constant: dt ~ h^2.5 (5e-4 on d0/32, 5e-5 on
+d0/64 for the bell). The implicit step solves the fluid first without the elastic force
+(loads and walls only), which gives the markers' velocity U_0, then takes the elastic force
+at the predicted end of the step,
+
+    dX = dt (U_0 + M F),   F = F(X^n) - H dX   =>   (I + dt M H) dX = dt (U_0 + M F(X^n)),
+
+and gives F to the fluid through a second projection, so the markers still move exactly with
+the fluid. H is the Gauss-Newton stiffness (the sum of k g g^T over springs and hinges, g the
+gradient of a length or an angle: positive semi-definite, no net force or torque) and M a
+mobility. The true mobility dt/rho J P A^-1 S is bounded above by dt/rho J S, the spread
+kernels' Gram matrix, because the projection and the viscous solve only take energy out.
+With that bound every mode's update factor lies in [0, 1): stiff modes are over-damped a
+little, soft ones are as explicit. The whole elastic force must go through this prediction:
+correcting an explicitly spread F(X^n) by the same formula leaves (true - estimated mobility)
+times the full stiffness in the step, which grew 1.5-fold per step on the d0/32 bell.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .delta import _phi
+
+
+@njit(cache=True)
+def _overlap(s_a, s_b):
+    """sum over lattice nodes g of phi(s_a - g) phi(s_b - g), s in cells of the same lattice."""
+    base = int(np.floor(s_a)) - 1
+    acc = 0.0
+    for m in range(4):
+        g = base + m
+        acc += _phi(s_a - g) * _phi(s_b - g)
+    return acc
+
+
+@njit(cache=True)
+def gram(points, h, length, out_u, out_v):
+    """(J S)_ij per velocity component on the MAC grid, in 1/h^2 units of force -> velocity."""
+    n = points.shape[0]
+    inv_h = 1.0 / h
+    cells = length * inv_h
+    out_u[:] = 0.0
+    out_v[:] = 0.0
+    for i in range(n):
+        xi = points[i, 0] * inv_h
+        yi = points[i, 1] * inv_h
+        for j in range(n):
+            dx = points[j, 0] * inv_h - xi
+            dy = points[j, 1] * inv_h - yi
+            dx -= cells * np.floor(dx / cells + 0.5)  # nearest periodic image
+            dy -= cells * np.floor(dy / cells + 0.5)
+            if abs(dx) >= 4.0 or abs(dy) >= 4.0:
+                continue
+            # u lives at (i, j + 1/2), v at (i + 1/2, j)
+            out_u[i, j] = _overlap(xi, xi + dx) * _overlap(yi - 0.5, yi - 0.5 + dy) * inv_h * inv_h
+            out_v[i, j] = _overlap(xi - 0.5, xi - 0.5 + dx) * _overlap(yi, yi + dy) * inv_h * inv_h
+
+
+@njit(cache=True)
+def _terms(x, springs, k_spring, hinges, k_hinge, idx, grad, stiff):
+    """Each spring and hinge as (markers, gradient of its length or angle, stiffness)."""
+    t = 0
+    for s in range(springs.shape[0]):
+        a, b = springs[s, 0], springs[s, 1]
+        dx = x[b, 0] - x[a, 0]
+        dy = x[b, 1] - x[a, 1]
+        length = np.sqrt(dx * dx + dy * dy)
+        idx[t, 0], idx[t, 1], idx[t, 2] = a, b, -1
+        grad[t, 0, 0], grad[t, 0, 1] = -dx / length, -dy / length
+        grad[t, 1, 0], grad[t, 1, 1] = dx / length, dy / length
+        stiff[t] = k_spring[s]
+        t += 1
+    for q in range(hinges.shape[0]):
+        a, b, c = hinges[q, 0], hinges[q, 1], hinges[q, 2]
+        e1x = x[b, 0] - x[a, 0]
+        e1y = x[b, 1] - x[a, 1]
+        e2x = x[c, 0] - x[b, 0]
+        e2y = x[c, 1] - x[b, 1]
+        l1 = e1x * e1x + e1y * e1y
+        l2 = e2x * e2x + e2y * e2y
+        idx[t, 0], idx[t, 1], idx[t, 2] = a, c, b
+        grad[t, 0, 0], grad[t, 0, 1] = -e1y / l1, e1x / l1
+        grad[t, 1, 0], grad[t, 1, 1] = -e2y / l2, e2x / l2
+        grad[t, 2, 0] = -(grad[t, 0, 0] + grad[t, 1, 0])
+        grad[t, 2, 1] = -(grad[t, 0, 1] + grad[t, 1, 1])
+        stiff[t] = k_hinge[q]
+        t += 1
+
+
+@njit(cache=True)
+def _system(m_u, m_v, idx, grad, stiff, dt, out):
+    """out = I + dt M H, with H = sum_t k_t g_t g_t^T; rows and columns are (marker, component)."""
+    n = m_u.shape[0]
+    out[:] = 0.0
+    for r in range(2 * n):
+        out[r, r] = 1.0
+    mg = np.empty(2 * n)
+    for t in range(stiff.shape[0]):
+        mg[:] = 0.0
+        for p in range(3):
+            k = idx[t, p]
+            if k < 0:
+                continue
+            gx = grad[t, p, 0]
+            gy = grad[t, p, 1]
+            for i in range(n):
+                mg[2 * i] += m_u[i, k] * gx
+                mg[2 * i + 1] += m_v[i, k] * gy
+        scale = dt * stiff[t]
+        for p in range(3):
+            k = idx[t, p]
+            if k < 0:
+                continue
+            gx = grad[t, p, 0] * scale
+            gy = grad[t, p, 1] * scale
+            for r in range(2 * n):
+                if mg[r] != 0.0:
+                    out[r, 2 * k] += mg[r] * gx
+                    out[r, 2 * k + 1] += mg[r] * gy
+
+
+@njit(cache=True)
+def _minus_h(idx, grad, stiff, dx, out):
+    """out = -H dx: the linearised elastic force change for the displacement dx."""
+    out[:] = 0.0
+    for t in range(stiff.shape[0]):
+        proj = 0.0
+        for p in range(3):
+            k = idx[t, p]
+            if k >= 0:
+                proj += grad[t, p, 0] * dx[k, 0] + grad[t, p, 1] * dx[k, 1]
+        f = -stiff[t] * proj
+        for p in range(3):
+            k = idx[t, p]
+            if k >= 0:
+                out[k, 0] += f * grad[t, p, 0]
+                out[k, 1] += f * grad[t, p, 1]
+
+
+def implicit_elastic_force(body, elastic: np.ndarray, velocity: np.ndarray, h: float, length: float, dt: float,
+                           rho: float) -> np.ndarray:
+    """F(X^n) - H dX for one body, given its elastic force F(X^n) and its markers' velocity U_0 from
+    the fluid solved without it (see the module text)."""
+    n = len(body.points)
+    terms = len(body.springs) + len(body.hinges)
+    idx = np.empty((terms, 3), np.int64)
+    grad = np.zeros((terms, 3, 2))
+    stiff = np.empty(terms)
+    _terms(body.points, body.springs, body.spring_stiffness, body.hinges, body.hinge_stiffness, idx, grad, stiff)
+    m_u = np.empty((n, n))
+    m_v = np.empty((n, n))
+    gram(body.points, h, length, m_u, m_v)
+    m_u *= dt / rho
+    m_v *= dt / rho
+    system = np.empty((2 * n, 2 * n))
+    _system(m_u, m_v, idx, grad, stiff, dt, system)
+    drift = velocity + np.c_[m_u @ elastic[:, 0], m_v @ elastic[:, 1]]
+    dx = np.linalg.solve(system, dt * drift.ravel()).reshape(n, 2)
+    out = np.empty((n, 2))
+    _minus_h(idx, grad, stiff, dx, out)
+    return out + elastic
