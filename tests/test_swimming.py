@@ -60,7 +60,7 @@ def test_drift_coasts_to_a_near_stop():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="d0/32 swims 20% farther than d0/16 over 3 periods (first-order IB error)")
+@pytest.mark.xfail(strict=True, reason="d0/32 swims 20% farther than d0/16 over 3 periods, and d0/64 14% farther again")
 def test_grid_convergence_of_forward_speed():
     coarse = swim(Action.FORWARD, periods=3, resolution=16)
     fine = swim(Action.FORWARD, periods=3, resolution=32)
