@@ -24,9 +24,9 @@ RHO = 100.0
 # How each grid steps by default. Explicit coupling of the authors' bending stiffness is stable
 # at dt = 1e-3 on d0/16 but needs 5e-4 on d0/32 and 5e-5 on d0/64 (its limit goes as h^2.5).
 # Implicit coupling (solvers/coupling.py) costs about 2.4 explicit steps on d0/32 and lifts the
-# limit: the first period's distance moves by 0.1% between the two (d0/32: explicit 5e-4 against
-# implicit 2e-3; d0/64: explicit 5e-5 against implicit 1e-3), at 1.8x and 6x less time per period.
-STEPPING = {8: ("explicit", 1e-3), 16: ("explicit", 1e-3), 32: ("implicit", 2e-3), 64: ("implicit", 1e-3)}
+# limit: the first period's distance moves by 0.2% between the two (d0/32: explicit 5e-4 against
+# implicit 4e-3; d0/64: explicit 5e-5 against implicit 1e-3), at 3.7x and 6x less time per period.
+STEPPING = {8: ("explicit", 1e-3), 16: ("explicit", 1e-3), 32: ("implicit", 4e-3), 64: ("implicit", 1e-3)}
 
 
 @dataclass(frozen=True)
