@@ -15,7 +15,9 @@ gradient of a length or an angle: positive semi-definite, no net force or torque
 mobility. The true mobility dt/rho J P A^-1 S is bounded above by dt/rho J S, the spread
 kernels' Gram matrix, because the projection and the viscous solve only take energy out.
 With that bound every mode's update factor lies in [0, 1): stiff modes are over-damped a
-little, soft ones are as explicit. The whole elastic force must go through this prediction:
+little, soft ones are as explicit. The solve is dense, O(n^3) in a body's n markers: about
+1 ms for the bell's 159 on d0/32, 5 ms for 317; bodies of thousands of markers need another
+solver. The whole elastic force must go through this prediction:
 correcting an explicitly spread F(X^n) by the same formula leaves (true - estimated mobility)
 times the full stiffness in the step, which grew 1.5-fold per step on the d0/32 bell.
 """
@@ -24,8 +26,13 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit
+from threadpoolctl import ThreadpoolController
 
 from .delta import _phi
+
+# the dense solve is a few hundred unknowns: one BLAS thread does it as fast as two, and a
+# multithreaded BLAS in two processes on two cores made every step five times slower
+_BLAS = ThreadpoolController()
 
 
 @njit(cache=True)
@@ -160,8 +167,9 @@ def implicit_elastic_force(body, elastic: np.ndarray, velocity: np.ndarray, h: f
     m_v *= dt / rho
     system = np.empty((2 * n, 2 * n))
     _system(m_u, m_v, idx, grad, stiff, dt, system)
-    drift = velocity + np.c_[m_u @ elastic[:, 0], m_v @ elastic[:, 1]]
-    dx = np.linalg.solve(system, dt * drift.ravel()).reshape(n, 2)
+    with _BLAS.limit(limits=1, user_api="blas"):
+        drift = velocity + np.c_[m_u @ elastic[:, 0], m_v @ elastic[:, 1]]
+        dx = np.linalg.solve(system, dt * drift.ravel()).reshape(n, 2)
     out = np.empty((n, 2))
     _minus_h(idx, grad, stiff, dx, out)
     return out + elastic
