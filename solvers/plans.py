@@ -19,9 +19,12 @@ import pyfftw
 EFFORTS = {"estimate": "FFTW_ESTIMATE", "measure": "FFTW_MEASURE", "patient": "FFTW_PATIENT"}
 
 
+def cache_root() -> Path:
+    return Path(os.environ.get("JELLYMISSION_CACHE") or Path.home() / ".cache" / "jellymission")
+
+
 def cache_file() -> Path:
-    root = os.environ.get("JELLYMISSION_CACHE") or Path.home() / ".cache" / "jellymission"
-    return Path(root) / "fftw-wisdom.npz"
+    return cache_root() / "fftw-wisdom.npz"
 
 
 def pack(wisdom: tuple[bytes, ...]) -> np.ndarray:
