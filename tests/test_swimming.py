@@ -60,6 +60,26 @@ def test_drift_coasts_to_a_near_stop():
 
 
 @pytest.mark.slow
+def test_drift_slows_as_the_fluid_does_faster_when_more_viscous():
+    # A massless bell has no drag or inertia of its own: once the loads stop it moves with the
+    # fluid round it, so it slows as that fluid's momentum diffuses. Measured fractions of the last
+    # A0 period's speed in drift periods 1-4: Re 10 0.62 0.60 0.46 0.40, Re 100 0.81 0.74 0.67 0.57.
+    kept = {}
+    for reynolds in (10.0, 100.0):
+        swimmer = Swimmer(centre=(0.8, 0.4), flow=FlowParameters(resolution=16, reynolds=reynolds))
+        axial = [swimmer.bell.centre()[1]]
+        for action in [Action.FORWARD] * 16 + [Action.DRIFT] * 16:
+            swimmer.decide(action)
+            axial.append(swimmer.bell.centre()[1])
+        per_period = np.diff(axial[::4])
+        drift = per_period[4:] / per_period[3]
+        print(reynolds, np.round(drift, 3))
+        assert np.all(np.diff(drift) < 0)  # it slows throughout
+        kept[reynolds] = drift[-1]
+    assert kept[10.0] < kept[100.0] < 1.0
+
+
+@pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="d0/32 swims 20% farther than d0/16 over 3 periods, and d0/64 14% farther again")
 def test_grid_convergence_of_forward_speed():
     coarse = swim(Action.FORWARD, periods=3, resolution=16)
