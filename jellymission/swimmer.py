@@ -95,7 +95,7 @@ ROW_FIELDS = ("time", "quarter", "action", "chosen", "left_x", "left_y", "apex_x
 class Swimmer:
     def __init__(self, centre=(0.8, 0.6), heading: float = np.pi / 2, flow: FlowParameters = FlowParameters(),
                  bell: BellParameters = BellParameters(), rigids: list[RigidBoundary] = (), regulation: bool = True,
-                 skin_every: int = 10, trace_every: int = 0, threads: int = 1) -> None:
+                 skin_every: float = 0.005, trace_every: float = 0.0, threads: int = 1) -> None:
         self.flow = flow
         grid = flow.grid()
         self.bell = Bell(grid.h, centre, heading, bell)
@@ -107,12 +107,13 @@ class Swimmer:
         self.sim = Simulation(grid, Fluid(RHO, flow.mu), flow.step, [self.bell.body], list(rigids), threads=threads,
                               coupling=flow.coupling_scheme)
         self.regulation = regulation
-        self.skin_every = skin_every
         self.steps_per_quarter = int(round(QUARTER / flow.step))
+        # the pressure-skin average and the trace sample every so many periods, whatever dt is
+        self.skin_every = max(1, int(round(skin_every * PERIOD / flow.step)))
         self.previous: Action | None = None
         self.records: list[Record] = []
-        # optional fine time series (t, centre, heading, both sensors) every `trace_every` steps
-        self.trace_every = trace_every
+        # optional fine time series (t, centre, heading, both sensors) every `trace_every` periods
+        self.trace_every = max(1, int(round(trace_every * PERIOD / flow.step))) if trace_every > 0 else 0
         self.trace: list[np.ndarray] = []
 
     @property

@@ -38,7 +38,7 @@ from .errors import ConfigError
 from .scales import D0, PERIOD
 from .swimmer import FlowParameters, Swimmer
 
-TRACE_EVERY = 20  # steps: 0.01 T at dt = 1e-3
+TRACE_EVERY = 0.01  # periods between trace samples
 START_Y = 0.35  # of the box: room ahead for ten periods
 
 
@@ -206,7 +206,9 @@ def provenance() -> dict:
     from .bell import BellParameters
 
     packages = ("jellymission", "numpy", "scipy", "numba", "pyfftw", "matplotlib")
-    return {"bell": asdict(BellParameters()), "flow": asdict(FlowParameters()), "trace_every_steps": TRACE_EVERY,
+    flow = FlowParameters()
+    return {"bell": asdict(BellParameters()), "flow": asdict(flow), "coupling": flow.coupling_scheme, "dt": flow.step,
+            "trace_every_periods": TRACE_EVERY,
             "versions": {p: version(p) for p in packages}}
 
 

@@ -15,7 +15,7 @@ COARSE = FlowParameters(resolution=8)  # 128^2: a quarter period in well under a
 
 
 def test_one_decision_gives_a_full_record():
-    swimmer = Swimmer(flow=COARSE, trace_every=50)
+    swimmer = Swimmer(flow=COARSE, trace_every=0.025)  # periods: 10 samples a quarter
     record = swimmer.decide(Action.FORWARD)
     assert record.time == pytest.approx(0.5)
     assert record.quarter == 0 and record.action == record.chosen == 0
