@@ -29,7 +29,7 @@ def _print(result: dict, as_json: bool) -> None:
         print(f"{key:>24}: {value:.4g}" if isinstance(value, float) else f"{key:>24}: {value}")
 
 
-def _progress_bar(label: str, enabled: bool):
+def _progress_bar(label: str, enabled: bool, unit: str):
     if not enabled:
         return None
     from tqdm import tqdm
@@ -38,7 +38,7 @@ def _progress_bar(label: str, enabled: bool):
 
     def update(done: int, total: int) -> None:
         if "bar" not in bar:
-            bar["bar"] = tqdm(total=total, desc=label, unit="decision", file=sys.stderr, leave=False)
+            bar["bar"] = tqdm(total=total, desc=label, unit=unit, file=sys.stderr, leave=False)
         bar["bar"].update(done - bar["bar"].n)
         if done == total:
             bar["bar"].close()
@@ -52,7 +52,7 @@ def _swim(args: argparse.Namespace) -> int:
 
     action = Action.parse(args.action)
     result = swim(action, args.periods, args.resolution, args.re, regulation=not args.no_regulation,
-                  self_propelled=args.self_propelled, progress=_progress_bar(f"swim A{int(action)}", not args.no_progress))
+                  self_propelled=args.self_propelled, progress=_progress_bar(f"swim A{int(action)}", not args.no_progress, "decision"))
     _print(result, args.json)
     return 0
 
@@ -62,7 +62,7 @@ def _wall_study(args: argparse.Namespace) -> int:
 
     summary = run_study(args.out, reynolds=args.re, distances=args.dw, periods=args.periods,
                         resolution=args.resolution, workers=args.workers, cluster=args.cluster,
-                        progress=_progress_bar("wall study", not args.no_progress))
+                        progress=_progress_bar("wall study", not args.no_progress, "case"))
     print(json.dumps({"out": str(args.out), "fig2b": summary["fig2b"]}, indent=1))
     return 0
 

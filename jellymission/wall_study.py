@@ -194,19 +194,19 @@ def figures(out: Path, cases: list[Case], results: dict[str, dict]) -> dict:
     for name, rows in (("fig2b_deflection", fig2b), ("fig6_signatures", fig6), ("fig7_torque", fig7)):
         _write_csv(out / f"{name}.csv", rows)
     _plot(out, fig2b, fig6, fig7, reynolds, distances)
-    summary = {"provenance": provenance(), "cases": [asdict(c) for c in cases], "fig2b": fig2b, "fig7": fig7}
+    summary = {"provenance": provenance(cases[0].resolution), "cases": [asdict(c) for c in cases], "fig2b": fig2b, "fig7": fig7}
     _write_atomic(out / "summary.json", json.dumps(summary, indent=1))
     return summary
 
 
-def provenance() -> dict:
+def provenance(resolution: int) -> dict:
     """The resolved model and the package versions, so a figure can be traced to what made it."""
     from importlib.metadata import version
 
     from .bell import BellParameters
 
     packages = ("jellymission", "numpy", "scipy", "numba", "pyfftw", "matplotlib")
-    flow = FlowParameters()
+    flow = FlowParameters(resolution=resolution)  # Re differs per case and is in the case list
     return {"bell": asdict(BellParameters()), "flow": asdict(flow), "coupling": flow.coupling_scheme, "dt": flow.step,
             "trace_every_periods": TRACE_EVERY,
             "versions": {p: version(p) for p in packages}}

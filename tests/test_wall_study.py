@@ -1,6 +1,7 @@
 """The wall-study pipeline end to end on a coarse, short configuration: cases, resume, tables, plots."""
 
 import csv
+import json
 import subprocess
 import sys
 
@@ -22,6 +23,8 @@ def test_study_writes_every_figure_and_resumes(tmp_path):
     assert all(abs(float(r["t_over_T"]) - 0.1) < 0.011 for r in rows)
     cases = sorted((tmp_path / "cases").iterdir())
     assert len(cases) == 2
+    provenance = json.loads((tmp_path / "summary.json").read_text())["provenance"]
+    assert provenance["flow"]["resolution"] == 8 and provenance["dt"] == 1e-3  # the study's grid, resolved
     stamps = [p.stat().st_mtime_ns for p in cases]
     run_study(tmp_path, **kwargs)  # everything is on disk: nothing is rerun
     assert [p.stat().st_mtime_ns for p in cases] == stamps
