@@ -7,7 +7,7 @@ import json
 import sys
 from pathlib import Path
 
-from solvers import SolverInputError
+from solvers import BlowUpError, SolverInputError
 
 from .errors import ConfigError, GeometryError
 
@@ -52,7 +52,7 @@ def _swim(args: argparse.Namespace) -> int:
 
     action = Action.parse(args.action)
     result = swim(action, args.periods, args.resolution, args.re, regulation=not args.no_regulation,
-                  self_propelled=args.self_propelled, progress=_progress_bar(f"swim A{int(action)}", not args.no_progress, "decision"))
+                  self_propelled=args.self_propelled, coupling=args.coupling, dt=args.dt, progress=_progress_bar(f"swim A{int(action)}", not args.no_progress, "decision"))
     _print(result, args.json)
     return 0
 
@@ -61,7 +61,8 @@ def _wall_study(args: argparse.Namespace) -> int:
     from .wall_study import run_study
 
     summary = run_study(args.out, reynolds=args.re, distances=args.dw, periods=args.periods,
-                        resolution=args.resolution, workers=args.workers, cluster=args.cluster,
+                        resolution=args.resolution, coupling=args.coupling, dt=args.dt, workers=args.workers,
+                        cluster=args.cluster,
                         progress=_progress_bar("wall study", not args.no_progress, "case"))
     print(json.dumps({"out": str(args.out), "fig2b": summary["fig2b"]}, indent=1))
     return 0
@@ -86,6 +87,8 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--no-regulation", action="store_true", help="apply the action in every quarter")
     s.add_argument("--self-propelled", action="store_true",
                    help="take the muscle loads' net force and torque back over the bell (the paper's loads tow it)")
+    s.add_argument("--coupling", default=None, help="explicit or implicit (default: the resolution's)")
+    s.add_argument("--dt", type=float, default=None, help="time step (default: the resolution's)")
     s.add_argument("--no-progress", action="store_true")
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.set_defaults(func=_swim)
@@ -95,6 +98,8 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--dw", type=float, nargs="+", default=[1.0, 1.5, 2.0, 2.5, 3.0], help="wall distances in d0")
     w.add_argument("--periods", type=float, default=10.0)
     w.add_argument("--resolution", type=int, default=16)
+    w.add_argument("--coupling", default=None, help="explicit or implicit (default: the resolution's)")
+    w.add_argument("--dt", type=float, default=None, help="time step (default: the resolution's)")
     w.add_argument("--out", type=Path, default=Path("out/wall-study"))
     w.add_argument("--workers", type=int, default=None, help="local processes (default: one per core)")
     w.add_argument("--cluster", default=None, help="address of a Dask scheduler to run the cases on")
@@ -110,6 +115,9 @@ def main(argv: list[str] | None = None) -> int:
     except BAD_INPUT as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+    except BlowUpError as e:  # not bad input, but a run that cannot go on: say where, no traceback
+        print(f"error: {e}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

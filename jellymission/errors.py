@@ -9,6 +9,9 @@ class GeometryError(ValueError):
         self.problem = " ".join(problem.split())
         super().__init__(f"{source}: {self.problem}")
 
+    def __reduce__(self):  # so that it crosses a process pool or a Dask cluster intact
+        return type(self), (self.source, self.problem)
+
 
 class ConfigError(ValueError):
     """A bad option or configuration value; the message names the field. The CLI maps it to exit code 2."""

@@ -15,9 +15,11 @@ from .scales import D0
 
 
 def swim(action: Action = Action.FORWARD, periods: float = 10, resolution: int = 16, reynolds: float = 100.0,
-         regulation: bool = True, self_propelled: bool = False, box: float = 1.6, progress: Callable[[int, int], None] | None = None) -> dict:
-    """Swim from rest in the periodic box (side 1.6 = 16 d0 unless told), axis along +y, and summarise the motion."""
-    flow = FlowParameters(reynolds=reynolds, resolution=resolution, box=box)
+         regulation: bool = True, self_propelled: bool = False, box: float = 1.6, coupling: str | None = None,
+         dt: float | None = None, progress: Callable[[int, int], None] | None = None) -> dict:
+    """Swim from rest in the periodic box (side 1.6 = 16 d0 unless told), axis along +y, and summarise the motion.
+    coupling and dt default to the resolution's (jellymission.swimmer.STEPPING)."""
+    flow = FlowParameters(reynolds=reynolds, resolution=resolution, box=box, dt=dt, coupling=coupling)
     swimmer = Swimmer(centre=(flow.box / 2, 0.35 * flow.box), heading=np.pi / 2, flow=flow, regulation=regulation,
                       bell=BellParameters(self_propelled=self_propelled))
     decisions = int(round(periods * 4))
@@ -43,6 +45,8 @@ def swim(action: Action = Action.FORWARD, periods: float = 10, resolution: int =
         "reynolds": reynolds,
         "regulation": regulation,
         "self_propelled": self_propelled,
+        "coupling": flow.coupling_scheme,
+        "dt": flow.step,
         "speed_d0_per_period": float(np.linalg.norm(end - start) / D0 / (decisions / 4)),
         "axial_displacement_d0": float(np.dot(end - start, axis0) / D0),
         "heading_change_deg": float(np.degrees(turned[-1] - turned[0])),

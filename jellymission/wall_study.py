@@ -24,14 +24,14 @@ import math
 import os
 import tempfile
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from multiprocessing import get_context
 from pathlib import Path
 from typing import Callable, Iterable
 
 import numpy as np
 
-from solvers import RigidBoundary
+from solvers import BlowUpError, RigidBoundary
 
 from .actions import Action
 from .errors import ConfigError
@@ -48,15 +48,23 @@ class Case:
     wall_distance: float | None  # in d0; None is the wall-free reference
     periods: float
     resolution: int
+    coupling: str | None = None  # None: the resolution's default (jellymission.swimmer.STEPPING)
+    dt: float | None = None
+
+    @property
+    def flow(self) -> FlowParameters:
+        return FlowParameters(reynolds=self.reynolds, resolution=self.resolution, dt=self.dt, coupling=self.coupling)
 
     @property
     def key(self) -> str:
         dw = "free" if self.wall_distance is None else f"dw{self.wall_distance:g}"
-        return f"re{self.reynolds:g}_{dw}_p{self.periods:g}_r{self.resolution}"
+        stepping = "".join(f"_{v:g}" if isinstance(v, float) else f"_{v}" for v in (self.coupling, self.dt) if v is not None)
+        return f"re{self.reynolds:g}_{dw}_p{self.periods:g}_r{self.resolution}{stepping}"
 
 
-def validate(reynolds: Iterable[float], distances: Iterable[float], periods: float, resolution: int) -> None:
-    flow = FlowParameters(resolution=resolution)
+def validate(reynolds: Iterable[float], distances: Iterable[float], periods: float, resolution: int,
+             coupling: str | None = None, dt: float | None = None) -> None:
+    flow = FlowParameters(resolution=resolution, coupling=coupling, dt=dt)
     half_width = 0.5 * D0
     margin = 2 * flow.grid().h  # the wall's and the bell's kernels must not overlap at rest
     for re in reynolds:
@@ -73,7 +81,7 @@ def validate(reynolds: Iterable[float], distances: Iterable[float], periods: flo
 
 def run_case(case: Case) -> dict:
     """One swimmer, A0 throughout; returns its trace (t, centre, heading, both sensors)."""
-    flow = FlowParameters(reynolds=case.reynolds, resolution=case.resolution)
+    flow = case.flow
     centre = np.array([flow.box / 2, START_Y * flow.box])
     rigids = []
     if case.wall_distance is not None:
@@ -81,8 +89,11 @@ def run_case(case: Case) -> dict:
         y = np.arange(0.0, flow.box, h / 2)
         rigids.append(RigidBoundary("wall", np.c_[np.full_like(y, centre[0] + case.wall_distance * D0), y]))
     swimmer = Swimmer(centre, np.pi / 2, flow, rigids=rigids, trace_every=TRACE_EVERY)
-    for _ in range(int(round(case.periods * 4))):
-        swimmer.decide(Action.FORWARD)
+    try:
+        for _ in range(int(round(case.periods * 4))):
+            swimmer.decide(Action.FORWARD)
+    except BlowUpError as e:
+        raise BlowUpError(f"case {case.key}: {e}", e.step, e.time) from None
     return {"case": asdict(case), "trace": np.array(swimmer.trace).tolist()}
 
 
@@ -94,12 +105,13 @@ def _write_atomic(path: Path, text: str) -> None:
 
 
 def run_study(out: Path, reynolds=(10.0, 100.0, 1000.0), distances=(1.0, 1.5, 2.0, 2.5, 3.0), periods: float = 10.0,
-              resolution: int = 16, workers: int | None = None, cluster: str | None = None,
-              progress: Callable[[int, int], None] | None = None) -> dict:
-    validate(reynolds, distances, periods, resolution)
+              resolution: int = 16, coupling: str | None = None, dt: float | None = None, workers: int | None = None,
+              cluster: str | None = None, progress: Callable[[int, int], None] | None = None) -> dict:
+    validate(reynolds, distances, periods, resolution, coupling, dt)
     out = Path(out)
     (out / "cases").mkdir(parents=True, exist_ok=True)
-    cases = [Case(float(re), dw, float(periods), resolution) for re in reynolds for dw in (None, *map(float, distances))]
+    cases = [Case(float(re), dw, float(periods), resolution, coupling, dt)
+             for re in reynolds for dw in (None, *map(float, distances))]
     todo = [c for c in cases if not (out / "cases" / f"{c.key}.json").exists()]
     done = len(cases) - len(todo)
     if progress:
@@ -123,8 +135,14 @@ def run_study(out: Path, reynolds=(10.0, 100.0, 1000.0), distances=(1.0, 1.5, 2.
         workers = workers or min(len(todo), os.cpu_count() or 1)
         # spawn, not fork: FFTW and Numba threads of the parent must not be copied mid-state
         with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
-            for future in as_completed([pool.submit(run_case, c) for c in todo]):
-                store(future.result())
+            futures = [pool.submit(run_case, c) for c in todo]
+            try:
+                for future in as_completed(futures):
+                    store(future.result())
+            except BaseException:  # a case blew up (or Ctrl-C): finished cases stay, the rest do not start
+                for future in futures:
+                    future.cancel()
+                raise
 
     results = {Case(**r["case"]).key: r for r in
                (json.loads((out / "cases" / f"{c.key}.json").read_text()) for c in cases)}
@@ -142,10 +160,10 @@ def figures(out: Path, cases: list[Case], results: dict[str, dict]) -> dict:
     traces = {k: _trace(r) for k, r in results.items()}
     reynolds = sorted({c.reynolds for c in cases})
     distances = sorted({c.wall_distance for c in cases if c.wall_distance is not None})
-    free = {re: traces[Case(re, None, cases[0].periods, cases[0].resolution).key] for re in reynolds}
-
     def tr(re, dw):
-        return traces[Case(re, dw, cases[0].periods, cases[0].resolution).key]
+        return traces[replace(cases[0], reynolds=re, wall_distance=dw).key]
+
+    free = {re: tr(re, None) for re in reynolds}
 
     fig2b = []
     for re in reynolds:
@@ -194,20 +212,20 @@ def figures(out: Path, cases: list[Case], results: dict[str, dict]) -> dict:
     for name, rows in (("fig2b_deflection", fig2b), ("fig6_signatures", fig6), ("fig7_torque", fig7)):
         _write_csv(out / f"{name}.csv", rows)
     _plot(out, fig2b, fig6, fig7, reynolds, distances)
-    summary = {"provenance": provenance(cases[0].resolution), "cases": [asdict(c) for c in cases], "fig2b": fig2b, "fig7": fig7}
+    summary = {"provenance": provenance(cases[0].flow), "cases": [asdict(c) for c in cases], "fig2b": fig2b, "fig7": fig7}
     _write_atomic(out / "summary.json", json.dumps(summary, indent=1))
     return summary
 
 
-def provenance(resolution: int) -> dict:
+def provenance(flow: FlowParameters) -> dict:
     """The resolved model and the package versions, so a figure can be traced to what made it."""
     from importlib.metadata import version
 
     from .bell import BellParameters
 
     packages = ("jellymission", "numpy", "scipy", "numba", "pyfftw", "matplotlib")
-    flow = FlowParameters(resolution=resolution)  # Re differs per case and is in the case list
-    return {"bell": asdict(BellParameters()), "flow": asdict(flow), "coupling": flow.coupling_scheme, "dt": flow.step,
+    resolved = {k: v for k, v in asdict(flow).items() if k != "reynolds"}  # Re is per case, in the case list
+    return {"bell": asdict(BellParameters()), "flow": resolved, "coupling": flow.coupling_scheme, "dt": flow.step,
             "trace_every_periods": TRACE_EVERY,
             "versions": {p: version(p) for p in packages}}
 

@@ -12,3 +12,6 @@ class BlowUpError(RuntimeError):
         super().__init__(message)
         self.step = step
         self.time = time
+
+    def __reduce__(self):  # so that it crosses a process pool or a Dask cluster intact
+        return type(self), (self.args[0], self.step, self.time)

@@ -79,7 +79,8 @@ def test_symmetric_forward_stroke_keeps_the_axis():
     assert abs(lag[0]) < 1e-12 and abs(skin[0]) < 1e-8  # no sideways force on a symmetric bell
 
 
-@pytest.mark.parametrize("kwargs, field", [({"reynolds": 0.0}, "reynolds"), ({"resolution": 12}, "resolution")])
+@pytest.mark.parametrize("kwargs, field", [({"reynolds": 0.0}, "reynolds"), ({"resolution": 12}, "resolution"),
+                                           ({"dt": 0.3}, "dt"), ({"coupling": "semi"}, "coupling")])
 def test_bad_flow_parameters_are_named(kwargs, field):
     with pytest.raises(SolverInputError, match=field):
         FlowParameters(**kwargs)
@@ -92,6 +93,13 @@ def test_cli_swim_json():
     for key in ("speed_d0_per_period", "heading_change_deg", "final_position", "seconds_per_period"):
         assert key in out
     assert out["applied_actions"] == [2, 0, 0, 0]
+    assert out["coupling"] == "explicit" and out["dt"] == 1e-3  # the resolution's default, resolved
+
+
+def test_cli_swim_blow_up_is_one_line_exit_1():
+    p = subprocess.run([sys.executable, "-m", "jellymission.cli", "swim", "--resolution", "8", "--dt", "0.25",
+                        "--no-progress"], capture_output=True, text=True)
+    assert p.returncode == 1 and "blew up" in p.stderr and p.stderr.count("\n") == 1
 
 
 def test_cli_swim_bad_action_exits_2():

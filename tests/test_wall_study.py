@@ -50,3 +50,13 @@ def test_study_runs_on_a_dask_cluster(tmp_path):
                   cluster=cluster.scheduler_address)
     assert len(list((tmp_path / "cases").iterdir())) == 2
     assert (tmp_path / "fig2b_deflection.csv").exists()
+
+
+def test_a_case_that_blows_up_names_itself_and_keeps_nothing_half_written(tmp_path):
+    # the error crosses the process pool intact (BlowUpError pickles with its step and time)
+    p = subprocess.run([sys.executable, "-m", "jellymission.cli", "wall-study", "--re", "100", "--dw", "2",
+                        "--resolution", "8", "--dt", "0.25", "--out", str(tmp_path), "--no-progress", "--workers", "1"],
+                       capture_output=True, text=True)
+    assert p.returncode == 1 and p.stderr.count("\n") == 1
+    assert "case re100_" in p.stderr and "blew up" in p.stderr
+    assert not list((tmp_path / "cases").iterdir()) and not (tmp_path / "summary.json").exists()
