@@ -50,9 +50,11 @@ def _swim(args: argparse.Namespace) -> int:
     from .actions import Action
     from .swim import swim
 
+    from .bell import BellParameters
+
     action = Action.parse(args.action)
     result = swim(action, args.periods, args.resolution, args.re, regulation=not args.no_regulation,
-                  self_propelled=args.self_propelled, coupling=args.coupling, dt=args.dt, progress=_progress_bar(f"swim A{int(action)}", not args.no_progress, "decision"))
+                  bell=BellParameters(self_propelled=args.self_propelled), coupling=args.coupling, dt=args.dt, progress=_progress_bar(f"swim A{int(action)}", not args.no_progress, "decision"))
     _print(result, args.json)
     return 0
 

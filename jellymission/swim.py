@@ -15,13 +15,13 @@ from .scales import D0
 
 
 def swim(action: Action = Action.FORWARD, periods: float = 10, resolution: int = 16, reynolds: float = 100.0,
-         regulation: bool = True, self_propelled: bool = False, box: float = 1.6, coupling: str | None = None,
+         regulation: bool = True, bell: BellParameters = BellParameters(), box: float = 1.6, coupling: str | None = None,
          dt: float | None = None, progress: Callable[[int, int], None] | None = None) -> dict:
     """Swim from rest in the periodic box (side 1.6 = 16 d0 unless told), axis along +y, and summarise the motion.
     coupling and dt default to the resolution's (jellymission.swimmer.STEPPING)."""
     flow = FlowParameters(reynolds=reynolds, resolution=resolution, box=box, dt=dt, coupling=coupling)
     swimmer = Swimmer(centre=(flow.box / 2, 0.35 * flow.box), heading=np.pi / 2, flow=flow, regulation=regulation,
-                      bell=BellParameters(self_propelled=self_propelled))
+                      bell=bell)
     decisions = int(round(periods * 4))
     if decisions < 1:
         raise ConfigError(f"periods: must be at least 0.25, got {periods}")
@@ -44,7 +44,8 @@ def swim(action: Action = Action.FORWARD, periods: float = 10, resolution: int =
         "resolution": resolution,
         "reynolds": reynolds,
         "regulation": regulation,
-        "self_propelled": self_propelled,
+        "self_propelled": bell.self_propelled,
+        "force_scale": bell.force_scale,
         "coupling": flow.coupling_scheme,
         "dt": flow.step,
         "speed_d0_per_period": float(np.linalg.norm(end - start) / D0 / (decisions / 4)),

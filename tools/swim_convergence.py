@@ -10,7 +10,8 @@ d0/64 takes about two and a half minutes on one core.
 its axis by a steady force F spread evenly over its markers (0.0085 is the pull stroke's mean
 net load), with no muscles: the drag and added mass of the bell's shape alone.
 
-    python tools/swim_convergence.py [--periods 3] [--resolutions 16 32 64] [--self-propelled] [--towed F] [--json]
+    python tools/swim_convergence.py [--periods 3] [--resolutions 16 32 64] [--self-propelled]
+                                     [--force-scale S] [--towed F] [--json]
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ import json
 import numpy as np
 
 from jellymission.actions import Action
+from jellymission.bell import BellParameters
 from jellymission.swim import swim
 
 
@@ -53,16 +55,19 @@ def main() -> None:
     p.add_argument("--box", type=float, default=0.8)
     p.add_argument("--re", type=float, default=100.0)
     p.add_argument("--self-propelled", action="store_true")
+    p.add_argument("--force-scale", type=float, default=BellParameters().force_scale)
     p.add_argument("--towed", type=float, default=None, metavar="F", help="steady pull instead of the muscles")
     p.add_argument("--json", action="store_true")
     a = p.parse_args()
     if a.towed is not None:
         runs = [towed(a.towed, a.periods, r, a.re, a.box) for r in a.resolutions]
     else:
-        runs = [swim(Action.FORWARD, a.periods, r, a.re, box=a.box, self_propelled=a.self_propelled)
+        bell = BellParameters(self_propelled=a.self_propelled, force_scale=a.force_scale)
+        runs = [swim(Action.FORWARD, a.periods, r, a.re, box=a.box, bell=bell)
                 for r in a.resolutions]
     speeds = np.array([r["speed_d0_per_period"] for r in runs])
-    result = {"periods": a.periods, "box": a.box, "reynolds": a.re, "self_propelled": a.self_propelled, "towed": a.towed,
+    result = {"periods": a.periods, "box": a.box, "reynolds": a.re, "self_propelled": a.self_propelled,
+              "force_scale": a.force_scale, "towed": a.towed,
               "resolutions": a.resolutions, "speed_d0_per_period": speeds.tolist(),
               "seconds_per_period": [r["seconds_per_period"] for r in runs]}
     if len(speeds) == 3 and (speeds[1] - speeds[0]) * (speeds[2] - speeds[1]) > 0:
