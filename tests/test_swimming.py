@@ -45,7 +45,8 @@ def test_turns_mirror_each_other():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="A3 keeps 0.18 of 0.23 d0/T in its second period: the fluid the loads towed carries the massless bell on")
+@pytest.mark.xfail(strict=True, reason="A3 keeps 0.18 of 0.23 d0/T in its second period: a massless bell moves with its fluid, "
+                   "which slows over many periods, towed or not (tools/coasting.py)")
 def test_drift_coasts_to_a_near_stop():
     swimmer = Swimmer(centre=(0.8, 0.5), flow=FlowParameters(resolution=16))
     track = [swimmer.bell.centre()]
