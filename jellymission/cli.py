@@ -49,13 +49,13 @@ def _progress_bar(label: str, enabled: bool, unit: str):
 
 def _swim(args: argparse.Namespace) -> int:
     from .actions import Action
-    from .swim import swim
-
     from .bell import BellParameters
+    from .swim import swim
 
     action = Action.parse(args.action)
     result = swim(action, args.periods, args.resolution, args.re, regulation=not args.no_regulation,
-                  bell=BellParameters(self_propelled=args.self_propelled), coupling=args.coupling, dt=args.dt, progress=_progress_bar(f"swim A{int(action)}", not args.no_progress, "decision"))
+                  bell=BellParameters(self_propelled=args.self_propelled), coupling=args.coupling, dt=args.dt,
+                  progress=_progress_bar(f"swim A{int(action)}", not args.no_progress, "decision"))
     _print(result, args.json)
     return 0
 

@@ -58,8 +58,9 @@ class Case:
     @property
     def key(self) -> str:
         dw = "free" if self.wall_distance is None else f"dw{self.wall_distance:g}"
-        stepping = "".join(f"_{v:g}" if isinstance(v, float) else f"_{v}" for v in (self.coupling, self.dt) if v is not None)
-        return f"re{self.reynolds:g}_{dw}_p{self.periods:g}_r{self.resolution}{stepping}"
+        coupling = "" if self.coupling is None else f"_{self.coupling}"
+        dt = "" if self.dt is None else f"_{self.dt:g}"
+        return f"re{self.reynolds:g}_{dw}_p{self.periods:g}_r{self.resolution}{coupling}{dt}"
 
 
 def validate(reynolds: Iterable[float], distances: Iterable[float], periods: float, resolution: int,
