@@ -16,7 +16,7 @@ BAD_INPUT = (SolverInputError, GeometryError, ConfigError)
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from .bench import bench
+    from .studies.bench import bench
 
     _print(bench(args.grid, threads=args.threads, steps=args.steps), args.json)
     return 0
@@ -48,9 +48,9 @@ def _progress_bar(label: str, enabled: bool, unit: str):
 
 
 def _swim(args: argparse.Namespace) -> int:
-    from .actions import Action
-    from .bell import BellParameters
-    from .swim import swim
+    from .studies.swim import swim
+    from .swimmer.actions import Action
+    from .swimmer.bell import BellParameters
 
     action = Action.parse(args.action)
     result = swim(action, args.periods, args.resolution, args.re, regulation=not args.no_regulation,
@@ -61,7 +61,7 @@ def _swim(args: argparse.Namespace) -> int:
 
 
 def _wall_study(args: argparse.Namespace) -> int:
-    from .wall_study import run_study
+    from .studies.wall_study import run_study
 
     summary = run_study(args.out, reynolds=args.re, distances=args.dw, periods=args.periods,
                         resolution=args.resolution, coupling=args.coupling, dt=args.dt, workers=args.workers,

@@ -18,8 +18,15 @@ if not _numba_config.CACHE_DIR:
 from .errors import BlowUpError, SolverInputError
 from .flow import Fringe
 from .grid import Grid
-from .metrics import (divergence, kinetic_energy, lagrangian_force_torque, momentum, polygon_area,
-                      traction_force_torque, vorticity)
+from .metrics import (
+    divergence,
+    kinetic_energy,
+    lagrangian_force_torque,
+    momentum,
+    polygon_area,
+    traction_force_torque,
+    vorticity,
+)
 from .rigid import RigidBoundary
 from .simulation import Fluid, Simulation
 from .structure import ElasticBody, Loads

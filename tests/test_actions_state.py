@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from jellymission.actions import Action, regulate
 from jellymission.errors import ConfigError
-from jellymission.state import RewardConstants, rewards, states
 from jellymission.swimmer import ROW_FIELDS
+from jellymission.swimmer.actions import Action, regulate
+from jellymission.swimmer.state import RewardConstants, rewards, states
 
 
 def test_regulation_keeps_forward_and_glides_otherwise():

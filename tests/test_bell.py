@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from jellymission.bell import DS_REF, Bell, BellParameters
-from jellymission.actions import FORCES, Action
+from jellymission.swimmer.actions import FORCES, Action
+from jellymission.swimmer.bell import DS_REF, Bell, BellParameters
 
 
 @pytest.mark.parametrize("h, markers, muscle", [(0.003125, 159, 19), (0.00625, 81, 10), (0.0015625, 317, 38)])

@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
-
 from conftest import ellipse_ring, ring_body
+
 from solvers import Fluid, Grid, Simulation, divergence, momentum, vorticity
 
 

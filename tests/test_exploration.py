@@ -5,7 +5,7 @@ import pytest
 import shapely
 
 from jellymission.geometry import World, random_cave
-from jellymission.trip import kinematic_trip
+from jellymission.planning.trip import kinematic_trip
 
 D0 = 0.1
 CAVES = Path(__file__).resolve().parents[1] / "missions" / "caves"

@@ -6,7 +6,14 @@ import shapely
 from shapely.geometry import LineString, Polygon
 
 from jellymission.errors import GeometryError
-from jellymission.geometry import World, box, circle, random_cave, random_obstacles, wall
+from jellymission.geometry import (
+    World,
+    box,
+    circle,
+    random_cave,
+    random_obstacles,
+    wall,
+)
 
 CAVE = [(0.2, 0.2), (1.4, 0.2), (1.4, 1.4), (0.2, 1.4)]
 

@@ -2,9 +2,17 @@
 
 import numpy as np
 import pytest
-
 from conftest import ellipse_ring, ring_body
-from solvers import BlowUpError, Fluid, Grid, Simulation, SolverInputError, momentum, polygon_area
+
+from solvers import (
+    BlowUpError,
+    Fluid,
+    Grid,
+    Simulation,
+    SolverInputError,
+    momentum,
+    polygon_area,
+)
 
 A, B = 0.25, 0.15
 

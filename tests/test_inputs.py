@@ -7,7 +7,15 @@ import sys
 import numpy as np
 import pytest
 
-from solvers import ElasticBody, Fluid, Fringe, Grid, RigidBoundary, Simulation, SolverInputError
+from solvers import (
+    ElasticBody,
+    Fluid,
+    Fringe,
+    Grid,
+    RigidBoundary,
+    Simulation,
+    SolverInputError,
+)
 
 
 @pytest.mark.parametrize("n", [100, 0, 7])

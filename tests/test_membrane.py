@@ -1,8 +1,8 @@
 """A stretched elliptical membrane relaxes to the circle of the same area (incompressibility)."""
 
 import numpy as np
-
 from conftest import ellipse_ring, ring_body
+
 from solvers import Fluid, Grid, Simulation, polygon_area
 
 A, B = 0.25, 0.15

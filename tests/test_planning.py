@@ -3,10 +3,18 @@ import pytest
 import shapely
 
 from jellymission.geometry import World, circle, random_obstacles
-from jellymission.kinematic import KinematicSwimmer
-from jellymission.planning import CostConfig, Maze, MazeConfig, Navigator, astar, penalty, pilot
+from jellymission.planning import (
+    CostConfig,
+    Maze,
+    MazeConfig,
+    Navigator,
+    astar,
+    penalty,
+    pilot,
+)
 from jellymission.planning.frontier import frontier_cells
-from jellymission.trip import kinematic_trip
+from jellymission.planning.kinematic import KinematicSwimmer
+from jellymission.planning.trip import kinematic_trip
 
 D0 = 0.1
 FIELD = (0.0, 0.0, 3.2, 3.2)

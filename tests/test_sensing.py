@@ -3,8 +3,8 @@ import pytest
 import shapely
 
 from jellymission.geometry import World, circle, wall
-from jellymission.occlusion import hidden
-from jellymission.sensing import SeenMap, Sensor, SensingConfig
+from jellymission.geometry.occlusion import hidden
+from jellymission.geometry.sensing import SeenMap, SensingConfig, Sensor
 
 DOMAIN = (0.0, 0.0, 1.6, 1.6)
 EYE = np.array([0.5, 0.8])

@@ -7,8 +7,8 @@ import sys
 import numpy as np
 import pytest
 
-from jellymission.actions import Action
-from jellymission.swimmer import FlowParameters, Swimmer, ROW_FIELDS
+from jellymission.swimmer import ROW_FIELDS, FlowParameters, Swimmer
+from jellymission.swimmer.actions import Action
 from solvers import SolverInputError
 
 COARSE = FlowParameters(resolution=8)  # 128^2: a quarter period in well under a second
@@ -41,7 +41,7 @@ def test_lagrangian_sensor_is_minus_the_unbalanced_muscle_force():
 
 
 def test_self_propelled_bell_puts_no_net_force_or_torque_into_the_fluid():
-    from jellymission.bell import BellParameters
+    from jellymission.swimmer.bell import BellParameters
     from solvers import momentum
 
     swimmer = Swimmer(flow=COARSE, bell=BellParameters(self_propelled=True))

@@ -8,9 +8,9 @@ fixes them sees them pass: see the README's swimmer section ("Towed, not self-pr
 import numpy as np
 import pytest
 
-from jellymission.actions import Action
-from jellymission.swim import swim
+from jellymission.studies.swim import swim
 from jellymission.swimmer import FlowParameters, Swimmer
+from jellymission.swimmer.actions import Action
 
 
 @pytest.mark.slow

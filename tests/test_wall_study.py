@@ -8,7 +8,7 @@ import sys
 import pytest
 
 from jellymission.errors import ConfigError
-from jellymission.wall_study import run_study
+from jellymission.studies.wall_study import run_study
 
 
 def test_study_writes_every_figure_and_resumes(tmp_path):

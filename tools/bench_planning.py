@@ -18,9 +18,9 @@ from pathlib import Path
 import numpy as np
 
 from jellymission.geometry import World, random_obstacles
-from jellymission.kinematic import KinematicSwimmer
+from jellymission.geometry.sensing import SensingConfig
 from jellymission.planning import NavigationConfig, Navigator
-from jellymission.sensing import SensingConfig
+from jellymission.planning.kinematic import KinematicSwimmer
 
 ROOT = Path(__file__).resolve().parents[1]
 FIELD = (0.0, 0.0, 3.2, 3.2)

@@ -19,10 +19,10 @@ import json
 
 import numpy as np
 
-from jellymission.actions import Action
-from jellymission.bell import BellParameters
 from jellymission.scales import D0, PERIOD
 from jellymission.swimmer import FlowParameters, Swimmer
+from jellymission.swimmer.actions import Action
+from jellymission.swimmer.bell import BellParameters
 
 
 def coast(swim_periods: int, drift_periods: int, reynolds: float, resolution: int, self_propelled: bool,

@@ -17,7 +17,14 @@ import time
 
 import numpy as np
 
-from solvers import Fluid, Fringe, Grid, RigidBoundary, Simulation, traction_force_torque
+from solvers import (
+    Fluid,
+    Fringe,
+    Grid,
+    RigidBoundary,
+    Simulation,
+    traction_force_torque,
+)
 from solvers.delta import interpolate
 
 

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from jellymission.geometry import World, random_cave
-from jellymission.trip import kinematic_trip
+from jellymission.planning.trip import kinematic_trip
 
 ROOT = Path(__file__).resolve().parents[1]
 

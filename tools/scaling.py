@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from jellymission.bench import bench
+from jellymission.studies.bench import bench
 
 
 def main() -> None:

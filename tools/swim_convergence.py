@@ -1,7 +1,7 @@
 """Grid convergence of the forward speed: A0 from rest for a few periods on d0/16, d0/32, d0/64.
 
 The box is 0.8 (8 d0) so that d0/64 fits in a 512^2 grid; each grid steps with its default
-coupling and dt (jellymission.swimmer.STEPPING). Prints the distance swum per period, the change from the
+coupling and dt (jellymission.swimmer.stepping). Prints the distance swum per period, the change from the
 next coarser grid, and the observed order (with a Richardson estimate if it is at least 0.5)
 when three grids ran.
 d0/64 takes about two and a half minutes on one core.
@@ -21,19 +21,19 @@ import json
 
 import numpy as np
 
-from jellymission.actions import Action
-from jellymission.bell import BellParameters
-from jellymission.swim import swim
+from jellymission.studies.swim import swim
+from jellymission.swimmer.actions import Action
+from jellymission.swimmer.bell import BellParameters
 
 
 def towed(force: float, periods: float, resolution: int, reynolds: float, box: float) -> dict:
     """Distance per period of the unactuated bell under a steady uniform pull, from rest."""
     import time
 
-    from solvers import Fluid, Loads, Simulation
-    from jellymission.bell import Bell
     from jellymission.scales import D0, PERIOD
     from jellymission.swimmer import RHO, FlowParameters
+    from jellymission.swimmer.bell import Bell
+    from solvers import Fluid, Loads, Simulation
 
     flow = FlowParameters(reynolds=reynolds, resolution=resolution, box=box)
     grid = flow.grid()

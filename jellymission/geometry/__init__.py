@@ -1,4 +1,4 @@
-"""Worlds of Shapely geometry: shapes, files, validation and boundary markers."""
+"""Worlds of Shapely geometry: shapes, files, validation, boundary markers, and what a swimmer sees of them (sensing, occlusion)."""
 
 from .caves import RandomCave, random_cave
 from .field import irregular, random_obstacles

@@ -1,4 +1,4 @@
-"""Planning on the maze: A*, the pilot point and frontier exploration, orchestrated by the Navigator."""
+"""Planning on the maze: A*, the pilot point and frontier exploration, orchestrated by the Navigator; the kinematic preview and its trips."""
 
 from .astar import CostConfig, astar, penalty
 from .frontier import FrontierConfig

@@ -9,8 +9,8 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from ..geometry import World
+from ..geometry.sensing import SeenMap, SensingConfig, Sensor
 from ..scales import D0
-from ..sensing import SeenMap, Sensor, SensingConfig
 from . import frontier as frontiers
 from .astar import CostConfig, astar, penalty
 from .frontier import FrontierConfig

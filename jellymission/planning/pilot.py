@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..occlusion import hidden
+from ..geometry.occlusion import hidden
 from .maze import Maze
 
 

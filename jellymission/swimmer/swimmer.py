@@ -14,19 +14,14 @@ import numpy as np
 
 from solvers import Fluid, Grid, RigidBoundary, Simulation, SolverInputError
 
-from . import force_sensors
+from ..errors import ConfigError
+from ..scales import D0, PERIOD, QUARTER
+from . import sensors as force_sensors
 from .actions import FORCES, Action, regulate
 from .bell import Bell, BellParameters
-from .errors import ConfigError
-from .scales import D0, PERIOD, QUARTER
+from .stepping import RESOLUTIONS, preset
 
 RHO = 100.0
-# How each grid steps by default. Explicit coupling of the authors' bending stiffness is stable
-# at dt = 1e-3 on d0/16 but needs 5e-4 on d0/32 and 5e-5 on d0/64 (its limit goes as h^2.5).
-# Implicit coupling (solvers/coupling.py) costs about 2.4 explicit steps on d0/32 and lifts the
-# limit: the first period's distance moves by 0.2% between the two (d0/32: explicit 5e-4 against
-# implicit 4e-3; d0/64: explicit 5e-5 against implicit 1e-3), at 3.7x and 6x less time per period.
-STEPPING = {8: ("explicit", 1e-3), 16: ("explicit", 1e-3), 32: ("implicit", 4e-3), 64: ("implicit", 1e-3)}
 
 
 @dataclass(frozen=True)
@@ -34,14 +29,16 @@ class FlowParameters:
     reynolds: float = 100.0
     resolution: int = 16  # grid cells per bell diameter d0
     box: float = 1.6
-    dt: float | None = None  # None: the resolution's default (STEPPING)
-    coupling: str | None = None  # "explicit" or "implicit"; None: the resolution's default (STEPPING)
+    stepping: str = "reference"  # a preset of stepping.py: "reference" or "fast"
+    dt: float | None = None  # None: the preset's for this resolution
+    coupling: str | None = None  # "explicit" or "implicit"; None: the preset's for this resolution
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.reynolds) and self.reynolds > 0):
             raise SolverInputError(f"reynolds: must be positive, got {self.reynolds!r}")
-        if self.resolution not in STEPPING:
+        if self.resolution not in RESOLUTIONS:
             raise SolverInputError(f"resolution: cells per d0 must be 8, 16, 32 or 64, got {self.resolution}")
+        preset(self.stepping, self.resolution)  # an unknown preset fails here, naming the field
         if self.dt is not None and not (np.isfinite(self.dt) and 0 < self.dt <= QUARTER):
             raise SolverInputError(f"dt: must lie in (0, T/4], got {self.dt!r}")
         if self.dt is not None and abs(QUARTER / self.dt - round(QUARTER / self.dt)) > 1e-9 * QUARTER / self.dt:
@@ -51,11 +48,11 @@ class FlowParameters:
 
     @property
     def step(self) -> float:
-        return STEPPING[self.resolution][1] if self.dt is None else self.dt
+        return preset(self.stepping, self.resolution)[1] if self.dt is None else self.dt
 
     @property
     def coupling_scheme(self) -> str:
-        return STEPPING[self.resolution][0] if self.coupling is None else self.coupling
+        return preset(self.stepping, self.resolution)[0] if self.coupling is None else self.coupling
 
     @property
     def mu(self) -> float:

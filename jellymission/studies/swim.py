@@ -7,18 +7,18 @@ from typing import Callable
 
 import numpy as np
 
-from .actions import Action
-from .bell import BellParameters
-from .errors import ConfigError
-from .swimmer import FlowParameters, Swimmer
-from .scales import D0
+from ..errors import ConfigError
+from ..scales import D0
+from ..swimmer.actions import Action
+from ..swimmer.bell import BellParameters
+from ..swimmer.swimmer import FlowParameters, Swimmer
 
 
 def swim(action: Action = Action.FORWARD, periods: float = 10, resolution: int = 16, reynolds: float = 100.0,
          regulation: bool = True, bell: BellParameters = BellParameters(), box: float = 1.6, coupling: str | None = None,
          dt: float | None = None, progress: Callable[[int, int], None] | None = None) -> dict:
     """Swim from rest in the periodic box (side 1.6 = 16 d0 unless told), axis along +y, and summarise the motion.
-    coupling and dt default to the resolution's (jellymission.swimmer.STEPPING)."""
+    coupling and dt default to the resolution's (jellymission.swimmer.stepping)."""
     flow = FlowParameters(reynolds=reynolds, resolution=resolution, box=box, dt=dt, coupling=coupling)
     swimmer = Swimmer(centre=(flow.box / 2, 0.35 * flow.box), heading=np.pi / 2, flow=flow, regulation=regulation,
                       bell=bell)

@@ -7,9 +7,9 @@ from dataclasses import dataclass
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from .geometry import World
+from ..scales import D0
 from .occlusion import hidden
-from .scales import D0
+from .world import World
 
 
 class SensingConfig(BaseModel):

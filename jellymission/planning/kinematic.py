@@ -10,8 +10,8 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from .geometry import World
-from .scales import D0, PERIOD, QUARTER
+from ..geometry import World
+from ..scales import D0, PERIOD, QUARTER
 
 
 class KinematicConfig(BaseModel):

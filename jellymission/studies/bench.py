@@ -18,9 +18,9 @@ import scipy.fft
 
 from solvers import Fluid, Grid, RigidBoundary, Simulation
 
-from .actions import FORCES, Action
-from .bell import Bell, BellParameters
-from .scales import D0, PERIOD
+from ..scales import D0, PERIOD
+from ..swimmer.actions import FORCES, Action
+from ..swimmer.bell import Bell, BellParameters
 
 BOX = 1.6
 DT = 1e-3

@@ -34,8 +34,8 @@ import numpy as np
 
 from solvers import ElasticBody, Loads
 
-from .errors import ConfigError
-from .scales import PERIOD
+from ..errors import ConfigError
+from ..scales import PERIOD
 
 SEMI_A = 0.05
 SEMI_B = 0.075

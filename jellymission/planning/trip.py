@@ -6,10 +6,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .geometry import World
+from ..geometry import World
+from ..scales import D0, PERIOD
 from .kinematic import KinematicConfig, KinematicSwimmer
-from .planning.navigator import Decision, NavigationConfig, Navigator
-from .scales import D0, PERIOD
+from .navigator import Decision, NavigationConfig, Navigator
 
 
 @dataclass

@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ConfigError
-from .force_sensors import check_name
+from ..errors import ConfigError
+from .sensors import check_name
 from .swimmer import ROW_FIELDS
 
 COL = {name: i for i, name in enumerate(ROW_FIELDS)}

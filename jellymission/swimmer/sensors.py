@@ -15,8 +15,8 @@ import numpy as np
 
 from solvers import Simulation, lagrangian_force_torque, traction_force_torque
 
+from ..errors import ConfigError
 from .bell import Bell
-from .errors import ConfigError
 
 SENSORS = ("lagrangian", "pressure_skin")
 SKIN_OFFSET_CELLS = 2.5

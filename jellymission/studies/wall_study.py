@@ -33,10 +33,10 @@ import numpy as np
 
 from solvers import BlowUpError, RigidBoundary
 
-from .actions import Action
-from .errors import ConfigError
-from .scales import D0, PERIOD
-from .swimmer import FlowParameters, Swimmer
+from ..errors import ConfigError
+from ..scales import D0, PERIOD
+from ..swimmer.actions import Action
+from ..swimmer.swimmer import FlowParameters, Swimmer
 
 TRACE_EVERY = 0.01  # periods between trace samples
 START_Y = 0.35  # of the box: room ahead for ten periods
@@ -48,7 +48,7 @@ class Case:
     wall_distance: float | None  # in d0; None is the wall-free reference
     periods: float
     resolution: int
-    coupling: str | None = None  # None: the resolution's default (jellymission.swimmer.STEPPING)
+    coupling: str | None = None  # None: the resolution's default (jellymission.swimmer.stepping)
     dt: float | None = None
 
     @property
@@ -127,7 +127,8 @@ def run_study(out: Path, reynolds=(10.0, 100.0, 1000.0), distances=(1.0, 1.5, 2.
             progress(done, len(cases))
 
     if todo and cluster:
-        from dask.distributed import Client, as_completed as dask_completed
+        from dask.distributed import Client
+        from dask.distributed import as_completed as dask_completed
 
         with Client(cluster) as client:
             for future in dask_completed(client.map(run_case, todo, pure=False)):
@@ -222,7 +223,7 @@ def provenance(flow: FlowParameters) -> dict:
     """The resolved model and the package versions, so a figure can be traced to what made it."""
     from importlib.metadata import version
 
-    from .bell import BellParameters
+    from ..swimmer.bell import BellParameters
 
     packages = ("jellymission", "numpy", "scipy", "numba", "pyfftw", "matplotlib")
     resolved = {k: v for k, v in asdict(flow).items() if k != "reynolds"}  # Re is per case, in the case list

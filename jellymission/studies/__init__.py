@@ -1,0 +1,1 @@
+"""Studies run from the command line: open-water swimming, the wall study, and solver benchmarks."""

@@ -1,0 +1,27 @@
+"""How the swimmer's fluid steps: named presets of (coupling, dt) per grid resolution.
+
+`reference` is what validation and the wall study use: explicit coupling where the authors'
+bending stiffness allows it (dt = 1e-3 on d0/16; the explicit limit goes as h^2.5, so d0/32
+needs 5e-4 and d0/64 5e-5) and implicit coupling beyond, at steps whose distance swum agrees
+with explicit to 0.2% (README, swimmer section, time step). `fast` is what campaigns,
+evaluations and missions use: the largest step per resolution that passes the checks of the
+README's stepping table against `reference` (open-water speed and turns within 1%, wall
+deflection within 3%, wall torque ratios within 5%).
+"""
+
+from __future__ import annotations
+
+from ..errors import ConfigError
+
+PRESETS: dict[str, dict[int, tuple[str, float]]] = {
+    "reference": {8: ("explicit", 1e-3), 16: ("explicit", 1e-3), 32: ("implicit", 4e-3), 64: ("implicit", 1e-3)},
+    "fast": {8: ("implicit", 1e-2), 16: ("implicit", 1e-2), 32: ("implicit", 4e-3), 64: ("implicit", 1e-3)},
+}
+RESOLUTIONS = tuple(PRESETS["reference"])
+
+
+def preset(name: str, resolution: int) -> tuple[str, float]:
+    """(coupling, dt) of the named preset on the grid with `resolution` cells per d0."""
+    if name not in PRESETS:
+        raise ConfigError(f"stepping: must be one of {', '.join(PRESETS)}, got {name!r}")
+    return PRESETS[name][resolution]
