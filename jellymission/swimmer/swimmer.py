@@ -126,6 +126,15 @@ class Swimmer:
         skin = force_sensors.pressure_skin(self.sim, self.bell, c)
         return lag, skin
 
+    def record_now(self) -> Record:
+        """The swimmer as it stands, as if a drift decision had just ended: the row before the first
+        decision, so that a state (which needs two rows) exists before anything was decided.
+        Its sensors are instantaneous values, not quarter averages."""
+        lag, skin = self.sense()
+        quarter = (self.quarter - 1) % 4
+        return Record(self.sim.time, quarter, int(Action.DRIFT), int(Action.DRIFT), self.bell.key_points(),
+                      self.bell.centre(), lag, skin)
+
     def decide(self, chosen: Action | int) -> Record:
         chosen = Action(chosen)
         quarter = self.quarter
