@@ -16,9 +16,12 @@ BAD_INPUT = (SolverInputError, GeometryError, ConfigError)
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from .studies.bench import bench
+    from .studies.bench import bench, bench_decision
 
-    _print(bench(args.grid, threads=args.threads, steps=args.steps), args.json)
+    if args.decision:
+        _print(bench_decision(args.box, args.stepping, decisions=args.decisions), args.json)
+    else:
+        _print(bench(args.grid, threads=args.threads, steps=args.steps), args.json)
     return 0
 
 
@@ -55,7 +58,7 @@ def _swim(args: argparse.Namespace) -> int:
     action = Action.parse(args.action)
     result = swim(action, args.periods, args.resolution, args.re, regulation=not args.no_regulation,
                   bell=BellParameters(self_propelled=args.self_propelled), coupling=args.coupling, dt=args.dt,
-                  progress=_progress_bar(f"swim A{int(action)}", not args.no_progress, "decision"))
+                  stepping=args.stepping, progress=_progress_bar(f"swim A{int(action)}", not args.no_progress, "decision"))
     _print(result, args.json)
     return 0
 
@@ -65,7 +68,7 @@ def _wall_study(args: argparse.Namespace) -> int:
 
     summary = run_study(args.out, reynolds=args.re, distances=args.dw, periods=args.periods,
                         resolution=args.resolution, coupling=args.coupling, dt=args.dt, workers=args.workers,
-                        cluster=args.cluster,
+                        cluster=args.cluster, stepping=args.stepping,
                         progress=_progress_bar("wall study", not args.no_progress, "case"))
     print(json.dumps({"out": str(args.out), "fig2b": summary["fig2b"]}, indent=1))
     return 0
@@ -79,6 +82,11 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--grid", type=int, default=512, help="grid points per side (power of two)")
     b.add_argument("--threads", type=int, default=1, help="FFTW threads (the solver's default is 1)")
     b.add_argument("--steps", type=int, default=60, help="timed steps (the median is reported)")
+    b.add_argument("--decision", action="store_true",
+                   help="time one decision (T/4) of the bell with sensors and rigid markers instead of a step")
+    b.add_argument("--box", type=float, default=1.6, help="with --decision: 1.6 (a wall, 256^2) or 3.2 (a cave, 512^2)")
+    b.add_argument("--stepping", default="fast", help="with --decision: the stepping preset, reference or fast")
+    b.add_argument("--decisions", type=int, default=6, help="with --decision: timed decisions (the median is reported)")
     b.add_argument("--json", action="store_true", help="print one JSON object")
     b.set_defaults(func=_bench)
 
@@ -90,8 +98,9 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--no-regulation", action="store_true", help="apply the action in every quarter")
     s.add_argument("--self-propelled", action="store_true",
                    help="take the muscle loads' net force and torque back over the bell (the paper's loads tow it)")
-    s.add_argument("--coupling", default=None, help="explicit or implicit (default: the resolution's)")
-    s.add_argument("--dt", type=float, default=None, help="time step (default: the resolution's)")
+    s.add_argument("--stepping", default="reference", help="reference or fast: a (coupling, dt) preset per resolution")
+    s.add_argument("--coupling", default=None, help="explicit or implicit (default: the preset's)")
+    s.add_argument("--dt", type=float, default=None, help="time step (default: the preset's)")
     s.add_argument("--no-progress", action="store_true")
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.set_defaults(func=_swim)
@@ -101,8 +110,9 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--dw", type=float, nargs="+", default=[1.0, 1.5, 2.0, 2.5, 3.0], help="wall distances in d0")
     w.add_argument("--periods", type=float, default=10.0)
     w.add_argument("--resolution", type=int, default=16)
-    w.add_argument("--coupling", default=None, help="explicit or implicit (default: the resolution's)")
-    w.add_argument("--dt", type=float, default=None, help="time step (default: the resolution's)")
+    w.add_argument("--stepping", default="reference", help="reference or fast: a (coupling, dt) preset per resolution")
+    w.add_argument("--coupling", default=None, help="explicit or implicit (default: the preset's)")
+    w.add_argument("--dt", type=float, default=None, help="time step (default: the preset's)")
     w.add_argument("--out", type=Path, default=Path("out/wall-study"))
     w.add_argument("--workers", type=int, default=None, help="local processes (default: one per core)")
     w.add_argument("--cluster", default=None, help="address of a Dask scheduler to run the cases on")

@@ -120,7 +120,12 @@ class Projector:
         self._backward[buffer].execute()
 
     def pressure(self, rho: float) -> np.ndarray:
-        """Cell-centred pressure of the last solve (zero box mean), p = rho phi / dt."""
+        """Cell-centred pressure of the last solve (zero box mean), p = rho phi / dt: a read-only
+        view of a buffer that the next call overwrites (copy it to keep it). Sensors sample it
+        every few steps, and a new n^2 array each time cost as much as the inverse FFT."""
         self._p_in[:] = self.phi_hat
         self._pressure.execute()
-        return self._p_out * (rho / self.dt)
+        np.multiply(self._p_out, rho / self.dt, out=self._p_out)
+        view = self._p_out.view()
+        view.flags.writeable = False
+        return view

@@ -140,7 +140,7 @@ class Simulation:
             self._projector.solve(self._current, viscous=False)
 
     def pressure(self) -> np.ndarray:
-        """Cell-centred pressure of the last step (zero box mean)."""
+        """Cell-centred pressure of the last step (zero box mean); read-only, valid until the next call."""
         return self._projector.pressure(self.fluid.rho)
 
     # --- the time step ---------------------------------------------------------------------

@@ -1,4 +1,5 @@
-"""Solver throughput on the benchmark scene, measured against the yardstick FFT pair (DESIGN section 7).
+"""Solver throughput on the benchmark scene, and the cost of one decision, both measured against the
+yardstick FFT pair (DESIGN section 7).
 
 The scene is what a mission step costs: the bell swimming with A0 (159 markers at d0/32, 79
 at d0/16), a rigid circle of diameter d0 and a straight wall across the box, all sampled at
@@ -18,9 +19,12 @@ import scipy.fft
 
 from solvers import Fluid, Grid, RigidBoundary, Simulation
 
-from ..scales import D0, PERIOD
+from ..errors import ConfigError
+from ..geometry import World, random_cave
+from ..scales import D0, PERIOD, QUARTER
 from ..swimmer.actions import FORCES, Action
 from ..swimmer.bell import Bell, BellParameters
+from ..swimmer.swimmer import FlowParameters, Swimmer
 
 BOX = 1.6
 DT = 1e-3
@@ -124,4 +128,72 @@ def bench(n: int, threads: int = 1, steps: int = 60, warmup: int = 10, extra_mar
         "ratio_step_to_fft_pair": step_ms / fft_ms,
         "ns_per_cell_step": step_ms * 1e6 / n**2,
         "seconds_per_period": step_ms * 1e-3 * PERIOD / DT,
+    }
+
+
+def decision_scene(box: float, stepping: str) -> Swimmer:
+    """The bell as a mission decides: sensors on, rigid markers present, at d0/16.
+
+    1.6 box (256^2): a straight wall 1 d0 from the bell's centre, along its axis (the wall
+    study's nearest case). 3.2 box (512^2): the bell at the start of a seeded random cave with
+    a loop whose boundary, sampled at h/2, is about 6000 markers.
+    """
+    if box not in DECISION_BOXES:
+        raise ConfigError(f"box: must be one of {', '.join(map(str, DECISION_BOXES))}, got {box:g}")
+    flow = FlowParameters(box=box, resolution=16, stepping=stepping)
+    h = flow.grid().h
+    if box == 1.6:
+        centre = np.array([0.8, 0.56])
+        y = np.arange(0.0, box, h / 2)
+        rigids = [RigidBoundary("wall", np.c_[np.full_like(y, centre[0] + D0), y])]
+    else:
+        cave = random_cave(0, size=3.0, corridors=18, loop=True)
+        world = World(domain=(0.0, 0.0, box, box), cave=cave.polygon, start=cave.start)
+        centre = np.asarray(cave.start)
+        rigids = [RigidBoundary("cave", world.boundary_points(h / 2))]
+    return Swimmer(centre, np.pi / 2, flow, rigids=rigids)
+
+
+DECISION_BOXES = (1.6, 3.2)
+
+
+def bench_decision(box: float = 1.6, stepping: str = "fast", decisions: int = 6, warmup: int = 2) -> dict:
+    """Seconds per decision (T/4) and the same in yardstick FFT pairs of the decision's grid.
+
+    Each timed decision is followed by a block of yardstick pairs, so a slow spell of a shared
+    machine falls on both and their ratio survives it; medians over the decisions and pairs.
+    """
+    steady_allocator()
+    swimmer = decision_scene(box, stepping)
+    for _ in range(warmup):  # compiles or loads the Numba cache, starts AB2 and the stroke
+        swimmer.decide(Action.FORWARD)
+    n = swimmer.sim.grid.n
+    pair = yardstick(n)
+    for _ in range(3):
+        pair()
+    decision_s, pair_ms = [], []
+    for _ in range(decisions):
+        t0 = time.perf_counter()
+        swimmer.decide(Action.FORWARD)
+        decision_s.append(time.perf_counter() - t0)
+        pair_ms += _interleaved_medians_ms([pair], 20, block=20)
+    seconds = float(np.median(decision_s))
+    fft_ms = float(np.median(pair_ms))
+    flow = swimmer.flow
+    return {
+        "box": box,
+        "grid": n,
+        "d0_over_h": flow.resolution,
+        "stepping": stepping,
+        "coupling": flow.coupling_scheme,
+        "dt": flow.step,
+        "steps_per_decision": swimmer.steps_per_quarter,
+        "markers": len(swimmer.bell.points) + sum(len(w.points) for w in swimmer.sim.rigids),
+        "bell_markers": len(swimmer.bell.points),
+        "decisions_timed": decisions,
+        "fft_pair_ms": fft_ms,
+        "seconds_per_decision": seconds,
+        "decision_in_fft_pairs": seconds * 1e3 / fft_ms,
+        "step_ms": seconds * 1e3 / swimmer.steps_per_quarter,
+        "seconds_per_period": seconds * PERIOD / QUARTER,
     }

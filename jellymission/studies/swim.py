@@ -16,10 +16,10 @@ from ..swimmer.swimmer import FlowParameters, Swimmer
 
 def swim(action: Action = Action.FORWARD, periods: float = 10, resolution: int = 16, reynolds: float = 100.0,
          regulation: bool = True, bell: BellParameters = BellParameters(), box: float = 1.6, coupling: str | None = None,
-         dt: float | None = None, progress: Callable[[int, int], None] | None = None) -> dict:
+         dt: float | None = None, progress: Callable[[int, int], None] | None = None, stepping: str = "reference") -> dict:
     """Swim from rest in the periodic box (side 1.6 = 16 d0 unless told), axis along +y, and summarise the motion.
-    coupling and dt default to the resolution's (jellymission.swimmer.stepping)."""
-    flow = FlowParameters(reynolds=reynolds, resolution=resolution, box=box, dt=dt, coupling=coupling)
+    coupling and dt default to the stepping preset's for the resolution (jellymission/swimmer/stepping.py)."""
+    flow = FlowParameters(reynolds=reynolds, resolution=resolution, box=box, stepping=stepping, dt=dt, coupling=coupling)
     swimmer = Swimmer(centre=(flow.box / 2, 0.35 * flow.box), heading=np.pi / 2, flow=flow, regulation=regulation,
                       bell=bell)
     decisions = int(round(periods * 4))
@@ -46,6 +46,7 @@ def swim(action: Action = Action.FORWARD, periods: float = 10, resolution: int =
         "regulation": regulation,
         "self_propelled": bell.self_propelled,
         "force_scale": bell.force_scale,
+        "stepping": flow.stepping,
         "coupling": flow.coupling_scheme,
         "dt": flow.step,
         "speed_d0_per_period": float(np.linalg.norm(end - start) / D0 / (decisions / 4)),

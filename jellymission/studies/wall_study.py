@@ -48,24 +48,27 @@ class Case:
     wall_distance: float | None  # in d0; None is the wall-free reference
     periods: float
     resolution: int
-    coupling: str | None = None  # None: the resolution's default (jellymission.swimmer.stepping)
+    coupling: str | None = None  # None: the stepping preset's (jellymission/swimmer/stepping.py)
     dt: float | None = None
+    stepping: str = "reference"
 
     @property
     def flow(self) -> FlowParameters:
-        return FlowParameters(reynolds=self.reynolds, resolution=self.resolution, dt=self.dt, coupling=self.coupling)
+        return FlowParameters(reynolds=self.reynolds, resolution=self.resolution, stepping=self.stepping, dt=self.dt,
+                              coupling=self.coupling)
 
     @property
     def key(self) -> str:
         dw = "free" if self.wall_distance is None else f"dw{self.wall_distance:g}"
+        stepping = "" if self.stepping == "reference" else f"_{self.stepping}"
         coupling = "" if self.coupling is None else f"_{self.coupling}"
         dt = "" if self.dt is None else f"_{self.dt:g}"
-        return f"re{self.reynolds:g}_{dw}_p{self.periods:g}_r{self.resolution}{coupling}{dt}"
+        return f"re{self.reynolds:g}_{dw}_p{self.periods:g}_r{self.resolution}{stepping}{coupling}{dt}"
 
 
 def validate(reynolds: Iterable[float], distances: Iterable[float], periods: float, resolution: int,
-             coupling: str | None = None, dt: float | None = None) -> None:
-    flow = FlowParameters(resolution=resolution, coupling=coupling, dt=dt)
+             coupling: str | None = None, dt: float | None = None, stepping: str = "reference") -> None:
+    flow = FlowParameters(resolution=resolution, stepping=stepping, coupling=coupling, dt=dt)
     half_width = 0.5 * D0
     margin = 2 * flow.grid().h  # the wall's and the bell's kernels must not overlap at rest
     for re in reynolds:
@@ -107,11 +110,12 @@ def _write_atomic(path: Path, text: str) -> None:
 
 def run_study(out: Path, reynolds=(10.0, 100.0, 1000.0), distances=(1.0, 1.5, 2.0, 2.5, 3.0), periods: float = 10.0,
               resolution: int = 16, coupling: str | None = None, dt: float | None = None, workers: int | None = None,
-              cluster: str | None = None, progress: Callable[[int, int], None] | None = None) -> dict:
-    validate(reynolds, distances, periods, resolution, coupling, dt)
+              cluster: str | None = None, progress: Callable[[int, int], None] | None = None,
+              stepping: str = "reference") -> dict:
+    validate(reynolds, distances, periods, resolution, coupling, dt, stepping)
     out = Path(out)
     (out / "cases").mkdir(parents=True, exist_ok=True)
-    cases = [Case(float(re), dw, float(periods), resolution, coupling, dt)
+    cases = [Case(float(re), dw, float(periods), resolution, coupling, dt, stepping)
              for re in reynolds for dw in (None, *map(float, distances))]
     todo = [c for c in cases if not (out / "cases" / f"{c.key}.json").exists()]
     done = len(cases) - len(todo)
