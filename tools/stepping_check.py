@@ -6,7 +6,10 @@ study at Re = 10 and 100, d_w = 1, 1.5, 2, 3 d0): deflection after 10 T at d_w =
 run is stored under OUT as it finishes, so a rerun resumes; the table goes to OUT/check.json
 and stdout.
 
-    python tools/stepping_check.py [--out docs/stepping] [--workers 2]
+The reference wall study is the committed one (docs/wall-study, `jellymission wall-study` with
+the reference preset; rerunning its cases gives the same bits), unless --rerun-reference.
+
+    python tools/stepping_check.py [--out docs/stepping] [--workers 2] [--rerun-reference] [--dt DT]
 """
 
 from __future__ import annotations
@@ -29,19 +32,27 @@ RE, DW = (10.0, 100.0), (1.0, 1.5, 2.0, 3.0)
 TOLERANCE = {"open water": 0.01, "deflection": 0.03, "torque ratio": 0.05}
 
 
-def _swim(job: tuple[str, int, float, Path]) -> None:
-    stepping, action, periods, path = job
+def _swim(job: tuple[str, float | None, int, float, Path]) -> None:
+    stepping, dt, action, periods, path = job
     if not path.exists():
-        _write_atomic(path, json.dumps(swim(Action(action), periods, stepping=stepping)))
+        _write_atomic(path, json.dumps(swim(Action(action), periods, stepping=stepping, dt=dt)))
 
 
-def run(out: Path, workers: int) -> list[dict]:
+def run(out: Path, workers: int, reference_study: Path | None, dt: float | None = None) -> list[dict]:
+    """`dt` tries another step for the fast preset (its coupling, this dt) without editing it."""
     out.mkdir(parents=True, exist_ok=True)
-    jobs = [(s, int(a), p, out / f"swim_{s}_A{int(a)}.json") for s in PRESET_NAMES for a, p, _ in SWIMS]
+    tag = {"reference": "reference", "fast": "fast" if dt is None else f"fast_{dt:g}"}
+    steps = {"reference": None, "fast": dt}
+    jobs = [(s, steps[s], int(a), p, out / f"swim_{tag[s]}_A{int(a)}.json") for s in PRESET_NAMES for a, p, _ in SWIMS]
     with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
         list(pool.map(_swim, jobs))
-    studies = {s: run_study(out / f"wall_{s}", reynolds=RE, distances=DW, periods=10.0, workers=workers, stepping=s)
-               for s in PRESET_NAMES}
+    studies = {s: run_study(out / f"wall_{s}", reynolds=RE, distances=DW, periods=10.0, workers=workers, stepping=s,
+                            dt=steps[s])
+               for s in PRESET_NAMES if s != "reference" or reference_study is None}
+    if reference_study is not None:
+        studies["reference"] = json.loads((reference_study / "summary.json").read_text())
+        flow = studies["reference"]["provenance"]["flow"]
+        assert flow["resolution"] == 16 and flow.get("stepping", "reference") == "reference" and flow["dt"] is None
 
     rows = []
 
@@ -51,7 +62,7 @@ def run(out: Path, workers: int) -> list[dict]:
                      "tolerance": TOLERANCE[check], "passes": abs(rel) <= TOLERANCE[check]})
 
     for action, periods, key in SWIMS:
-        ref, fast = (json.loads((out / f"swim_{s}_A{int(action)}.json").read_text())[key] for s in PRESET_NAMES)
+        ref, fast = (json.loads((out / f"swim_{tag[s]}_A{int(action)}.json").read_text())[key] for s in PRESET_NAMES)
         add("open water", f"A{int(action)} {periods:g} T, {key}", ref, fast)
     for re in RE:
         for dw in (1.0, 1.5):
@@ -64,7 +75,7 @@ def run(out: Path, workers: int) -> list[dict]:
                           if r["sensor"] == "pressure_skin"}[(re, dw)] for s in PRESET_NAMES)
             add("torque ratio", f"Re {re:g}, d_w {dw:g} d0, pressure skin at t/T = 0.1", ref, fast)
     presets = {s: {str(k): list(v) for k, v in PRESETS[s].items()} for s in PRESET_NAMES}
-    _write_atomic(out / "check.json", json.dumps({"presets": presets, "rows": rows}, indent=1))
+    _write_atomic(out / f"check_{tag['fast']}.json", json.dumps({"presets": presets, "fast_dt": dt, "rows": rows}, indent=1))
     return rows
 
 
@@ -72,8 +83,10 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--out", type=Path, default=Path("docs/stepping"))
     p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--rerun-reference", action="store_true", help="rerun the reference wall study instead of reading it")
+    p.add_argument("--dt", type=float, default=None, help="try this step for the fast preset instead of its own")
     a = p.parse_args()
-    rows = run(a.out, a.workers)
+    rows = run(a.out, a.workers, None if a.rerun_reference else Path(__file__).parents[1] / "docs" / "wall-study", a.dt)
     print("| check | case | reference | fast | difference | tolerance |")
     print("|---|---|---|---|---|---|")
     for r in rows:
