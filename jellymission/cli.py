@@ -71,6 +71,40 @@ def _wall_study(args: argparse.Namespace) -> int:
     return 0
 
 
+def _collect(args: argparse.Namespace) -> int:
+    from .learning.campaign import collect
+
+    out = collect(args.campaign, args.out, workers=args.workers, cluster=args.cluster, resume=args.resume,
+                  progress=None if args.no_progress else _campaign_bar())
+    from .learning.dataset import load
+
+    data = load(out)
+    print(json.dumps({"out": str(out), "episodes": len(data.episodes), "decisions": data.decisions,
+                      "bytes": out.stat().st_size}))
+    return 0
+
+
+def _campaign_bar():
+    """Progress of a campaign on stderr: episodes done, decisions per minute of this run, ETA."""
+    import time
+
+    from tqdm import tqdm
+
+    state = {"bar": None, "decisions": 0, "start": time.perf_counter()}
+
+    def update(done: int, total: int, decisions: int) -> None:
+        if state["bar"] is None:
+            state["bar"] = tqdm(total=total, initial=done, desc="collect", unit="episode", file=sys.stderr)
+        state["decisions"] += decisions
+        rate = 60 * state["decisions"] / max(time.perf_counter() - state["start"], 1e-9)
+        state["bar"].set_postfix_str(f"{rate:.0f} decisions/min", refresh=False)
+        state["bar"].update(done - state["bar"].n)
+        if done == total:
+            state["bar"].close()
+
+    return update
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="jellymission", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -108,6 +142,16 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--cluster", default=None, help="address of a Dask scheduler to run the cases on")
     w.add_argument("--no-progress", action="store_true")
     w.set_defaults(func=_wall_study)
+
+    c = sub.add_parser("collect", help="run a random-action CFD data campaign into an HDF5 dataset")
+    c.add_argument("campaign", type=Path, help="campaign YAML file (missions/campaigns/)")
+    c.add_argument("--out", type=Path, required=True, help="dataset file (.h5); finished episodes go to OUT.parts/")
+    where = c.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, default=None, help="local processes (default: one per core)")
+    where.add_argument("--cluster", default=None, help="address of a Dask scheduler to run the episodes on")
+    c.add_argument("--resume", action="store_true", help="continue (or grow) a campaign already on disk")
+    c.add_argument("--no-progress", action="store_true")
+    c.set_defaults(func=_collect)
     return p
 
 

@@ -21,11 +21,7 @@ import csv
 import io
 import json
 import math
-import os
-import tempfile
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, replace
-from multiprocessing import get_context
 from pathlib import Path
 from typing import Callable, Iterable
 
@@ -34,6 +30,7 @@ import numpy as np
 from solvers import BlowUpError, RigidBoundary
 
 from ..errors import ConfigError
+from ..runs import run_jobs, versions, write_atomic
 from ..scales import D0, PERIOD
 from ..swimmer.actions import Action
 from ..swimmer.swimmer import FlowParameters, Swimmer
@@ -98,13 +95,6 @@ def run_case(case: Case) -> dict:
     return {"case": asdict(case), "trace": np.array(swimmer.trace).tolist()}
 
 
-def _write_atomic(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    with os.fdopen(fd, "w") as fh:
-        fh.write(text)
-    os.replace(tmp, path)
-
-
 def run_study(out: Path, reynolds=(10.0, 100.0, 1000.0), distances=(1.0, 1.5, 2.0, 2.5, 3.0), periods: float = 10.0,
               resolution: int = 16, coupling: str | None = None, dt: float | None = None, workers: int | None = None,
               cluster: str | None = None, progress: Callable[[int, int], None] | None = None) -> dict:
@@ -121,30 +111,12 @@ def run_study(out: Path, reynolds=(10.0, 100.0, 1000.0), distances=(1.0, 1.5, 2.
     def store(result: dict) -> None:
         nonlocal done
         key = Case(**result["case"]).key
-        _write_atomic(out / "cases" / f"{key}.json", json.dumps(result))
+        write_atomic(out / "cases" / f"{key}.json", json.dumps(result))
         done += 1
         if progress:
             progress(done, len(cases))
 
-    if todo and cluster:
-        from dask.distributed import Client
-        from dask.distributed import as_completed as dask_completed
-
-        with Client(cluster) as client:
-            for future in dask_completed(client.map(run_case, todo, pure=False)):
-                store(future.result())
-    elif todo:
-        workers = workers or min(len(todo), os.cpu_count() or 1)
-        # spawn, not fork: FFTW and Numba threads of the parent must not be copied mid-state
-        with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
-            futures = [pool.submit(run_case, c) for c in todo]
-            try:
-                for future in as_completed(futures):
-                    store(future.result())
-            except BaseException:  # a case blew up (or Ctrl-C): finished cases stay, the rest do not start
-                for future in futures:
-                    future.cancel()
-                raise
+    run_jobs(run_case, todo, store, workers, cluster)
 
     results = {Case(**r["case"]).key: r for r in
                (json.loads((out / "cases" / f"{c.key}.json").read_text()) for c in cases)}
@@ -215,21 +187,18 @@ def figures(out: Path, cases: list[Case], results: dict[str, dict]) -> dict:
         _write_csv(out / f"{name}.csv", rows)
     _plot(out, fig2b, fig6, fig7, reynolds, distances)
     summary = {"provenance": provenance(cases[0].flow), "cases": [asdict(c) for c in cases], "fig2b": fig2b, "fig7": fig7}
-    _write_atomic(out / "summary.json", json.dumps(summary, indent=1))
+    write_atomic(out / "summary.json", json.dumps(summary, indent=1))
     return summary
 
 
 def provenance(flow: FlowParameters) -> dict:
     """The resolved model and the package versions, so a figure can be traced to what made it."""
-    from importlib.metadata import version
-
     from ..swimmer.bell import BellParameters
 
-    packages = ("jellymission", "numpy", "scipy", "numba", "pyfftw", "matplotlib")
     resolved = {k: v for k, v in asdict(flow).items() if k != "reynolds"}  # Re is per case, in the case list
     return {"bell": asdict(BellParameters()), "flow": resolved, "coupling": flow.coupling_scheme, "dt": flow.step,
             "trace_every_periods": TRACE_EVERY,
-            "versions": {p: version(p) for p in packages}}
+            "versions": versions()}
 
 
 def _write_csv(path: Path, rows: list[dict]) -> None:
@@ -237,7 +206,7 @@ def _write_csv(path: Path, rows: list[dict]) -> None:
     w = csv.DictWriter(text, fieldnames=list(rows[0]))
     w.writeheader()
     w.writerows(rows)
-    _write_atomic(path, text.getvalue())
+    write_atomic(path, text.getvalue())
 
 
 def _plot(out: Path, fig2b, fig6, fig7, reynolds, distances) -> None:

@@ -1,0 +1,289 @@
+"""A data campaign: its YAML file, the seeded layout and random actions of each episode, and running it.
+
+Episode i of a campaign with seed s draws everything from numpy's default_rng([s, i]), so its rows
+depend on neither the number of workers nor the order in which episodes finish.
+
+How actions are drawn. With the pull stroke the muscle loads are zero in quarters 2 and 3, and
+regulation forces the action of quarters 1 and 3, so only the choice at quarter 0 changes the
+swimmer. An episode therefore draws one action at each period's quarter 0 only when its hold
+has run out (hold lengths uniform in `actions.hold_periods`, whole periods) and asks for that same
+action in all four quarters of the period: no randomness is spent where it cannot matter, and a
+turn held for several periods reaches the large heading rates the controller must know about.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import time
+from pathlib import Path
+from typing import Callable, Literal
+
+import numpy as np
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from shapely.geometry import LineString, Point
+from shapely.geometry import box as shapely_box
+
+from ..errors import ConfigError, GeometryError
+from ..geometry import World, circle
+from ..runs import flow_provenance, run_jobs
+from ..scales import D0
+from ..swimmer.swimmer import FlowParameters
+from .env import Scene, make_swimmer
+
+Kind = Literal["open", "wall", "cylinder"]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Solver(_Strict):
+    box: float = Field(1.6, gt=0)
+    resolution: Literal[8, 16, 32, 64] = 16
+    reynolds: float = Field(100.0, gt=0)
+    stepping: Literal["reference", "fast"] = "fast"
+
+    def flow(self) -> FlowParameters:
+        return FlowParameters(reynolds=self.reynolds, resolution=self.resolution, box=self.box, stepping=self.stepping)
+
+
+def _range(lo_min: float = 0.0):
+    def check(v: tuple[float, float]) -> tuple[float, float]:
+        if not (lo_min <= v[0] <= v[1]):
+            raise ValueError(f"must be [low, high] with {lo_min:g} <= low <= high")
+        return v
+    return check
+
+
+class Start(_Strict):
+    margin_d0: float = Field(4.0, gt=0, description="starts lie at least this far from the box edge")
+
+
+class Wall(_Strict):
+    distance_d0: tuple[float, float] = (0.75, 3.0)
+    length_d0: float = Field(14.0, gt=0, description="the wall is a straight plate this long, clipped to the box")
+
+    @model_validator(mode="after")
+    def _ok(self):
+        _range(0.0)(self.distance_d0)
+        return self
+
+
+class Cylinder(_Strict):
+    radius_d0: tuple[float, float] = (0.5, 2.0)
+    ahead_d0: tuple[float, float] = (1.5, 5.0)
+    lateral_d0: tuple[float, float] = (-2.0, 2.0)
+    clearance_d0: float = Field(0.75, gt=0, description="least gap from the start centre to the cylinder's surface")
+
+    @model_validator(mode="after")
+    def _ok(self):
+        _range(0.0)(self.radius_d0)
+        _range(0.0)(self.ahead_d0)
+        _range(-1e9)(self.lateral_d0)
+        return self
+
+
+class Actions(_Strict):
+    weights: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
+    hold_periods: tuple[int, int] = (1, 3)
+
+    @model_validator(mode="after")
+    def _ok(self):
+        if min(self.weights) < 0 or sum(self.weights) <= 0:
+            raise ValueError("weights: must be non-negative with a positive sum")
+        if not 1 <= self.hold_periods[0] <= self.hold_periods[1]:
+            raise ValueError("hold_periods: must be [low, high] with 1 <= low <= high")
+        return self
+
+
+class Campaign(_Strict):
+    """A campaign file (missions/campaigns/*.yaml)."""
+
+    name: str
+    seed: int = Field(ge=0)
+    episodes: int = Field(gt=0)
+    decisions: int = Field(gt=0, description="decisions per episode, at most (an episode ends early at contact or the box edge)")
+    solver: Solver = Solver()
+    # episode i has kind cycle[i % len(cycle)], the cycle holding each kind `mix[kind]` times
+    mix: dict[Kind, int] = {"open": 1, "wall": 1, "cylinder": 1}
+    start: Start = Start()
+    wall: Wall = Wall()
+    cylinder: Cylinder = Cylinder()
+    actions: Actions = Actions()
+
+    @model_validator(mode="after")
+    def _ok(self):
+        if any(v < 0 for v in self.mix.values()) or sum(self.mix.values()) == 0:
+            raise ValueError("mix: counts must be non-negative with a positive sum")
+        return self
+
+    def kind(self, index: int) -> Kind:
+        cycle = [k for k in ("open", "wall", "cylinder") for _ in range(self.mix.get(k, 0))]
+        return cycle[index % len(cycle)]
+
+    def identity(self) -> str:
+        """A hash of everything that shapes an episode: the episode count is left out, so a campaign
+        can grow (resume with more episodes) without invalidating what is done."""
+        fields = self.model_dump(mode="json", exclude={"episodes"})
+        return hashlib.sha256(json.dumps(fields, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def load(path: str | Path) -> tuple[Campaign, str]:
+    """The validated campaign and its text; a bad file is one ConfigError naming the field."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as e:
+        raise ConfigError(f"{path}: cannot read ({e.strerror})") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        raise ConfigError(f"{path}: not valid YAML ({str(e).splitlines()[0]})") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: must be a mapping of campaign fields")
+    try:
+        campaign = Campaign.model_validate(data)
+        campaign.solver.flow()
+    except ValidationError as e:
+        err = e.errors()[0]
+        where = ".".join(str(p) for p in err["loc"]) or "campaign"
+        raise ConfigError(f"{path}: {where}: {err['msg']}") from None
+    return campaign, text
+
+
+def layout(campaign: Campaign, index: int, rng: np.random.Generator) -> tuple[Scene, dict]:
+    """The episode's world, start and heading, and a JSON-able description of its world."""
+    flow = campaign.solver.flow()
+    box = flow.box
+    margin = campaign.start.margin_d0 * D0
+    if margin >= box / 2:
+        raise ConfigError(f"start.margin_d0: {campaign.start.margin_d0:g} d0 leaves no room in a {box:g} box")
+    kind = campaign.kind(index)
+    domain = (0.0, 0.0, box, box)
+    inner = shapely_box(2 * flow.grid().h, 2 * flow.grid().h, box - 2 * flow.grid().h, box - 2 * flow.grid().h)
+    for _ in range(1000):  # rejection sampling; the draws come from the episode's own generator
+        start = rng.uniform(margin, box - margin, 2)
+        heading = float(rng.uniform(-np.pi, np.pi))
+        description: dict = {"kind": kind}
+        try:
+            if kind == "open":
+                world = World(domain=domain, source=f"episode {index}")
+            elif kind == "wall":
+                dw = rng.uniform(*campaign.wall.distance_d0) * D0
+                normal_angle = rng.uniform(-np.pi, np.pi)
+                normal = np.array([np.cos(normal_angle), np.sin(normal_angle)])
+                foot = start + dw * normal
+                along = np.array([-normal[1], normal[0]]) * campaign.wall.length_d0 * D0 / 2
+                line = LineString([foot - along, foot + along]).intersection(inner)
+                if line.is_empty or not isinstance(line, LineString) or line.length < 4 * D0:
+                    continue
+                world = World(domain=domain, walls=[line], source=f"episode {index}")
+                description.update(wall=[list(c) for c in line.coords], distance_d0=dw / D0,
+                                   normal_deg=float(np.degrees(normal_angle)))
+            else:
+                c = campaign.cylinder
+                radius = rng.uniform(*c.radius_d0) * D0
+                ahead, lateral = rng.uniform(*c.ahead_d0) * D0, rng.uniform(*c.lateral_d0) * D0
+                axis = np.array([np.cos(heading), np.sin(heading)])
+                centre = start + ahead * axis + lateral * np.array([-axis[1], axis[0]])
+                if np.hypot(*(centre - start)) - radius < c.clearance_d0 * D0:
+                    continue
+                if not inner.contains(Point(centre).buffer(radius)):
+                    continue
+                world = World(domain=domain, obstacles=[circle(centre, radius)], source=f"episode {index}")
+                description.update(cylinder={"centre": centre.tolist(), "radius": radius})
+            world.check_position(start, "start")
+            scene = Scene(world, start, heading)
+            make_swimmer(scene, flow)  # refuses a bell within the kernel width of a rigid: draw again
+        except (GeometryError, ConfigError):
+            continue
+        description.update(start=start.tolist(), heading_deg=float(np.degrees(heading)))
+        return scene, description
+    raise ConfigError(f"episode {index}: no valid {kind} layout in 1000 draws; widen the campaign's ranges")
+
+
+def action_plan(campaign: Campaign, rng: np.random.Generator) -> np.ndarray:
+    """The chosen action of every decision: one draw per hold, held for whole periods (module docstring)."""
+    a = campaign.actions
+    p = np.asarray(a.weights, float) / sum(a.weights)
+    periods = -(-campaign.decisions // 4)
+    plan = []
+    while len(plan) < periods:
+        action = int(rng.choice(4, p=p))
+        plan += [action] * int(rng.integers(a.hold_periods[0], a.hold_periods[1] + 1))
+    return np.repeat(plan[:periods], 4)[:campaign.decisions]
+
+
+def run_episode(job: tuple[dict, int]) -> dict:
+    """One episode from (campaign fields, index): raw rows from record_now() on, and what made them."""
+    fields, index = job
+    campaign = Campaign.model_validate(fields)
+    rng = np.random.default_rng([campaign.seed, index])
+    scene, description = layout(campaign, index, rng)
+    plan = action_plan(campaign, rng)
+    flow = campaign.solver.flow()
+    swimmer, watch = make_swimmer(scene, flow)
+    started = time.perf_counter()
+    rows = [swimmer.record_now().as_row()]
+    end = "decisions"
+    min_gap = watch.gap(swimmer.bell.points)
+    for action in plan:
+        rows.append(swimmer.decide(int(action)).as_row())
+        min_gap = min(min_gap, watch.gap(swimmer.bell.points))
+        reason = watch.end(swimmer.bell.points)
+        if reason:
+            end = reason
+            break
+    return {"index": index, "identity": campaign.identity(), "rows": np.array(rows),
+            "world": description, "end": end, "min_gap": min_gap, "seconds": time.perf_counter() - started}
+
+
+def collect(path: str | Path, out: str | Path, workers: int | None = None, cluster: str | None = None,
+            resume: bool = False, progress: Callable[[int, int, int], None] | None = None) -> Path:
+    """Run the campaign in `path` into the HDF5 dataset `out`: every finished episode goes at once, whole,
+    into its own part file beside it (OUT.parts/), and the parts are assembled into `out` at the end."""
+    from . import dataset
+
+    campaign, text = load(path)
+    out = Path(out)
+    parts = dataset.parts_dir(out)
+    if (out.exists() or parts.exists()) and not resume:
+        raise ConfigError(f"out: {out} (or its parts) exists; pass --resume to continue it")
+    parts.mkdir(parents=True, exist_ok=True)
+    done = dataset.finished(parts, campaign.identity())
+    todo = [i for i in range(campaign.episodes) if i not in done]
+    decisions = sum(done.values())
+    counts = {"episodes": len([i for i in done if i < campaign.episodes]), "decisions": decisions}
+    if progress:
+        progress(counts["episodes"], campaign.episodes, 0)
+
+    def store(result: dict) -> None:
+        dataset.write_part(parts, result)
+        counts["episodes"] += 1
+        if progress:
+            progress(counts["episodes"], campaign.episodes, len(result["rows"]) - 1)
+
+    fields = campaign.model_dump(mode="json")
+    run_jobs(run_episode, [(fields, i) for i in todo], store, workers, cluster)
+    attrs = {"campaign_yaml": text, "campaign_name": campaign.name, "campaign_identity": campaign.identity(),
+             "seed": campaign.seed, "episodes": campaign.episodes, **_provenance(campaign.solver.flow())}
+    dataset.assemble(parts, out, campaign.episodes, attrs)
+    return out
+
+
+def _provenance(flow: FlowParameters) -> dict:
+    from dataclasses import asdict
+
+    from ..runs import versions
+    from ..swimmer.bell import BellParameters
+    from ..swimmer.swimmer import ROW_FIELDS
+
+    p = flow_provenance(flow)
+    bell = BellParameters()
+    return {"stepping": p["stepping"], "coupling": p["coupling"], "dt": p["dt"], "grid": p["grid"], "h": p["h"],
+            "box": flow.box, "resolution": flow.resolution, "reynolds": flow.reynolds,
+            "bell": json.dumps(asdict(bell)), "stroke": bell.stroke, "regulation": True,
+            "row_fields": json.dumps(list(ROW_FIELDS)),
+            "versions": json.dumps(versions(("jellymission", "numpy", "scipy", "numba", "pyfftw", "h5py", "shapely")))}

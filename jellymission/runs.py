@@ -1,0 +1,74 @@
+"""Running many independent jobs on a local process pool or a Dask cluster, with atomic outputs and provenance."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict
+from multiprocessing import get_context
+from pathlib import Path
+from typing import Any, Callable, Iterable, Sequence
+
+PACKAGES = ("jellymission", "numpy", "scipy", "numba", "pyfftw", "matplotlib")
+
+
+def write_atomic(path: Path, text: str | bytes) -> None:
+    """Write to a temporary name beside `path`, then rename: a killed run leaves the old file or the new one."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb" if isinstance(text, bytes) else "w") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def run_jobs(job: Callable[[Any], Any], todo: Sequence[Any], store: Callable[[Any], None],
+             workers: int | None = None, cluster: str | None = None) -> None:
+    """Call job(item) for every item, in worker processes or on a Dask scheduler, and store(result)
+    in this process as each finishes (in completion order)."""
+    if not todo:
+        return
+    if cluster:
+        from dask.distributed import Client
+        from dask.distributed import as_completed as dask_completed
+
+        with Client(cluster) as client:
+            for future in dask_completed(client.map(job, list(todo), pure=False)):
+                store(future.result())
+        return
+    workers = workers or min(len(todo), os.cpu_count() or 1)
+    # spawn, not fork: FFTW and Numba threads of the parent must not be copied mid-state
+    with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
+        futures = [pool.submit(job, item) for item in todo]
+        try:
+            for future in as_completed(futures):
+                store(future.result())
+        except BaseException:  # a job blew up (or Ctrl-C): finished jobs stay stored, the rest do not start
+            for future in futures:
+                future.cancel()
+            raise
+
+
+def versions(packages: Iterable[str] = PACKAGES) -> dict[str, str]:
+    from importlib.metadata import PackageNotFoundError, version
+
+    found = {}
+    for p in packages:
+        try:
+            found[p] = version(p)
+        except PackageNotFoundError:
+            found[p] = "not installed"
+    return found
+
+
+def flow_provenance(flow) -> dict:
+    """The resolved stepping of a FlowParameters: preset name, coupling, dt and grid, as outputs record them."""
+    grid = flow.grid()
+    return {"flow": asdict(flow), "stepping": flow.stepping, "coupling": flow.coupling_scheme, "dt": flow.step,
+            "grid": int(grid.n), "h": float(grid.h)}

@@ -1,0 +1,130 @@
+"""Data campaigns on a coarse grid: the campaign file at the door, seeding independent of workers (process
+pool and Dask LocalCluster give the same rows), resume after SIGKILL, growing a campaign."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from jellymission.cli import main
+from jellymission.learning import campaign as campaigns
+from jellymission.learning import dataset
+
+TINY = """name: tiny
+seed: 7
+episodes: {episodes}
+decisions: {decisions}
+solver: {{box: 0.8, resolution: 8, stepping: fast}}
+start: {{margin_d0: 2.5}}
+"""
+
+
+def write(tmp_path: Path, episodes=3, decisions=2, name="c.yaml") -> Path:
+    path = tmp_path / name
+    path.write_text(TINY.format(episodes=episodes, decisions=decisions))
+    return path
+
+
+def rows_of(path: Path) -> list[np.ndarray]:
+    return [e.rows for e in dataset.load(path).episodes]
+
+
+@pytest.fixture(scope="module")
+def unbroken(tmp_path_factory):
+    """A 4-episode campaign run through in one go on the process pool."""
+    tmp = tmp_path_factory.mktemp("unbroken")
+    out = tmp / "d.h5"
+    campaigns.collect(write(tmp, episodes=4, decisions=3), out, workers=1)
+    return out
+
+
+def test_dataset_holds_rows_and_provenance(unbroken):
+    data = dataset.load(unbroken)
+    assert [e.index for e in data.episodes] == [0, 1, 2, 3]
+    assert [e.world["kind"] for e in data.episodes] == ["open", "wall", "cylinder", "open"]
+    assert all(e.rows.shape == (4, 18) and e.rows.dtype == np.float64 for e in data.episodes)
+    a = data.attrs
+    assert a["stepping"] == "fast" and a["coupling"] == "implicit" and a["dt"] == 1e-2 and a["grid"] == 64
+    assert "seed: 7" in a["campaign_yaml"] and a["seed"] == 7 and "h5py" in a["versions"]
+    # actions are held for the whole period: the chosen action of quarters 1-3 is quarter 0's
+    for e in data.episodes:
+        assert np.all(e.rows[1:, 3] == e.rows[1, 3])
+
+
+def test_dask_cluster_gives_the_pool_rows(tmp_path, unbroken):
+    from dask.distributed import LocalCluster
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
+        out = campaigns.collect(write(tmp_path, episodes=4, decisions=3), tmp_path / "d.h5", cluster=cluster.scheduler_address)
+    for a, b in zip(rows_of(out), rows_of(unbroken), strict=True):
+        assert np.array_equal(a, b)
+
+
+def test_sigkill_mid_campaign_then_resume_equals_unbroken(tmp_path, unbroken):
+    campaign = write(tmp_path, episodes=4, decisions=3)
+    out = tmp_path / "d.h5"
+    cmd = [sys.executable, "-m", "jellymission.cli", "collect", str(campaign), "--out", str(out), "--workers", "1",
+           "--no-progress"]
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
+    proc = subprocess.Popen(cmd, env=env, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    parts = dataset.parts_dir(out)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and len(list(parts.glob("episode_*.h5"))) < 1:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)  # the campaign and its pool worker, mid-way through episode 1
+    proc.wait()
+    kept = sorted(p.name for p in parts.glob("episode_*.h5"))
+    assert 1 <= len(kept) < 4 and not out.exists()
+    stamps = {p: (parts / p).stat().st_mtime_ns for p in kept}
+    assert main(["collect", str(campaign), "--out", str(out), "--workers", "1", "--resume", "--no-progress"]) == 0
+    assert {p: (parts / p).stat().st_mtime_ns for p in kept} == stamps  # finished episodes were not redone
+    got = rows_of(out)
+    assert len(got) == 4
+    for a, b in zip(got, rows_of(unbroken), strict=True):
+        assert np.array_equal(a, b)
+
+
+def test_existing_output_needs_resume_and_a_campaign_grows(tmp_path, capsys):
+    small = write(tmp_path, episodes=1, decisions=1)
+    out = tmp_path / "d.h5"
+    assert main(["collect", str(small), "--out", str(out), "--workers", "1", "--no-progress"]) == 0
+    assert main(["collect", str(small), "--out", str(out), "--workers", "1", "--no-progress"]) == 2
+    assert "--resume" in capsys.readouterr().err
+    bigger = write(tmp_path, episodes=2, decisions=1, name="c2.yaml")
+    assert main(["collect", str(bigger), "--out", str(out), "--workers", "1", "--resume", "--no-progress"]) == 0
+    assert len(dataset.load(out).episodes) == 2
+    other = tmp_path / "c3.yaml"
+    other.write_text(TINY.format(episodes=2, decisions=2))  # another campaign: different episodes
+    assert main(["collect", str(other), "--out", str(out), "--resume", "--no-progress"]) == 2
+    assert "another campaign" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("text, field", [
+    ("name: x\nseed: 1\nepisodes: 2\ndecisions: 4\nbogus: 1\n", "bogus"),
+    ("name: x\nseed: 1\nepisodes: 0\ndecisions: 4\n", "episodes"),
+    ("name: x\nseed: 1\nepisodes: 2\ndecisions: 4\nwall: {distance_d0: [3, 1]}\n", "wall"),
+    ("name: x\nseed: 1\nepisodes: 2\ndecisions: 4\nsolver: {resolution: 12}\n", "solver.resolution"),
+    ("name: x\nseed: 1\nepisodes: 2\ndecisions: 4\nactions: {hold_periods: [0, 2]}\n", "actions"),
+    ("- just a list\n", "mapping"),
+    ("name: [unclosed\n", "YAML"),
+])
+def test_bad_campaign_file_is_one_line_exit_2_nothing_written(tmp_path, capsys, text, field):
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    out = tmp_path / "d.h5"
+    assert main(["collect", str(path), "--out", str(out), "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and field in err
+    assert not out.exists() and not dataset.parts_dir(out).exists()
+
+
+def test_shipped_campaign_file_is_valid():
+    root = Path(__file__).resolve().parents[1]
+    campaign, text = campaigns.load(root / "missions" / "campaigns" / "shipped.yaml")
+    assert campaign.solver.stepping == "fast" and campaign.solver.resolution == 16
+    assert campaign.wall.distance_d0 == (0.75, 3.0)
