@@ -77,6 +77,7 @@ def write_part(parts: Path, result: dict) -> Path:
             _write_group(f.create_group("episode"), result)
         with open(tmp, "rb") as fh:
             os.fsync(fh.fileno())
+        os.chmod(tmp, 0o644)  # mkstemp makes it private; a dataset is meant to be shared
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -124,6 +125,7 @@ def assemble(parts: Path, out: Path, episodes: int, attrs: dict) -> None:
                 _write_group(group.create_group(f"{i:06d}"), result)
                 decisions += len(result["rows"]) - 1
             f.attrs["decisions"] = decisions
+        os.chmod(tmp, 0o644)
         os.replace(tmp, out)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

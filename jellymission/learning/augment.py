@@ -1,0 +1,133 @@
+"""Augmentation from raw rows, never from states: target relabelling, the left-right mirror, and the
+transitions (state, action, reward, next state, done) that offline learning reads.
+
+Relabelling (the authors' scheme): a target is a point of the episode's path (the centre at a row
+drawn uniformly) shifted by a uniform offset in [-0.5, 0.5]^2; the state and reward of every
+row are recomputed for it, and the episode ends at the first row closer than 0.03 to it.
+
+Mirror: reflection x -> -x (about the line x = 0: exact in floating point, so mirroring twice gives
+the same bits; states use only differences, so where the line lies does not matter). The
+bell's left and right tips swap, A1 and A2 swap, and Fx and M change sign in both sensors. The
+solver's grid is mirror symmetric, so a mirrored episode is an episode the solver could have
+produced (tests check this on the real solver).
+
+Transitions whose action cannot matter (with the pull stroke and regulation: decisions taken in
+quarters 1, 2 and 3) are flagged `free`, so the learner can credit them to every action.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..swimmer.actions import MIRROR
+from ..swimmer.state import COL, RewardConstants, rewards, states
+
+RELABEL_HALF_WIDTH = 0.5
+_MIRROR_ACTION = np.array([int(MIRROR[a]) for a in sorted(MIRROR)])
+
+
+def mirror_rows(rows: np.ndarray, about: float = 0.0) -> np.ndarray:
+    """The rows of the mirror-image episode (reflection about the line x = about)."""
+    rows = np.asarray(rows, float)
+    a = float(about)
+    out = rows.copy()
+    for name in ("apex_x", "centre_x"):
+        out[:, COL[name]] = 2 * a - rows[:, COL[name]]
+    out[:, COL["left_x"]], out[:, COL["left_y"]] = 2 * a - rows[:, COL["right_x"]], rows[:, COL["right_y"]]
+    out[:, COL["right_x"]], out[:, COL["right_y"]] = 2 * a - rows[:, COL["left_x"]], rows[:, COL["left_y"]]
+    for name in ("lag_fx", "lag_m", "skin_fx", "skin_m"):
+        out[:, COL[name]] = -rows[:, COL[name]]
+    for name in ("action", "chosen"):
+        out[:, COL[name]] = _MIRROR_ACTION[rows[:, COL[name]].astype(int)]
+    return out
+
+
+def mirror_point(point, about: float = 0.0) -> np.ndarray:
+    p = np.array(point, float)
+    p[..., 0] = 2 * about - p[..., 0]
+    return p
+
+
+def mirror_states(s: np.ndarray, kind: str = "force15") -> np.ndarray:
+    """The mirror image of states: tips swap with x negated, u1, theta, Omega, Fx and M change sign."""
+    s = np.asarray(s, float)
+    out = s.copy()
+    out[:, 0], out[:, 1] = -s[:, 4], s[:, 5]
+    out[:, 2] = -s[:, 2]
+    out[:, 4], out[:, 5] = -s[:, 0], s[:, 1]
+    out[:, 6] = -s[:, 6]
+    out[:, 9] = -s[:, 9]
+    out[:, 10] = -s[:, 10]
+    if kind == "force15":
+        out[:, 11] = -s[:, 11]
+        out[:, 13] = -s[:, 13]
+    return out
+
+
+def padded(rows: np.ndarray) -> np.ndarray:
+    """Rows with the first repeated, so that states() gives one state per row: the swimmer starts at rest,
+    so the first row stands for its own predecessor (as the environment's reset does)."""
+    return np.vstack([rows[:1], rows])
+
+
+def relabel_targets(rows: np.ndarray, n: int, rng: np.random.Generator,
+                    half_width: float = RELABEL_HALF_WIDTH) -> np.ndarray:
+    """n targets about the episode's path: a row's centre, drawn uniformly, plus U[-w, w]^2."""
+    centres = rows[:, [COL["centre_x"], COL["centre_y"]]]
+    return centres[rng.integers(0, len(rows), n)] + rng.uniform(-half_width, half_width, (n, 2))
+
+
+@dataclass
+class Transitions:
+    s: np.ndarray  # (N, obs) float64
+    a: np.ndarray  # (N,) int64: the action asked for
+    r: np.ndarray  # (N,)
+    s2: np.ndarray  # (N, obs)
+    done: np.ndarray  # (N,) bool: the target was reached
+    free: np.ndarray  # (N,) bool: the action taken could not change what followed
+
+    def __len__(self) -> int:
+        return len(self.a)
+
+
+def free_actions(rows: np.ndarray, stroke: str = "pull", regulation: bool = True) -> np.ndarray:
+    """Per decision (rows[1:]): True where the action asked for cannot change the swimmer."""
+    quarter = rows[1:, COL["quarter"]].astype(int)
+    free = np.zeros(len(quarter), bool)
+    if regulation:
+        free |= np.isin(quarter, (1, 3))
+    if stroke == "pull":  # muscles are slack in the second half period whatever is asked
+        free |= np.isin(quarter, (2, 3))
+    return free
+
+
+def episode_transitions(rows: np.ndarray, target, kind: str, sensor: str,
+                        constants: RewardConstants = RewardConstants(), stroke: str = "pull",
+                        regulation: bool = True) -> Transitions:
+    """The transitions of one episode towards one target, cut at the first arrival."""
+    s_all = states(padded(rows), target, kind, sensor)
+    r, done = rewards(rows, target, constants)
+    n = len(r)
+    if done.any():
+        n = int(np.argmax(done)) + 1
+    return Transitions(s_all[:n], rows[1:n + 1, COL["chosen"]].astype(np.int64), r[:n], s_all[1:n + 1],
+                       done[:n], free_actions(rows, stroke, regulation)[:n])
+
+
+def build(episodes: list[np.ndarray], kind: str, sensor: str, relabels: int = 10, mirror: bool = True,
+          seed: int = 0, constants: RewardConstants = RewardConstants(), stroke: str = "pull",
+          regulation: bool = True) -> Transitions:
+    """All transitions of the episodes: `relabels` targets each, and each (episode, target) mirrored too,
+    so N = relabels * (2 if mirror else 1) * decisions, less what arrival cuts off."""
+    rng = np.random.default_rng(seed)
+    parts = []
+    for rows in episodes:
+        targets = relabel_targets(rows, relabels, rng)
+        variants = [(rows, targets)]
+        if mirror:
+            variants.append((mirror_rows(rows), mirror_point(targets)))
+        for r, ts in variants:
+            parts.extend(episode_transitions(r, t, kind, sensor, constants, stroke, regulation) for t in ts)
+    return Transitions(*(np.concatenate([getattr(p, f) for p in parts]) for f in ("s", "a", "r", "s2", "done", "free")))
