@@ -86,6 +86,13 @@ class Record:
         return np.concatenate([[self.time, self.quarter, self.action, self.chosen], self.key_points.ravel(),
                                self.centre, self.lagrangian, self.pressure_skin])
 
+    @classmethod
+    def from_row(cls, row: np.ndarray) -> "Record":
+        """The record that as_row() flattened (a checkpoint stores records as rows)."""
+        row = np.asarray(row, dtype=float)
+        return cls(float(row[0]), int(row[1]), int(row[2]), int(row[3]), row[4:10].reshape(3, 2).copy(),
+                   row[10:12].copy(), row[12:15].copy(), row[15:18].copy())
+
 
 ROW_FIELDS = ("time", "quarter", "action", "chosen", "left_x", "left_y", "apex_x", "apex_y", "right_x", "right_y",
               "centre_x", "centre_y", "lag_fx", "lag_fy", "lag_m", "skin_fx", "skin_fy", "skin_m")
@@ -162,3 +169,64 @@ class Swimmer:
         self.previous = action
         self.records.append(record)
         return record
+
+    # --- checkpoint --------------------------------------------------------------------------
+    def save(self, path) -> "Path":
+        """Checkpoint: the simulation at `path` (Simulation.save) and the swimmer's own state (flow,
+        bell, regulation, sampling, previous action, records, trace) at `path` + '.swimmer.npz'.
+        Each file is written atomically; Swimmer.load continues from the pair bit for bit."""
+        import json
+        import os
+        import tempfile
+        from dataclasses import asdict
+        from pathlib import Path
+
+        path = Path(path)
+        self.sim.save(path)
+        own = {
+            "flow": np.array(json.dumps(asdict(self.flow))),
+            "bell": np.array(json.dumps(asdict(self.bell.params))),
+            "regulation": np.array(self.regulation),
+            "skin_every_steps": np.array(self.skin_every),
+            "trace_every_steps": np.array(self.trace_every),
+            "previous": np.array(-1 if self.previous is None else int(self.previous)),
+            "records": np.array([r.as_row() for r in self.records]).reshape(-1, len(ROW_FIELDS)),
+            "trace": np.array(self.trace, dtype=float).reshape(len(self.trace), -1 if self.trace else 0),
+        }
+        sidecar = Path(f"{path}.swimmer.npz")
+        fd, tmp = tempfile.mkstemp(dir=sidecar.parent, prefix=sidecar.name, suffix=".tmp")
+        try:
+            with os.fdopen(fd, "wb") as fh:
+                np.savez(fh, **own)
+            os.replace(tmp, sidecar)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
+        return path
+
+    @classmethod
+    def load(cls, path) -> "Swimmer":
+        """A swimmer continued from Swimmer.save(path): the same bits as if it had never stopped."""
+        import json
+
+        sim = Simulation.load(path)
+        try:
+            own = dict(np.load(f"{path}.swimmer.npz", allow_pickle=False))
+        except (OSError, ValueError) as e:
+            raise SolverInputError(f"{path}.swimmer.npz: not a readable swimmer checkpoint ({e})") from None
+        flow = FlowParameters(**json.loads(str(own["flow"])))
+        bell = BellParameters(**json.loads(str(own["bell"])))
+        step = flow.step
+        # Built through __init__ (without rigids, which live in the loaded simulation) so that every
+        # attribute the constructor sets exists; then the loaded simulation and its bell take over.
+        self = cls(sim.bodies[0].points.mean(axis=0), 0.0, flow, bell, regulation=bool(own["regulation"]),
+                   skin_every=int(own["skin_every_steps"]) * step / PERIOD,
+                   trace_every=int(own["trace_every_steps"]) * step / PERIOD, threads=sim.threads)
+        self.sim = sim
+        self.bell.body = sim.bodies[0]
+        self.skin_every, self.trace_every = int(own["skin_every_steps"]), int(own["trace_every_steps"])
+        previous = int(own["previous"])
+        self.previous = None if previous < 0 else Action(previous)
+        self.records = [Record.from_row(row) for row in own["records"]]
+        self.trace = [row.copy() for row in own["trace"]]
+        return self

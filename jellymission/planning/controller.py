@@ -1,0 +1,23 @@
+"""The interface every controller shares: the swimmer's raw records and the pilot point in, one action out."""
+
+from __future__ import annotations
+
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+
+@runtime_checkable
+class Controller(Protocol):
+    """Picks the next action (0..3, A0..A3) from the raw ROW_FIELDS rows so far and the current pilot point.
+
+    `rows` holds at least two rows, the first from Swimmer.record_now(), so that a state (which needs a
+    per-decision difference) exists before the first decision. A controller keeps no hidden state between
+    calls beyond what `reset()` clears, so that a mission resumed from its rows acts as an unbroken one.
+    """
+
+    name: str
+
+    def reset(self) -> None: ...
+
+    def act(self, rows: np.ndarray, target: np.ndarray) -> int: ...

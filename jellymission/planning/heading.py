@@ -1,0 +1,65 @@
+"""The transparent rule controller `heading`: turn towards the pilot on theta - n Omega, else swim forward.
+
+A rule on theta alone circles the target: a massless bell turns with the fluid it set turning, and the
+memory of one stroke's turn lasts several periods (DESIGN section 5). So the rule steers on the heading
+error it will have after `lookahead` more decisions at the present rate of turn, theta - n Omega, with
+Omega the axis rotation per decision, and turns only when that predicted error exceeds `threshold`.
+
+Omega is averaged over the last period (four decisions). Within one stroke the axis wobbles by about
+a degree per decision either way (the bell contracts unevenly under A1 and A2), and with n = 32 a
+single decision's Omega swung the prediction by some 30 degrees and made the rule chatter A1, A2, A1.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ConfigError
+from ..swimmer.actions import Action
+from ..swimmer.state import states
+
+# Chosen once on the tuning layouts of tools/tune_heading.py (seeds >= 10000, never the evaluation
+# layouts); README, "The heading controller", has the table they were chosen from.
+THRESHOLD_DEG = 10.0
+LOOKAHEAD = 32
+
+# columns of a baseline12 state (jellymission.swimmer.state.states)
+_THETA, _OMEGA = 9, 10
+WINDOW = 4  # decisions Omega is averaged over: one period
+
+
+@dataclass
+class HeadingController:
+    threshold_deg: float = THRESHOLD_DEG
+    lookahead: float = LOOKAHEAD
+    name: str = "heading"
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.threshold_deg) and 0 <= self.threshold_deg < 180):
+            raise ConfigError(f"policy.threshold_deg: must lie in [0, 180), got {self.threshold_deg!r}")
+        if not (np.isfinite(self.lookahead) and self.lookahead >= 0):
+            raise ConfigError(f"policy.lookahead: must be >= 0 decisions, got {self.lookahead!r}")
+
+    def reset(self) -> None:
+        """Nothing to clear: the rule reads everything it needs from the rows."""
+
+    def predicted_error(self, rows: np.ndarray, target: np.ndarray) -> float:
+        """theta - n Omega at the last row, radians (counter-clockwise positive: the target is to the left)."""
+        rows = np.asarray(rows, dtype=float)
+        if rows.ndim != 2 or len(rows) < 2:
+            raise ValueError(f"the heading rule needs at least two rows, got shape {rows.shape}")
+        recent = states(rows[-WINDOW - 1:], target, kind="baseline12")
+        omega = recent[:, _OMEGA].mean()
+        # not wrapped: a predicted overshoot past 180 degrees still means "damp this turn"
+        return float(recent[-1, _THETA] - self.lookahead * omega)
+
+    def act(self, rows: np.ndarray, target: np.ndarray) -> int:
+        error = self.predicted_error(rows, target)
+        threshold = np.radians(self.threshold_deg)
+        if error > threshold:
+            return int(Action.LEFT)
+        if error < -threshold:
+            return int(Action.RIGHT)
+        return int(Action.FORWARD)
