@@ -71,6 +71,41 @@ def _wall_study(args: argparse.Namespace) -> int:
     return 0
 
 
+def _mission(path: Path):
+    from .mission import Mission
+
+    return Mission.from_yaml(path)
+
+
+def _validate(args: argparse.Namespace) -> int:
+    mission = _mission(args.mission).validate()
+    scene = mission.scene
+    where = "" if scene.flow is None else f", box {scene.flow.box:g} ({scene.flow.grid().n}^2 at d0/{scene.flow.resolution})"
+    print(f"{args.mission}: valid {mission.spec.kind} mission '{mission.spec.name}' ({mission.spec.dynamics}{where})")
+    return 0
+
+
+def _schema(args: argparse.Namespace) -> int:
+    from .mission import json_schema
+
+    print(json.dumps(json_schema(), indent=1))
+    return 0
+
+
+def _run(args: argparse.Namespace) -> int:
+    mission = _mission(args.mission)
+    if args.seed is not None:
+        mission = mission.with_seed(args.seed)
+    summary = mission.validate().run(args.out, resume=args.resume, progress=not args.no_progress)
+    keys = ("mission", "status", "reached", "t_over_T", "path_length_d0", "min_wall_distance_d0", "coverage",
+            "returned_home", "actions", "wall_seconds")
+    print(json.dumps({k: summary[k] for k in keys}))
+    if summary["status"] == "blew_up":
+        print(f"error: {summary.get('message', 'the fluid blew up')}", file=sys.stderr)
+        return 1
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="jellymission", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -108,13 +143,34 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--cluster", default=None, help="address of a Dask scheduler to run the cases on")
     w.add_argument("--no-progress", action="store_true")
     w.set_defaults(func=_wall_study)
+
+    r = sub.add_parser("run", help="run a mission file: summary.json, trajectory.csv, recording.rrd, map.png")
+    r.add_argument("mission", type=Path, help="the mission YAML file")
+    r.add_argument("--out", type=Path, default=None, help="output folder (default: out/<mission name>)")
+    r.add_argument("--seed", type=int, default=None, help="replace the mission's seed")
+    r.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    r.add_argument("--resume", action="store_true", help="continue the run checkpointed in --out")
+    r.set_defaults(func=_run)
+
+    v = sub.add_parser("validate", help="check a mission file: exit 0, or 2 with one 'field.path: message' line each")
+    v.add_argument("mission", type=Path)
+    v.set_defaults(func=_validate)
+
+    c = sub.add_parser("schema", help="print the JSON schema of mission files")
+    c.set_defaults(func=_schema)
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
+    from .mission.mission import MissionError
+
     args = _parser().parse_args(argv)
     try:
         return args.func(args)
+    except MissionError as e:  # one line per problem, each naming the field or the file
+        for line in e.lines:
+            print(line, file=sys.stderr)
+        return 2
     except BAD_INPUT as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

@@ -152,3 +152,31 @@ class Navigator:
     def _blacklist(self, cell: int) -> None:
         self.excluded[cell] = True
         self.excluded[self.maze.within(self.maze.centres[cell], self.config.frontier.blacklist_radius)] = True
+
+    # --- checkpoint --------------------------------------------------------------------------
+    def state(self) -> dict[str, np.ndarray]:
+        """Everything decide() reads that sensing and planning have changed, as arrays (for a checkpoint)."""
+        return {
+            "seen": self.seen.seen.copy(), "blocked": self.maze.blocked.copy(), "observed": self.maze.observed.copy(),
+            "excluded": self.excluded.copy(), "goal_cell": np.array(-1 if self.goal_cell is None else self.goal_cell),
+            "chased": np.array(self.chased), "closest": np.array(self.closest, dtype=float),
+            "exhausted": np.array(self.exhausted), "mode": np.array(self.mode),
+        }
+
+    def restore(self, state: dict[str, np.ndarray]) -> None:
+        """Continue from state(): the next decide() gives what it would have given without the stop."""
+        for name, now in (("seen", self.seen.seen), ("blocked", self.maze.blocked), ("observed", self.maze.observed),
+                          ("excluded", self.excluded)):
+            if np.shape(state[name]) != now.shape:
+                raise ValueError(f"navigator state: {name} has shape {np.shape(state[name])}, expected {now.shape}")
+        self.seen.seen = np.asarray(state["seen"], dtype=bool).copy()
+        self.maze.blocked = np.asarray(state["blocked"], dtype=bool).copy()
+        self.maze.observed = np.asarray(state["observed"], dtype=bool).copy()
+        self.maze._clearance = None
+        self.excluded = np.asarray(state["excluded"], dtype=bool).copy()
+        goal = int(state["goal_cell"])
+        self.goal_cell = None if goal < 0 else goal
+        self.chased = int(state["chased"])
+        self.closest = float(state["closest"])
+        self.exhausted = bool(state["exhausted"])
+        self.mode = str(state["mode"])

@@ -1,0 +1,106 @@
+"""The library face of a mission: `Mission.from_yaml(path).run(out=...)`, or a mission built in Python
+around your own cave polygon. The command line (`jellymission run | validate | schema`) calls this."""
+
+from __future__ import annotations
+
+from functools import cached_property
+from pathlib import Path
+
+import yaml
+from pydantic import ValidationError
+
+from ..errors import ConfigError, GeometryError
+from . import policies, scene as scenes
+from .document import read_document
+from .schema import MissionSpec, error_lines
+
+
+class MissionError(ConfigError):
+    """A mission that cannot run as given: one line per problem, each naming the field or the file."""
+
+    def __init__(self, lines: list[str]):
+        self.lines = [" ".join(line.split()) for line in lines]
+        super().__init__("\n".join(self.lines))
+
+
+class Mission:
+    def __init__(self, spec: MissionSpec, base_dir: str | Path = ".", cave=None):
+        self.spec = spec
+        self.base_dir = Path(base_dir).resolve()
+        self.cave_shape = cave
+
+    @classmethod
+    def from_yaml(cls, path: str | Path) -> "Mission":
+        path = Path(path)
+        try:
+            document = read_document(path)
+        except ConfigError as e:
+            raise MissionError([str(e)]) from None
+        return cls.from_dict(document, base_dir=path.resolve().parent)
+
+    @classmethod
+    def from_dict(cls, document: dict, base_dir: str | Path = ".", cave=None) -> "Mission":
+        """A mission from the same keys as a file; `cave` may be a Shapely polygon or a list of (x, y)
+        points instead of a world.cave file. Paths resolve relative to `base_dir`."""
+        try:
+            spec = MissionSpec.model_validate(document)
+        except ValidationError as e:
+            raise MissionError(error_lines(e)) from None
+        return cls(spec, base_dir, cave)
+
+    def with_seed(self, seed: int) -> "Mission":
+        if not (isinstance(seed, int) and 0 <= seed <= 2**32 - 1):
+            raise MissionError([f"--seed: must be an integer in [0, 2^32), got {seed!r}"])
+        return Mission(self.spec.model_copy(update={"seed": seed}), self.base_dir, self.cave_shape)
+
+    @cached_property
+    def scene(self) -> scenes.Scene:
+        try:
+            return scenes.build(self.spec, self.base_dir, self.cave_shape)
+        except (ConfigError, GeometryError) as e:
+            raise MissionError([str(e)]) from None
+
+    @cached_property
+    def controller(self):
+        try:
+            return policies.resolve(self.spec.policy, self.base_dir)
+        except ConfigError as e:
+            raise MissionError([str(e)]) from None
+
+    def validate(self) -> "Mission":
+        """Everything a run checks before it writes anything: schema, files, geometry, box, policy."""
+        self.scene  # noqa: B018
+        self.controller  # noqa: B018
+        return self
+
+    def resolved(self, cave_file: Path | None = None) -> str:
+        """The mission with every default filled in and paths made absolute: what the run ran."""
+        scene = self.scene
+        data = self.spec.model_dump(mode="json")
+        if scene.cave_path is not None:
+            data["world"]["cave"] = str(scene.cave_path)
+        elif cave_file is not None:
+            data["world"]["cave"] = str(cave_file)
+        data["world"]["domain"] = list(scene.world.domain)
+        data["swimmer"]["start"] = [float(v) for v in scene.start]
+        if scene.target is not None:
+            data["target"] = [float(v) for v in scene.target]
+        if scene.flow is not None:
+            data["solver"]["box"] = scene.flow.box
+        header = (f"# {self.spec.name}: the mission as run, every default filled in and paths made absolute\n"
+                  "# (jellymission run on this file repeats the run).\n")
+        return header + yaml.safe_dump(data, sort_keys=False, default_flow_style=None)
+
+    def run(self, out: str | Path | None = None, *, resume: bool = False, progress: bool = False) -> dict:
+        """Run the mission into `out` (default out/<name>); returns the summary (also in out/summary.json)."""
+        from .outputs import write_text
+        from .run import MissionRun
+
+        self.validate()
+        out = Path(out) if out is not None else Path("out") / self.spec.name
+        cave_file = None
+        if self.cave_shape is not None:
+            # a cave given as a shape is kept beside the outputs, so the resolved mission can be rerun
+            out.mkdir(parents=True, exist_ok=True)
+            cave_file = write_text(out / "cave.wkt", self.scene.world.cave.wkt + "\n").resolve()
+        return MissionRun(self.scene, self.controller, out, self.resolved(cave_file), progress).execute(resume)

@@ -1,0 +1,184 @@
+"""The run's rerun recording (recording.rrd), written once at the end from what the run kept, so that a
+resumed run's recording is the same as an unbroken one's.
+
+Entities (all under /map share the world's coordinates, y up):
+  /map/world/boundary, /map/world/domain   every boundary (grey) and the domain's edge, static
+  /map/seen                                 the boundary points seen so far (blue)
+  /map/maze                                 maze occupancy: blocked (dark), observed free (light), unknown (clear)
+  /map/path, /map/pilot, /map/goal          the planned path, the pilot point and the goal of each decision
+  /map/start, /map/target                   static
+  /map/trajectory                           the mass centre's track so far (red)
+  /map/swimmer/bell                         the bell's markers (fluid) or the kinematic point
+  /map/swimmer/force                        the sensed force on the swimmer (Arrows2D, scaled to show)
+  /map/vorticity                            the vorticity, colour-mapped, every output.vorticity_every decisions
+  /series/{action,reward,distance_d0,coverage,torque,force/fx,force/fy}   time series
+  /log/events                               mode changes, full coverage; /summary the final summary
+Timelines: `decision` (sequence) and `sim_time` (simulated time, seconds; T = 2 s).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..scales import D0
+from ..swimmer.state import COL
+
+APPLICATION = "jellymission"
+REFRESH = 4  # decisions between updates of the seen boundary, the maze and the track (each update is a full copy)
+GREY, BLUE, RED = (150, 150, 150), (40, 110, 230), (220, 40, 40)
+ORANGE, MAGENTA, GREEN, GOLD = (255, 150, 30), (220, 40, 220), (40, 180, 60), (240, 200, 30)
+MAZE_COLOURS = np.array([[0, 0, 0, 0], [200, 230, 255, 90], [40, 40, 60, 200]], dtype=np.uint8)
+
+
+def blueprint(domain):
+    import rerun.blueprint as rrb
+
+    xmin, ymin, xmax, ymax = domain
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Spatial2DView(name="map", origin="/", contents=["/map/**"],
+                              visual_bounds=rrb.VisualBounds2D(x_range=[xmin, xmax], y_range=[-ymax, -ymin])),
+            rrb.Vertical(
+                rrb.TimeSeriesView(name="action, reward, distance, forces", origin="/series"),
+                rrb.TextLogView(name="events", origin="/log"),
+                row_shares=[3, 1],
+            ),
+            column_shares=[3, 2],
+        ),
+        collapse_panels=False,
+    )
+
+
+def write_recording(run, path: Path, summary: dict) -> Path:
+    import json
+
+    import rerun as rr
+
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp")
+    spec, scene = run.spec, run.scene
+    world = scene.world
+    rec = rr.RecordingStream(APPLICATION, recording_id=f"{spec.name}-seed{spec.seed}")
+    rec.save(tmp, default_blueprint=blueprint(world.domain))
+    try:
+        # the rerun 2D view draws y downwards; one flip at the root puts the world's y up
+        rec.log("map", rr.Transform3D(scale=[1.0, -1.0, 1.0]), static=True)
+        rec.log("map/world/boundary", rr.LineStrips2D([np.asarray(l.coords) for l in world.boundary_lines],
+                                                      colors=GREY, radii=D0 / 40), static=True)
+        xmin, ymin, xmax, ymax = world.domain
+        rec.log("map/world/domain", rr.LineStrips2D([[[xmin, ymin], [xmax, ymin], [xmax, ymax], [xmin, ymax],
+                                                      [xmin, ymin]]], colors=(90, 90, 90), radii=D0 / 80), static=True)
+        rec.log("map/start", rr.Points2D([scene.start], colors=GREEN, radii=D0 / 4, labels=["start"]), static=True)
+        if scene.target is not None:
+            rec.log("map/target", rr.Points2D([scene.target], colors=GOLD, radii=D0 / 3, labels=["target"]), static=True)
+        rec.log("summary", rr.TextDocument(json.dumps(summary, indent=1), media_type="text/markdown"), static=True)
+        _log_run(rec, run)
+        rec.flush()
+    finally:
+        rec.disconnect()
+    os.replace(tmp, path)
+    return path
+
+
+def _log_run(rec, run) -> None:
+    import rerun as rr
+
+    rows = np.array(run.rows)
+    n = len(rows)
+    centres = rows[:, [COL["centre_x"], COL["centre_y"]]]
+    sensor = "lag" if run.spec.swimmer.sensor == "lagrangian" else "skin"
+    forces = rows[:, [COL[f"{sensor}_fx"], COL[f"{sensor}_fy"]]]
+    torque = rows[:, COL[f"{sensor}_m"]]
+    magnitude = np.hypot(*forces.T)
+    # arrows one d0 long at the run's median force, so that they read against the map
+    typical = np.nanmedian(magnitude[magnitude > 0]) if np.any(magnitude > 0) else 1.0
+    force_scale = D0 / typical
+    rewards, distances = run.rewards(), run.distances()
+    markers = run.navigator.sensor.markers.points
+    maze = run.navigator.maze
+    blocked_at = np.full(maze.size, np.iinfo(np.int64).max)
+    seen = run.seen_at >= 0
+    np.minimum.at(blocked_at, maze.index(markers[seen]), run.seen_at[seen])
+    observed_at = np.where(run.observed_at >= 0, run.observed_at, np.iinfo(np.int64).max)
+    frames = _frames(run)
+    events = dict()
+    for k, text in run.events:
+        events.setdefault(k, []).append(text)
+
+    for k in range(n):
+        rec.set_time("decision", sequence=k)
+        rec.set_time("sim_time", duration=float(rows[k, COL["time"]]))
+        last = k == n - 1
+        if k % REFRESH == 0 or last:
+            rec.log("map/trajectory", rr.LineStrips2D([centres[:k + 1]], colors=RED, radii=D0 / 30))
+            rec.log("map/seen", rr.Points2D(markers[(run.seen_at >= 0) & (run.seen_at <= k)], colors=BLUE,
+                                            radii=D0 / 40))
+            state = np.where(blocked_at <= k, 2, np.where(observed_at <= k, 1, 0)).reshape(maze.ny, maze.nx)
+            rec.log("map/maze", rr.Image(MAZE_COLOURS[state], color_model="RGBA", draw_order=-5.0),
+                    rr.Transform3D(translation=[*maze.origin, 0.0], scale=[maze.cell, maze.cell, 1.0]))
+        shape = run.shapes[k]
+        if len(shape) > 1:
+            rec.log("map/swimmer/bell", rr.LineStrips2D([shape], colors=(30, 30, 30), radii=D0 / 60))
+        else:
+            rec.log("map/swimmer/bell", rr.Points2D(shape, colors=(30, 30, 30), radii=D0 / 5))
+        if np.all(np.isfinite(forces[k])):
+            rec.log("map/swimmer/force", rr.Arrows2D(origins=[centres[k]], vectors=[forces[k] * force_scale],
+                                                     colors=RED, radii=D0 / 50))
+            rec.log("series/force/fx", rr.Scalars([forces[k, 0]]))
+            rec.log("series/force/fy", rr.Scalars([forces[k, 1]]))
+            rec.log("series/torque", rr.Scalars([torque[k]]))
+        if k < len(run.modes):
+            path = run.paths[k]
+            if len(path) >= 2:
+                rec.log("map/path", rr.LineStrips2D([path], colors=ORANGE, radii=D0 / 40))
+            else:
+                rec.log("map/path", rr.Clear(recursive=False))
+            if np.all(np.isfinite(run.pilots[k])):
+                rec.log("map/pilot", rr.Points2D([run.pilots[k]], colors=MAGENTA, radii=D0 / 6, labels=["pilot"]))
+            if np.all(np.isfinite(run.goals[k])):
+                rec.log("map/goal", rr.Points2D([run.goals[k]], colors=GOLD, radii=D0 / 6, labels=[run.modes[k]]))
+            rec.log("series/coverage", rr.Scalars([run.coverages[k]]))
+        if np.isfinite(distances[k]):
+            rec.log("series/distance_d0", rr.Scalars([distances[k]]))
+        if np.isfinite(rewards[k]):
+            rec.log("series/reward", rr.Scalars([rewards[k]]))
+        if k + 1 < n and run.fluid:
+            # the action applied from this state to the next, drawn at this state
+            rec.log("series/action", rr.Scalars([rows[k + 1, COL["action"]]]))
+        for text in events.get(k, []):
+            rec.log("log/events", rr.TextLog(text, level=rr.TextLogLevel.INFO))
+        if k in frames:
+            _log_frame(rec, run, frames[k])
+    if not run.fluid:
+        rec.log("log/events", rr.TextLog("dynamics: kinematic - a planning preview without any fluid",
+                                         level=rr.TextLogLevel.WARN))
+    rec.log("log/events", rr.TextLog(f"force arrows: 1 d0 per {typical:.3g} force units", level=rr.TextLogLevel.DEBUG),
+            static=True)
+
+
+def _frames(run) -> dict[int, Path]:
+    found = {}
+    for file in sorted(run.frames_dir.glob("vort-*.npy")):
+        k = int(file.stem.split("-")[1])
+        if k < len(run.rows):
+            found[k] = file
+    if found:
+        sample = np.concatenate([np.abs(np.load(f).astype(np.float32)).ravel()[::7] for f in found.values()])
+        run._vorticity_limit = float(np.quantile(sample, 0.995)) or 1.0
+    return found
+
+
+def _log_frame(rec, run, file: Path) -> None:
+    import matplotlib
+    import rerun as rr
+
+    w = np.load(file).astype(np.float32)
+    limit = run._vorticity_limit
+    colours = matplotlib.colormaps["RdBu_r"]((np.clip(w / limit, -1, 1) + 1) / 2)[..., :3]
+    image = rr.Image((colours * 255).astype(np.uint8), color_model="RGB", draw_order=-10.0).compress(jpeg_quality=85)
+    pixel = run.scene.flow.box / w.shape[0]
+    rec.log("map/vorticity", image, rr.Transform3D(translation=[*run.scene.origin, 0.0], scale=[pixel, pixel, 1.0]))
+

@@ -1,0 +1,249 @@
+"""The mission file's schema (DESIGN section 7): every key, its type, its default and its unit.
+
+Lengths are in the domain's units (the bell diameter d0 = 0.1), angles in degrees, times in periods T
+(T = 2 s). Unknown keys are errors, so that a misspelt key is never silently ignored. Paths are
+relative to the mission file.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Any, Literal, Union
+
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Discriminator,
+    Field,
+    Tag,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
+
+from ..scales import D0
+from ..swimmer.stepping import PRESETS, RESOLUTIONS
+
+# Strict scalars: YAML already types its values, so a quoted "1.6" or a `yes` where a number belongs is a
+# mistake to report, not to coerce.
+FiniteFloat = Annotated[float, Field(strict=True, allow_inf_nan=False)]
+Int = Annotated[int, Field(strict=True)]
+Bool = Annotated[bool, Field(strict=True)]
+Point = Annotated[tuple[FiniteFloat, FiniteFloat], Field(description="(x, y) in domain units")]
+Bounds = tuple[FiniteFloat, FiniteFloat, FiniteFloat, FiniteFloat]
+
+
+class Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=False)
+
+
+class Solver(Strict):
+    box: Annotated[FiniteFloat, Field(gt=0)] | None = Field(
+        None, description="side of the periodic fluid box, domain units; box x resolution / d0 must be a power of "
+        "two (at d0/16: 0.8, 1.6, 3.2). Default: the smallest such box that holds the world's domain")
+    resolution: Literal[RESOLUTIONS] = Field(  # type: ignore[valid-type]
+        16, description="grid cells per bell diameter d0 (8, 16, 32 or 64); d0/16 is the working grid")
+    reynolds: Annotated[FiniteFloat, Field(gt=0)] = Field(
+        100.0, description="Reynolds number f d0^2 / nu, dimensionless (the paper: 10, 100, 1000)")
+    stepping: Literal[tuple(PRESETS)] = Field(  # type: ignore[valid-type]
+        "fast", description="time-stepping preset, no unit: 'fast' (missions, campaigns) or 'reference' "
+        "(validation); the resolved coupling and dt are written to summary.json")
+
+
+class SwimmerSpec(Strict):
+    start: Point | None = Field(
+        None, description="start of the bell's mass centre, domain units; default: the cave file's start point")
+    heading: FiniteFloat = Field(90.0, description="direction of the bell's axis at the start, degrees "
+                                 "counter-clockwise from +x (90 points up)")
+    sensor: Literal["lagrangian", "pressure_skin"] = Field(
+        "pressure_skin", description="force sensor the controller reads, no unit: 'pressure_skin' (traction on the "
+        "outer face, sees walls) or 'lagrangian' (the authors' sum of marker forces)")
+
+
+class Circle(Strict):
+    centre: Point = Field(description="centre, domain units")
+    radius: Annotated[FiniteFloat, Field(gt=0)] = Field(description="radius, domain units")
+
+
+class CircleObstacle(Strict):
+    circle: Circle = Field(description="a circular obstacle")
+
+
+class PolygonObstacle(Strict):
+    polygon: list[Point] = Field(min_length=3, description="vertices (x, y) in domain units, closed implicitly")
+
+
+class BoxObstacle(Strict):
+    box: Bounds = Field(description="[xmin, ymin, xmax, ymax] of a rectangular obstacle, domain units")
+
+    @field_validator("box")
+    @classmethod
+    def _ordered(cls, v):
+        if not (v[2] > v[0] and v[3] > v[1]):
+            raise ValueError("needs xmax > xmin and ymax > ymin")
+        return v
+
+
+class RandomField(Strict):
+    count: Int = Field(ge=1, le=200, description="how many irregular obstacles to place (fewer if they do not fit)")
+    radius: tuple[Annotated[FiniteFloat, Field(gt=0)], Annotated[FiniteFloat, Field(gt=0)]] = Field(
+        (1.0 * D0, 2.5 * D0), description="[min, max] mean radius of each blob, domain units")
+    min_gap: Annotated[FiniteFloat, Field(ge=0)] = Field(
+        2.5 * D0, description="least distance between two obstacles, domain units; keep it above the "
+        "narrowest passage the swimmer may use (2 d0)")
+    clearance: Annotated[FiniteFloat, Field(ge=0)] = Field(
+        2.0 * D0, description="least distance from the start and the target to any obstacle, domain units")
+    region: Bounds | None = Field(None, description="[xmin, ymin, xmax, ymax] to place them in, domain units; "
+                                  "default: the domain less 1 d0 at each side")
+    seed: Int | None = Field(None, ge=0, description="seed of the field, no unit; default: the mission's seed")
+
+    @model_validator(mode="after")
+    def _radii(self):
+        if self.radius[1] < self.radius[0]:
+            raise ValueError("radius: max must not be below min")
+        return self
+
+
+class RandomObstacle(Strict):
+    random: RandomField = Field(description="a seeded field of random irregular obstacles (the paper's figure 11)")
+
+
+def _obstacle_kind(value: Any) -> str | None:
+    if isinstance(value, dict):
+        kinds = [k for k in ("circle", "polygon", "box", "random") if k in value]
+        return kinds[0] if len(kinds) == 1 else None
+    if isinstance(value, BaseModel):
+        return next(iter(type(value).model_fields))
+    return None
+
+
+Obstacle = Annotated[
+    Union[Annotated[CircleObstacle, Tag("circle")], Annotated[PolygonObstacle, Tag("polygon")],
+          Annotated[BoxObstacle, Tag("box")], Annotated[RandomObstacle, Tag("random")]],
+    Discriminator(_obstacle_kind, custom_error_type="obstacle_kind",
+                  custom_error_message="an obstacle is a mapping with exactly one of the keys circle, polygon, "
+                  "box, random"),
+]
+
+
+class WorldSpec(Strict):
+    domain: Bounds | None = Field(
+        None, description="[xmin, ymin, xmax, ymax] the swimmer's map covers, domain units; default: the cave "
+        "file's bbox (or its shapes' bounds plus 4 d0), else [0, 0, box, box]")
+    cave: Annotated[str, Field(strict=True)] | None = Field(None, description="GeoJSON or WKT file of the cave (and optionally obstacles, walls, "
+                             "start, target by properties.role), a path relative to the mission file")
+    obstacles: list[Obstacle] = Field([], description="closed obstacles: circle, polygon, box or random")
+    walls: list[Annotated[list[Point], Field(min_length=2)]] = Field(
+        [], description="walls as polylines [[x, y], ...] in domain units")
+
+    @field_validator("domain")
+    @classmethod
+    def _ordered(cls, v):
+        if v is not None and not (v[2] > v[0] and v[3] > v[1]):
+            raise ValueError("needs xmax > xmin and ymax > ymin")
+        return v
+
+    @field_validator("cave")
+    @classmethod
+    def _path(cls, v):
+        if v is not None and not v.strip():
+            raise ValueError("an empty path; leave the key out for a world without a cave")
+        return v
+
+
+class SensingSpec(Strict):
+    radius: Annotated[FiniteFloat, Field(gt=0)] = Field(4 * D0, description="sensing range R, domain units (4 d0)")
+    marker_spacing: Annotated[FiniteFloat, Field(gt=0)] = Field(
+        D0 / 20, description="spacing of the boundary points the swimmer can see, domain units")
+
+
+class PlannerSpec(Strict):
+    cell: Annotated[FiniteFloat, Field(gt=0)] = Field(D0 / 2, description="maze cell side, domain units (d0/2)")
+    penalty_weight: Annotated[FiniteFloat, Field(ge=0)] = Field(
+        6.0, description="A* cost of entering a cell next to a blocked one, in cell steps")
+    penalty_radius: Annotated[FiniteFloat, Field(gt=0)] = Field(
+        2 * D0, description="clearance beyond which a cell costs no penalty, domain units (2 d0)")
+    sight_clearance: Annotated[FiniteFloat, Field(ge=0)] = Field(
+        D0, description="the line to the pilot keeps this far from blocked cells, domain units")
+    gain_weight: Annotated[FiniteFloat, Field(ge=0)] = Field(
+        0.25, description="path cost in cell steps that one frontier cell of gain is worth")
+    patience: Int = Field(80, gt=0, description="decisions (T/4 each) a frontier goal may be chased without "
+                          "getting closer before it is dropped")
+    goal_tolerance: Annotated[FiniteFloat, Field(gt=0)] = Field(
+        D0, description="the target (or home) counts as reached within this distance of the mass centre, domain units")
+
+
+class Limits(Strict):
+    periods: Annotated[FiniteFloat, Field(gt=0, le=10_000)] = Field(
+        60.0, description="the run stops after this many periods T if the mission has not ended")
+
+
+class Output(Strict):
+    record: Bool = Field(True, description="write recording.rrd (rerun)")
+    vorticity_every: Int = Field(4, ge=1, le=10_000, description="decisions (T/4 each) between vorticity "
+                                 "images in the recording")
+    checkpoint_every: Annotated[FiniteFloat, Field(gt=0, le=10_000)] = Field(
+        5.0, description="periods T between checkpoints (what --resume continues from)")
+    map: Bool = Field(True, description="write map.png, the final map with the trajectory")
+
+
+class MissionSpec(Strict):
+    name: Annotated[str, Field(strict=True)] = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$",
+                      description="mission name, no unit: letters, digits, '_', '.', '-'; the default output folder")
+    kind: Literal["navigate", "explore"] = Field(
+        description="'navigate' to the target, or 'explore' the cave until its whole boundary is seen, then home")
+    seed: Int = Field(0, ge=0, le=2**32 - 1, description="seed of everything random in the mission, no unit")
+    dynamics: Literal["fluid", "kinematic"] = Field(
+        "fluid", description="'fluid': the bell in the immersed-boundary solver; 'kinematic': a planning preview "
+        "without any fluid (a point swimming 0.45 d0/T, turning 4.5 degrees per T/4)")
+    solver: Solver = Field(Solver(), description="the fluid: box, grid, Reynolds number, time stepping")
+    swimmer: SwimmerSpec = Field(SwimmerSpec(), description="start, heading and force sensor")
+    world: WorldSpec = Field(WorldSpec(), description="domain, cave, obstacles and walls")
+    target: Point | None = Field(None, description="where a navigate mission goes, domain units; default: the "
+                                 "cave file's target point")
+    sensing: SensingSpec = Field(SensingSpec(), description="what the swimmer sees of the boundary")
+    planner: PlannerSpec = Field(PlannerSpec(), description="maze, A*, pilot and frontier settings")
+    policy: Annotated[str, Field(strict=True)] = Field("heading", min_length=1, description="the controller, no unit: 'heading' (the rule "
+                        "controller), a shipped learned policy's name, or a path to a .pt file")
+    limits: Limits = Field(Limits(), description="when the run gives up")
+    output: Output = Field(Output(), description="what the run writes")
+
+    @model_validator(mode="after")
+    def _target_for_kind(self):
+        if self.kind == "explore" and self.target is not None:
+            raise ValueError("target: an explore mission has no target (it explores, then swims home); "
+                             "use kind: navigate")
+        return self
+
+
+def json_schema() -> dict:
+    schema = MissionSpec.model_json_schema()
+    schema["$schema"] = "https://json-schema.org/draft/2020-12/schema"
+    schema["title"] = "jellymission mission file"
+    return schema
+
+
+def error_lines(error: ValidationError) -> list[str]:
+    """One 'field.path: message' line per problem."""
+    lines = []
+    for e in error.errors(include_url=False):
+        loc = [str(p) for p in e["loc"] if not (isinstance(p, str) and p in ("circle", "polygon", "box", "random")
+                                                 and e["type"] == "obstacle_kind")]
+        # a tagged union puts the tag into the path (obstacles.0.circle.circle.radius); keep one
+        loc = [p for i, p in enumerate(loc) if not (i > 0 and p == loc[i - 1])]
+        message = e["msg"]
+        if e["type"] == "extra_forbidden":
+            message = "unknown key (misspelt? see `jellymission schema`)"
+        elif e["type"] == "missing":
+            message = "required key is missing"
+        elif message.startswith("Value error, "):
+            message = message[len("Value error, "):]
+        if message.startswith("target: ") and not loc:
+            loc, message = ["target"], message[len("target: "):]
+        path = ".".join(loc) if loc else "mission"
+        lines.append(f"{path}: {' '.join(message.split())}")
+    return lines
+
+
+def finite(value: float) -> bool:
+    return math.isfinite(value)
