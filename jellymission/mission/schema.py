@@ -234,6 +234,8 @@ def error_lines(error: ValidationError) -> list[str]:
         message = e["msg"]
         if e["type"] == "extra_forbidden":
             message = "unknown key (misspelt? see `jellymission schema`)"
+        elif e["type"] == "missing" and e["loc"] and isinstance(e["loc"][-1], int):
+            loc, message = loc[:-1], "too few values (a point is [x, y], bounds are [xmin, ymin, xmax, ymax])"
         elif e["type"] == "missing":
             message = "required key is missing"
         elif message.startswith("Value error, "):
