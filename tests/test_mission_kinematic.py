@@ -1,0 +1,42 @@
+"""A cave nobody here explored before, given only as a GeoJSON polygon and a start in the mission file,
+is explored with the kinematic preview to full coverage and home, with no code change."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import shapely
+
+from jellymission.cli import main
+from jellymission.geometry import World
+from mission_helpers import write
+
+DATA = Path(__file__).resolve().parent / "data"
+
+
+def test_hand_drawn_u_cave_is_explored_and_the_swimmer_comes_home(tmp_path, capsys):
+    mission = {
+        "name": "u-cave",
+        "kind": "explore",
+        "dynamics": "kinematic",
+        "swimmer": {"start": [0.5, 1.2], "heading": 90},
+        "world": {"cave": str(DATA / "u_cave.geojson")},
+        "limits": {"periods": 600},
+        "output": {"record": False, "checkpoint_every": 50},
+    }
+    path = write(tmp_path / "u.yaml", mission)
+    assert main(["run", str(path), "--out", str(tmp_path / "out"), "--no-progress"]) == 0
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["preview_only"] is True and "kinematic" in summary["note"]
+    assert summary["coverage"] == 1.0 and summary["returned_home"] is True and summary["reached"] is True
+    assert summary["status"] == "home" and summary["crossings"] == 0
+    assert summary["explored_at_T"] < summary["t_over_T"] < 600
+    final = np.array(summary["final_position"])
+    assert np.hypot(*(final - [0.5, 1.2])) <= 0.1
+    # the track stays inside the cave
+    world = World.from_file(DATA / "u_cave.geojson")
+    xy = np.loadtxt(tmp_path / "out" / "trajectory.csv", delimiter=",", skiprows=1, usecols=(2, 3))
+    assert world.free.contains(shapely.LineString(xy))
+    assert not (tmp_path / "out" / "recording.rrd").exists()

@@ -1,0 +1,133 @@
+"""A mission end to end on a small grid: the outputs, the recording read back, and a run killed with
+SIGKILL and resumed that ends exactly as an unbroken one."""
+
+from __future__ import annotations
+
+import csv
+import json
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from jellymission.cli import main
+from jellymission.mission import Mission
+from jellymission.mission.recording import APPLICATION
+from mission_helpers import ROOT, cli, tiny, write
+
+SUMMARY_KEYS = {"reached", "t_over_T", "path_length_d0", "min_wall_distance_d0", "coverage", "returned_home",
+                "actions", "wall_seconds"}
+ENTITIES = {
+    "/map/world/boundary": "LineStrips2D", "/map/seen": "Points2D", "/map/maze": "Image", "/map/path": "LineStrips2D",
+    "/map/pilot": "Points2D", "/map/target": "Points2D", "/map/trajectory": "LineStrips2D",
+    "/map/swimmer/bell": "LineStrips2D", "/map/swimmer/force": "Arrows2D", "/series/torque": "Scalars",
+    "/series/action": "Scalars", "/series/reward": "Scalars", "/series/distance_d0": "Scalars",
+    "/map/vorticity": "EncodedImage", "/log/events": "TextLog",
+}
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("tiny")
+    mission = Mission.from_yaml(write(folder / "tiny.yaml", tiny()))
+    summary = mission.run(folder / "out")
+    return folder / "out", summary
+
+
+def test_outputs_are_written_and_consistent(finished):
+    out, summary = finished
+    assert sorted(p.name for p in out.iterdir()) == ["map.png", "mission.resolved.yaml", "recording.rrd",
+                                                     "summary.json", "trajectory.csv"]
+    on_disk = json.loads((out / "summary.json").read_text())
+    assert on_disk == json.loads(json.dumps(summary))
+    assert SUMMARY_KEYS <= set(on_disk)
+    assert on_disk["solver"]["stepping"] == "fast" and on_disk["solver"]["grid"] == 64
+    assert on_disk["solver"]["coupling"] == "implicit" and on_disk["solver"]["dt"] == pytest.approx(1e-2)
+    assert on_disk["t_over_T"] == pytest.approx(3.0)  # the period limit: 3 T do not reach this target
+    with open(out / "trajectory.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == on_disk["decisions"] + 1 == 13
+    assert sum(on_disk["actions"].values()) == on_disk["decisions"]
+    # the trajectory's path length is the summary's
+    xy = np.array([[float(r["x"]), float(r["y"])] for r in rows])
+    assert np.sum(np.hypot(*np.diff(xy, axis=0).T)) / 0.1 == pytest.approx(on_disk["path_length_d0"])
+    assert (out / "map.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    resolved = (out / "mission.resolved.yaml").read_text()
+    assert "box: 0.8" in resolved and "stepping: fast" in resolved
+
+
+def test_recording_reads_back_with_its_entities_and_timelines(finished):
+    from rerun.chunk import RrdReader
+
+    out, _ = finished
+    reader = RrdReader(out / "recording.rrd")
+    assert [s.application_id for s in reader.recordings()] == [APPLICATION]
+    assert reader.blueprints(), "no default blueprint in the recording"
+    found: dict[str, set] = {}
+    timelines = set()
+    for chunk in reader.stream():
+        names = {f.name.split(":")[0] for f in chunk.to_record_batch().schema if ":" in f.name}
+        found.setdefault(chunk.entity_path, set()).update(names)
+        timelines.update(chunk.timeline_names)
+    for entity, archetype in ENTITIES.items():
+        assert archetype in found.get(entity, set()), f"{entity} has no {archetype}: {found.get(entity)}"
+    assert {"decision", "sim_time"} <= timelines
+
+
+def test_an_unfinished_run_is_not_overwritten_without_resume(tmp_path, capsys):
+    path = write(tmp_path / "m.yaml", tiny(limits={"periods": 1}))
+    out = tmp_path / "out"
+    (out / ".checkpoint").mkdir(parents=True)
+    (out / ".checkpoint" / "manifest.json").write_text('{"generation": 4, "t_over_T": 1.0}')
+    assert main(["run", str(path), "--out", str(out), "--no-progress"]) == 2
+    assert "--resume" in capsys.readouterr().err
+    assert (out / ".checkpoint" / "manifest.json").exists()
+
+
+def test_killed_run_resumes_to_the_unbroken_result(tmp_path):
+    """SIGKILL after the first checkpoint, --resume, and the summary and trajectory are an unbroken run's."""
+    mission = tiny(limits={"periods": 6}, output={"checkpoint_every": 0.5, "vorticity_every": 3})
+    path = write(tmp_path / "m.yaml", mission)
+    unbroken = tmp_path / "unbroken"
+    assert cli("run", path, "--out", unbroken, "--no-progress").returncode == 0
+
+    broken = tmp_path / "broken"
+    env_python = [sys.executable, "-m", "jellymission.cli", "run", str(path), "--out", str(broken), "--no-progress"]
+    import os
+
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    process = subprocess.Popen(env_python, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    manifest = broken / ".checkpoint" / "manifest.json"
+    deadline = time.monotonic() + 240
+    while time.monotonic() < deadline and process.poll() is None:
+        if manifest.exists() and json.loads(manifest.read_text())["decision"] >= 6:
+            break
+        time.sleep(0.01)
+    assert process.poll() is None, "the run ended before it could be killed"
+    process.send_signal(signal.SIGKILL)
+    process.wait()
+    assert not (broken / "summary.json").exists()
+    killed_at = json.loads(manifest.read_text())["decision"]
+    assert 6 <= killed_at < 24
+
+    resumed = cli("run", path, "--out", broken, "--no-progress", "--resume")
+    assert resumed.returncode == 0, resumed.stderr
+    a = json.loads((unbroken / "summary.json").read_text())
+    b = json.loads((broken / "summary.json").read_text())
+    for timing in ("wall_seconds", "wall_seconds_per_period"):
+        a.pop(timing), b.pop(timing)
+    assert a == b
+    assert (unbroken / "trajectory.csv").read_text() == (broken / "trajectory.csv").read_text()
+    assert not (broken / ".checkpoint").exists()
+
+
+def test_resume_refuses_another_mission(tmp_path, capsys):
+    path = write(tmp_path / "m.yaml", tiny(limits={"periods": 1}, output={"checkpoint_every": 0.25}))
+    out = tmp_path / "out"
+    (out / ".checkpoint").mkdir(parents=True)
+    (out / ".checkpoint" / "manifest.json").write_text('{"generation": 1, "decision": 1, "mission_sha256": "x"}')
+    assert main(["run", str(path), "--out", str(out), "--no-progress", "--resume", "--seed", "7"]) == 2
+    assert "differs" in capsys.readouterr().err
