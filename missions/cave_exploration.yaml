@@ -1,0 +1,16 @@
+# cave_exploration: the paper's figure 13 - the real swimmer explores the fork cave
+# (caves/fork.geojson: a narrow entrance, a fork, two dead-end branches) until it has seen the whole
+# closed boundary, then swims home to the start. The cave walls are rigid immersed boundaries.
+# d0/16, fast stepping, the 32 d0 box (512^2), some 300 periods: about 20 to 40 minutes on 2 cores.
+# Its kinematic twin (cave_exploration_kinematic.yaml) previews the same plan in seconds.
+name: cave_exploration
+kind: explore
+seed: 0
+dynamics: fluid
+solver: {resolution: 16, reynolds: 100, stepping: fast}
+swimmer: {heading: 90, sensor: pressure_skin}   # the start is the cave file's start point
+world:
+  cave: caves/fork.geojson
+policy: heading
+limits: {periods: 600}
+output: {record: true, vorticity_every: 8, checkpoint_every: 5}

@@ -1,0 +1,19 @@
+# quickstart: the real swimmer (immersed-boundary fluid, d0/16, fast stepping) navigates past one
+# obstacle to a target it cannot see at the start. The planner maps the obstacle as it comes into
+# view (R = 4 d0) and the heading rule steers along the A* path.
+# Takes about 1 to 2 minutes on 2 cores (the first run also compiles the solver's kernels, about
+# half a minute more). Outputs in out/quickstart/: summary.json, trajectory.csv, recording.rrd
+# (open it with `rerun out/quickstart/recording.rrd`), map.png.
+name: quickstart
+kind: navigate
+seed: 0
+dynamics: fluid
+solver: {box: 1.6, resolution: 16, reynolds: 100, stepping: fast}
+swimmer: {start: [0.8, 0.3], heading: 90, sensor: pressure_skin}
+world:
+  obstacles:
+    - {circle: {centre: [0.8, 0.62], radius: 0.08}}
+target: [0.85, 1.05]
+policy: heading
+limits: {periods: 40}
+output: {record: true, vorticity_every: 4, checkpoint_every: 5}
