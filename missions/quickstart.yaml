@@ -12,8 +12,8 @@ solver: {box: 1.6, resolution: 16, reynolds: 100, stepping: fast}
 swimmer: {start: [0.8, 0.3], heading: 90, sensor: pressure_skin}
 world:
   obstacles:
-    - {circle: {centre: [0.8, 0.62], radius: 0.08}}
-target: [0.85, 1.05]
+    - {circle: {centre: [0.76, 0.66], radius: 0.08}}
+target: [0.9, 1.1]
 policy: heading
 limits: {periods: 40}
 output: {record: true, vorticity_every: 4, checkpoint_every: 5}

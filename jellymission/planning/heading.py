@@ -22,7 +22,7 @@ from ..swimmer.state import states
 
 # Chosen once on the tuning layouts of tools/tune_heading.py (seeds >= 10000, never the evaluation
 # layouts); README, "The heading controller", has the table they were chosen from.
-THRESHOLD_DEG = 5.0
+THRESHOLD_DEG = 10.0
 LOOKAHEAD = 16
 
 # columns of a baseline12 state (jellymission.swimmer.state.states)
