@@ -131,3 +131,20 @@ def test_resume_refuses_another_mission(tmp_path, capsys):
     (out / ".checkpoint" / "manifest.json").write_text('{"generation": 1, "decision": 1, "mission_sha256": "x"}')
     assert main(["run", str(path), "--out", str(out), "--no-progress", "--resume", "--seed", "7"]) == 2
     assert "differs" in capsys.readouterr().err
+
+
+def test_a_world_anywhere_in_the_plane_runs_in_the_box_frame(tmp_path):
+    """The fluid box starts at the domain's corner: a world drawn at negative coordinates swims as the same
+    world drawn from the origin, shifted."""
+    shift = np.array([-0.4, -0.3])
+    plain = tiny(limits={"periods": 1}, output={"record": False, "map": False})
+    moved = tiny(limits={"periods": 1}, output={"record": False, "map": False},
+                 swimmer={"start": list(np.add([0.4, 0.25], shift)), "heading": 90},
+                 world={"domain": [-0.4, -0.3, 0.4, 0.5],
+                        "obstacles": [{"circle": {"centre": list(np.add([0.4, 0.45], shift)), "radius": 0.06}}]},
+                 target=list(np.add([0.45, 0.62], shift)))
+    a = Mission.from_dict(plain, tmp_path).run(tmp_path / "a")
+    b = Mission.from_dict(moved, tmp_path).run(tmp_path / "b")
+    assert a["solver"]["origin"] == [0.0, 0.0] and b["solver"]["origin"] == pytest.approx(list(shift))
+    assert np.allclose(np.array(b["final_position"]) - shift, a["final_position"], atol=1e-6)
+    assert a["actions"] == b["actions"]
