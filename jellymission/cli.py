@@ -177,6 +177,11 @@ def main(argv: list[str] | None = None) -> int:
     except BlowUpError as e:  # not bad input, but a run that cannot go on: say where, no traceback
         print(f"error: {e}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:  # a mission keeps its last checkpoint; say how to go on
+        print("interrupted" + (f"; continue with: jellymission run {args.mission} --resume"
+                               + (f" --out {args.out}" if args.out else "") if args.command == "run" else ""),
+              file=sys.stderr)
+        return 130
     except BrokenPipeError:  # output piped into `head` and the like: stop quietly, as Unix tools do
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 1

@@ -9,9 +9,9 @@ import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from mission_helpers import cli, tiny, write
 
 from jellymission.cli import main
-from mission_helpers import cli, tiny, write
 
 BOMB = """\
 a: &a ["x", "x", "x", "x", "x", "x", "x", "x", "x"]
@@ -132,12 +132,8 @@ def test_schema_is_json_with_units(capsys):
     assert set(schema["properties"]) >= {"name", "kind", "seed", "dynamics", "solver", "swimmer", "world", "target",
                                          "sensing", "planner", "policy", "limits", "output"}
     # every leaf field says what it is, with its unit
-    def leaves(node):
-        for name, prop in node.get("properties", {}).items():
-            yield name, prop
-
     for name, model in schema["$defs"].items():
-        for field, prop in leaves(model):
+        for field, prop in model.get("properties", {}).items():
             assert prop.get("description"), f"{name}.{field} has no description"
 
 

@@ -8,10 +8,10 @@ from pathlib import Path
 
 import numpy as np
 import shapely
+from mission_helpers import write
 
 from jellymission.cli import main
 from jellymission.geometry import World
-from mission_helpers import write
 
 DATA = Path(__file__).resolve().parent / "data"
 

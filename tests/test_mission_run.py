@@ -12,11 +12,11 @@ import time
 
 import numpy as np
 import pytest
+from mission_helpers import ROOT, cli, tiny, write
 
 from jellymission.cli import main
 from jellymission.mission import Mission
 from jellymission.mission.recording import APPLICATION
-from mission_helpers import ROOT, cli, tiny, write
 
 SUMMARY_KEYS = {"reached", "t_over_T", "path_length_d0", "min_wall_distance_d0", "coverage", "returned_home",
                 "actions", "wall_seconds"}

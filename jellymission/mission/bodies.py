@@ -66,7 +66,7 @@ class FluidBody:
         self.swimmer.save(path)
 
     @classmethod
-    def load(cls, scene: Scene, path: Path) -> "FluidBody":
+    def load(cls, scene: Scene, path: Path) -> FluidBody:
         return cls(scene, Swimmer.load(path))
 
 
@@ -114,7 +114,7 @@ class KinematicBody:
                   crossings=np.array(s.crossings), contacts=np.array(s.contacts), track=np.asarray(s.track))
 
     @classmethod
-    def load(cls, scene: Scene, path: Path) -> "KinematicBody":
+    def load(cls, scene: Scene, path: Path) -> KinematicBody:
         body = cls(scene)
         z = np.load(path, allow_pickle=False)
         s = body.swimmer

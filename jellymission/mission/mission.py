@@ -10,7 +10,8 @@ import yaml
 from pydantic import ValidationError
 
 from ..errors import ConfigError, GeometryError
-from . import policies, scene as scenes
+from . import policies
+from . import scene as scenes
 from .document import read_document
 from .schema import MissionSpec, error_lines
 
@@ -30,7 +31,7 @@ class Mission:
         self.cave_shape = cave
 
     @classmethod
-    def from_yaml(cls, path: str | Path) -> "Mission":
+    def from_yaml(cls, path: str | Path) -> Mission:
         path = Path(path)
         try:
             document = read_document(path)
@@ -39,7 +40,7 @@ class Mission:
         return cls.from_dict(document, base_dir=path.resolve().parent)
 
     @classmethod
-    def from_dict(cls, document: dict, base_dir: str | Path = ".", cave=None) -> "Mission":
+    def from_dict(cls, document: dict, base_dir: str | Path = ".", cave=None) -> Mission:
         """A mission from the same keys as a file; `cave` may be a Shapely polygon or a list of (x, y)
         points instead of a world.cave file. Paths resolve relative to `base_dir`."""
         try:
@@ -48,7 +49,7 @@ class Mission:
             raise MissionError(error_lines(e)) from None
         return cls(spec, base_dir, cave)
 
-    def with_seed(self, seed: int) -> "Mission":
+    def with_seed(self, seed: int) -> Mission:
         if not (isinstance(seed, int) and 0 <= seed <= 2**32 - 1):
             raise MissionError([f"--seed: must be an integer in [0, 2^32), got {seed!r}"])
         return Mission(self.spec.model_copy(update={"seed": seed}), self.base_dir, self.cave_shape)
@@ -67,7 +68,7 @@ class Mission:
         except ConfigError as e:
             raise MissionError([str(e)]) from None
 
-    def validate(self) -> "Mission":
+    def validate(self) -> Mission:
         """Everything a run checks before it writes anything: schema, files, geometry, box, policy."""
         self.scene  # noqa: B018
         self.controller  # noqa: B018

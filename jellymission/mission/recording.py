@@ -104,7 +104,7 @@ def _log_run(rec, run) -> None:
     np.minimum.at(blocked_at, maze.index(markers[seen]), run.seen_at[seen])
     observed_at = np.where(run.observed_at >= 0, run.observed_at, np.iinfo(np.int64).max)
     frames = _frames(run)
-    events = dict()
+    events: dict[int, list[str]] = {}
     for k, text in run.events:
         events.setdefault(k, []).append(text)
 

@@ -144,6 +144,8 @@ class MissionRun:
         return self._finish(status, message)
 
     def _prepare_folder(self, resume: bool) -> None:
+        if resume and not (self.checkpoint_dir / "manifest.json").exists():
+            raise RunError(f"--resume: {self.out} holds no checkpoint to resume")
         if not resume and (self.checkpoint_dir / "manifest.json").exists():
             manifest = self._manifest() or {}
             raise RunError(f"--out {self.out} holds an unfinished run (checkpoint at "
@@ -185,7 +187,7 @@ class MissionRun:
                 self.shapes.append(self.body.shape())
                 if bar is not None:
                     bar.update(self.body.time / PERIOD - bar.n)
-                    bar.set_postfix_str(f"{decision.mode}, {'A%d' % action if action >= 0 else 'kinematic'}, "
+                    bar.set_postfix_str(f"{decision.mode}, {f'A{action}' if action >= 0 else 'kinematic'}, "
                                         f"coverage {decision.coverage:.0%}", refresh=False)
         finally:
             if bar is not None:

@@ -15,7 +15,8 @@ import numpy as np
 from shapely.geometry import LineString
 
 from ..errors import ConfigError, GeometryError
-from ..geometry import World, box as box_shape, circle, random_obstacles
+from ..geometry import World, circle, random_obstacles
+from ..geometry import box as box_shape
 from ..geometry.sensing import SensingConfig
 from ..geometry.shapes import as_polygon
 from ..planning.astar import CostConfig

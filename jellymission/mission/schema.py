@@ -7,8 +7,7 @@ relative to the mission file.
 
 from __future__ import annotations
 
-import math
-from typing import Annotated, Any, Literal, Union
+from typing import Annotated, Any, Literal
 
 from pydantic import (
     BaseModel,
@@ -33,11 +32,11 @@ Point = Annotated[tuple[FiniteFloat, FiniteFloat], Field(description="(x, y) in 
 Bounds = tuple[FiniteFloat, FiniteFloat, FiniteFloat, FiniteFloat]
 
 
-class Strict(BaseModel):
+class Section(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=False)
 
 
-class Solver(Strict):
+class Solver(Section):
     box: Annotated[FiniteFloat, Field(gt=0)] | None = Field(
         None, description="side of the periodic fluid box, domain units; box x resolution / d0 must be a power of "
         "two (at d0/16: 0.8, 1.6, 3.2). Default: the smallest such box that holds the world's domain")
@@ -50,7 +49,7 @@ class Solver(Strict):
         "(validation); the resolved coupling and dt are written to summary.json")
 
 
-class SwimmerSpec(Strict):
+class SwimmerSpec(Section):
     start: Point | None = Field(
         None, description="start of the bell's mass centre, domain units; default: the cave file's start point")
     heading: FiniteFloat = Field(90.0, description="direction of the bell's axis at the start, degrees "
@@ -60,20 +59,20 @@ class SwimmerSpec(Strict):
         "outer face, sees walls) or 'lagrangian' (the authors' sum of marker forces)")
 
 
-class Circle(Strict):
+class Circle(Section):
     centre: Point = Field(description="centre, domain units")
     radius: Annotated[FiniteFloat, Field(gt=0)] = Field(description="radius, domain units")
 
 
-class CircleObstacle(Strict):
+class CircleObstacle(Section):
     circle: Circle = Field(description="a circular obstacle")
 
 
-class PolygonObstacle(Strict):
+class PolygonObstacle(Section):
     polygon: list[Point] = Field(min_length=3, description="vertices (x, y) in domain units, closed implicitly")
 
 
-class BoxObstacle(Strict):
+class BoxObstacle(Section):
     box: Bounds = Field(description="[xmin, ymin, xmax, ymax] of a rectangular obstacle, domain units")
 
     @field_validator("box")
@@ -84,7 +83,7 @@ class BoxObstacle(Strict):
         return v
 
 
-class RandomField(Strict):
+class RandomField(Section):
     count: Int = Field(ge=1, le=200, description="how many irregular obstacles to place (fewer if they do not fit)")
     radius: tuple[Annotated[FiniteFloat, Field(gt=0)], Annotated[FiniteFloat, Field(gt=0)]] = Field(
         (1.0 * D0, 2.5 * D0), description="[min, max] mean radius of each blob, domain units")
@@ -104,7 +103,7 @@ class RandomField(Strict):
         return self
 
 
-class RandomObstacle(Strict):
+class RandomObstacle(Section):
     random: RandomField = Field(description="a seeded field of random irregular obstacles (the paper's figure 11)")
 
 
@@ -118,15 +117,14 @@ def _obstacle_kind(value: Any) -> str | None:
 
 
 Obstacle = Annotated[
-    Union[Annotated[CircleObstacle, Tag("circle")], Annotated[PolygonObstacle, Tag("polygon")],
-          Annotated[BoxObstacle, Tag("box")], Annotated[RandomObstacle, Tag("random")]],
+    Annotated[CircleObstacle, Tag("circle")] | Annotated[PolygonObstacle, Tag("polygon")] | Annotated[BoxObstacle, Tag("box")] | Annotated[RandomObstacle, Tag("random")],
     Discriminator(_obstacle_kind, custom_error_type="obstacle_kind",
                   custom_error_message="an obstacle is a mapping with exactly one of the keys circle, polygon, "
                   "box, random"),
 ]
 
 
-class WorldSpec(Strict):
+class WorldSpec(Section):
     domain: Bounds | None = Field(
         None, description="[xmin, ymin, xmax, ymax] the swimmer's map covers, domain units; default: the cave "
         "file's bbox (or its shapes' bounds plus 4 d0), else [0, 0, box, box]")
@@ -151,13 +149,13 @@ class WorldSpec(Strict):
         return v
 
 
-class SensingSpec(Strict):
+class SensingSpec(Section):
     radius: Annotated[FiniteFloat, Field(gt=0)] = Field(4 * D0, description="sensing range R, domain units (4 d0)")
     marker_spacing: Annotated[FiniteFloat, Field(gt=0)] = Field(
         D0 / 20, description="spacing of the boundary points the swimmer can see, domain units")
 
 
-class PlannerSpec(Strict):
+class PlannerSpec(Section):
     cell: Annotated[FiniteFloat, Field(gt=0)] = Field(D0 / 2, description="maze cell side, domain units (d0/2)")
     penalty_weight: Annotated[FiniteFloat, Field(ge=0)] = Field(
         6.0, description="A* cost of entering a cell next to a blocked one, in cell steps")
@@ -173,12 +171,12 @@ class PlannerSpec(Strict):
         D0, description="the target (or home) counts as reached within this distance of the mass centre, domain units")
 
 
-class Limits(Strict):
+class Limits(Section):
     periods: Annotated[FiniteFloat, Field(gt=0, le=10_000)] = Field(
         60.0, description="the run stops after this many periods T if the mission has not ended")
 
 
-class Output(Strict):
+class Output(Section):
     record: Bool = Field(True, description="write recording.rrd (rerun)")
     vorticity_every: Int = Field(4, ge=1, le=10_000, description="decisions (T/4 each) between vorticity "
                                  "images in the recording")
@@ -187,7 +185,7 @@ class Output(Strict):
     map: Bool = Field(True, description="write map.png, the final map with the trajectory")
 
 
-class MissionSpec(Strict):
+class MissionSpec(Section):
     name: Annotated[str, Field(strict=True)] = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$",
                       description="mission name, no unit: letters, digits, '_', '.', '-'; the default output folder")
     kind: Literal["navigate", "explore"] = Field(
@@ -245,7 +243,3 @@ def error_lines(error: ValidationError) -> list[str]:
         path = ".".join(loc) if loc else "mission"
         lines.append(f"{path}: {' '.join(message.split())}")
     return lines
-
-
-def finite(value: float) -> bool:
-    return math.isfinite(value)

@@ -58,7 +58,7 @@ def summarise(run, status: str, message: str | None, wall_seconds: float) -> dic
         "policy": _policy(run),
         "sensor": spec.swimmer.sensor,
         "solver": _solver(run),
-        "boundary_markers": int(len(scene.markers)),
+        "boundary_markers": len(scene.markers),
         "versions": versions(),
     }
     if run.fluid:
@@ -115,8 +115,8 @@ def trajectory_columns(run) -> dict[str, list]:
     sensor = "lag" if run.spec.swimmer.sensor == "lagrangian" else "skin"
     axis = rows[:, [COL["apex_x"], COL["apex_y"]]] - rows[:, [COL["centre_x"], COL["centre_y"]]]
     heading = np.degrees(np.arctan2(axis[:, 1], axis[:, 0]))
-    pad = lambda values: list(values) + [np.nan] * (n - len(values))  # noqa: E731
-    nxt = lambda name: pad(rows[1:, COL[name]]) if run.fluid else [np.nan] * n  # noqa: E731
+    pad = lambda values: list(values) + [np.nan] * (n - len(values))
+    nxt = lambda name: pad(rows[1:, COL[name]]) if run.fluid else [np.nan] * n
     pilots, goals = np.array(run.pilots).reshape(-1, 2), np.array(run.goals).reshape(-1, 2)
     gaps = _bell_gaps(run) if run.fluid else None
     columns = {
