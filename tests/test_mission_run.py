@@ -148,3 +148,42 @@ def test_a_world_anywhere_in_the_plane_runs_in_the_box_frame(tmp_path):
     assert a["solver"]["origin"] == [0.0, 0.0] and b["solver"]["origin"] == pytest.approx(list(shift))
     assert np.allclose(np.array(b["final_position"]) - shift, a["final_position"], atol=1e-6)
     assert a["actions"] == b["actions"]
+
+
+class SamplingController:
+    """A controller with hidden state (its random generator), as a sampling learned policy has."""
+
+    name = "sampling"
+
+    def __init__(self, stop_after=None):
+        self.rng = np.random.default_rng(5)
+        self.calls, self.stop_after = 0, stop_after
+
+    def reset(self):
+        self.rng = np.random.default_rng(5)
+
+    def act(self, rows, target):
+        self.calls += 1
+        if self.stop_after is not None and self.calls > self.stop_after:
+            raise KeyboardInterrupt  # stands in for the run being stopped mid-way
+        return int(self.rng.integers(4))
+
+    def state(self):
+        return {"rng": np.array(json.dumps(self.rng.bit_generator.state))}
+
+    def restore(self, state):
+        self.rng.bit_generator.state = json.loads(str(state["rng"]))
+
+
+def test_a_controller_with_hidden_state_resumes_exactly(tmp_path):
+    from jellymission.mission.run import MissionRun
+
+    mission = Mission.from_dict(tiny(limits={"periods": 2}, output={"checkpoint_every": 0.5, "record": False}),
+                                tmp_path)
+    resolved = mission.resolved()
+    whole = MissionRun(mission.scene, SamplingController(), tmp_path / "whole", resolved, False).execute()
+    with pytest.raises(KeyboardInterrupt):
+        MissionRun(mission.scene, SamplingController(stop_after=5), tmp_path / "cut", resolved, False).execute()
+    resumed = MissionRun(mission.scene, SamplingController(), tmp_path / "cut", resolved, False).execute(resume=True)
+    assert resumed["chosen_actions"] == whole["chosen_actions"]
+    assert (tmp_path / "cut" / "trajectory.csv").read_text() == (tmp_path / "whole" / "trajectory.csv").read_text()

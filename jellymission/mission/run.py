@@ -76,6 +76,9 @@ class MissionRun:
         self.body.save(body_path)
         lengths = np.array([len(p) for p in self.paths], dtype=np.int64)
         nav = {f"nav.{key}": value for key, value in self.navigator.state().items()}
+        # a controller with hidden state (a sampling policy's random generator, say) may expose it
+        saved = getattr(self.controller, "state", None)
+        nav.update({f"ctrl.{key}": np.asarray(value) for key, value in (saved() if callable(saved) else {}).items()})
         outputs.write_npz(
             state_path, rows=np.array(self.rows), shapes=np.array(self.shapes),
             modes=np.array(self.modes, dtype=str), pilots=np.array(self.pilots).reshape(-1, 2),
@@ -131,6 +134,9 @@ class MissionRun:
         self.events = [(int(a), str(b)) for a, b in zip(z["event_at"], z["event_text"])]
         self.wall_before = float(z["wall_seconds"])
         self.navigator.restore({key[4:]: value for key, value in z.items() if key.startswith("nav.")})
+        controller_state = {key[5:]: value for key, value in z.items() if key.startswith("ctrl.")}
+        if controller_state and callable(getattr(self.controller, "restore", None)):
+            self.controller.restore(controller_state)
 
     # --- the loop -----------------------------------------------------------------------------
     def execute(self, resume: bool = False) -> dict:

@@ -13,7 +13,9 @@ class Controller(Protocol):
 
     `rows` holds at least two rows, the first from Swimmer.record_now(), so that a state (which needs a
     per-decision difference) exists before the first decision. A controller keeps no hidden state between
-    calls beyond what `reset()` clears, so that a mission resumed from its rows acts as an unbroken one.
+    calls beyond what `reset()` clears, so that a mission resumed from its rows acts as an unbroken one;
+    one that must (a sampling policy's random generator) may add `state() -> dict[str, array]` and
+    `restore(state)`, which a mission's checkpoint then saves and restores.
     """
 
     name: str
