@@ -40,3 +40,17 @@ def test_hand_drawn_u_cave_is_explored_and_the_swimmer_comes_home(tmp_path, caps
     xy = np.loadtxt(tmp_path / "out" / "trajectory.csv", delimiter=",", skiprows=1, usecols=(2, 3))
     assert world.free.contains(shapely.LineString(xy))
     assert not (tmp_path / "out" / "recording.rrd").exists()
+
+
+def test_a_mission_built_in_python_around_a_shapely_polygon(tmp_path):
+    from jellymission.mission import Mission
+
+    cave = shapely.LineString([(0.5, 0.5), (2.0, 0.5), (2.0, 1.8)]).buffer(0.2, cap_style="square")
+    mission = Mission.from_dict({"name": "my_cave", "kind": "explore", "dynamics": "kinematic",
+                                 "swimmer": {"start": [0.5, 0.5], "heading": 0}, "limits": {"periods": 400},
+                                 "output": {"record": False, "map": False}}, cave=cave)
+    summary = mission.run(out=tmp_path / "out")
+    assert summary["reached"] and summary["coverage"] == 1.0 and summary["returned_home"]
+    # the cave is kept beside the outputs, and the resolved mission reruns from the files alone
+    assert (tmp_path / "out" / "cave.wkt").is_file()
+    assert main(["validate", str(tmp_path / "out" / "mission.resolved.yaml")]) == 0
