@@ -84,6 +84,28 @@ def _collect(args: argparse.Namespace) -> int:
     return 0
 
 
+def _train(args: argparse.Namespace) -> int:
+    from .learning.training import config_from_args, train_policy
+
+    config = config_from_args(args)
+    card = train_policy(args.dataset, args.state, args.sensor, args.out, relabels=args.relabels,
+                        mirror=not args.no_mirror, config=config,
+                        progress=_progress_bar("train", not args.no_progress, "step"))
+    print(json.dumps({k: card[k] for k in ("state", "sensor", "transitions", "gradient_steps", "train_seconds")}))
+    return 0
+
+
+def _evaluate(args: argparse.Namespace) -> int:
+    from .learning.evaluate import evaluate
+
+    summary = evaluate(args.policies, args.out, layouts=args.layouts, periods=args.periods,
+                       resolution=args.resolution, first_seed=args.first_seed, workers=args.workers,
+                       cluster=args.cluster, baseline=args.baseline,
+                       progress=_progress_bar("evaluate", not args.no_progress, "run"))
+    print(json.dumps(summary["controllers"], indent=1))
+    return 0
+
+
 def _campaign_bar():
     """Progress of a campaign on stderr: episodes done, decisions per minute of this run, ETA."""
     import time
@@ -152,6 +174,36 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--resume", action="store_true", help="continue (or grow) a campaign already on disk")
     c.add_argument("--no-progress", action="store_true")
     c.set_defaults(func=_collect)
+
+    t = sub.add_parser("train", help="train an offline discrete SAC policy on a campaign dataset")
+    t.add_argument("dataset", type=Path)
+    t.add_argument("--state", required=True, choices=["force15", "baseline12"])
+    t.add_argument("--sensor", default="pressure_skin", choices=["lagrangian", "pressure_skin"])
+    t.add_argument("--out", type=Path, required=True, help="policy file (.pt); curves and card go beside it")
+    t.add_argument("--relabels", type=int, default=10, help="targets drawn per episode")
+    t.add_argument("--no-mirror", action="store_true", help="leave out the left-right mirrored episodes")
+    t.add_argument("--steps", type=int, default=None, help="gradient steps (default 50000)")
+    t.add_argument("--seed", type=int, default=None)
+    t.add_argument("--threads", type=int, default=None, help="torch threads (default 1)")
+    t.add_argument("--cql", type=float, default=None, help="weight of the conservative (CQL) term (default 0)")
+    t.add_argument("--target-entropy-ratio", type=float, default=None,
+                   help="target entropy as a fraction of log 4 (default 0.3)")
+    t.add_argument("--no-progress", action="store_true")
+    t.set_defaults(func=_train)
+
+    e = sub.add_parser("evaluate", help="controllers on the single-obstacle task (paper figure 8), seeded layouts")
+    e.add_argument("policies", nargs="+", help="policy files (.pt), shipped names (force15, baseline12, ...) or heading")
+    e.add_argument("--layouts", type=int, default=10)
+    e.add_argument("--out", type=Path, required=True, help="runs go to OUT/runs/, summary and figures to OUT/")
+    e.add_argument("--periods", type=float, default=60.0, help="period limit of a run")
+    e.add_argument("--resolution", type=int, default=16)
+    e.add_argument("--first-seed", type=int, default=50_000, help="layout k has seed first_seed + k")
+    e.add_argument("--baseline", default="baseline12", help="controller name the paired differences are against")
+    where = e.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, default=None, help="local processes (default 1)")
+    where.add_argument("--cluster", default=None, help="address of a Dask scheduler")
+    e.add_argument("--no-progress", action="store_true")
+    e.set_defaults(func=_evaluate)
     return p
 
 

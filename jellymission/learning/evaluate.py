@@ -1,0 +1,243 @@
+"""The single-obstacle evaluation (the paper's figure 8) of controllers on seeded layouts, on the real solver.
+
+Layout k (seed FIRST_SEED + k; training campaigns use their own seed and tuning uses 10000+, so the
+two never meet) puts a cylinder between the start and the target, as missions/single_obstacle.yaml
+does, with everything jittered: start (0.8 +- 0.1, 0.25), heading 90 +- 10 degrees, cylinder
+centre (0.8 +- 0.1, 0.72 +- 0.05) of radius 1 to 1.5 d0, target (0.8 +- 0.15, 1.25), in the 1.6 box.
+The target is known and the A* pilot of planning.Navigator (sensing range 4 d0, replanned every
+decision) gives the point the controller steers to, as in the paper. A run succeeds when the
+navigator declares arrival (within 1 d0 of the target) before the period limit; it fails at the
+limit, at contact with the cylinder (the bell within 2 cells), or at the box edge.
+
+Each finished (controller, layout) run is written at once to DIR/runs/ (atomically), so an
+interrupted evaluation resumes where it stopped; the summary is made from whatever runs are there.
+Time to target is summarised over successful runs (median, 95% bootstrap interval); the paired
+difference against the baseline is over the layouts both reached.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ConfigError
+from ..geometry import World, circle
+from ..planning.navigator import Navigator
+from ..runs import flow_provenance, run_jobs, write_atomic
+from ..scales import D0, PERIOD
+from ..swimmer.state import COL
+from ..swimmer.swimmer import FlowParameters
+from .env import Scene, make_swimmer
+
+FIRST_SEED = 50_000
+BOOTSTRAP = 10_000
+
+
+@dataclass(frozen=True)
+class Layout:
+    seed: int
+    start: tuple[float, float]
+    heading_deg: float
+    centre: tuple[float, float]
+    radius: float
+    target: tuple[float, float]
+
+    def world(self, box: float) -> World:
+        return World(domain=(0.0, 0.0, box, box), obstacles=[circle(self.centre, self.radius)],
+                     start=self.start, target=self.target, source=f"layout {self.seed}")
+
+
+def layout(seed: int) -> Layout:
+    rng = np.random.default_rng(seed)
+    start = (0.8 + rng.uniform(-0.1, 0.1), 0.25)
+    heading = 90.0 + rng.uniform(-10, 10)
+    centre = (0.8 + rng.uniform(-0.1, 0.1), 0.72 + rng.uniform(-0.05, 0.05))
+    radius = rng.uniform(1.0, 1.5) * D0
+    target = (0.8 + rng.uniform(-0.15, 0.15), 1.25)
+    return Layout(seed, tuple(map(float, start)), float(heading), tuple(map(float, centre)), float(radius),
+                  tuple(map(float, target)))
+
+
+def _key(name: str, seed: int) -> str:
+    return f"{name}__{seed}"
+
+
+def run_one(job: tuple[str, str, dict, dict, float]) -> dict:
+    """One controller on one layout: (name, spec, layout, flow fields, period limit) -> the run's record."""
+    from .policies import load_controller
+
+    name, spec, layout_fields, flow_fields, periods = job
+    lay = Layout(**{k: tuple(v) if isinstance(v, list) else v for k, v in layout_fields.items()})
+    flow = FlowParameters(**flow_fields)
+    controller = load_controller(spec)
+    controller.reset()
+    world = lay.world(flow.box)
+    navigator = Navigator(world, np.array(lay.start), np.array(lay.target))
+    swimmer, watch = make_swimmer(Scene(world, np.array(lay.start), np.radians(lay.heading_deg)), flow)
+    rows = [swimmer.record_now().as_row()]
+    pilots, gaps = [], [watch.gap(swimmer.bell.points)]
+    end, started = "periods", time.perf_counter()
+    for _ in range(int(round(4 * periods))):
+        decision = navigator.decide(rows[-1][[COL["centre_x"], COL["centre_y"]]])
+        if decision.mode in ("arrived", "unreachable"):
+            end = decision.mode
+            break
+        history = np.array(rows if len(rows) >= 2 else [rows[0], rows[0]])
+        action = controller.act(history, decision.pilot)
+        rows.append(swimmer.decide(action).as_row())
+        pilots.append(decision.pilot.tolist())
+        gaps.append(watch.gap(swimmer.bell.points))
+        reason = watch.end(swimmer.bell.points)
+        if reason:
+            end = reason
+            break
+    else:
+        if navigator.decide(rows[-1][[COL["centre_x"], COL["centre_y"]]]).mode == "arrived":
+            end = "arrived"
+    rows = np.array(rows)
+    return {"name": name, "spec": spec, "layout": asdict(lay), "end": end, "success": end == "arrived",
+            "t_over_T": float(rows[-1, COL["time"]] / PERIOD), "closest_d0": float(min(gaps) / D0),
+            "rows": rows.tolist(), "pilots": pilots, "seconds": time.perf_counter() - started,
+            "periods_limit": periods, **flow_provenance(flow)}
+
+
+def evaluate(specs: list[str], out: str | Path, layouts: int = 10, periods: float = 60.0, resolution: int = 16,
+             first_seed: int = FIRST_SEED, workers: int | None = None, cluster: str | None = None,
+             baseline: str = "baseline12", progress=None) -> dict:
+    """Run every controller on every layout (skipping runs already in DIR/runs), then summarise all runs there."""
+    from .policies import load_controller
+
+    if layouts < 1:
+        raise ConfigError(f"layouts: must be at least 1, got {layouts}")
+    out = Path(out)
+    flow = FlowParameters(resolution=resolution, box=1.6, stepping="fast")
+    names = {}
+    for spec in specs:
+        controller = load_controller(spec)  # a bad file or name fails here, before any run
+        names[spec] = controller.name
+    (out / "runs").mkdir(parents=True, exist_ok=True)
+    lays = [layout(first_seed + k) for k in range(layouts)]
+    jobs = [(names[s], s, asdict(l), asdict(flow), float(periods)) for s in specs for l in lays
+            if not (out / "runs" / f"{_key(names[s], l.seed)}.json").exists()]
+    done = len(specs) * len(lays) - len(jobs)
+    if progress:
+        progress(done, len(specs) * len(lays))
+
+    def store(result: dict) -> None:
+        nonlocal done
+        write_atomic(out / "runs" / f"{_key(result['name'], result['layout']['seed'])}.json", json.dumps(result))
+        done += 1
+        if progress:
+            progress(done, len(specs) * len(lays))
+
+    run_jobs(run_one, jobs, store, workers or 1, cluster)
+    return summarise(out, baseline)
+
+
+def _bootstrap(values: np.ndarray, stat=np.median, seed: int = 0) -> tuple[float, float]:
+    if len(values) == 0:
+        return float("nan"), float("nan")
+    rng = np.random.default_rng(seed)
+    draws = stat(values[rng.integers(0, len(values), (BOOTSTRAP, len(values)))], axis=1)
+    return float(np.percentile(draws, 2.5)), float(np.percentile(draws, 97.5))
+
+
+def summarise(out: str | Path, baseline: str = "baseline12") -> dict:
+    """Per controller: success, time to target, closest approach, paired difference against the baseline;
+    with the action histograms and one trajectory figure per controller."""
+    out = Path(out)
+    runs = [json.loads(p.read_text()) for p in sorted((out / "runs").glob("*.json"))]
+    if not runs:
+        raise ConfigError(f"out: no runs in {out / 'runs'}")
+    by_name: dict[str, dict[int, dict]] = {}
+    for r in runs:
+        by_name.setdefault(r["name"], {})[r["layout"]["seed"]] = r
+    table = {}
+    for name, rs in sorted(by_name.items()):
+        ok = np.array([r["t_over_T"] for r in rs.values() if r["success"]])
+        applied = np.zeros(4, int)
+        decided = np.zeros(4, int)
+        for r in rs.values():
+            rows = np.array(r["rows"])[1:]
+            applied += np.bincount(rows[:, COL["action"]].astype(int), minlength=4)
+            decided += np.bincount(rows[rows[:, COL["quarter"]] == 0, COL["chosen"]].astype(int), minlength=4)
+        entry = {"runs": len(rs), "successes": int(len(ok)), "success_rate": len(ok) / len(rs),
+                 "time_median_T": float(np.median(ok)) if len(ok) else None,
+                 "time_ci95_T": _bootstrap(ok) if len(ok) else None,
+                 "closest_median_d0": float(np.median([r["closest_d0"] for r in rs.values()])),
+                 "closest_min_d0": float(min(r["closest_d0"] for r in rs.values())),
+                 "ends": {e: sum(r["end"] == e for r in rs.values()) for e in sorted({r["end"] for r in rs.values()})},
+                 "applied_actions": applied.tolist(), "quarter0_choices": decided.tolist()}
+        if baseline in by_name and name != baseline:
+            both = [s for s in rs if s in by_name[baseline] and rs[s]["success"] and by_name[baseline][s]["success"]]
+            diff = np.array([rs[s]["t_over_T"] - by_name[baseline][s]["t_over_T"] for s in both])
+            entry["paired_vs_" + baseline] = {
+                "layouts": len(both), "mean_diff_T": float(diff.mean()) if len(diff) else None,
+                "ci95_T": _bootstrap(diff, np.mean) if len(diff) else None,
+                "mean_relative": float(np.mean(diff / np.array([by_name[baseline][s]["t_over_T"] for s in both])))
+                if len(diff) else None}
+        table[name] = entry
+    summary = {"controllers": table, "layouts": sorted({r["layout"]["seed"] for r in runs}),
+               "stepping": {k: runs[0][k] for k in ("stepping", "coupling", "dt", "grid")},
+               "periods_limit": runs[0]["periods_limit"]}
+    write_atomic(out / "summary.json", json.dumps(summary, indent=1))
+    _figures(out, by_name, table)
+    return summary
+
+
+def _figures(out: Path, by_name: dict, table: dict) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = sorted(by_name)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.4))
+    width = 0.8 / len(names)
+    for i, name in enumerate(names):
+        for ax, key in zip(axes, ("quarter0_choices", "applied_actions")):
+            counts = np.array(table[name][key], float)
+            ax.bar(np.arange(4) + i * width, counts / max(counts.sum(), 1), width, label=name)
+    for ax, title in zip(axes, ("choice at quarter 0 (the one that matters)", "action applied (after regulation)")):
+        ax.set_xticks(np.arange(4) + 0.4 - width / 2, ["A0", "A1", "A2", "A3"])
+        ax.set_title(title, fontsize=9)
+        ax.set_ylabel("fraction")
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "action_histograms.png", dpi=120)
+    plt.close(fig)
+
+    common = set.intersection(*(set(rs) for rs in by_name.values()))
+    if not common:
+        return
+    seed = min(common)
+    colours = ["tab:blue", "tab:orange", "tab:green", "tab:grey"]
+    for name in names:
+        r = by_name[name][seed]
+        lay = r["layout"]
+        rows = np.array(r["rows"])
+        fig, ax = plt.subplots(figsize=(4.2, 5))
+        ax.add_patch(plt.Circle(lay["centre"], lay["radius"], color="0.6"))
+        ax.add_patch(plt.Circle(lay["centre"], lay["radius"] + 2 * D0, fill=False, ls=":", color="tab:blue"))
+        x, y = rows[:, COL["centre_x"]], rows[:, COL["centre_y"]]
+        ax.plot(x, y, "-", color="red", lw=1)
+        for a in range(4):
+            m = rows[1:, COL["action"]] == a
+            ax.plot(x[1:][m], y[1:][m], ".", ms=3, color=colours[a], label=f"A{a}")
+        if r["pilots"]:
+            p = np.array(r["pilots"])
+            ax.plot(p[:, 0], p[:, 1], ".", ms=1.5, color="0.3", alpha=0.5, label="pilot")
+        ax.plot(*lay["start"], "ks", ms=5)
+        ax.plot(*lay["target"], "k*", ms=9)
+        ax.set_aspect("equal")
+        ax.set_xlim(0.2, 1.4)
+        ax.set_ylim(0.1, 1.45)
+        ax.set_title(f"{name}, layout {seed}: {r['end']} at t/T = {r['t_over_T']:.1f}", fontsize=8)
+        ax.legend(fontsize=6, loc="upper left")
+        fig.tight_layout()
+        fig.savefig(out / f"trajectory_{name}.png", dpi=120)
+        plt.close(fig)

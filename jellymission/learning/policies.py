@@ -1,0 +1,126 @@
+"""Learned policies as files (state_dict plus metadata, loaded with weights_only=True) and controllers by name.
+
+A controller is any object with `name`, `reset()` and `act(rows, target) -> int` (the missions'
+Controller protocol): rows are the raw ROW_FIELDS rows so far, the first from record_now(), and
+target is the current pilot point. `load_controller` resolves a shipped policy's name, a path to a
+.pt file, or "heading" (the transparent rule controller of jellymission.planning.heading).
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from ..errors import ConfigError
+from ..swimmer.sensors import SENSORS
+from ..swimmer.state import STATE_KINDS
+from .env import observation
+from .sac import N_ACTIONS, Trained, mlp
+
+FORMAT = "jellymission-policy/1"
+SHIPPED_DIR = Path(__file__).parent / "shipped"
+# shipped names -> files in SHIPPED_DIR; `force15` is whichever sensor the comparison found better
+SHIPPED = {"force15": "force15.pt", "baseline12": "baseline12.pt", "force15-lagrangian": "force15-lagrangian.pt",
+           "force15-pressure_skin": "force15-pressure_skin.pt"}
+
+
+def save_policy(path: str | Path, trained: Trained, state: str, sensor: str, extra: dict | None = None) -> Path:
+    """Write the policy network and what it needs to run (state kind, sensor, normalisation, config)."""
+    path = Path(path)
+    policy = trained.policy
+    payload = {
+        "format": FORMAT, "state": state, "sensor": sensor, "obs_size": STATE_KINDS[state],
+        "hidden": trained.config.hidden, "mean": torch.as_tensor(trained.normaliser.mean, dtype=torch.float64),
+        "std": torch.as_tensor(trained.normaliser.std, dtype=torch.float64),
+        "state_dict": {k: v.detach().clone() for k, v in policy.state_dict().items()},
+        "config": dict(vars(trained.config)), "seconds": float(trained.seconds), "extra": dict(extra or {}),
+    }
+    buffer = io.BytesIO()
+    torch.save(payload, buffer)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix="." + path.name, suffix=".tmp")
+    with os.fdopen(fd, "wb") as fh:
+        fh.write(buffer.getvalue())
+    os.chmod(tmp, 0o644)
+    os.replace(tmp, path)
+    return path
+
+
+class PolicyController:
+    """A trained policy as a controller: the greedy action of its network on the normalised state."""
+
+    def __init__(self, payload: dict, name: str):
+        self.name = name
+        self.state, self.sensor = payload["state"], payload["sensor"]
+        self.meta = payload
+        self.network = mlp(payload["obs_size"], N_ACTIONS, payload["hidden"])
+        self.network.load_state_dict(payload["state_dict"])
+        self.network.eval()
+        self.mean, self.std = payload["mean"].numpy(), payload["std"].numpy()
+
+    def reset(self) -> None:
+        """Nothing to clear: the policy acts on the last two rows only."""
+
+    def probabilities(self, rows: np.ndarray, target: np.ndarray) -> np.ndarray:
+        s = (observation(rows, target, self.state, self.sensor) - self.mean) / self.std
+        with torch.no_grad():
+            return torch.softmax(self.network(torch.as_tensor(s, dtype=torch.float32)[None]), -1)[0].numpy()
+
+    def act(self, rows: np.ndarray, target: np.ndarray) -> int:
+        return int(np.argmax(self.probabilities(rows, target)))
+
+
+def load_policy(path: str | Path, sensor: str | None = None, state: str | None = None) -> PolicyController:
+    """A policy file as a controller; a file that is not one, or whose state or sensor differs from what
+    the caller runs, is a ConfigError of one line naming the file."""
+    path = Path(path)
+    try:
+        payload = torch.load(path, weights_only=True, map_location="cpu")
+    except FileNotFoundError:
+        raise ConfigError(f"policy: {path}: no such file") from None
+    except Exception as e:  # torch reports a bad or unsafe pickle in many ways; all mean "not a policy file"
+        raise ConfigError(f"policy: {path}: not a policy file ({type(e).__name__})") from None
+    if not isinstance(payload, dict) or payload.get("format") != FORMAT:
+        raise ConfigError(f"policy: {path}: not a {FORMAT} file")
+    kind, obs_size = payload.get("state"), payload.get("obs_size")
+    if kind not in STATE_KINDS or payload.get("sensor") not in SENSORS:
+        raise ConfigError(f"policy: {path}: unknown state {kind!r} or sensor {payload.get('sensor')!r}")
+    first = payload["state_dict"].get("0.weight")
+    if obs_size != STATE_KINDS[kind] or first is None or first.shape[1] != obs_size or len(payload["mean"]) != obs_size:
+        raise ConfigError(f"policy: {path}: its network takes {None if first is None else first.shape[1]} inputs, "
+                          f"but a {kind} state has {STATE_KINDS[kind]}")
+    if state is not None and state != kind:
+        raise ConfigError(f"policy: {path} takes the {kind} state ({obs_size} inputs), not {state} "
+                          f"({STATE_KINDS.get(state, '?')})")
+    if sensor is not None and sensor != payload["sensor"] and kind == "force15":
+        raise ConfigError(f"policy: {path} was trained on the {payload['sensor']} sensor, the swimmer has {sensor}")
+    return PolicyController(payload, path.stem)
+
+
+def load_controller(spec: str, base_dir: Path | None = None, sensor: str | None = None):
+    """The controller `spec` names: "heading", a shipped policy (force15, baseline12, ...) or a .pt path
+    (relative to base_dir when given)."""
+    if spec == "heading":
+        try:
+            from ..planning.heading import HeadingController
+        except ModuleNotFoundError:
+            raise ConfigError("policy: the heading controller (jellymission.planning.heading) is not installed") from None
+        return HeadingController()
+    if spec in SHIPPED:
+        path = SHIPPED_DIR / SHIPPED[spec]
+        if not path.exists():
+            raise ConfigError(f"policy: shipped policy {spec!r} is not in this installation ({path})")
+        controller = load_policy(path, sensor)
+        controller.name = spec
+        return controller
+    path = Path(spec)
+    if not path.is_absolute() and base_dir is not None:
+        path = Path(base_dir) / path
+    if path.suffix != ".pt":
+        raise ConfigError(f"policy: {spec!r} is neither heading, a shipped policy ({', '.join(SHIPPED)}) nor a .pt file")
+    return load_policy(path, sensor)

@@ -1,0 +1,238 @@
+"""Offline discrete soft actor-critic (the paper's Algorithm 1) in torch, with an optional conservative (CQL) term.
+
+Twin Q networks with Polyak-averaged targets, a softmax policy, and the expectations over the four
+actions taken exactly. The critics' target follows the paper,
+    y = r + gamma (1 - D) (min_i sum_a pi(a|s') Qt_i(s', a) + alpha H(pi(.|s'))),
+the policy minimises sum_a pi(a|s) (alpha log pi(a|s) - min_i Q_i(s, a)) (the paper uses Q_1 alone;
+the minimum of the twins is the usual, more cautious, choice), and alpha is tuned so that the
+policy's entropy approaches target_entropy_ratio * log 4. Offline, a Q network is free to
+overestimate actions the data never took; `cql` > 0 adds alpha_cql (logsumexp_a Q(s, a) - Q(s, a_data))
+to each critic's loss, which pushes unseen actions down.
+
+Transitions flagged `free` (the action could not have changed what followed) are credited to an
+action drawn uniformly at each gradient step, so every action's value is learned there.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch import nn
+from torch.nn import functional as F
+
+from .augment import Transitions
+
+N_ACTIONS = 4
+
+
+@dataclass(frozen=True)
+class SACConfig:
+    hidden: int = 128  # authors: MLP 128-LayerNorm-ReLU x2
+    lr: float = 1e-4  # authors: AdamW
+    weight_decay: float = 0.01  # AdamW's default
+    gamma: float = 0.99
+    tau: float = 0.002
+    batch: int = 256
+    steps: int = 50_000
+    alpha_init: float = 0.1
+    alpha_lr: float = 1e-4
+    # near 1 (log|A|) alpha runs away (a known pitfall): the target asks for a fairly decided policy
+    target_entropy_ratio: float = 0.3
+    cql: float = 0.0  # weight of the conservative term; 0 is plain offline SAC
+    seed: int = 0
+    threads: int = 1
+    log_every: int = 250
+
+
+def mlp(n_in: int, n_out: int, hidden: int) -> nn.Sequential:
+    return nn.Sequential(nn.Linear(n_in, hidden), nn.LayerNorm(hidden), nn.ReLU(),
+                         nn.Linear(hidden, hidden), nn.LayerNorm(hidden), nn.ReLU(), nn.Linear(hidden, n_out))
+
+
+class TwinQ(nn.Module):
+    """Two critics of the mlp() shape evaluated as one batched network (one chain of bmm calls instead of two
+    of matmuls: on a shared CPU the per-operation overhead, not arithmetic, sets the step time)."""
+
+    def __init__(self, n_in: int, n_out: int, hidden: int, members: int = 2):
+        super().__init__()
+        nets = [mlp(n_in, n_out, hidden) for _ in range(members)]  # each member initialised as mlp() is
+
+        def stacked(layers, name, view):
+            return nn.ParameterList([nn.Parameter(torch.stack([view(getattr(n[i], name).detach()) for n in nets])
+                                                  .contiguous()) for i in layers])
+
+        self.w = stacked((0, 3, 6), "weight", lambda t: t.T)  # (members, in, out)
+        self.b = stacked((0, 3, 6), "bias", lambda t: t[None])  # (members, 1, out)
+        self.g = stacked((1, 4), "weight", lambda t: t[None])
+        self.beta = stacked((1, 4), "bias", lambda t: t[None])
+        self.hidden = hidden
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """(members, batch, n_out) action values."""
+        z = x.expand(len(self.w[0]), *x.shape)
+        for k in range(2):
+            z = torch.baddbmm(self.b[k], z, self.w[k])
+            z = F.relu(F.layer_norm(z, (self.hidden,)) * self.g[k] + self.beta[k])
+        return torch.baddbmm(self.b[2], z, self.w[2])
+
+
+@dataclass
+class Normaliser:
+    mean: np.ndarray
+    std: np.ndarray
+
+    @classmethod
+    def fit(cls, s: np.ndarray) -> "Normaliser":
+        std = s.std(axis=0)
+        return cls(s.mean(axis=0), np.where(std > 1e-12, std, 1.0))
+
+    def __call__(self, s: np.ndarray) -> np.ndarray:
+        return (s - self.mean) / self.std
+
+
+@dataclass
+class Trained:
+    policy: nn.Module
+    normaliser: Normaliser
+    curves: list[dict]
+    seconds: float
+    config: SACConfig
+    critic: nn.Module | None = None
+
+
+def _deterministic(config: SACConfig) -> torch.Generator:
+    torch.manual_seed(config.seed)
+    torch.set_num_threads(config.threads)
+    torch.use_deterministic_algorithms(True)
+    # deterministic mode also NaN-fills every new tensor, a hundred fills a step that change no result
+    torch.utils.deterministic.fill_uninitialized_memory = False
+    return torch.Generator().manual_seed(config.seed)
+
+
+def train(data: Transitions, config: SACConfig = SACConfig(), progress=None) -> Trained:
+    """Train on the transitions; same data, config and machine give the same weights, bit for bit."""
+    gen = _deterministic(config)
+    norm = Normaliser.fit(data.s)
+    s = torch.as_tensor(norm(data.s), dtype=torch.float32)
+    s2 = torch.as_tensor(norm(data.s2), dtype=torch.float32)
+    a = torch.as_tensor(data.a, dtype=torch.int64)
+    r = torch.as_tensor(data.r, dtype=torch.float32)
+    not_done = torch.as_tensor(~data.done, dtype=torch.float32)
+    free = torch.as_tensor(data.free)
+    n, dim = s.shape
+
+    policy = mlp(dim, N_ACTIONS, config.hidden)
+    critic = TwinQ(dim, N_ACTIONS, config.hidden)
+    target = TwinQ(dim, N_ACTIONS, config.hidden)
+    target.load_state_dict(critic.state_dict())
+    for p in target.parameters():
+        p.requires_grad_(False)
+    log_alpha = torch.tensor(math.log(config.alpha_init), requires_grad=True)
+    opt_pi = torch.optim.AdamW(policy.parameters(), lr=config.lr, weight_decay=config.weight_decay, fused=True)
+    opt_q = torch.optim.AdamW(critic.parameters(), lr=config.lr, weight_decay=config.weight_decay, fused=True)
+    opt_alpha = torch.optim.Adam([log_alpha], lr=config.alpha_lr)
+    target_entropy = config.target_entropy_ratio * math.log(N_ACTIONS)
+    target_params, online_params = list(target.parameters()), list(critic.parameters())
+    names = ("q1_loss", "q2_loss", "mean_q", "entropy", "alpha", "policy_loss")
+    sums = torch.zeros(len(names))
+    curves, count = [], 0
+    started = time.perf_counter()
+    for step in range(1, config.steps + 1):
+        idx = torch.randint(0, n, (config.batch,), generator=gen)
+        sb, s2b, rb, nd = s[idx], s2[idx], r[idx], not_done[idx]
+        ab = torch.where(free[idx], torch.randint(0, N_ACTIONS, (config.batch,), generator=gen), a[idx])
+        alpha = log_alpha.exp().detach()
+
+        # one policy pass over s and s' together; only the s half carries gradient
+        logits = policy(torch.cat([sb, s2b]))
+        logp_all = F.log_softmax(logits, -1)
+        logp, logp2 = logp_all[:config.batch], logp_all[config.batch:].detach()
+        p, p2 = logp.exp(), logp2.exp()
+        with torch.no_grad():
+            v2 = (p2 * target(s2b)).sum(-1).min(0).values
+            y = rb + config.gamma * nd * (v2 - alpha * (p2 * logp2).sum(-1))
+        q_all = critic(sb)
+        pred = q_all.gather(2, ab[None, :, None].expand(2, -1, 1))[..., 0]
+        losses = 0.5 * (pred - y).pow(2).mean(1)
+        q_loss = losses.sum()
+        if config.cql > 0:
+            q_loss = q_loss + config.cql * (torch.logsumexp(q_all, -1) - pred).mean(1).sum()
+        opt_q.zero_grad(set_to_none=True)
+        q_loss.backward()
+        opt_q.step()
+
+        q_min = q_all.detach().min(0).values  # the critics as they were for this batch
+        pi_loss = (p * (alpha * logp - q_min)).sum(-1).mean()
+        opt_pi.zero_grad(set_to_none=True)
+        pi_loss.backward()
+        opt_pi.step()
+
+        entropy = -(p * logp).sum(-1).detach().mean()
+        alpha_loss = log_alpha * (entropy - target_entropy)
+        opt_alpha.zero_grad(set_to_none=True)
+        alpha_loss.backward()
+        opt_alpha.step()
+
+        with torch.no_grad():
+            torch._foreach_lerp_(target_params, online_params, config.tau)
+            sums += torch.stack([losses[0], losses[1], pred[0].mean(), entropy, alpha, pi_loss.detach()])
+        count += 1
+        if step % config.log_every == 0 or step == config.steps:
+            curves.append({"step": step, **dict(zip(names, (sums / count).tolist())),
+                           "seconds": time.perf_counter() - started})
+            sums.zero_()
+            count = 0
+            if progress:
+                progress(step, config.steps)
+    return Trained(policy, norm, curves, time.perf_counter() - started, config, critic)
+
+
+def write_curves(curves: list[dict], stem: Path) -> tuple[Path, Path]:
+    """Training curves as STEM.curves.csv and STEM.curves.png (both Q losses, mean Q, entropy, alpha)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..runs import write_atomic
+
+    csv_path, png_path = Path(f"{stem}.curves.csv"), Path(f"{stem}.curves.png")
+    import io
+
+    text = io.StringIO()
+    w = csv.DictWriter(text, fieldnames=list(curves[0]))
+    w.writeheader()
+    w.writerows(curves)
+    write_atomic(csv_path, text.getvalue())
+    step = [c["step"] for c in curves]
+    fig, axes = plt.subplots(1, 4, figsize=(15, 3.3))
+    axes[0].semilogy(step, [c["q1_loss"] for c in curves], label="Q1")
+    axes[0].semilogy(step, [c["q2_loss"] for c in curves], label="Q2")
+    axes[0].set_title("critic losses")
+    axes[0].legend()
+    axes[1].plot(step, [c["mean_q"] for c in curves])
+    axes[1].set_title("mean Q(s, a_data)")
+    axes[2].plot(step, [c["entropy"] for c in curves])
+    axes[2].axhline(math.log(N_ACTIONS), color="grey", ls=":", label="log 4")
+    axes[2].set_title("policy entropy")
+    axes[2].legend()
+    axes[3].semilogy(step, [c["alpha"] for c in curves])
+    axes[3].set_title("alpha")
+    for ax in axes:
+        ax.set_xlabel("gradient step")
+    fig.tight_layout()
+    tmp = png_path.with_suffix(".tmp.png")
+    fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+    tmp.replace(png_path)
+    return csv_path, png_path
+
+
+def config_dict(config: SACConfig) -> dict:
+    return asdict(config)

@@ -1,0 +1,54 @@
+"""From a dataset file to a saved policy: relabel and mirror the raw rows, train SAC, write curves and a card."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, replace
+from pathlib import Path
+
+from ..errors import ConfigError
+from ..runs import write_atomic
+from ..swimmer.sensors import check_name
+from ..swimmer.state import STATE_KINDS
+from . import augment, dataset
+from .policies import save_policy
+from .sac import SACConfig, train, write_curves
+
+
+def train_policy(data_path: str | Path, state: str, sensor: str, out: str | Path, relabels: int = 10,
+                 mirror: bool = True, config: SACConfig = SACConfig(), progress=None) -> dict:
+    """Train one policy; writes OUT (.pt), OUT.curves.csv/png and OUT.json (the card) and returns the card."""
+    if state not in STATE_KINDS:
+        raise ConfigError(f"state: must be one of {', '.join(STATE_KINDS)}, got {state!r}")
+    check_name(sensor)
+    if relabels < 1:
+        raise ConfigError(f"relabels: must be at least 1, got {relabels}")
+    out = Path(out)
+    if out.suffix != ".pt":
+        raise ConfigError(f"out: a policy file ends in .pt, got {out}")
+    data = dataset.load(data_path)
+    a = data.attrs
+    transitions = augment.build([e.rows for e in data.episodes], state, sensor, relabels=relabels, mirror=mirror,
+                                seed=config.seed, stroke=str(a.get("stroke", "pull")),
+                                regulation=bool(a.get("regulation", True)))
+    trained = train(transitions, config, progress=progress)
+    card = {
+        "state": state, "sensor": sensor, "dataset": Path(data_path).name, "dataset_bytes": Path(data_path).stat().st_size,
+        "episodes": len(data.episodes), "decisions": data.decisions, "relabels": relabels, "mirror": mirror,
+        "transitions": len(transitions), "free_fraction": float(transitions.free.mean()),
+        "gradient_steps": config.steps, "seed": config.seed, "threads": config.threads,
+        "train_seconds": round(trained.seconds, 1), "config": asdict(config),
+        "data_stepping": {k: a.get(k) for k in ("stepping", "coupling", "dt", "grid", "resolution", "box")},
+        "final": trained.curves[-1],
+    }
+    out.parent.mkdir(parents=True, exist_ok=True)
+    save_policy(out, trained, state, sensor, {"card": json.dumps(card)})
+    write_curves(trained.curves, out.with_suffix(""))
+    write_atomic(out.with_suffix(".json"), json.dumps(card, indent=1))
+    return card
+
+
+def config_from_args(args) -> SACConfig:
+    overrides = {k: getattr(args, k) for k in ("steps", "seed", "threads", "cql", "target_entropy_ratio")
+                 if getattr(args, k, None) is not None}
+    return replace(SACConfig(), **overrides)

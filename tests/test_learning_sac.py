@@ -1,0 +1,135 @@
+"""Offline discrete SAC, policy files and the train/evaluate commands, on the committed campaign sample."""
+
+import json
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from jellymission.cli import main
+from jellymission.errors import ConfigError
+from jellymission.learning import augment, dataset, sac
+from jellymission.learning.augment import Transitions
+from jellymission.learning.policies import load_controller, load_policy, save_policy
+
+SAMPLE = Path(__file__).parent / "data" / "campaign_sample.h5"
+QUICK = sac.SACConfig(steps=40, batch=64, log_every=20)
+
+
+@pytest.fixture(scope="module")
+def transitions():
+    data = dataset.load(SAMPLE)
+    return augment.build([e.rows for e in data.episodes], "force15", "pressure_skin", relabels=2)
+
+
+def test_same_seed_same_weights_other_seed_other_weights(transitions):
+    a, b = sac.train(transitions, QUICK), sac.train(transitions, QUICK)
+    c = sac.train(transitions, replace(QUICK, seed=1))
+    for k, v in a.policy.state_dict().items():
+        assert torch.equal(v, b.policy.state_dict()[k])
+    assert any(not torch.equal(v, c.policy.state_dict()[k]) for k, v in a.policy.state_dict().items())
+    assert [set(r) for r in a.curves] == [{"step", "q1_loss", "q2_loss", "mean_q", "entropy", "alpha", "policy_loss",
+                                            "seconds"}] * 2
+
+
+def test_twin_critic_is_two_plain_mlps():
+    twin = sac.TwinQ(15, 4, 32)
+    x = torch.randn(5, 15)
+    for member in range(2):
+        m = sac.mlp(15, 4, 32)
+        with torch.no_grad():
+            for k, i in enumerate((0, 3, 6)):
+                m[i].weight.copy_(twin.w[k][member].T)
+                m[i].bias.copy_(twin.b[k][member, 0])
+            for k, i in enumerate((1, 4)):
+                m[i].weight.copy_(twin.g[k][member, 0])
+                m[i].bias.copy_(twin.beta[k][member, 0])
+            assert torch.allclose(twin(x)[member], m(x), atol=1e-6)
+
+
+def _bandit(n=512, seed=0):
+    """One-step episodes in 32 contexts, each seen with every action (as random-action data is): action 2
+    pays 1 where the first state coordinate is positive, action 1 elsewhere. (With a context seen once,
+    with one action, CQL rightly makes that logged action look best: it regularises towards the data.)"""
+    rng = np.random.default_rng(seed)
+    s = rng.normal(size=(32, 12))[rng.integers(0, 32, n)]
+    a = rng.integers(0, 4, n)
+    best = np.where(s[:, 0] > 0, 2, 1)
+    return Transitions(s, a, (a == best).astype(float), s, np.ones(n, bool), np.zeros(n, bool)), best
+
+
+# CQL pulls Q towards the logged action frequencies (4 +- 2 samples per action and context here), so its
+# weight must stay below the reward gap for the best action to win: 0.2, not 1
+@pytest.mark.parametrize("cql", [0.0, 0.2])
+def test_learns_the_best_action_of_a_contextual_bandit(cql):
+    data, best = _bandit()
+    trained = sac.train(data, sac.SACConfig(steps=600, batch=128, lr=3e-3, cql=cql, log_every=100))
+    with torch.no_grad():
+        greedy = trained.policy(torch.as_tensor(trained.normaliser(data.s), dtype=torch.float32)).argmax(1).numpy()
+    assert (greedy == best).mean() > 0.9
+    assert trained.curves[-1]["q1_loss"] < trained.curves[0]["q1_loss"]
+
+
+def test_free_transitions_teach_every_action():
+    """Where the action could not matter, its value is learned for all four actions, not only the one logged."""
+    data, _ = _bandit()
+    data = Transitions(data.s, np.zeros(len(data.a), int), np.ones(len(data.a)), data.s2, data.done,
+                       np.ones(len(data.a), bool))
+    trained = sac.train(data, sac.SACConfig(steps=400, batch=128, lr=3e-3, log_every=100))
+    probs = torch.softmax(trained.policy(torch.as_tensor(trained.normaliser(data.s), dtype=torch.float32)), -1)
+    assert probs.mean(0).min() > 0.1  # no action looks worse than another: all pay 1
+
+
+def test_policy_file_round_trip_and_refusals(tmp_path, transitions):
+    trained = sac.train(transitions, QUICK)
+    path = save_policy(tmp_path / "p.pt", trained, "force15", "pressure_skin")
+    torch.load(path, weights_only=True)  # the file is plain tensors and containers
+    controller = load_controller(str(path))
+    data = dataset.load(SAMPLE)
+    rows, target = data.episodes[0].rows[:5], np.array([0.8, 0.8])
+    assert controller.act(rows, target) in range(4) and controller.act(rows[:1], target) in range(4)
+    assert np.isclose(controller.probabilities(rows, target).sum(), 1)
+    with pytest.raises(ConfigError, match="lagrangian"):
+        load_policy(path, sensor="lagrangian")
+    with pytest.raises(ConfigError, match="baseline12"):
+        load_policy(path, state="baseline12")
+    bad = torch.load(path, weights_only=True)
+    bad["obs_size"] = 12
+    torch.save(bad, tmp_path / "bad.pt")
+    with pytest.raises(ConfigError, match="inputs"):
+        load_policy(tmp_path / "bad.pt")
+    (tmp_path / "junk.pt").write_bytes(b"not a pickle")
+    with pytest.raises(ConfigError, match="not a policy file"):
+        load_controller(str(tmp_path / "junk.pt"))
+    with pytest.raises(ConfigError, match="neither"):
+        load_controller("nonsense")
+
+
+def test_train_and_evaluate_commands(tmp_path, capsys):
+    out = tmp_path / "pol.pt"
+    assert main(["train", str(SAMPLE), "--state", "baseline12", "--out", str(out), "--steps", "30", "--no-progress"]) == 0
+    card = json.loads(out.with_suffix(".json").read_text())
+    assert card["state"] == "baseline12" and card["gradient_steps"] == 30 and card["relabels"] == 10
+    assert card["data_stepping"]["stepping"] == "fast"
+    for suffix in (".curves.csv", ".curves.png"):
+        assert (tmp_path / f"pol{suffix}").stat().st_size > 0
+    capsys.readouterr()
+    ev = tmp_path / "ev"
+    args = ["evaluate", str(out), "--layouts", "1", "--periods", "0.5", "--resolution", "8", "--out", str(ev),
+            "--no-progress", "--baseline", "pol"]
+    assert main(args) == 0
+    summary = json.loads((ev / "summary.json").read_text())
+    assert summary["controllers"]["pol"]["runs"] == 1 and summary["stepping"]["stepping"] == "fast"
+    run = json.loads((ev / "runs" / "pol__50000.json").read_text())
+    assert len(run["rows"]) == 3 and run["end"] == "periods"
+    assert (ev / "trajectory_pol.png").exists() and (ev / "action_histograms.png").exists()
+    stamp = (ev / "runs" / "pol__50000.json").stat().st_mtime_ns
+    assert main(args) == 0  # resumed: the finished run is not redone
+    assert (ev / "runs" / "pol__50000.json").stat().st_mtime_ns == stamp
+    capsys.readouterr()
+    (tmp_path / "junk.pt").write_bytes(b"xx")
+    assert main(["evaluate", str(tmp_path / "junk.pt"), "--out", str(tmp_path / "e2"), "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "junk.pt" in err
