@@ -43,6 +43,10 @@ def run_jobs(job: Callable[[Any], Any], todo: Sequence[Any], store: Callable[[An
                 store(future.result())
         return
     workers = workers or min(len(todo), os.cpu_count() or 1)
+    if workers == 1:  # one worker: run here, sparing a process start (seconds) per command
+        for item in todo:
+            store(job(item))
+        return
     # spawn, not fork: FFTW and Numba threads of the parent must not be copied mid-state
     with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
         futures = [pool.submit(job, item) for item in todo]

@@ -149,11 +149,11 @@ def train(data: Transitions, config: SACConfig = SACConfig(), progress=None) -> 
         ab = torch.where(free[idx], torch.randint(0, N_ACTIONS, (config.batch,), generator=gen), a[idx])
         alpha = log_alpha.exp().detach()
 
-        # one policy pass over s and s' together; only the s half carries gradient
-        logits = policy(torch.cat([sb, s2b]))
-        logp_all = F.log_softmax(logits, -1)
-        logp, logp2 = logp_all[:config.batch], logp_all[config.batch:].detach()
-        p, p2 = logp.exp(), logp2.exp()
+        logp = F.log_softmax(policy(sb), -1)
+        p = logp.exp()
+        with torch.no_grad():  # the next state's policy enters the target only: no gradient through it
+            logp2 = F.log_softmax(policy(s2b), -1)
+            p2 = logp2.exp()
         with torch.no_grad():
             v2 = (p2 * target(s2b)).sum(-1).min(0).values
             y = rb + config.gamma * nd * (v2 - alpha * (p2 * logp2).sum(-1))
