@@ -20,8 +20,9 @@ from ..errors import ConfigError
 from ..swimmer.actions import Action
 from ..swimmer.state import states
 
-# Chosen once on the tuning layouts of tools/tune_heading.py (seeds >= 10000, never the evaluation
-# layouts); README, "The heading controller", has the table they were chosen from.
+# Chosen once on the four tuning layouts of tools/tune_heading.py (seeds 10000-10003, never evaluation
+# layouts): all four reached in 10.2 T on average (README, "Controllers", has the 3 x 3 table;
+# docs/heading-tuning/runs.jsonl the runs).
 THRESHOLD_DEG = 10.0
 LOOKAHEAD = 16
 
