@@ -42,10 +42,10 @@ def test_fast_beside_a_wall_tracks_reference_over_one_period():
 
 def test_presets_are_named_and_resolved():
     fast = FlowParameters(resolution=16, stepping="fast")
-    assert (fast.coupling_scheme, fast.step) == ("implicit", 1e-2)
+    assert (fast.coupling_scheme, fast.step) == ("implicit", 5e-3)
     assert (FlowParameters(resolution=16).coupling_scheme, FlowParameters(resolution=16).step) == ("explicit", 1e-3)
     # explicit overrides win over the preset
-    assert FlowParameters(resolution=16, stepping="fast", dt=5e-3).step == 5e-3
+    assert FlowParameters(resolution=16, stepping="fast", dt=1e-2).step == 1e-2
     with pytest.raises(ConfigError, match="stepping"):
         FlowParameters(stepping="quick")
 
@@ -63,8 +63,8 @@ def test_wall_study_keys_keep_reference_cases_and_separate_fast_ones():
 
 def test_decision_bench_reports_the_contract_fields(capsys):
     result = bench_decision(1.6, "fast", decisions=1, warmup=1)
-    assert (result["stepping"], result["coupling"], result["dt"], result["grid"]) == ("fast", "implicit", 1e-2, 256)
-    assert result["steps_per_decision"] == 50
+    assert (result["stepping"], result["coupling"], result["dt"], result["grid"]) == ("fast", "implicit", 5e-3, 256)
+    assert result["steps_per_decision"] == 100
     assert result["markers"] == result["bell_markers"] + 512  # the wall at h/2 across the 1.6 box
     assert result["decision_in_fft_pairs"] == pytest.approx(result["seconds_per_decision"] * 1e3 / result["fft_pair_ms"])
     assert main(["bench", "--decision", "--box", "2.4", "--json"]) == 2

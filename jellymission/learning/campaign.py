@@ -127,6 +127,9 @@ class Campaign(_Strict):
         """A hash of everything that shapes an episode: the episode count is left out, so a campaign
         can grow (resume with more episodes) without invalidating what is done."""
         fields = self.model_dump(mode="json", exclude={"episodes"})
+        # the preset's resolved step too: a preset whose dt changes must not grow an old dataset
+        flow = self.solver.flow()
+        fields["resolved_stepping"] = [flow.coupling_scheme, flow.step]
         return hashlib.sha256(json.dumps(fields, sort_keys=True).encode()).hexdigest()[:16]
 
 
