@@ -116,18 +116,25 @@ def episode_transitions(rows: np.ndarray, target, kind: str, sensor: str,
                        done[:n], free_actions(rows, stroke, regulation)[:n])
 
 
-def build(episodes: list[np.ndarray], kind: str, sensor: str, relabels: int = 10, mirror: bool = True,
-          seed: int = 0, constants: RewardConstants = RewardConstants(), stroke: str = "pull",
-          regulation: bool = True) -> Transitions:
-    """All transitions of the episodes: `relabels` targets each, and each (episode, target) mirrored too,
-    so N = relabels * (2 if mirror else 1) * decisions, less what arrival cuts off."""
+def segments(episodes: list[np.ndarray], kind: str, sensor: str, relabels: int = 10, mirror: bool = True,
+             seed: int = 0, constants: RewardConstants = RewardConstants(), stroke: str = "pull",
+             regulation: bool = True):
+    """The transitions of each (episode, target), and of its mirror image, one segment at a time."""
     rng = np.random.default_rng(seed)
-    parts = []
     for rows in episodes:
         targets = relabel_targets(rows, relabels, rng)
         variants = [(rows, targets)]
         if mirror:
             variants.append((mirror_rows(rows), mirror_point(targets)))
         for r, ts in variants:
-            parts.extend(episode_transitions(r, t, kind, sensor, constants, stroke, regulation) for t in ts)
+            for t in ts:
+                yield episode_transitions(r, t, kind, sensor, constants, stroke, regulation)
+
+
+def build(episodes: list[np.ndarray], kind: str, sensor: str, relabels: int = 10, mirror: bool = True,
+          seed: int = 0, constants: RewardConstants = RewardConstants(), stroke: str = "pull",
+          regulation: bool = True) -> Transitions:
+    """All transitions of the episodes: `relabels` targets each, and each (episode, target) mirrored too,
+    so N = relabels * (2 if mirror else 1) * decisions, less what arrival cuts off."""
+    parts = list(segments(episodes, kind, sensor, relabels, mirror, seed, constants, stroke, regulation))
     return Transitions(*(np.concatenate([getattr(p, f) for p in parts]) for f in ("s", "a", "r", "s2", "done", "free")))

@@ -29,16 +29,16 @@ SHIPPED = {"force15": "force15.pt", "baseline12": "baseline12.pt", "force15-lagr
            "force15-pressure_skin": "force15-pressure_skin.pt"}
 
 
-def save_policy(path: str | Path, trained: Trained, state: str, sensor: str, extra: dict | None = None) -> Path:
-    """Write the policy network and what it needs to run (state kind, sensor, normalisation, config)."""
+def save_network(path: str | Path, state_dict: dict, state: str, sensor: str, mean: np.ndarray, std: np.ndarray,
+                 hidden: int, extra: dict | None = None, norm_after_activation: bool = False) -> Path:
+    """Write a policy network (an mlp() whose largest output is the action) and what it needs to run."""
     path = Path(path)
-    policy = trained.policy
     payload = {
-        "format": FORMAT, "state": state, "sensor": sensor, "obs_size": STATE_KINDS[state],
-        "hidden": trained.config.hidden, "mean": torch.as_tensor(trained.normaliser.mean, dtype=torch.float64),
-        "std": torch.as_tensor(trained.normaliser.std, dtype=torch.float64),
-        "state_dict": {k: v.detach().clone() for k, v in policy.state_dict().items()},
-        "config": dict(vars(trained.config)), "seconds": float(trained.seconds), "extra": dict(extra or {}),
+        "format": FORMAT, "state": state, "sensor": sensor, "obs_size": STATE_KINDS[state], "hidden": int(hidden),
+        "norm_after_activation": bool(norm_after_activation),
+        "mean": torch.as_tensor(np.asarray(mean), dtype=torch.float64),
+        "std": torch.as_tensor(np.asarray(std), dtype=torch.float64),
+        "state_dict": {k: v.detach().clone() for k, v in state_dict.items()}, "extra": dict(extra or {}),
     }
     buffer = io.BytesIO()
     torch.save(payload, buffer)
@@ -51,6 +51,13 @@ def save_policy(path: str | Path, trained: Trained, state: str, sensor: str, ext
     return path
 
 
+def save_policy(path: str | Path, trained: Trained, state: str, sensor: str, extra: dict | None = None) -> Path:
+    """Write a trained SAC policy with its state kind, sensor, normalisation and config."""
+    extra = {"config": dict(vars(trained.config)), "seconds": float(trained.seconds), **(extra or {})}
+    return save_network(path, trained.policy.state_dict(), state, sensor, trained.normaliser.mean,
+                        trained.normaliser.std, trained.config.hidden, extra)
+
+
 class PolicyController:
     """A trained policy as a controller: the greedy action of its network on the normalised state."""
 
@@ -58,7 +65,7 @@ class PolicyController:
         self.name = name
         self.state, self.sensor = payload["state"], payload["sensor"]
         self.meta = payload
-        self.network = mlp(payload["obs_size"], N_ACTIONS, payload["hidden"])
+        self.network = mlp(payload["obs_size"], N_ACTIONS, payload["hidden"], payload.get("norm_after_activation", False))
         self.network.load_state_dict(payload["state_dict"])
         self.network.eval()
         self.mean, self.std = payload["mean"].numpy(), payload["std"].numpy()

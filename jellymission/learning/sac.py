@@ -50,9 +50,12 @@ class SACConfig:
     log_every: int = 250
 
 
-def mlp(n_in: int, n_out: int, hidden: int) -> nn.Sequential:
-    return nn.Sequential(nn.Linear(n_in, hidden), nn.LayerNorm(hidden), nn.ReLU(),
-                         nn.Linear(hidden, hidden), nn.LayerNorm(hidden), nn.ReLU(), nn.Linear(hidden, n_out))
+def mlp(n_in: int, n_out: int, hidden: int, norm_after_activation: bool = False) -> nn.Sequential:
+    """Linear-LayerNorm-ReLU twice, then Linear (the authors'); d3rlpy's encoders put ReLU before LayerNorm."""
+    def block(a: int) -> list[nn.Module]:
+        pair = [nn.ReLU(), nn.LayerNorm(hidden)] if norm_after_activation else [nn.LayerNorm(hidden), nn.ReLU()]
+        return [nn.Linear(a, hidden), *pair]
+    return nn.Sequential(*block(n_in), *block(hidden), nn.Linear(hidden, n_out))
 
 
 class TwinQ(nn.Module):
