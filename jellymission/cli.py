@@ -16,9 +16,12 @@ BAD_INPUT = (SolverInputError, GeometryError, ConfigError)
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from .studies.bench import bench
+    from .studies.bench import bench, bench_decision
 
-    _print(bench(args.grid, threads=args.threads, steps=args.steps), args.json)
+    if args.decision:
+        _print(bench_decision(args.box, args.stepping, decisions=args.decisions), args.json)
+    else:
+        _print(bench(args.grid, threads=args.threads, steps=args.steps), args.json)
     return 0
 
 
@@ -55,7 +58,7 @@ def _swim(args: argparse.Namespace) -> int:
     action = Action.parse(args.action)
     result = swim(action, args.periods, args.resolution, args.re, regulation=not args.no_regulation,
                   bell=BellParameters(self_propelled=args.self_propelled), coupling=args.coupling, dt=args.dt,
-                  progress=_progress_bar(f"swim A{int(action)}", not args.no_progress, "decision"))
+                  stepping=args.stepping, progress=_progress_bar(f"swim A{int(action)}", not args.no_progress, "decision"))
     _print(result, args.json)
     return 0
 
@@ -65,7 +68,7 @@ def _wall_study(args: argparse.Namespace) -> int:
 
     summary = run_study(args.out, reynolds=args.re, distances=args.dw, periods=args.periods,
                         resolution=args.resolution, coupling=args.coupling, dt=args.dt, workers=args.workers,
-                        cluster=args.cluster,
+                        cluster=args.cluster, stepping=args.stepping,
                         progress=_progress_bar("wall study", not args.no_progress, "case"))
     print(json.dumps({"out": str(args.out), "fig2b": summary["fig2b"]}, indent=1))
     return 0
@@ -127,6 +130,41 @@ def _campaign_bar():
     return update
 
 
+def _mission(path: Path):
+    from .mission import Mission
+
+    return Mission.from_yaml(path)
+
+
+def _validate(args: argparse.Namespace) -> int:
+    mission = _mission(args.mission).validate()
+    scene = mission.scene
+    where = "" if scene.flow is None else f", box {scene.flow.box:g} ({scene.flow.grid().n}^2 at d0/{scene.flow.resolution})"
+    print(f"{args.mission}: valid {mission.spec.kind} mission '{mission.spec.name}' ({mission.spec.dynamics}{where})")
+    return 0
+
+
+def _schema(args: argparse.Namespace) -> int:
+    from .mission import json_schema
+
+    print(json.dumps(json_schema(), indent=1))
+    return 0
+
+
+def _run(args: argparse.Namespace) -> int:
+    mission = _mission(args.mission)
+    if args.seed is not None:
+        mission = mission.with_seed(args.seed)
+    summary = mission.validate().run(args.out, resume=args.resume, progress=not args.no_progress)
+    keys = ("mission", "status", "reached", "t_over_T", "path_length_d0", "min_wall_distance_d0", "coverage",
+            "returned_home", "actions", "wall_seconds")
+    print(json.dumps({k: summary[k] for k in keys}))
+    if summary["status"] == "blew_up":
+        print(f"error: {summary.get('message', 'the fluid blew up')}", file=sys.stderr)
+        return 1
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="jellymission", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -135,6 +173,11 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--grid", type=int, default=512, help="grid points per side (power of two)")
     b.add_argument("--threads", type=int, default=1, help="FFTW threads (the solver's default is 1)")
     b.add_argument("--steps", type=int, default=60, help="timed steps (the median is reported)")
+    b.add_argument("--decision", action="store_true",
+                   help="time one decision (T/4) of the bell with sensors and rigid markers instead of a step")
+    b.add_argument("--box", type=float, default=1.6, help="with --decision: 1.6 (a wall, 256^2) or 3.2 (a cave, 512^2)")
+    b.add_argument("--stepping", default="fast", help="with --decision: the stepping preset, reference or fast")
+    b.add_argument("--decisions", type=int, default=6, help="with --decision: timed decisions (the median is reported)")
     b.add_argument("--json", action="store_true", help="print one JSON object")
     b.set_defaults(func=_bench)
 
@@ -146,8 +189,9 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--no-regulation", action="store_true", help="apply the action in every quarter")
     s.add_argument("--self-propelled", action="store_true",
                    help="take the muscle loads' net force and torque back over the bell (the paper's loads tow it)")
-    s.add_argument("--coupling", default=None, help="explicit or implicit (default: the resolution's)")
-    s.add_argument("--dt", type=float, default=None, help="time step (default: the resolution's)")
+    s.add_argument("--stepping", default="reference", help="reference or fast: a (coupling, dt) preset per resolution")
+    s.add_argument("--coupling", default=None, help="explicit or implicit (default: the preset's)")
+    s.add_argument("--dt", type=float, default=None, help="time step (default: the preset's)")
     s.add_argument("--no-progress", action="store_true")
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.set_defaults(func=_swim)
@@ -157,8 +201,9 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--dw", type=float, nargs="+", default=[1.0, 1.5, 2.0, 2.5, 3.0], help="wall distances in d0")
     w.add_argument("--periods", type=float, default=10.0)
     w.add_argument("--resolution", type=int, default=16)
-    w.add_argument("--coupling", default=None, help="explicit or implicit (default: the resolution's)")
-    w.add_argument("--dt", type=float, default=None, help="time step (default: the resolution's)")
+    w.add_argument("--stepping", default="reference", help="reference or fast: a (coupling, dt) preset per resolution")
+    w.add_argument("--coupling", default=None, help="explicit or implicit (default: the preset's)")
+    w.add_argument("--dt", type=float, default=None, help="time step (default: the preset's)")
     w.add_argument("--out", type=Path, default=Path("out/wall-study"))
     w.add_argument("--workers", type=int, default=None, help="local processes (default: one per core)")
     w.add_argument("--cluster", default=None, help="address of a Dask scheduler to run the cases on")
@@ -174,6 +219,21 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--resume", action="store_true", help="continue (or grow) a campaign already on disk")
     c.add_argument("--no-progress", action="store_true")
     c.set_defaults(func=_collect)
+
+    r = sub.add_parser("run", help="run a mission file: summary.json, trajectory.csv, recording.rrd, map.png")
+    r.add_argument("mission", type=Path, help="the mission YAML file")
+    r.add_argument("--out", type=Path, default=None, help="output folder (default: out/<mission name>)")
+    r.add_argument("--seed", type=int, default=None, help="replace the mission's seed")
+    r.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    r.add_argument("--resume", action="store_true", help="continue the run checkpointed in --out")
+    r.set_defaults(func=_run)
+
+    v = sub.add_parser("validate", help="check a mission file: exit 0, or 2 with one 'field.path: message' line each")
+    v.add_argument("mission", type=Path)
+    v.set_defaults(func=_validate)
+
+    sc = sub.add_parser("schema", help="print the JSON schema of mission files")
+    sc.set_defaults(func=_schema)
 
     t = sub.add_parser("train", help="train an offline discrete SAC policy on a campaign dataset")
     t.add_argument("dataset", type=Path)
@@ -208,15 +268,26 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from .mission.mission import MissionError
+
     args = _parser().parse_args(argv)
     try:
         return args.func(args)
+    except MissionError as e:  # one line per problem, each naming the field or the file
+        for line in e.lines:
+            print(line, file=sys.stderr)
+        return 2
     except BAD_INPUT as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     except BlowUpError as e:  # not bad input, but a run that cannot go on: say where, no traceback
         print(f"error: {e}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:  # a mission keeps its last checkpoint; say how to go on
+        print("interrupted" + (f"; continue with: jellymission run {args.mission} --resume"
+                               + (f" --out {args.out}" if args.out else "") if args.command == "run" else ""),
+              file=sys.stderr)
+        return 130
     except BrokenPipeError:  # output piped into `head` and the like: stop quietly, as Unix tools do
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 1
