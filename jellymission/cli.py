@@ -257,7 +257,7 @@ def _parser() -> argparse.ArgumentParser:
     e.add_argument("--out", type=Path, required=True, help="runs go to OUT/runs/, summary and figures to OUT/")
     e.add_argument("--periods", type=float, default=60.0, help="period limit of a run")
     e.add_argument("--resolution", type=int, default=16)
-    e.add_argument("--first-seed", type=int, default=50_000, help="layout k has seed first_seed + k")
+    e.add_argument("--first-seed", type=int, default=1000, help="layout k has seed first_seed + k")
     e.add_argument("--baseline", default="baseline12", help="controller name the paired differences are against")
     where = e.add_mutually_exclusive_group()
     where.add_argument("--workers", type=int, default=None, help="local processes (default 1)")

@@ -122,12 +122,12 @@ def test_train_and_evaluate_commands(tmp_path, capsys):
     assert main(args) == 0
     summary = json.loads((ev / "summary.json").read_text())
     assert summary["controllers"]["pol"]["runs"] == 1 and summary["stepping"]["stepping"] == "fast"
-    run = json.loads((ev / "runs" / "pol__50000.json").read_text())
+    run = json.loads((ev / "runs" / "pol__1000.json").read_text())
     assert len(run["rows"]) == 3 and run["end"] == "periods"
     assert (ev / "trajectory_pol.png").exists() and (ev / "action_histograms.png").exists()
-    stamp = (ev / "runs" / "pol__50000.json").stat().st_mtime_ns
+    stamp = (ev / "runs" / "pol__1000.json").stat().st_mtime_ns
     assert main(args) == 0  # resumed: the finished run is not redone
-    assert (ev / "runs" / "pol__50000.json").stat().st_mtime_ns == stamp
+    assert (ev / "runs" / "pol__1000.json").stat().st_mtime_ns == stamp
     capsys.readouterr()
     (tmp_path / "junk.pt").write_bytes(b"xx")
     assert main(["evaluate", str(tmp_path / "junk.pt"), "--out", str(tmp_path / "e2"), "--no-progress"]) == 2

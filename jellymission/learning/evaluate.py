@@ -1,8 +1,8 @@
 """The single-obstacle evaluation (the paper's figure 8) of controllers on seeded layouts, on the real solver.
 
-Layout k (seed FIRST_SEED + k; training campaigns use their own seed and tuning uses 10000+, so the
-two never meet) puts a cylinder between the start and the target, as missions/single_obstacle.yaml
-does, with everything jittered: start (0.8 +- 0.1, 0.25), heading 90 +- 10 degrees, cylinder
+Layout k has seed FIRST_SEED + k = 1000 + k (campaigns draw from (campaign seed, episode index) and
+the heading rule was tuned on seeds 10000-10003, so evaluation meets neither). It puts a cylinder
+between the start and the target, as missions/single_obstacle.yaml does, with everything jittered: start (0.8 +- 0.1, 0.25), heading 90 +- 10 degrees, cylinder
 centre (0.8 +- 0.1, 0.72 +- 0.05) of radius 1 to 1.5 d0, target (0.8 +- 0.15, 1.25), in the 1.6 box.
 The target is known and the A* pilot of planning.Navigator (sensing range 4 d0, replanned every
 decision) gives the point the controller steers to, as in the paper. A run succeeds when the
@@ -33,7 +33,7 @@ from ..swimmer.state import COL
 from ..swimmer.swimmer import FlowParameters
 from .env import Scene, make_swimmer
 
-FIRST_SEED = 50_000
+FIRST_SEED = 1000
 BOOTSTRAP = 10_000
 
 

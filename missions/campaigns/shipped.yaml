@@ -11,7 +11,7 @@
 # boundary (contact) or within 1 d0 of the periodic box's edge.
 name: shipped
 seed: 20240901
-episodes: 120
+episodes: 68            # stopped at 68 to free the CPU for training; `--resume` with more grows it
 decisions: 48            # 12 periods at most
 solver: {box: 1.6, resolution: 16, reynolds: 100, stepping: fast}
 mix: {open: 1, wall: 1, cylinder: 1}   # episode i's kind cycles open, wall, cylinder
