@@ -133,3 +133,10 @@ def test_train_and_evaluate_commands(tmp_path, capsys):
     assert main(["evaluate", str(tmp_path / "junk.pt"), "--out", str(tmp_path / "e2"), "--no-progress"]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "junk.pt" in err
+
+
+def test_heading_and_shipped_names_resolve():
+    heading = load_controller("heading")
+    assert heading.name == "heading"
+    with pytest.raises(ConfigError, match="shipped|neither"):
+        load_controller("force15-nonexistent")
