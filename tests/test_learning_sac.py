@@ -31,7 +31,7 @@ def test_same_seed_same_weights_other_seed_other_weights(transitions):
         assert torch.equal(v, b.policy.state_dict()[k])
     assert any(not torch.equal(v, c.policy.state_dict()[k]) for k, v in a.policy.state_dict().items())
     assert [set(r) for r in a.curves] == [{"step", "q1_loss", "q2_loss", "mean_q", "entropy", "alpha", "policy_loss",
-                                            "seconds"}] * 2
+                                            "seconds", "cpu_seconds"}] * 2
 
 
 def test_twin_critic_is_two_plain_mlps():

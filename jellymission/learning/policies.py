@@ -9,14 +9,13 @@ target is the current pilot point. `load_controller` resolves a shipped policy's
 from __future__ import annotations
 
 import io
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 import torch
 
 from ..errors import ConfigError
+from ..runs import write_atomic
 from ..swimmer.sensors import SENSORS
 from ..swimmer.state import STATE_KINDS
 from .env import observation
@@ -43,11 +42,7 @@ def save_network(path: str | Path, state_dict: dict, state: str, sensor: str, me
     buffer = io.BytesIO()
     torch.save(payload, buffer)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix="." + path.name, suffix=".tmp")
-    with os.fdopen(fd, "wb") as fh:
-        fh.write(buffer.getvalue())
-    os.chmod(tmp, 0o644)
-    os.replace(tmp, path)
+    write_atomic(path, buffer.getvalue())
     return path
 
 

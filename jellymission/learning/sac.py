@@ -16,9 +16,10 @@ action drawn uniformly at each gradient step, so every action's value is learned
 from __future__ import annotations
 
 import csv
+import io
 import math
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -145,7 +146,7 @@ def train(data: Transitions, config: SACConfig = SACConfig(), progress=None) -> 
     names = ("q1_loss", "q2_loss", "mean_q", "entropy", "alpha", "policy_loss")
     sums = torch.zeros(len(names))
     curves, count = [], 0
-    started = time.perf_counter()
+    started, cpu_started = time.perf_counter(), time.process_time()
     for step in range(1, config.steps + 1):
         idx = torch.randint(0, n, (config.batch,), generator=gen)
         sb, s2b, rb, nd = s[idx], s2[idx], r[idx], not_done[idx]
@@ -188,7 +189,9 @@ def train(data: Transitions, config: SACConfig = SACConfig(), progress=None) -> 
         count += 1
         if step % config.log_every == 0 or step == config.steps:
             curves.append({"step": step, **dict(zip(names, (sums / count).tolist())),
-                           "seconds": time.perf_counter() - started})
+                           "seconds": time.perf_counter() - started,
+                           # CPU time of this process: on a shared machine it is what an idle core would take
+                           "cpu_seconds": time.process_time() - cpu_started})
             sums.zero_()
             count = 0
             if progress:
@@ -206,8 +209,6 @@ def write_curves(curves: list[dict], stem: Path) -> tuple[Path, Path]:
     from ..runs import write_atomic
 
     csv_path, png_path = Path(f"{stem}.curves.csv"), Path(f"{stem}.curves.png")
-    import io
-
     text = io.StringIO()
     w = csv.DictWriter(text, fieldnames=list(curves[0]))
     w.writeheader()
@@ -235,7 +236,3 @@ def write_curves(curves: list[dict], stem: Path) -> tuple[Path, Path]:
     plt.close(fig)
     tmp.replace(png_path)
     return csv_path, png_path
-
-
-def config_dict(config: SACConfig) -> dict:
-    return asdict(config)
