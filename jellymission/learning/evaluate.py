@@ -121,7 +121,8 @@ def evaluate(specs: list[str], out: str | Path, layouts: int = 10, periods: floa
         names[spec] = controller.name
     (out / "runs").mkdir(parents=True, exist_ok=True)
     lays = [layout(first_seed + k) for k in range(layouts)]
-    jobs = [(names[s], s, asdict(l), asdict(flow), float(periods)) for s in specs for l in lays
+    # layout by layout, every controller on each, so an evaluation stopped half way holds paired runs
+    jobs = [(names[s], s, asdict(l), asdict(flow), float(periods)) for l in lays for s in specs
             if not (out / "runs" / f"{_key(names[s], l.seed)}.json").exists()]
     done = len(specs) * len(lays) - len(jobs)
     if progress:
