@@ -138,5 +138,8 @@ def test_train_and_evaluate_commands(tmp_path, capsys):
 def test_heading_and_shipped_names_resolve():
     heading = load_controller("heading")
     assert heading.name == "heading"
+    for name, state in (("force15", "force15"), ("baseline12", "baseline12"), ("force15-lagrangian", "force15")):
+        shipped = load_controller(name)
+        assert shipped.name == name and shipped.state == state
     with pytest.raises(ConfigError, match="shipped|neither"):
         load_controller("force15-nonexistent")

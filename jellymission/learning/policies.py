@@ -23,9 +23,11 @@ from .sac import N_ACTIONS, Trained, mlp
 
 FORMAT = "jellymission-policy/1"
 SHIPPED_DIR = Path(__file__).parent / "shipped"
-# shipped names -> files in SHIPPED_DIR; `force15` is whichever sensor the comparison found better
-SHIPPED = {"force15": "force15.pt", "baseline12": "baseline12.pt", "force15-lagrangian": "force15-lagrangian.pt",
-           "force15-pressure_skin": "force15-pressure_skin.pt"}
+# shipped names -> files in SHIPPED_DIR. `force15` names the force15 variant of the better sensor by the
+# single-obstacle comparison (README, Learning); until that comparison is complete it is pressure_skin,
+# the sensor that feels walls (the lagrangian sum of a massless bell is minus its own muscle loads).
+SHIPPED = {"force15": "force15-pressure_skin.pt", "baseline12": "baseline12.pt",
+           "force15-lagrangian": "force15-lagrangian.pt", "force15-pressure_skin": "force15-pressure_skin.pt"}
 
 
 def save_network(path: str | Path, state_dict: dict, state: str, sensor: str, mean: np.ndarray, std: np.ndarray,
