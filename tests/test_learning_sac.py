@@ -31,7 +31,7 @@ def test_same_seed_same_weights_other_seed_other_weights(transitions):
         assert torch.equal(v, b.policy.state_dict()[k])
     assert any(not torch.equal(v, c.policy.state_dict()[k]) for k, v in a.policy.state_dict().items())
     assert [set(r) for r in a.curves] == [{"step", "q1_loss", "q2_loss", "mean_q", "entropy", "alpha", "policy_loss",
-                                            "seconds"}] * 2
+                                            "seconds", "cpu_seconds"}] * 2
 
 
 def test_twin_critic_is_two_plain_mlps():
@@ -122,14 +122,24 @@ def test_train_and_evaluate_commands(tmp_path, capsys):
     assert main(args) == 0
     summary = json.loads((ev / "summary.json").read_text())
     assert summary["controllers"]["pol"]["runs"] == 1 and summary["stepping"]["stepping"] == "fast"
-    run = json.loads((ev / "runs" / "pol__50000.json").read_text())
+    run = json.loads((ev / "runs" / "pol__1000.json").read_text())
     assert len(run["rows"]) == 3 and run["end"] == "periods"
     assert (ev / "trajectory_pol.png").exists() and (ev / "action_histograms.png").exists()
-    stamp = (ev / "runs" / "pol__50000.json").stat().st_mtime_ns
+    stamp = (ev / "runs" / "pol__1000.json").stat().st_mtime_ns
     assert main(args) == 0  # resumed: the finished run is not redone
-    assert (ev / "runs" / "pol__50000.json").stat().st_mtime_ns == stamp
+    assert (ev / "runs" / "pol__1000.json").stat().st_mtime_ns == stamp
     capsys.readouterr()
     (tmp_path / "junk.pt").write_bytes(b"xx")
     assert main(["evaluate", str(tmp_path / "junk.pt"), "--out", str(tmp_path / "e2"), "--no-progress"]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "junk.pt" in err
+
+
+def test_heading_and_shipped_names_resolve():
+    heading = load_controller("heading")
+    assert heading.name == "heading"
+    for name, state in (("force15", "force15"), ("baseline12", "baseline12"), ("force15-lagrangian", "force15")):
+        shipped = load_controller(name)
+        assert shipped.name == name and shipped.state == state
+    with pytest.raises(ConfigError, match="shipped|neither"):
+        load_controller("force15-nonexistent")

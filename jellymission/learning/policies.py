@@ -9,14 +9,13 @@ target is the current pilot point. `load_controller` resolves a shipped policy's
 from __future__ import annotations
 
 import io
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 import torch
 
 from ..errors import ConfigError
+from ..runs import write_atomic
 from ..swimmer.sensors import SENSORS
 from ..swimmer.state import STATE_KINDS
 from .env import observation
@@ -24,31 +23,36 @@ from .sac import N_ACTIONS, Trained, mlp
 
 FORMAT = "jellymission-policy/1"
 SHIPPED_DIR = Path(__file__).parent / "shipped"
-# shipped names -> files in SHIPPED_DIR; `force15` is whichever sensor the comparison found better
-SHIPPED = {"force15": "force15.pt", "baseline12": "baseline12.pt", "force15-lagrangian": "force15-lagrangian.pt",
-           "force15-pressure_skin": "force15-pressure_skin.pt"}
+# shipped names -> files in SHIPPED_DIR. `force15` names the force15 variant of the better sensor by the
+# single-obstacle comparison (README, Learning); until that comparison is complete it is pressure_skin,
+# the sensor that feels walls (the lagrangian sum of a massless bell is minus its own muscle loads).
+SHIPPED = {"force15": "force15-pressure_skin.pt", "baseline12": "baseline12.pt",
+           "force15-lagrangian": "force15-lagrangian.pt", "force15-pressure_skin": "force15-pressure_skin.pt"}
 
 
-def save_policy(path: str | Path, trained: Trained, state: str, sensor: str, extra: dict | None = None) -> Path:
-    """Write the policy network and what it needs to run (state kind, sensor, normalisation, config)."""
+def save_network(path: str | Path, state_dict: dict, state: str, sensor: str, mean: np.ndarray, std: np.ndarray,
+                 hidden: int, extra: dict | None = None, norm_after_activation: bool = False) -> Path:
+    """Write a policy network (an mlp() whose largest output is the action) and what it needs to run."""
     path = Path(path)
-    policy = trained.policy
     payload = {
-        "format": FORMAT, "state": state, "sensor": sensor, "obs_size": STATE_KINDS[state],
-        "hidden": trained.config.hidden, "mean": torch.as_tensor(trained.normaliser.mean, dtype=torch.float64),
-        "std": torch.as_tensor(trained.normaliser.std, dtype=torch.float64),
-        "state_dict": {k: v.detach().clone() for k, v in policy.state_dict().items()},
-        "config": dict(vars(trained.config)), "seconds": float(trained.seconds), "extra": dict(extra or {}),
+        "format": FORMAT, "state": state, "sensor": sensor, "obs_size": STATE_KINDS[state], "hidden": int(hidden),
+        "norm_after_activation": bool(norm_after_activation),
+        "mean": torch.as_tensor(np.asarray(mean), dtype=torch.float64),
+        "std": torch.as_tensor(np.asarray(std), dtype=torch.float64),
+        "state_dict": {k: v.detach().clone() for k, v in state_dict.items()}, "extra": dict(extra or {}),
     }
     buffer = io.BytesIO()
     torch.save(payload, buffer)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix="." + path.name, suffix=".tmp")
-    with os.fdopen(fd, "wb") as fh:
-        fh.write(buffer.getvalue())
-    os.chmod(tmp, 0o644)
-    os.replace(tmp, path)
+    write_atomic(path, buffer.getvalue())
     return path
+
+
+def save_policy(path: str | Path, trained: Trained, state: str, sensor: str, extra: dict | None = None) -> Path:
+    """Write a trained SAC policy with its state kind, sensor, normalisation and config."""
+    extra = {"config": dict(vars(trained.config)), "seconds": float(trained.seconds), **(extra or {})}
+    return save_network(path, trained.policy.state_dict(), state, sensor, trained.normaliser.mean,
+                        trained.normaliser.std, trained.config.hidden, extra)
 
 
 class PolicyController:
@@ -58,7 +62,7 @@ class PolicyController:
         self.name = name
         self.state, self.sensor = payload["state"], payload["sensor"]
         self.meta = payload
-        self.network = mlp(payload["obs_size"], N_ACTIONS, payload["hidden"])
+        self.network = mlp(payload["obs_size"], N_ACTIONS, payload["hidden"], payload.get("norm_after_activation", False))
         self.network.load_state_dict(payload["state_dict"])
         self.network.eval()
         self.mean, self.std = payload["mean"].numpy(), payload["std"].numpy()

@@ -16,9 +16,10 @@ action drawn uniformly at each gradient step, so every action's value is learned
 from __future__ import annotations
 
 import csv
+import io
 import math
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -50,9 +51,12 @@ class SACConfig:
     log_every: int = 250
 
 
-def mlp(n_in: int, n_out: int, hidden: int) -> nn.Sequential:
-    return nn.Sequential(nn.Linear(n_in, hidden), nn.LayerNorm(hidden), nn.ReLU(),
-                         nn.Linear(hidden, hidden), nn.LayerNorm(hidden), nn.ReLU(), nn.Linear(hidden, n_out))
+def mlp(n_in: int, n_out: int, hidden: int, norm_after_activation: bool = False) -> nn.Sequential:
+    """Linear-LayerNorm-ReLU twice, then Linear (the authors'); d3rlpy's encoders put ReLU before LayerNorm."""
+    def block(a: int) -> list[nn.Module]:
+        pair = [nn.ReLU(), nn.LayerNorm(hidden)] if norm_after_activation else [nn.LayerNorm(hidden), nn.ReLU()]
+        return [nn.Linear(a, hidden), *pair]
+    return nn.Sequential(*block(n_in), *block(hidden), nn.Linear(hidden, n_out))
 
 
 class TwinQ(nn.Module):
@@ -142,7 +146,7 @@ def train(data: Transitions, config: SACConfig = SACConfig(), progress=None) -> 
     names = ("q1_loss", "q2_loss", "mean_q", "entropy", "alpha", "policy_loss")
     sums = torch.zeros(len(names))
     curves, count = [], 0
-    started = time.perf_counter()
+    started, cpu_started = time.perf_counter(), time.process_time()
     for step in range(1, config.steps + 1):
         idx = torch.randint(0, n, (config.batch,), generator=gen)
         sb, s2b, rb, nd = s[idx], s2[idx], r[idx], not_done[idx]
@@ -185,7 +189,9 @@ def train(data: Transitions, config: SACConfig = SACConfig(), progress=None) -> 
         count += 1
         if step % config.log_every == 0 or step == config.steps:
             curves.append({"step": step, **dict(zip(names, (sums / count).tolist())),
-                           "seconds": time.perf_counter() - started})
+                           "seconds": time.perf_counter() - started,
+                           # CPU time of this process: on a shared machine it is what an idle core would take
+                           "cpu_seconds": time.process_time() - cpu_started})
             sums.zero_()
             count = 0
             if progress:
@@ -203,8 +209,6 @@ def write_curves(curves: list[dict], stem: Path) -> tuple[Path, Path]:
     from ..runs import write_atomic
 
     csv_path, png_path = Path(f"{stem}.curves.csv"), Path(f"{stem}.curves.png")
-    import io
-
     text = io.StringIO()
     w = csv.DictWriter(text, fieldnames=list(curves[0]))
     w.writeheader()
@@ -232,7 +236,3 @@ def write_curves(curves: list[dict], stem: Path) -> tuple[Path, Path]:
     plt.close(fig)
     tmp.replace(png_path)
     return csv_path, png_path
-
-
-def config_dict(config: SACConfig) -> dict:
-    return asdict(config)
