@@ -111,7 +111,7 @@ def map_png(path: Path, world, track: np.ndarray, seen_points: np.ndarray, start
     ax.set_xlabel("x")
     ax.set_ylabel("y")
     ax.set_title(title + ("\n(kinematic preview: no fluid)" if preview else ""), fontsize=9)
-    ax.legend(loc="upper right", fontsize=7)
+    ax.legend(loc="best", fontsize=7)
     fig.tight_layout()
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=120)
