@@ -16,9 +16,12 @@ BAD_INPUT = (SolverInputError, GeometryError, ConfigError)
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from .studies.bench import bench
+    from .studies.bench import bench, bench_decision
 
-    _print(bench(args.grid, threads=args.threads, steps=args.steps), args.json)
+    if args.decision:
+        _print(bench_decision(args.box, args.stepping, decisions=args.decisions), args.json)
+    else:
+        _print(bench(args.grid, threads=args.threads, steps=args.steps), args.json)
     return 0
 
 
@@ -55,7 +58,7 @@ def _swim(args: argparse.Namespace) -> int:
     action = Action.parse(args.action)
     result = swim(action, args.periods, args.resolution, args.re, regulation=not args.no_regulation,
                   bell=BellParameters(self_propelled=args.self_propelled), coupling=args.coupling, dt=args.dt,
-                  progress=_progress_bar(f"swim A{int(action)}", not args.no_progress, "decision"))
+                  stepping=args.stepping, progress=_progress_bar(f"swim A{int(action)}", not args.no_progress, "decision"))
     _print(result, args.json)
     return 0
 
@@ -65,10 +68,66 @@ def _wall_study(args: argparse.Namespace) -> int:
 
     summary = run_study(args.out, reynolds=args.re, distances=args.dw, periods=args.periods,
                         resolution=args.resolution, coupling=args.coupling, dt=args.dt, workers=args.workers,
-                        cluster=args.cluster,
+                        cluster=args.cluster, stepping=args.stepping,
                         progress=_progress_bar("wall study", not args.no_progress, "case"))
     print(json.dumps({"out": str(args.out), "fig2b": summary["fig2b"]}, indent=1))
     return 0
+
+
+def _collect(args: argparse.Namespace) -> int:
+    from .learning.campaign import collect
+
+    out = collect(args.campaign, args.out, workers=args.workers, cluster=args.cluster, resume=args.resume,
+                  progress=None if args.no_progress else _campaign_bar())
+    from .learning.dataset import load
+
+    data = load(out)
+    print(json.dumps({"out": str(out), "episodes": len(data.episodes), "decisions": data.decisions,
+                      "bytes": out.stat().st_size}))
+    return 0
+
+
+def _train(args: argparse.Namespace) -> int:
+    from .learning.training import config_from_args, train_policy
+
+    config = config_from_args(args)
+    card = train_policy(args.dataset, args.state, args.sensor, args.out, relabels=args.relabels,
+                        mirror=not args.no_mirror, config=config,
+                        progress=_progress_bar("train", not args.no_progress, "step"))
+    print(json.dumps({k: card[k] for k in ("state", "sensor", "transitions", "gradient_steps", "train_seconds")}))
+    return 0
+
+
+def _evaluate(args: argparse.Namespace) -> int:
+    from .learning.evaluate import evaluate
+
+    summary = evaluate(args.policies, args.out, layouts=args.layouts, periods=args.periods,
+                       resolution=args.resolution, first_seed=args.first_seed, workers=args.workers,
+                       cluster=args.cluster, baseline=args.baseline,
+                       progress=_progress_bar("evaluate", not args.no_progress, "run"))
+    print(json.dumps(summary["controllers"], indent=1))
+    return 0
+
+
+def _campaign_bar():
+    """Progress of a campaign on stderr: episodes done, decisions per minute of this run, ETA."""
+    import time
+
+    from tqdm import tqdm
+
+    state = {"bar": None, "decisions": 0, "start": time.perf_counter()}
+
+    def update(done: int, total: int, decisions: int) -> None:
+        if state["bar"] is None:
+            state["bar"] = tqdm(total=total, initial=done, desc="collect", unit="episode", file=sys.stderr)
+        state["decisions"] += decisions
+        rate = 60 * state["decisions"] / max(time.perf_counter() - state["start"], 1e-9)
+        state["bar"].set_postfix_str(f"{rate:.0f} decisions/min", refresh=False)
+        state["bar"].update(done - state["bar"].n)
+        if done == total:
+            state["bar"].close()
+
+    return update
 
 
 def _mission(path: Path):
@@ -114,6 +173,11 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--grid", type=int, default=512, help="grid points per side (power of two)")
     b.add_argument("--threads", type=int, default=1, help="FFTW threads (the solver's default is 1)")
     b.add_argument("--steps", type=int, default=60, help="timed steps (the median is reported)")
+    b.add_argument("--decision", action="store_true",
+                   help="time one decision (T/4) of the bell with sensors and rigid markers instead of a step")
+    b.add_argument("--box", type=float, default=1.6, help="with --decision: 1.6 (a wall, 256^2) or 3.2 (a cave, 512^2)")
+    b.add_argument("--stepping", default="fast", help="with --decision: the stepping preset, reference or fast")
+    b.add_argument("--decisions", type=int, default=6, help="with --decision: timed decisions (the median is reported)")
     b.add_argument("--json", action="store_true", help="print one JSON object")
     b.set_defaults(func=_bench)
 
@@ -125,8 +189,9 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--no-regulation", action="store_true", help="apply the action in every quarter")
     s.add_argument("--self-propelled", action="store_true",
                    help="take the muscle loads' net force and torque back over the bell (the paper's loads tow it)")
-    s.add_argument("--coupling", default=None, help="explicit or implicit (default: the resolution's)")
-    s.add_argument("--dt", type=float, default=None, help="time step (default: the resolution's)")
+    s.add_argument("--stepping", default="reference", help="reference or fast: a (coupling, dt) preset per resolution")
+    s.add_argument("--coupling", default=None, help="explicit or implicit (default: the preset's)")
+    s.add_argument("--dt", type=float, default=None, help="time step (default: the preset's)")
     s.add_argument("--no-progress", action="store_true")
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.set_defaults(func=_swim)
@@ -136,13 +201,24 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--dw", type=float, nargs="+", default=[1.0, 1.5, 2.0, 2.5, 3.0], help="wall distances in d0")
     w.add_argument("--periods", type=float, default=10.0)
     w.add_argument("--resolution", type=int, default=16)
-    w.add_argument("--coupling", default=None, help="explicit or implicit (default: the resolution's)")
-    w.add_argument("--dt", type=float, default=None, help="time step (default: the resolution's)")
+    w.add_argument("--stepping", default="reference", help="reference or fast: a (coupling, dt) preset per resolution")
+    w.add_argument("--coupling", default=None, help="explicit or implicit (default: the preset's)")
+    w.add_argument("--dt", type=float, default=None, help="time step (default: the preset's)")
     w.add_argument("--out", type=Path, default=Path("out/wall-study"))
     w.add_argument("--workers", type=int, default=None, help="local processes (default: one per core)")
     w.add_argument("--cluster", default=None, help="address of a Dask scheduler to run the cases on")
     w.add_argument("--no-progress", action="store_true")
     w.set_defaults(func=_wall_study)
+
+    c = sub.add_parser("collect", help="run a random-action CFD data campaign into an HDF5 dataset")
+    c.add_argument("campaign", type=Path, help="campaign YAML file (missions/campaigns/)")
+    c.add_argument("--out", type=Path, required=True, help="dataset file (.h5); finished episodes go to OUT.parts/")
+    where = c.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, default=None, help="local processes (default: one per core)")
+    where.add_argument("--cluster", default=None, help="address of a Dask scheduler to run the episodes on")
+    c.add_argument("--resume", action="store_true", help="continue (or grow) a campaign already on disk")
+    c.add_argument("--no-progress", action="store_true")
+    c.set_defaults(func=_collect)
 
     r = sub.add_parser("run", help="run a mission file: summary.json, trajectory.csv, recording.rrd, map.png")
     r.add_argument("mission", type=Path, help="the mission YAML file")
@@ -156,8 +232,38 @@ def _parser() -> argparse.ArgumentParser:
     v.add_argument("mission", type=Path)
     v.set_defaults(func=_validate)
 
-    c = sub.add_parser("schema", help="print the JSON schema of mission files")
-    c.set_defaults(func=_schema)
+    sc = sub.add_parser("schema", help="print the JSON schema of mission files")
+    sc.set_defaults(func=_schema)
+
+    t = sub.add_parser("train", help="train an offline discrete SAC policy on a campaign dataset")
+    t.add_argument("dataset", type=Path)
+    t.add_argument("--state", required=True, choices=["force15", "baseline12"])
+    t.add_argument("--sensor", default="pressure_skin", choices=["lagrangian", "pressure_skin"])
+    t.add_argument("--out", type=Path, required=True, help="policy file (.pt); curves and card go beside it")
+    t.add_argument("--relabels", type=int, default=10, help="targets drawn per episode")
+    t.add_argument("--no-mirror", action="store_true", help="leave out the left-right mirrored episodes")
+    t.add_argument("--steps", type=int, default=None, help="gradient steps (default 50000)")
+    t.add_argument("--seed", type=int, default=None)
+    t.add_argument("--threads", type=int, default=None, help="torch threads (default 1)")
+    t.add_argument("--cql", type=float, default=None, help="weight of the conservative (CQL) term (default 0)")
+    t.add_argument("--target-entropy-ratio", type=float, default=None,
+                   help="target entropy as a fraction of log 4 (default 0.3)")
+    t.add_argument("--no-progress", action="store_true")
+    t.set_defaults(func=_train)
+
+    e = sub.add_parser("evaluate", help="controllers on the single-obstacle task (paper figure 8), seeded layouts")
+    e.add_argument("policies", nargs="+", help="policy files (.pt), shipped names (force15, baseline12, ...) or heading")
+    e.add_argument("--layouts", type=int, default=10)
+    e.add_argument("--out", type=Path, required=True, help="runs go to OUT/runs/, summary and figures to OUT/")
+    e.add_argument("--periods", type=float, default=60.0, help="period limit of a run")
+    e.add_argument("--resolution", type=int, default=16)
+    e.add_argument("--first-seed", type=int, default=50_000, help="layout k has seed first_seed + k")
+    e.add_argument("--baseline", default="baseline12", help="controller name the paired differences are against")
+    where = e.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, default=None, help="local processes (default 1)")
+    where.add_argument("--cluster", default=None, help="address of a Dask scheduler")
+    e.add_argument("--no-progress", action="store_true")
+    e.set_defaults(func=_evaluate)
     return p
 
 

@@ -21,11 +21,7 @@ import csv
 import io
 import json
 import math
-import os
-import tempfile
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, replace
-from multiprocessing import get_context
 from pathlib import Path
 from typing import Callable, Iterable
 
@@ -34,6 +30,7 @@ import numpy as np
 from solvers import BlowUpError, RigidBoundary
 
 from ..errors import ConfigError
+from ..runs import run_jobs, versions, write_atomic
 from ..scales import D0, PERIOD
 from ..swimmer.actions import Action
 from ..swimmer.swimmer import FlowParameters, Swimmer
@@ -48,24 +45,27 @@ class Case:
     wall_distance: float | None  # in d0; None is the wall-free reference
     periods: float
     resolution: int
-    coupling: str | None = None  # None: the resolution's default (jellymission.swimmer.stepping)
+    coupling: str | None = None  # None: the stepping preset's (jellymission/swimmer/stepping.py)
     dt: float | None = None
+    stepping: str = "reference"
 
     @property
     def flow(self) -> FlowParameters:
-        return FlowParameters(reynolds=self.reynolds, resolution=self.resolution, dt=self.dt, coupling=self.coupling)
+        return FlowParameters(reynolds=self.reynolds, resolution=self.resolution, stepping=self.stepping, dt=self.dt,
+                              coupling=self.coupling)
 
     @property
     def key(self) -> str:
         dw = "free" if self.wall_distance is None else f"dw{self.wall_distance:g}"
+        stepping = "" if self.stepping == "reference" else f"_{self.stepping}"
         coupling = "" if self.coupling is None else f"_{self.coupling}"
         dt = "" if self.dt is None else f"_{self.dt:g}"
-        return f"re{self.reynolds:g}_{dw}_p{self.periods:g}_r{self.resolution}{coupling}{dt}"
+        return f"re{self.reynolds:g}_{dw}_p{self.periods:g}_r{self.resolution}{stepping}{coupling}{dt}"
 
 
 def validate(reynolds: Iterable[float], distances: Iterable[float], periods: float, resolution: int,
-             coupling: str | None = None, dt: float | None = None) -> None:
-    flow = FlowParameters(resolution=resolution, coupling=coupling, dt=dt)
+             coupling: str | None = None, dt: float | None = None, stepping: str = "reference") -> None:
+    flow = FlowParameters(resolution=resolution, stepping=stepping, coupling=coupling, dt=dt)
     half_width = 0.5 * D0
     margin = 2 * flow.grid().h  # the wall's and the bell's kernels must not overlap at rest
     for re in reynolds:
@@ -98,20 +98,14 @@ def run_case(case: Case) -> dict:
     return {"case": asdict(case), "trace": np.array(swimmer.trace).tolist()}
 
 
-def _write_atomic(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    with os.fdopen(fd, "w") as fh:
-        fh.write(text)
-    os.replace(tmp, path)
-
-
 def run_study(out: Path, reynolds=(10.0, 100.0, 1000.0), distances=(1.0, 1.5, 2.0, 2.5, 3.0), periods: float = 10.0,
               resolution: int = 16, coupling: str | None = None, dt: float | None = None, workers: int | None = None,
-              cluster: str | None = None, progress: Callable[[int, int], None] | None = None) -> dict:
-    validate(reynolds, distances, periods, resolution, coupling, dt)
+              cluster: str | None = None, progress: Callable[[int, int], None] | None = None,
+              stepping: str = "reference") -> dict:
+    validate(reynolds, distances, periods, resolution, coupling, dt, stepping)
     out = Path(out)
     (out / "cases").mkdir(parents=True, exist_ok=True)
-    cases = [Case(float(re), dw, float(periods), resolution, coupling, dt)
+    cases = [Case(float(re), dw, float(periods), resolution, coupling, dt, stepping)
              for re in reynolds for dw in (None, *map(float, distances))]
     todo = [c for c in cases if not (out / "cases" / f"{c.key}.json").exists()]
     done = len(cases) - len(todo)
@@ -121,30 +115,12 @@ def run_study(out: Path, reynolds=(10.0, 100.0, 1000.0), distances=(1.0, 1.5, 2.
     def store(result: dict) -> None:
         nonlocal done
         key = Case(**result["case"]).key
-        _write_atomic(out / "cases" / f"{key}.json", json.dumps(result))
+        write_atomic(out / "cases" / f"{key}.json", json.dumps(result))
         done += 1
         if progress:
             progress(done, len(cases))
 
-    if todo and cluster:
-        from dask.distributed import Client
-        from dask.distributed import as_completed as dask_completed
-
-        with Client(cluster) as client:
-            for future in dask_completed(client.map(run_case, todo, pure=False)):
-                store(future.result())
-    elif todo:
-        workers = workers or min(len(todo), os.cpu_count() or 1)
-        # spawn, not fork: FFTW and Numba threads of the parent must not be copied mid-state
-        with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
-            futures = [pool.submit(run_case, c) for c in todo]
-            try:
-                for future in as_completed(futures):
-                    store(future.result())
-            except BaseException:  # a case blew up (or Ctrl-C): finished cases stay, the rest do not start
-                for future in futures:
-                    future.cancel()
-                raise
+    run_jobs(run_case, todo, store, workers, cluster)
 
     results = {Case(**r["case"]).key: r for r in
                (json.loads((out / "cases" / f"{c.key}.json").read_text()) for c in cases)}
@@ -215,21 +191,18 @@ def figures(out: Path, cases: list[Case], results: dict[str, dict]) -> dict:
         _write_csv(out / f"{name}.csv", rows)
     _plot(out, fig2b, fig6, fig7, reynolds, distances)
     summary = {"provenance": provenance(cases[0].flow), "cases": [asdict(c) for c in cases], "fig2b": fig2b, "fig7": fig7}
-    _write_atomic(out / "summary.json", json.dumps(summary, indent=1))
+    write_atomic(out / "summary.json", json.dumps(summary, indent=1))
     return summary
 
 
 def provenance(flow: FlowParameters) -> dict:
     """The resolved model and the package versions, so a figure can be traced to what made it."""
-    from importlib.metadata import version
-
     from ..swimmer.bell import BellParameters
 
-    packages = ("jellymission", "numpy", "scipy", "numba", "pyfftw", "matplotlib")
     resolved = {k: v for k, v in asdict(flow).items() if k != "reynolds"}  # Re is per case, in the case list
     return {"bell": asdict(BellParameters()), "flow": resolved, "coupling": flow.coupling_scheme, "dt": flow.step,
             "trace_every_periods": TRACE_EVERY,
-            "versions": {p: version(p) for p in packages}}
+            "versions": versions()}
 
 
 def _write_csv(path: Path, rows: list[dict]) -> None:
@@ -237,7 +210,7 @@ def _write_csv(path: Path, rows: list[dict]) -> None:
     w = csv.DictWriter(text, fieldnames=list(rows[0]))
     w.writeheader()
     w.writerows(rows)
-    _write_atomic(path, text.getvalue())
+    write_atomic(path, text.getvalue())
 
 
 def _plot(out: Path, fig2b, fig6, fig7, reynolds, distances) -> None:
