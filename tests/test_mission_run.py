@@ -187,3 +187,26 @@ def test_a_controller_with_hidden_state_resumes_exactly(tmp_path):
     resumed = MissionRun(mission.scene, SamplingController(), tmp_path / "cut", resolved, False).execute(resume=True)
     assert resumed["chosen_actions"] == whole["chosen_actions"]
     assert (tmp_path / "cut" / "trajectory.csv").read_text() == (tmp_path / "whole" / "trajectory.csv").read_text()
+
+
+def test_a_learned_policy_file_drives_a_mission_and_its_sensor_must_match(tmp_path, capsys):
+    """`policy: some.pt` goes through jellymission.learning's load_controller (an untrained network here:
+    this checks the wiring, not the policy)."""
+    torch = pytest.importorskip("torch")
+    from jellymission.learning import sac
+    from jellymission.learning.policies import save_policy
+
+    torch.manual_seed(0)
+    network = sac.mlp(15, sac.N_ACTIONS, 16)
+    trained = sac.Trained(network, sac.Normaliser(np.zeros(15), np.ones(15)), [], 0.0, sac.SACConfig(hidden=16))
+    save_policy(tmp_path / "policy.pt", trained, "force15", "pressure_skin")
+    mission = tiny(limits={"periods": 1}, output={"record": False, "map": False}, policy="policy.pt")
+    path = write(tmp_path / "m.yaml", mission)
+    assert main(["run", str(path), "--out", str(tmp_path / "out"), "--no-progress"]) == 0
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["policy"]["name"] == "policy" and summary["decisions"] == 4
+    capsys.readouterr()
+    other = write(tmp_path / "l.yaml", {**mission, "swimmer": {**mission["swimmer"], "sensor": "lagrangian"}})
+    assert main(["validate", str(other)]) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert line.startswith("policy:") and "lagrangian" in line

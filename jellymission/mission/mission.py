@@ -64,7 +64,7 @@ class Mission:
     @cached_property
     def controller(self):
         try:
-            return policies.resolve(self.spec.policy, self.base_dir)
+            return policies.resolve(self.spec.policy, self.base_dir, self.spec.swimmer.sensor)
         except ConfigError as e:
             raise MissionError([str(e)]) from None
 

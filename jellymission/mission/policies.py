@@ -22,8 +22,9 @@ def _learned_loader():
     return load_controller
 
 
-def resolve(spec: str, base_dir: Path) -> Controller:
-    """The controller `spec` names; a ConfigError 'policy: ...' when it names none."""
+def resolve(spec: str, base_dir: Path, sensor: str | None = None) -> Controller:
+    """The controller `spec` names; a ConfigError 'policy: ...' when it names none, or when a learned
+    policy was trained on another sensor than the swimmer's."""
     if spec == "heading":
         return HeadingController()
     load_controller = _learned_loader()
@@ -32,7 +33,7 @@ def resolve(spec: str, base_dir: Path) -> Controller:
         raise ConfigError(f"policy: {what}; this installation has only {', '.join(BUILT_IN)} "
                           "(learned policies come with jellymission.learning)")
     try:
-        controller = load_controller(spec, base_dir)
+        controller = load_controller(spec, base_dir, sensor)
     except (ConfigError, ValueError, OSError, KeyError) as e:
         message = " ".join(str(e).split()).removeprefix("policy: ")
         raise ConfigError(f"policy: {message}") from None
