@@ -94,7 +94,7 @@ def map_png(path: Path, world, track: np.ndarray, seen_points: np.ndarray, start
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6, 6))
+    fig, ax = plt.subplots(figsize=(7.4, 6))
     for line in world.boundary_lines:
         xy = np.asarray(line.coords)
         ax.plot(xy[:, 0], xy[:, 1], color="0.6", lw=1.2, zorder=1)
@@ -111,7 +111,7 @@ def map_png(path: Path, world, track: np.ndarray, seen_points: np.ndarray, start
     ax.set_xlabel("x")
     ax.set_ylabel("y")
     ax.set_title(title + ("\n(kinematic preview: no fluid)" if preview else ""), fontsize=9)
-    ax.legend(loc="best", fontsize=7)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, borderaxespad=0)
     fig.tight_layout()
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=120)
