@@ -43,7 +43,8 @@ def blueprint(domain):
                               visual_bounds=rrb.VisualBounds2D(x_range=[xmin, xmax], y_range=[-ymax, -ymin])),
             rrb.Vertical(
                 rrb.TimeSeriesView(name="action, reward, distance, forces", origin="/series"),
-                rrb.TextLogView(name="events", origin="/log"),
+                rrb.Tabs(rrb.TextLogView(name="events", origin="/log"),
+                         rrb.TextDocumentView(name="summary", origin="/summary")),
                 row_shares=[3, 1],
             ),
             column_shares=[3, 2],
