@@ -7,7 +7,7 @@ numpy's default_rng(seed) with seed >= 10000, so that no tuning layout is an eva
 the period cap. Prints one JSON line per (threshold, n, seed) and a table of the mean time to the
 target (capped runs count at the cap).
 
-    python tools/tune_heading.py --thresholds 5 10 20 --lookaheads 16 32 48 --seeds 10000 10001 10002
+    python tools/tune_heading.py --thresholds 5 10 20 --lookaheads 8 16 32 --seeds 10000 10001 10002 10003
 """
 
 from __future__ import annotations
@@ -60,8 +60,8 @@ def run(threshold: float, lookahead: float, seed: int, cap: float) -> dict:
 def main() -> None:
     p = argparse.ArgumentParser()
     p.add_argument("--thresholds", type=float, nargs="+", default=[5.0, 10.0, 20.0])
-    p.add_argument("--lookaheads", type=float, nargs="+", default=[16.0, 32.0, 48.0])
-    p.add_argument("--seeds", type=int, nargs="+", default=[10000, 10001, 10002])
+    p.add_argument("--lookaheads", type=float, nargs="+", default=[8.0, 16.0, 32.0])
+    p.add_argument("--seeds", type=int, nargs="+", default=[10000, 10001, 10002, 10003])
     p.add_argument("--cap", type=float, default=40.0, help="periods before a run counts as failed")
     args = p.parse_args()
     table = {}
