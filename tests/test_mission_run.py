@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -95,11 +96,9 @@ def test_killed_run_resumes_to_the_unbroken_result(tmp_path):
     assert cli("run", path, "--out", unbroken, "--no-progress").returncode == 0
 
     broken = tmp_path / "broken"
-    env_python = [sys.executable, "-m", "jellymission.cli", "run", str(path), "--out", str(broken), "--no-progress"]
-    import os
-
+    command = [sys.executable, "-m", "jellymission.cli", "run", str(path), "--out", str(broken), "--no-progress"]
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    process = subprocess.Popen(env_python, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    process = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     manifest = broken / ".checkpoint" / "manifest.json"
     deadline = time.monotonic() + 240
     while time.monotonic() < deadline and process.poll() is None:
