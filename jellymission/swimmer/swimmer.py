@@ -8,13 +8,17 @@ need is a pure function of these records (state.py), so targets can be relabelle
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import io
+import json
+from dataclasses import asdict, dataclass
+from pathlib import Path
 
 import numpy as np
 
 from solvers import Fluid, Grid, RigidBoundary, Simulation, SolverInputError
 
 from ..errors import ConfigError
+from ..runs import write_atomic
 from ..scales import D0, PERIOD, QUARTER
 from . import sensors as force_sensors
 from .actions import FORCES, Action, regulate
@@ -171,20 +175,17 @@ class Swimmer:
         return record
 
     # --- checkpoint --------------------------------------------------------------------------
-    def save(self, path) -> "Path":
+    def save(self, path) -> Path:
         """Checkpoint: the simulation at `path` (Simulation.save) and the swimmer's own state (flow,
         bell, regulation, sampling, previous action, records, trace) at `path` + '.swimmer.npz'.
         Each file is written atomically; Swimmer.load continues from the pair bit for bit."""
-        import json
-        import os
-        import tempfile
-        from dataclasses import asdict
-        from pathlib import Path
-
         path = Path(path)
         self.sim.save(path)
+        # the resolved step, not only the preset's name: a preset retuned later must not change
+        # the step of a run resumed from this checkpoint
+        flow = {**asdict(self.flow), "dt": self.flow.step, "coupling": self.flow.coupling_scheme}
         own = {
-            "flow": np.array(json.dumps(asdict(self.flow))),
+            "flow": np.array(json.dumps(flow)),
             "bell": np.array(json.dumps(asdict(self.bell.params))),
             "regulation": np.array(self.regulation),
             "skin_every_steps": np.array(self.skin_every),
@@ -193,22 +194,14 @@ class Swimmer:
             "records": np.array([r.as_row() for r in self.records]).reshape(-1, len(ROW_FIELDS)),
             "trace": np.array(self.trace, dtype=float).reshape(len(self.trace), -1 if self.trace else 0),
         }
-        sidecar = Path(f"{path}.swimmer.npz")
-        fd, tmp = tempfile.mkstemp(dir=sidecar.parent, prefix=sidecar.name, suffix=".tmp")
-        try:
-            with os.fdopen(fd, "wb") as fh:
-                np.savez(fh, **own)
-            os.replace(tmp, sidecar)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        buffer = io.BytesIO()
+        np.savez(buffer, **own)
+        write_atomic(Path(f"{path}.swimmer.npz"), buffer.getvalue())
         return path
 
     @classmethod
     def load(cls, path) -> "Swimmer":
         """A swimmer continued from Swimmer.save(path): the same bits as if it had never stopped."""
-        import json
-
         sim = Simulation.load(path)
         try:
             own = dict(np.load(f"{path}.swimmer.npz", allow_pickle=False))
