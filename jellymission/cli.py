@@ -254,7 +254,8 @@ def _parser() -> argparse.ArgumentParser:
     e = sub.add_parser("evaluate", help="controllers on the single-obstacle task (paper figure 8), seeded layouts")
     e.add_argument("policies", nargs="+", help="policy files (.pt), shipped names (force15, baseline12, ...) or heading")
     e.add_argument("--layouts", type=int, default=10)
-    e.add_argument("--out", type=Path, required=True, help="runs go to OUT/runs/, summary and figures to OUT/")
+    e.add_argument("--out", type=Path, default=Path("out/evaluation"),
+                   help="runs go to OUT/runs/, summary and figures to OUT/ (default out/evaluation)")
     e.add_argument("--periods", type=float, default=60.0, help="period limit of a run")
     e.add_argument("--resolution", type=int, default=16)
     e.add_argument("--first-seed", type=int, default=1000, help="layout k has seed first_seed + k")
