@@ -186,8 +186,28 @@ def summarise(out: str | Path, baseline: str = "baseline12") -> dict:
                "stepping": {k: runs[0][k] for k in ("stepping", "coupling", "dt", "grid")},
                "periods_limit": runs[0]["periods_limit"]}
     write_atomic(out / "summary.json", json.dumps(summary, indent=1))
+    write_atomic(out / "summary.md", markdown(summary, baseline))
     _figures(out, by_name, table)
     return summary
+
+
+def markdown(summary: dict, baseline: str = "baseline12") -> str:
+    """The summary as a Markdown table (what the README quotes)."""
+    def ci(v):
+        return "-" if not v else f"{v[0]:.1f}-{v[1]:.1f}"
+
+    lines = [f"| controller | reached | median t/T (95% CI) | closest approach / d0 (median, min) | "
+             f"t - t({baseline}) / T, paired (95% CI, layouts) | quarter-0 choices A0/A1/A2/A3 |",
+             "|---|---|---|---|---|---|"]
+    for name, e in summary["controllers"].items():
+        median = "-" if e["time_median_T"] is None else f"{e['time_median_T']:.2f} ({ci(e['time_ci95_T'])})"
+        paired = e.get("paired_vs_" + baseline)
+        diff = "-" if not paired or paired["mean_diff_T"] is None else \
+            f"{paired['mean_diff_T']:+.2f} ({ci(paired['ci95_T'])}, {paired['layouts']})"
+        lines.append(f"| {name} | {e['successes']}/{e['runs']} | {median} | {e['closest_median_d0']:.2f}, "
+                     f"{e['closest_min_d0']:.2f} | {diff} | {'/'.join(map(str, e['quarter0_choices']))} |")
+    return "\n".join(lines) + "\n"
+
 
 
 def _figures(out: Path, by_name: dict, table: dict) -> None:
