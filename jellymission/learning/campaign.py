@@ -44,9 +44,11 @@ class Solver(_Strict):
     resolution: Literal[8, 16, 32, 64] = 16
     reynolds: float = Field(100.0, gt=0)
     stepping: Literal["reference", "fast"] = "fast"
+    dt: float | None = Field(None, gt=0, description="time step overriding the preset's (time units); none: the preset's")
 
     def flow(self) -> FlowParameters:
-        return FlowParameters(reynolds=self.reynolds, resolution=self.resolution, box=self.box, stepping=self.stepping)
+        return FlowParameters(reynolds=self.reynolds, resolution=self.resolution, box=self.box, stepping=self.stepping,
+                              dt=self.dt)
 
 
 def _range(lo_min: float = 0.0):
