@@ -1,8 +1,8 @@
 # quickstart: the real swimmer (immersed-boundary fluid, d0/16, fast stepping) navigates past one
 # obstacle to a target it cannot see at the start. The planner maps the obstacle as it comes into
 # view (R = 4 d0) and the heading rule steers along the A* path.
-# Takes about 1 to 2 minutes on 2 cores (the first run also compiles the solver's kernels, about
-# half a minute more). Outputs in out/quickstart/: summary.json, trajectory.csv, recording.rrd
+# Takes about half a minute on 2 cores (32 s measured; 80 s while other jobs loaded the machine,
+# 91 s then with a first run's kernel compilation and FFTW planning). Outputs in out/quickstart/: summary.json, trajectory.csv, recording.rrd
 # (open it with `rerun out/quickstart/recording.rrd`), map.png.
 name: quickstart
 kind: navigate
