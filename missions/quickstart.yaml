@@ -1,8 +1,8 @@
 # quickstart: the real swimmer (immersed-boundary fluid, d0/16, fast stepping) navigates past one
 # obstacle to a target it cannot see at the start. The planner maps the obstacle as it comes into
 # view (R = 4 d0) and the heading rule steers along the A* path.
-# Takes about 1 to 2 minutes on 2 cores (the first run also compiles the solver's kernels, about
-# half a minute more). Outputs in out/quickstart/: summary.json, trajectory.csv, recording.rrd
+# Takes about a minute on 2 cores at the fast step (51 s beside one other job; 102 s in a loaded CI
+# run, kernel compilation and FFTW planning included). Outputs in out/quickstart/: summary.json, trajectory.csv, recording.rrd
 # (open it with `rerun out/quickstart/recording.rrd`), map.png.
 name: quickstart
 kind: navigate
