@@ -16,5 +16,5 @@ world:
 # the left branch at the fork and came home at 83% coverage)
 planner: {patience: 240}
 policy: heading
-limits: {periods: 600}
+limits: {periods: 800}
 output: {record: true, vorticity_every: 8, checkpoint_every: 5}

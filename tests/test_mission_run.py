@@ -209,3 +209,23 @@ def test_a_learned_policy_file_drives_a_mission_and_its_sensor_must_match(tmp_pa
     assert main(["validate", str(other)]) == 2
     (line,) = capsys.readouterr().err.strip().splitlines()
     assert line.startswith("policy:") and "lagrangian" in line
+
+
+def test_a_run_resumed_with_a_later_period_limit_equals_an_unbroken_one(tmp_path):
+    """Only the period limit may change on --resume: it says when to stop, nothing else."""
+    from jellymission.mission.run import MissionRun
+
+    def mission(periods):
+        m = Mission.from_dict(tiny(limits={"periods": periods}, output={"checkpoint_every": 0.5, "record": False,
+                                                                        "map": False}), tmp_path)
+        return m, m.resolved()
+
+    long_mission, long_text = mission(3)
+    short_mission, short_text = mission(2)
+    whole = MissionRun(long_mission.scene, SamplingController(), tmp_path / "whole", long_text, False).execute()
+    with pytest.raises(KeyboardInterrupt):
+        MissionRun(short_mission.scene, SamplingController(stop_after=5), tmp_path / "cut", short_text, False).execute()
+    resumed = MissionRun(long_mission.scene, SamplingController(), tmp_path / "cut", long_text, False).execute(
+        resume=True)
+    assert resumed["t_over_T"] == whole["t_over_T"] == 3.0
+    assert (tmp_path / "cut" / "trajectory.csv").read_text() == (tmp_path / "whole" / "trajectory.csv").read_text()

@@ -36,7 +36,15 @@ class RunError(ConfigError):
 
 
 def mission_hash(resolved: str) -> str:
-    return hashlib.sha256(resolved.encode("utf-8")).hexdigest()
+    """What a checkpoint must match to be resumed: the resolved mission less its period limit, which
+    only says when to stop, so that a run may be resumed with a later limit."""
+    import json
+
+    import yaml
+
+    data = yaml.safe_load(resolved)
+    data.get("limits", {}).pop("periods", None)
+    return hashlib.sha256(json.dumps(data, sort_keys=True).encode("utf-8")).hexdigest()
 
 
 class MissionRun:
@@ -114,7 +122,10 @@ class MissionRun:
             raise RunError(f"--resume: {self.out} holds no checkpoint to resume")
         if manifest.get("mission_sha256") != self.hash:
             raise RunError(f"--resume: the mission (or --seed) differs from the one checkpointed in {self.out}; "
-                           "resume with the same mission, or use another --out")
+                           "resume with the same mission (only limits.periods may grow), or use another --out")
+        if float(manifest.get("t_over_T", 0.0)) > self.spec.limits.periods:
+            raise RunError(f"--resume: limits.periods = {self.spec.limits.periods:g} lies before the checkpoint "
+                           f"at {manifest['t_over_T']:g} T")
         g = int(manifest["generation"])
         self._fresh()
         try:
