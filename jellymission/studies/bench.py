@@ -131,6 +131,9 @@ def bench(n: int, threads: int = 1, steps: int = 60, warmup: int = 10, extra_mar
     }
 
 
+DECISION_BOXES = (1.6, 3.2)
+
+
 def decision_scene(box: float, stepping: str) -> Swimmer:
     """The bell as a mission decides: sensors on, rigid markers present, at d0/16.
 
@@ -153,8 +156,6 @@ def decision_scene(box: float, stepping: str) -> Swimmer:
         rigids = [RigidBoundary("cave", world.boundary_points(h / 2))]
     return Swimmer(centre, np.pi / 2, flow, rigids=rigids)
 
-
-DECISION_BOXES = (1.6, 3.2)
 
 
 def bench_decision(box: float = 1.6, stepping: str = "fast", decisions: int = 6, warmup: int = 2) -> dict:
