@@ -4,7 +4,7 @@
 # d0/16, fast stepping, the 32 d0 box (512^2). With the heading rule the bell loops along the
 # corridors and needs some 800 periods (the whole boundary seen at 503 T in a run at implicit 1e-2).
 # At the fast step (implicit 5e-3) a period costs about 5 s (`jellymission bench --decision --box 3.2`:
-# 1.31 s a decision), so about 70 minutes with a core to itself (README, "The shipped missions").
+# 1.31 s a decision), so about 70 minutes on 2 cores with one core to itself (README, "The shipped missions").
 # Its kinematic twin (cave_exploration_kinematic.yaml) previews the same plan in seconds.
 name: cave_exploration
 kind: explore
