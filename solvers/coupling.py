@@ -15,9 +15,11 @@ gradient of a length or an angle: positive semi-definite, no net force or torque
 mobility. The true mobility dt/rho J P A^-1 S is bounded above by dt/rho J S, the spread
 kernels' Gram matrix, because the projection and the viscous solve only take energy out.
 With that bound every mode's update factor lies in [0, 1): stiff modes are over-damped a
-little, soft ones are as explicit. The solve is dense, O(n^3) in a body's n markers: about
-1 ms for the bell's 159 on d0/32, 5 ms for 317; bodies of thousands of markers need another
-solver. The whole elastic force must go through this prediction:
+little, soft ones are as explicit. The kernels reach 4 cells, so for markers numbered along a
+curve (the bell) the system is banded: 25 sub- and super-diagonals out of 162 unknowns on
+d0/16. LAPACK's banded solve (gbsv: partial pivoting, as the dense one) then costs about 0.1 ms
+instead of 0.5 ms; a body whose numbering gives no narrow band falls back to the dense O(n^3) solve. The
+whole elastic force must go through this prediction:
 correcting an explicitly spread F(X^n) by the same formula leaves (true - estimated mobility)
 times the full stiffness in the step, which grew 1.5-fold per step on the d0/32 bell.
 """
@@ -26,6 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit
+from scipy.linalg import lapack
 from threadpoolctl import ThreadpoolController
 
 from .delta import _phi
@@ -35,38 +38,64 @@ from .delta import _phi
 _BLAS = ThreadpoolController()
 
 
-@njit(cache=True)
-def _overlap(s_a, s_b):
-    """sum over lattice nodes g of phi(s_a - g) phi(s_b - g), s in cells of the same lattice."""
+@njit(cache=True, inline="always")
+def _stencil(s_a, w):
+    """Lattice base of coordinate s_a (in cells) and its four weights phi(s_a - g) into w."""
     base = int(np.floor(s_a)) - 1
+    for m in range(4):
+        w[m] = _phi(s_a - (base + m))
+    return base
+
+
+@njit(cache=True, inline="always")
+def _overlap(base, w_a, s_b):
+    """sum over lattice nodes g of phi(s_a - g) phi(s_b - g), given s_a's stencil (base, w_a)."""
     acc = 0.0
     for m in range(4):
-        g = base + m
-        acc += _phi(s_a - g) * _phi(s_b - g)
+        acc += w_a[m] * _phi(s_b - (base + m))
     return acc
 
 
 @njit(cache=True)
-def gram(points, h, length, out_u, out_v):
-    """(J S)_ij per velocity component on the MAC grid, in 1/h^2 units of force -> velocity."""
+def gram(points, h, length, out_u, out_v, rows):
+    """(J S)_ij per velocity component on the MAC grid, in 1/h^2 units of force -> velocity; rows[j] is
+    the range [first, last + 1) of the rows i where column j can be nonzero."""
     n = points.shape[0]
     inv_h = 1.0 / h
     cells = length * inv_h
+    half = 0.5 * cells
     out_u[:] = 0.0
     out_v[:] = 0.0
+    for j in range(n):
+        rows[j, 0] = n
+        rows[j, 1] = 0
+    wx = np.empty(4)  # marker i's weights: x and y on their own lattice, and half a cell off
+    wxh = np.empty(4)
+    wy = np.empty(4)
+    wyh = np.empty(4)
     for i in range(n):
         xi = points[i, 0] * inv_h
         yi = points[i, 1] * inv_h
+        bx = _stencil(xi, wx)
+        bxh = _stencil(xi - 0.5, wxh)
+        by = _stencil(yi, wy)
+        byh = _stencil(yi - 0.5, wyh)
         for j in range(n):
             dx = points[j, 0] * inv_h - xi
             dy = points[j, 1] * inv_h - yi
-            dx -= cells * np.floor(dx / cells + 0.5)  # nearest periodic image
-            dy -= cells * np.floor(dy / cells + 0.5)
+            # the nearest periodic image; inside half a box the shift is exactly zero, and the
+            # division it costs was the largest part of this loop
+            if abs(dx) >= half:
+                dx -= cells * np.floor(dx / cells + 0.5)
+            if abs(dy) >= half:
+                dy -= cells * np.floor(dy / cells + 0.5)
             if abs(dx) >= 4.0 or abs(dy) >= 4.0:
                 continue
+            rows[j, 0] = min(rows[j, 0], i)
+            rows[j, 1] = max(rows[j, 1], i + 1)
             # u lives at (i, j + 1/2), v at (i + 1/2, j)
-            out_u[i, j] = _overlap(xi, xi + dx) * _overlap(yi - 0.5, yi - 0.5 + dy) * inv_h * inv_h
-            out_v[i, j] = _overlap(xi - 0.5, xi - 0.5 + dx) * _overlap(yi, yi + dy) * inv_h * inv_h
+            out_u[i, j] = _overlap(bx, wx, xi + dx) * _overlap(byh, wyh, yi - 0.5 + dy) * inv_h * inv_h
+            out_v[i, j] = _overlap(bxh, wxh, xi - 0.5 + dx) * _overlap(by, wy, yi + dy) * inv_h * inv_h
 
 
 @njit(cache=True)
@@ -101,22 +130,35 @@ def _terms(x, springs, k_spring, hinges, k_hinge, idx, grad, stiff):
 
 
 @njit(cache=True)
-def _system(m_u, m_v, idx, grad, stiff, dt, out):
-    """out = I + dt M H, with H = sum_t k_t g_t g_t^T; rows and columns are (marker, component)."""
+def _system(m_u, m_v, rows, idx, grad, stiff, dt, out):
+    """out = I + dt M H, with H = sum_t k_t g_t g_t^T; rows and columns are (marker, component).
+    Returns the numbers of sub- and super-diagonals that hold nonzeros. Only the rows where M's
+    columns are nonzero are visited: the skipped terms are exact zeros."""
     n = m_u.shape[0]
     out[:] = 0.0
     for r in range(2 * n):
         out[r, r] = 1.0
-    mg = np.empty(2 * n)
+    lower = 0
+    upper = 0
+    mg = np.zeros(2 * n)
     for t in range(stiff.shape[0]):
-        mg[:] = 0.0
+        first = n
+        last = 0
+        for p in range(3):
+            k = idx[t, p]
+            if k >= 0:
+                first = min(first, rows[k, 0])
+                last = max(last, rows[k, 1])
+        for i in range(first, last):
+            mg[2 * i] = 0.0
+            mg[2 * i + 1] = 0.0
         for p in range(3):
             k = idx[t, p]
             if k < 0:
                 continue
             gx = grad[t, p, 0]
             gy = grad[t, p, 1]
-            for i in range(n):
+            for i in range(rows[k, 0], rows[k, 1]):
                 mg[2 * i] += m_u[i, k] * gx
                 mg[2 * i + 1] += m_v[i, k] * gy
         scale = dt * stiff[t]
@@ -126,10 +168,24 @@ def _system(m_u, m_v, idx, grad, stiff, dt, out):
                 continue
             gx = grad[t, p, 0] * scale
             gy = grad[t, p, 1] * scale
-            for r in range(2 * n):
+            for r in range(2 * first, 2 * last):
                 if mg[r] != 0.0:
                     out[r, 2 * k] += mg[r] * gx
                     out[r, 2 * k + 1] += mg[r] * gy
+                    lower = max(lower, r - 2 * k)
+                    upper = max(upper, 2 * k + 1 - r)
+    return lower, upper
+
+
+@njit(cache=True)
+def _banded(a, lower, upper, out):
+    """LAPACK gbsv's band storage of the square matrix a: out[lower + upper + i - j, j] = a[i, j], the
+    first `lower` rows left for the fill-in of pivoting."""
+    m = a.shape[0]
+    out[:] = 0.0
+    for j in range(m):
+        for i in range(max(0, j - upper), min(m, j + lower + 1)):
+            out[lower + upper + i - j, j] = a[i, j]
 
 
 @njit(cache=True)
@@ -162,14 +218,24 @@ def implicit_elastic_force(body, elastic: np.ndarray, velocity: np.ndarray, h: f
     _terms(body.points, body.springs, body.spring_stiffness, body.hinges, body.hinge_stiffness, idx, grad, stiff)
     m_u = np.empty((n, n))
     m_v = np.empty((n, n))
-    gram(body.points, h, length, m_u, m_v)
+    rows = np.empty((n, 2), np.int64)
+    gram(body.points, h, length, m_u, m_v, rows)
     m_u *= dt / rho
     m_v *= dt / rho
     system = np.empty((2 * n, 2 * n))
-    _system(m_u, m_v, idx, grad, stiff, dt, system)
+    lower, upper = _system(m_u, m_v, rows, idx, grad, stiff, dt, system)
     with _BLAS.limit(limits=1, user_api="blas"):
         drift = velocity + np.c_[m_u @ elastic[:, 0], m_v @ elastic[:, 1]]
-        dx = np.linalg.solve(system, dt * drift.ravel()).reshape(n, 2)
+        rhs = dt * drift.ravel()
+        if 3 * (lower + upper + 1) < 2 * n:  # a narrow band: O(n b^2) instead of O(n^3)
+            band = np.empty((2 * lower + upper + 1, 2 * n))  # gbsv's pivoting fills `lower` more rows
+            _banded(system, lower, upper, band)
+            _, _, dx, info = lapack.dgbsv(lower, upper, band, rhs, overwrite_ab=True, overwrite_b=True)
+            if info != 0:
+                raise np.linalg.LinAlgError(f"implicit coupling: singular system (dgbsv info {info})")
+        else:
+            dx = np.linalg.solve(system, rhs)
+        dx = dx.reshape(n, 2)
     out = np.empty((n, 2))
     _minus_h(idx, grad, stiff, dx, out)
     return out + elastic
