@@ -113,6 +113,8 @@ def test_train_and_evaluate_commands(tmp_path, capsys):
     card = json.loads(out.with_suffix(".json").read_text())
     assert card["state"] == "baseline12" and card["gradient_steps"] == 30 and card["relabels"] == 10
     assert card["data_stepping"]["stepping"] == "fast"
+    shares = card["choice_state_actions"]  # A0..A3 counts on the states whose action matters
+    assert len(shares["greedy"]) == 4 and sum(shares["greedy"]) == sum(shares["data"]) > 0
     for suffix in (".curves.csv", ".curves.png"):
         assert (tmp_path / f"pol{suffix}").stat().st_size > 0
     capsys.readouterr()

@@ -6,13 +6,28 @@ import json
 from dataclasses import asdict, replace
 from pathlib import Path
 
+import numpy as np
+import torch
+
 from ..errors import ConfigError
 from ..runs import write_atomic
 from ..swimmer.sensors import check_name
 from ..swimmer.state import STATE_KINDS
 from . import augment, dataset
 from .policies import save_policy
-from .sac import SACConfig, train, write_curves
+from .sac import N_ACTIONS, SACConfig, Trained, train, write_curves
+
+
+def greedy_choices(trained: Trained, transitions: augment.Transitions) -> dict:
+    """How often the trained policy's greedy action is each action on the data's choice states (those
+    whose action matters), beside the data's own counts: a policy that collapses onto one action (a
+    known failure of offline learning) shows here before any fluid is spent evaluating it."""
+    choice = ~transitions.free
+    s = torch.as_tensor(trained.normaliser(transitions.s[choice]), dtype=torch.float32)
+    with torch.no_grad():
+        greedy = trained.policy(s).argmax(1).numpy()
+    return {"greedy": np.bincount(greedy, minlength=N_ACTIONS).tolist(),
+            "data": np.bincount(transitions.a[choice], minlength=N_ACTIONS).tolist()}
 
 
 def train_policy(data_path: str | Path, state: str, sensor: str, out: str | Path, relabels: int = 10,
@@ -40,6 +55,7 @@ def train_policy(data_path: str | Path, state: str, sensor: str, out: str | Path
         "train_seconds": round(trained.seconds, 1), "config": asdict(config),
         "data_stepping": {k: a.get(k) for k in ("stepping", "coupling", "dt", "grid", "resolution", "box")},
         "final": trained.curves[-1],
+        "choice_state_actions": greedy_choices(trained, transitions),
     }
     out.parent.mkdir(parents=True, exist_ok=True)
     save_policy(out, trained, state, sensor, {"card": json.dumps(card)})
