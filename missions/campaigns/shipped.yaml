@@ -11,11 +11,9 @@
 # boundary (contact) or within 1 d0 of the periodic box's edge.
 name: shipped
 seed: 20240901
-episodes: 68            # stopped at 68 to free the CPU for training; `--resume` with more grows it
+episodes: 80            # `--resume` with a larger number grows it
 decisions: 48            # 12 periods at most
-# dt: 0.01 is the step `fast` had on d0/16 when this campaign ran (the dataset's attributes record
-# implicit coupling at 0.01); `fast` is now 5e-3, so a new campaign at the validated step leaves it out.
-solver: {box: 1.6, resolution: 16, reynolds: 100, stepping: fast, dt: 0.01}
+solver: {box: 1.6, resolution: 16, reynolds: 100, stepping: fast}   # fast on d0/16: implicit, dt = 5e-3
 mix: {open: 1, wall: 1, cylinder: 1}   # episode i's kind cycles open, wall, cylinder
 start: {margin_d0: 4.0}               # starts at least 4 d0 from the box edge
 wall: {distance_d0: [0.75, 3.0], length_d0: 14}   # distance from the start centre; any angle
