@@ -248,6 +248,8 @@ def _parser() -> argparse.ArgumentParser:
     t.add_argument("--cql", type=float, default=None, help="weight of the conservative (CQL) term (default 0)")
     t.add_argument("--target-entropy-ratio", type=float, default=None,
                    help="target entropy as a fraction of log 4 (default 0.3)")
+    t.add_argument("--dueling", action="store_true", default=None,
+                   help="critics as V(s) + A(s, a) - mean A: resolves small action gaps")
     t.add_argument("--no-progress", action="store_true")
     t.set_defaults(func=_train)
 

@@ -62,14 +62,24 @@ def _bandit(n=512, seed=0):
 
 # CQL pulls Q towards the logged action frequencies (4 +- 2 samples per action and context here), so its
 # weight must stay below the reward gap for the best action to win: 0.2, not 1
-@pytest.mark.parametrize("cql", [0.0, 0.2])
-def test_learns_the_best_action_of_a_contextual_bandit(cql):
+@pytest.mark.parametrize("cql,dueling", [(0.0, False), (0.2, False), (0.0, True)])
+def test_learns_the_best_action_of_a_contextual_bandit(cql, dueling):
     data, best = _bandit()
-    trained = sac.train(data, sac.SACConfig(steps=600, batch=128, lr=3e-3, cql=cql, log_every=100))
+    trained = sac.train(data, sac.SACConfig(steps=600, batch=128, lr=3e-3, cql=cql, dueling=dueling, log_every=100))
     with torch.no_grad():
         greedy = trained.policy(torch.as_tensor(trained.normaliser(data.s), dtype=torch.float32)).argmax(1).numpy()
     assert (greedy == best).mean() > 0.9
     assert trained.curves[-1]["q1_loss"] < trained.curves[0]["q1_loss"]
+
+
+def test_dueling_critic_resolves_a_small_gap_on_a_large_value():
+    """The swimmer's case in miniature: the state's value (here 30 s_1) dwarfs the action gap (1)."""
+    data, best = _bandit()
+    data = Transitions(data.s, data.a, data.r + 30 * data.s[:, 1], data.s2, data.done, data.free)
+    trained = sac.train(data, sac.SACConfig(steps=600, batch=128, lr=3e-3, dueling=True, log_every=100))
+    with torch.no_grad():
+        greedy = trained.policy(torch.as_tensor(trained.normaliser(data.s), dtype=torch.float32)).argmax(1).numpy()
+    assert (greedy == best).mean() > 0.9
 
 
 def test_free_transitions_teach_every_action():

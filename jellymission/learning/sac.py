@@ -46,6 +46,9 @@ class SACConfig:
     # near 1 (log|A|) alpha runs away (a known pitfall): the target asks for a fairly decided policy
     target_entropy_ratio: float = 0.3
     cql: float = 0.0  # weight of the conservative term; 0 is plain offline SAC
+    # critics as V(s) + A(s, a) - mean_a A (Wang et al. 2016): the action gaps here are a few percent
+    # of |Q| (tools/action_gap.py), within a plain critic's fitting error
+    dueling: bool = False
     seed: int = 0
     threads: int = 1
     log_every: int = 250
@@ -63,9 +66,11 @@ class TwinQ(nn.Module):
     """Two critics of the mlp() shape evaluated as one batched network (one chain of bmm calls instead of two
     of matmuls: on a shared CPU the per-operation overhead, not arithmetic, sets the step time)."""
 
-    def __init__(self, n_in: int, n_out: int, hidden: int, members: int = 2):
+    def __init__(self, n_in: int, n_out: int, hidden: int, members: int = 2, dueling: bool = False):
         super().__init__()
-        nets = [mlp(n_in, n_out, hidden) for _ in range(members)]  # each member initialised as mlp() is
+        self.dueling = dueling
+        # dueling: one more output, the state's value, beside the n_out advantages
+        nets = [mlp(n_in, n_out + dueling, hidden) for _ in range(members)]  # each initialised as mlp() is
 
         def stacked(layers, name, view):
             return nn.ParameterList([nn.Parameter(torch.stack([view(getattr(n[i], name).detach()) for n in nets])
@@ -83,7 +88,11 @@ class TwinQ(nn.Module):
         for k in range(2):
             z = torch.baddbmm(self.b[k], z, self.w[k])
             z = F.relu(F.layer_norm(z, (self.hidden,)) * self.g[k] + self.beta[k])
-        return torch.baddbmm(self.b[2], z, self.w[2])
+        out = torch.baddbmm(self.b[2], z, self.w[2])
+        if not self.dueling:
+            return out
+        advantage = out[..., 1:]
+        return out[..., :1] + advantage - advantage.mean(-1, keepdim=True)
 
 
 @dataclass
@@ -132,8 +141,8 @@ def train(data: Transitions, config: SACConfig = SACConfig(), progress=None) -> 
     n, dim = s.shape
 
     policy = mlp(dim, N_ACTIONS, config.hidden)
-    critic = TwinQ(dim, N_ACTIONS, config.hidden)
-    target = TwinQ(dim, N_ACTIONS, config.hidden)
+    critic = TwinQ(dim, N_ACTIONS, config.hidden, dueling=config.dueling)
+    target = TwinQ(dim, N_ACTIONS, config.hidden, dueling=config.dueling)
     target.load_state_dict(critic.state_dict())
     for p in target.parameters():
         p.requires_grad_(False)
