@@ -89,10 +89,14 @@ def _collect(args: argparse.Namespace) -> int:
 
 def _train(args: argparse.Namespace) -> int:
     from .learning.training import config_from_args, train_policy
+    from .swimmer.state import RewardConstants
 
     config = config_from_args(args)
+    if args.done_distance is not None and not args.done_distance > 0:
+        raise ConfigError(f"--done-distance: must be positive, got {args.done_distance}")
+    reward = RewardConstants(**({} if args.done_distance is None else {"done_distance": args.done_distance}))
     card = train_policy(args.dataset, args.state, args.sensor, args.out, relabels=args.relabels,
-                        mirror=not args.no_mirror, config=config,
+                        mirror=not args.no_mirror, config=config, reward=reward,
                         progress=_progress_bar("train", not args.no_progress, "step"))
     print(json.dumps({k: card[k] for k in ("state", "sensor", "transitions", "gradient_steps", "train_seconds")}))
     return 0
@@ -248,6 +252,8 @@ def _parser() -> argparse.ArgumentParser:
     t.add_argument("--cql", type=float, default=None, help="weight of the conservative (CQL) term (default 0)")
     t.add_argument("--target-entropy-ratio", type=float, default=None,
                    help="target entropy as a fraction of log 4 (default 0.3)")
+    t.add_argument("--done-distance", type=float, default=None,
+                   help="arrival radius of the relabelled targets, domain units (default 0.03, the authors')")
     t.add_argument("--dueling", action="store_true", default=None,
                    help="critics as V(s) + A(s, a) - mean A: resolves small action gaps")
     t.add_argument("--no-progress", action="store_true")

@@ -122,11 +122,15 @@ def test_train_and_evaluate_commands(tmp_path, capsys):
     assert main(["train", str(SAMPLE), "--state", "baseline12", "--out", str(out), "--steps", "30", "--no-progress"]) == 0
     card = json.loads(out.with_suffix(".json").read_text())
     assert card["state"] == "baseline12" and card["gradient_steps"] == 30 and card["relabels"] == 10
-    assert card["data_stepping"]["stepping"] == "fast"
+    assert card["data_stepping"]["stepping"] == "fast" and card["reward"]["done_distance"] == 0.03
     shares = card["choice_state_actions"]  # A0..A3 counts on the states whose action matters
     assert len(shares["greedy"]) == 4 and sum(shares["greedy"]) == sum(shares["data"]) > 0
     for suffix in (".curves.csv", ".curves.png"):
         assert (tmp_path / f"pol{suffix}").stat().st_size > 0
+    bad = tmp_path / "bad.pt"
+    assert main(["train", str(SAMPLE), "--state", "baseline12", "--out", str(bad), "--done-distance", "-1",
+                 "--no-progress"]) == 2
+    assert "--done-distance" in capsys.readouterr().err and not bad.exists()
     capsys.readouterr()
     ev = tmp_path / "ev"
     args = ["evaluate", str(out), "--layouts", "1", "--periods", "0.5", "--resolution", "8", "--out", str(ev),

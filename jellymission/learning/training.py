@@ -12,7 +12,7 @@ import torch
 from ..errors import ConfigError
 from ..runs import write_atomic
 from ..swimmer.sensors import check_name
-from ..swimmer.state import STATE_KINDS
+from ..swimmer.state import STATE_KINDS, RewardConstants
 from . import augment, dataset
 from .policies import save_policy
 from .sac import N_ACTIONS, SACConfig, Trained, train, write_curves
@@ -31,7 +31,8 @@ def greedy_choices(trained: Trained, transitions: augment.Transitions) -> dict:
 
 
 def train_policy(data_path: str | Path, state: str, sensor: str, out: str | Path, relabels: int = 10,
-                 mirror: bool = True, config: SACConfig = SACConfig(), progress=None) -> dict:
+                 mirror: bool = True, config: SACConfig = SACConfig(), progress=None,
+                 reward: RewardConstants = RewardConstants()) -> dict:
     """Train one policy; writes OUT (.pt), OUT.curves.csv/png and OUT.json (the card) and returns the card."""
     if state not in STATE_KINDS:
         raise ConfigError(f"state: must be one of {', '.join(STATE_KINDS)}, got {state!r}")
@@ -44,14 +45,14 @@ def train_policy(data_path: str | Path, state: str, sensor: str, out: str | Path
     data = dataset.load(data_path)
     a = data.attrs
     transitions = augment.build([e.rows for e in data.episodes], state, sensor, relabels=relabels, mirror=mirror,
-                                seed=config.seed, stroke=str(a.get("stroke", "pull")),
+                                seed=config.seed, constants=reward, stroke=str(a.get("stroke", "pull")),
                                 regulation=bool(a.get("regulation", True)))
     trained = train(transitions, config, progress=progress)
     card = {
         "state": state, "sensor": sensor, "dataset": Path(data_path).name, "dataset_bytes": Path(data_path).stat().st_size,
         "episodes": len(data.episodes), "decisions": data.decisions, "relabels": relabels, "mirror": mirror,
         "transitions": len(transitions), "free_fraction": float(transitions.free.mean()),
-        "gradient_steps": config.steps, "seed": config.seed, "threads": config.threads,
+        "reward": asdict(reward), "gradient_steps": config.steps, "seed": config.seed, "threads": config.threads,
         "train_seconds": round(trained.seconds, 1), "config": asdict(config),
         "data_stepping": {k: a.get(k) for k in ("stepping", "coupling", "dt", "grid", "resolution", "box")},
         "final": trained.curves[-1],
