@@ -2,9 +2,9 @@
 # (caves/fork.geojson: a narrow entrance, a fork, two dead-end branches) until it has seen the whole
 # closed boundary, then swims home to the start. The cave walls are rigid immersed boundaries.
 # d0/16, fast stepping, the 32 d0 box (512^2). With the heading rule the bell loops along the
-# corridors and needs some 800 periods (the whole boundary seen at 503 T in a run at implicit 1e-2).
-# At the fast step (implicit 5e-3) a period costs about 5 s (`jellymission bench --decision --box 3.2`:
-# 1.31 s a decision), so about 70 minutes on 2 cores with one core to itself (README, "The shipped missions").
+# corridors: in a fresh run of this file it saw the whole boundary at 538.5 T and was home at 724.75 T.
+# That took 111 minutes on 2 cores shared with other jobs (9.2 s a period); with a core to itself a
+# period costs about 5 s (`jellymission bench --decision --box 3.2`: 1.31 s a decision), about an hour.
 # Its kinematic twin (cave_exploration_kinematic.yaml) previews the same plan in seconds.
 name: cave_exploration
 kind: explore
