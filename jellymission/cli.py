@@ -92,6 +92,8 @@ def _train(args: argparse.Namespace) -> int:
     from .swimmer.state import RewardConstants
 
     config = config_from_args(args)
+    if args.gamma is not None and not 0 < args.gamma < 1:
+        raise ConfigError(f"--gamma: must lie between 0 and 1, got {args.gamma}")
     if args.done_distance is not None and not args.done_distance > 0:
         raise ConfigError(f"--done-distance: must be positive, got {args.done_distance}")
     reward = RewardConstants(**({} if args.done_distance is None else {"done_distance": args.done_distance}))
@@ -252,6 +254,7 @@ def _parser() -> argparse.ArgumentParser:
     t.add_argument("--cql", type=float, default=None, help="weight of the conservative (CQL) term (default 0)")
     t.add_argument("--target-entropy-ratio", type=float, default=None,
                    help="target entropy as a fraction of log 4 (default 0.3)")
+    t.add_argument("--gamma", type=float, default=None, help="discount per decision (default 0.99, the authors')")
     t.add_argument("--done-distance", type=float, default=None,
                    help="arrival radius of the relabelled targets, domain units (default 0.03, the authors')")
     t.add_argument("--dueling", action="store_true", default=None,

@@ -131,6 +131,9 @@ def test_train_and_evaluate_commands(tmp_path, capsys):
     assert main(["train", str(SAMPLE), "--state", "baseline12", "--out", str(bad), "--done-distance", "-1",
                  "--no-progress"]) == 2
     assert "--done-distance" in capsys.readouterr().err and not bad.exists()
+    assert main(["train", str(SAMPLE), "--state", "baseline12", "--out", str(bad), "--gamma", "1.5",
+                 "--no-progress"]) == 2
+    assert "--gamma" in capsys.readouterr().err and not bad.exists()
     capsys.readouterr()
     ev = tmp_path / "ev"
     args = ["evaluate", str(out), "--layouts", "1", "--periods", "0.5", "--resolution", "8", "--out", str(ev),

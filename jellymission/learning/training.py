@@ -66,6 +66,6 @@ def train_policy(data_path: str | Path, state: str, sensor: str, out: str | Path
 
 
 def config_from_args(args) -> SACConfig:
-    overrides = {k: getattr(args, k) for k in ("steps", "seed", "threads", "cql", "target_entropy_ratio", "dueling")
+    overrides = {k: getattr(args, k) for k in ("steps", "seed", "threads", "cql", "target_entropy_ratio", "dueling", "gamma")
                  if getattr(args, k, None) is not None}
     return replace(SACConfig(), **overrides)
