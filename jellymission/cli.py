@@ -96,7 +96,7 @@ def _train(args: argparse.Namespace) -> int:
         raise ConfigError(f"--gamma: must lie between 0 and 1, got {args.gamma}")
     if args.done_distance is not None and not args.done_distance > 0:
         raise ConfigError(f"--done-distance: must be positive, got {args.done_distance}")
-    reward = RewardConstants(**({} if args.done_distance is None else {"done_distance": args.done_distance}))
+    reward = RewardConstants() if args.done_distance is None else RewardConstants(done_distance=args.done_distance)
     card = train_policy(args.dataset, args.state, args.sensor, args.out, relabels=args.relabels,
                         mirror=not args.no_mirror, config=config, reward=reward,
                         progress=_progress_bar("train", not args.no_progress, "step"))

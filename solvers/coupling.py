@@ -31,20 +31,11 @@ from numba import njit
 from scipy.linalg import lapack
 from threadpoolctl import ThreadpoolController
 
-from .delta import _phi
+from .delta import _phi, _weights
 
 # the dense solve is a few hundred unknowns: one BLAS thread does it as fast as two, and a
 # multithreaded BLAS in two processes on two cores made every step five times slower
 _BLAS = ThreadpoolController()
-
-
-@njit(cache=True, inline="always")
-def _stencil(s_a, w):
-    """Lattice base of coordinate s_a (in cells) and its four weights phi(s_a - g) into w."""
-    base = int(np.floor(s_a)) - 1
-    for m in range(4):
-        w[m] = _phi(s_a - (base + m))
-    return base
 
 
 @njit(cache=True, inline="always")
@@ -76,10 +67,10 @@ def gram(points, h, length, out_u, out_v, rows):
     for i in range(n):
         xi = points[i, 0] * inv_h
         yi = points[i, 1] * inv_h
-        bx = _stencil(xi, wx)
-        bxh = _stencil(xi - 0.5, wxh)
-        by = _stencil(yi, wy)
-        byh = _stencil(yi - 0.5, wyh)
+        bx = _weights(xi, wx)
+        bxh = _weights(xi - 0.5, wxh)
+        by = _weights(yi, wy)
+        byh = _weights(yi - 0.5, wyh)
         for j in range(n):
             dx = points[j, 0] * inv_h - xi
             dy = points[j, 1] * inv_h - yi

@@ -209,7 +209,6 @@ def markdown(summary: dict, baseline: str = "baseline12") -> str:
     return "\n".join(lines) + "\n"
 
 
-
 def _figures(out: Path, by_name: dict, table: dict) -> None:
     import matplotlib
 

@@ -9,12 +9,14 @@ for the recording) and `mission.resolved.yaml`; the other outputs are written at
 from __future__ import annotations
 
 import hashlib
+import json
 import shutil
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 from solvers import BlowUpError
 
@@ -38,10 +40,6 @@ class RunError(ConfigError):
 def mission_hash(resolved: str) -> str:
     """What a checkpoint must match to be resumed: the resolved mission less its period limit, which
     only says when to stop, so that a run may be resumed with a later limit."""
-    import json
-
-    import yaml
-
     data = yaml.safe_load(resolved)
     data.get("limits", {}).pop("periods", None)
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode("utf-8")).hexdigest()
@@ -106,8 +104,6 @@ class MissionRun:
                 old.unlink(missing_ok=True)
 
     def _manifest(self) -> dict | None:
-        import json
-
         path = self.checkpoint_dir / "manifest.json"
         if not path.is_file():
             return None

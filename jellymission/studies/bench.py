@@ -157,7 +157,6 @@ def decision_scene(box: float, stepping: str) -> Swimmer:
     return Swimmer(centre, np.pi / 2, flow, rigids=rigids)
 
 
-
 def bench_decision(box: float = 1.6, stepping: str = "fast", decisions: int = 6, warmup: int = 2) -> dict:
     """Seconds per decision (T/4) and the same in yardstick FFT pairs of the decision's grid.
 
