@@ -88,6 +88,7 @@ def _collect(args: argparse.Namespace) -> int:
 
 
 def _train(args: argparse.Namespace) -> int:
+    from .learning.augment import Augmentation
     from .learning.training import config_from_args, train_policy
     from .swimmer.state import RewardConstants
 
@@ -96,9 +97,14 @@ def _train(args: argparse.Namespace) -> int:
         raise ConfigError(f"--gamma: must lie between 0 and 1, got {args.gamma}")
     if args.done_distance is not None and not args.done_distance > 0:
         raise ConfigError(f"--done-distance: must be positive, got {args.done_distance}")
+    if args.pilot_radius is not None and not args.pilot_radius > 0:
+        raise ConfigError(f"--pilot-radius: must be positive, got {args.pilot_radius}")
+    if not args.relabel_width > 0:
+        raise ConfigError(f"--relabel-width: must be positive, got {args.relabel_width}")
     reward = RewardConstants() if args.done_distance is None else RewardConstants(done_distance=args.done_distance)
-    card = train_policy(args.dataset, args.state, args.sensor, args.out, relabels=args.relabels,
-                        mirror=not args.no_mirror, config=config, reward=reward,
+    aug = Augmentation(relabels=args.relabels, half_width=args.relabel_width, mirror=not args.no_mirror,
+                       rotate=args.rotate, pilot_radius=args.pilot_radius, seed=config.seed)
+    card = train_policy(args.dataset, args.state, args.sensor, args.out, aug=aug, config=config, reward=reward,
                         progress=_progress_bar("train", not args.no_progress, "step"))
     print(json.dumps({k: card[k] for k in ("state", "sensor", "transitions", "gradient_steps", "train_seconds")}))
     return 0
@@ -248,6 +254,12 @@ def _parser() -> argparse.ArgumentParser:
     t.add_argument("--out", type=Path, required=True, help="policy file (.pt); curves and card go beside it")
     t.add_argument("--relabels", type=int, default=10, help="targets drawn per episode")
     t.add_argument("--no-mirror", action="store_true", help="leave out the left-right mirrored episodes")
+    t.add_argument("--relabel-width", type=float, default=0.5,
+                   help="targets lie within a square of this half width about a path point (default 0.5, the authors')")
+    t.add_argument("--rotate", action="store_true", help="turn each relabelled episode by a random angle")
+    t.add_argument("--pilot-radius", type=float, default=None,
+                   help="the state sees targets through a pilot at most this far away (domain units; "
+                        "the evaluation's is 0.4, 4 d0); default: the target itself")
     t.add_argument("--steps", type=int, default=None, help="gradient steps (default 50000)")
     t.add_argument("--seed", type=int, default=None)
     t.add_argument("--threads", type=int, default=None, help="torch threads (default 1)")

@@ -21,7 +21,7 @@ QUICK = sac.SACConfig(steps=40, batch=64, log_every=20)
 @pytest.fixture(scope="module")
 def transitions():
     data = dataset.load(SAMPLE)
-    return augment.build([e.rows for e in data.episodes], "force15", "pressure_skin", relabels=2)
+    return augment.build([e.rows for e in data.episodes], "force15", "pressure_skin", augment.Augmentation(relabels=2))
 
 
 def test_same_seed_same_weights_other_seed_other_weights(transitions):

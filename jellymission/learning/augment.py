@@ -5,6 +5,19 @@ Relabelling (the authors' scheme): a target is a point of the episode's path (th
 drawn uniformly) shifted by a uniform offset in [-0.5, 0.5]^2; the state and reward of every
 row are recomputed for it, and the episode ends at the first row closer than 0.03 to it.
 
+Pilot view (an option, not the authors'): the controller never meets a far target, only the pilot
+the planner puts on its path, at most `pilot_radius` (4 d0) away and moving on as the swimmer swims.
+With a pilot radius the state and reward see the target through such a pilot, c + min(d, R) u
+(u the unit vector to the target): theta and the progress are the target's, d is capped at R.
+Targets are then drawn over a wider square, so that most states see a pilot at the cap and the last
+few d0 are the approach to a target that stays put, as in a mission.
+
+Rotation (an option): the episode turned about the origin by a random angle per (episode, target);
+positions and the force vectors turn, torques and everything else stay. The physics is rotation
+invariant but the grid is not, so a rotated episode differs from what the solver would give by the
+grid's anisotropy (small at d0/16, unlike the mirror, which is exact). It spreads the data's few
+hundred headings over all of them, which the world-frame key points and velocity need.
+
 Mirror: reflection x -> -x (about the line x = 0: exact in floating point, so mirroring twice gives
 the same bits; states use only differences, so where the line lies does not matter). The
 bell's left and right tips swap, A1 and A2 swap, and Fx and M change sign in both sensors. The
@@ -22,9 +35,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..swimmer.actions import MIRROR
-from ..swimmer.state import COL, RewardConstants, rewards, states
+from ..swimmer.state import COL, RewardConstants, geometry, rewards, states
 
 RELABEL_HALF_WIDTH = 0.5
+_DISTANCE = 8  # the column of d in both state kinds
+_POSITIONS = (("centre_x", "centre_y"), ("apex_x", "apex_y"), ("left_x", "left_y"), ("right_x", "right_y"),
+              ("lag_fx", "lag_fy"), ("skin_fx", "skin_fy"))
 _MIRROR_ACTION = np.array([int(MIRROR[a]) for a in sorted(MIRROR)])
 
 
@@ -48,6 +64,23 @@ def mirror_point(point, about: float = 0.0) -> np.ndarray:
     p = np.array(point, float)
     p[..., 0] = 2 * about - p[..., 0]
     return p
+
+
+def rotate_rows(rows: np.ndarray, angle: float) -> np.ndarray:
+    """The rows of the episode turned counter-clockwise by `angle` about the origin."""
+    rows = np.asarray(rows, float)
+    c, s = np.cos(angle), np.sin(angle)
+    out = rows.copy()
+    for x, y in _POSITIONS:
+        out[:, COL[x]] = c * rows[:, COL[x]] - s * rows[:, COL[y]]
+        out[:, COL[y]] = s * rows[:, COL[x]] + c * rows[:, COL[y]]
+    return out
+
+
+def rotate_point(point, angle: float) -> np.ndarray:
+    p = np.asarray(point, float)
+    c, s = np.cos(angle), np.sin(angle)
+    return np.stack([c * p[..., 0] - s * p[..., 1], s * p[..., 0] + c * p[..., 1]], axis=-1)
 
 
 def mirror_states(s: np.ndarray, kind: str = "force15") -> np.ndarray:
@@ -79,6 +112,18 @@ def relabel_targets(rows: np.ndarray, n: int, rng: np.random.Generator,
     return centres[rng.integers(0, len(rows), n)] + rng.uniform(-half_width, half_width, (n, 2))
 
 
+@dataclass(frozen=True)
+class Augmentation:
+    """How raw episodes become transitions. The defaults are the authors' scheme."""
+
+    relabels: int = 10  # targets per episode
+    half_width: float = RELABEL_HALF_WIDTH  # targets: a path point plus U[-w, w]^2
+    mirror: bool = True  # each (episode, target) also mirrored
+    rotate: bool = False  # each (episode, target) turned by a random angle
+    pilot_radius: float | None = None  # the state sees the target through a pilot this far away at most
+    seed: int = 0
+
+
 @dataclass
 class Transitions:
     s: np.ndarray  # (N, obs) float64
@@ -105,10 +150,14 @@ def free_actions(rows: np.ndarray, stroke: str = "pull", regulation: bool = True
 
 def episode_transitions(rows: np.ndarray, target, kind: str, sensor: str,
                         constants: RewardConstants = RewardConstants(), stroke: str = "pull",
-                        regulation: bool = True) -> Transitions:
+                        regulation: bool = True, pilot_radius: float | None = None) -> Transitions:
     """The transitions of one episode towards one target, cut at the first arrival."""
     s_all = states(padded(rows), target, kind, sensor)
     r, done = rewards(rows, target, constants)
+    if pilot_radius is not None:
+        s_all[:, _DISTANCE] = np.minimum(s_all[:, _DISTANCE], pilot_radius)
+        d = geometry(rows[1:], target)[0]
+        r = r + constants.b * (d - np.minimum(d, pilot_radius))
     n = len(r)
     if done.any():
         n = int(np.argmax(done)) + 1
@@ -116,25 +165,25 @@ def episode_transitions(rows: np.ndarray, target, kind: str, sensor: str,
                        done[:n], free_actions(rows, stroke, regulation)[:n])
 
 
-def segments(episodes: list[np.ndarray], kind: str, sensor: str, relabels: int = 10, mirror: bool = True,
-             seed: int = 0, constants: RewardConstants = RewardConstants(), stroke: str = "pull",
-             regulation: bool = True):
+def segments(episodes: list[np.ndarray], kind: str, sensor: str, aug: Augmentation = Augmentation(),
+             constants: RewardConstants = RewardConstants(), stroke: str = "pull", regulation: bool = True):
     """The transitions of each (episode, target), and of its mirror image, one segment at a time."""
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(aug.seed)
     for rows in episodes:
-        targets = relabel_targets(rows, relabels, rng)
-        variants = [(rows, targets)]
-        if mirror:
-            variants.append((mirror_rows(rows), mirror_point(targets)))
-        for r, ts in variants:
-            for t in ts:
-                yield episode_transitions(r, t, kind, sensor, constants, stroke, regulation)
+        targets = relabel_targets(rows, aug.relabels, rng, aug.half_width)
+        variants = [(rows, t) for t in targets]
+        if aug.mirror:
+            variants += [(mirror_rows(rows), mirror_point(t)) for t in targets]
+        for r, t in variants:
+            if aug.rotate:
+                angle = rng.uniform(-np.pi, np.pi)
+                r, t = rotate_rows(r, angle), rotate_point(t, angle)
+            yield episode_transitions(r, t, kind, sensor, constants, stroke, regulation, aug.pilot_radius)
 
 
-def build(episodes: list[np.ndarray], kind: str, sensor: str, relabels: int = 10, mirror: bool = True,
-          seed: int = 0, constants: RewardConstants = RewardConstants(), stroke: str = "pull",
-          regulation: bool = True) -> Transitions:
+def build(episodes: list[np.ndarray], kind: str, sensor: str, aug: Augmentation = Augmentation(),
+          constants: RewardConstants = RewardConstants(), stroke: str = "pull", regulation: bool = True) -> Transitions:
     """All transitions of the episodes: `relabels` targets each, and each (episode, target) mirrored too,
     so N = relabels * (2 if mirror else 1) * decisions, less what arrival cuts off."""
-    parts = list(segments(episodes, kind, sensor, relabels, mirror, seed, constants, stroke, regulation))
+    parts = list(segments(episodes, kind, sensor, aug, constants, stroke, regulation))
     return Transitions(*(np.concatenate([getattr(p, f) for p in parts]) for f in ("s", "a", "r", "s2", "done", "free")))

@@ -30,27 +30,27 @@ def greedy_choices(trained: Trained, transitions: augment.Transitions) -> dict:
             "data": np.bincount(transitions.a[choice], minlength=N_ACTIONS).tolist()}
 
 
-def train_policy(data_path: str | Path, state: str, sensor: str, out: str | Path, relabels: int = 10,
-                 mirror: bool = True, config: SACConfig = SACConfig(), progress=None,
+def train_policy(data_path: str | Path, state: str, sensor: str, out: str | Path,
+                 aug: augment.Augmentation = augment.Augmentation(), config: SACConfig = SACConfig(), progress=None,
                  reward: RewardConstants = RewardConstants()) -> dict:
     """Train one policy; writes OUT (.pt), OUT.curves.csv/png and OUT.json (the card) and returns the card."""
     if state not in STATE_KINDS:
         raise ConfigError(f"state: must be one of {', '.join(STATE_KINDS)}, got {state!r}")
     check_name(sensor)
-    if relabels < 1:
-        raise ConfigError(f"relabels: must be at least 1, got {relabels}")
+    if aug.relabels < 1:
+        raise ConfigError(f"relabels: must be at least 1, got {aug.relabels}")
     out = Path(out)
     if out.suffix != ".pt":
         raise ConfigError(f"out: a policy file ends in .pt, got {out}")
     data = dataset.load(data_path)
     a = data.attrs
-    transitions = augment.build([e.rows for e in data.episodes], state, sensor, relabels=relabels, mirror=mirror,
-                                seed=config.seed, constants=reward, stroke=str(a.get("stroke", "pull")),
-                                regulation=bool(a.get("regulation", True)))
+    transitions = augment.build([e.rows for e in data.episodes], state, sensor, aug, constants=reward,
+                                stroke=str(a.get("stroke", "pull")), regulation=bool(a.get("regulation", True)))
     trained = train(transitions, config, progress=progress)
     card = {
         "state": state, "sensor": sensor, "dataset": Path(data_path).name, "dataset_bytes": Path(data_path).stat().st_size,
-        "episodes": len(data.episodes), "decisions": data.decisions, "relabels": relabels, "mirror": mirror,
+        "episodes": len(data.episodes), "decisions": data.decisions, "relabels": aug.relabels, "mirror": aug.mirror,
+        "augmentation": asdict(aug),
         "transitions": len(transitions), "free_fraction": float(transitions.free.mean()),
         "reward": asdict(reward), "gradient_steps": config.steps, "seed": config.seed, "threads": config.threads,
         "train_seconds": round(trained.seconds, 1), "config": asdict(config),

@@ -64,7 +64,7 @@ def main() -> None:
     d3rlpy.seed(args.seed)
     data = dataset.load(args.dataset)
     segs = [s for s in augment.segments([e.rows for e in data.episodes], args.state, args.sensor,
-                                        relabels=args.relabels, seed=args.seed) if len(s)]
+                                        augment.Augmentation(relabels=args.relabels, seed=args.seed)) if len(s)]
     obs, act, rew, term, tout = mdp_arrays(segs)
     norm = Normaliser.fit(np.concatenate([s.s for s in segs]))
     mdp = d3rlpy.dataset.MDPDataset(norm(obs).astype(np.float32), act.astype(np.int64)[:, None], rew.astype(np.float32),
