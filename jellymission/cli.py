@@ -101,7 +101,10 @@ def _train(args: argparse.Namespace) -> int:
         raise ConfigError(f"--pilot-radius: must be positive, got {args.pilot_radius}")
     if not args.relabel_width > 0:
         raise ConfigError(f"--relabel-width: must be positive, got {args.relabel_width}")
-    reward = RewardConstants() if args.done_distance is None else RewardConstants(done_distance=args.done_distance)
+    if not args.heading_weight >= 0:
+        raise ConfigError(f"--heading-weight: must be non-negative, got {args.heading_weight}")
+    reward = RewardConstants(heading=args.heading_weight,
+                             **({} if args.done_distance is None else {"done_distance": args.done_distance}))
     aug = Augmentation(relabels=args.relabels, half_width=args.relabel_width, mirror=not args.no_mirror,
                        rotate=args.rotate, pilot_radius=args.pilot_radius, seed=config.seed)
     card = train_policy(args.dataset, args.state, args.sensor, args.out, aug=aug, config=config, reward=reward,
@@ -269,6 +272,8 @@ def _parser() -> argparse.ArgumentParser:
     t.add_argument("--gamma", type=float, default=None, help="discount per decision (default 0.99, the authors')")
     t.add_argument("--done-distance", type=float, default=None,
                    help="arrival radius of the relabelled targets, domain units (default 0.03, the authors')")
+    t.add_argument("--heading-weight", type=float, default=1.0,
+                   help="weight w of the reward's heading term -w min(theta^2, 3) (default 1, the authors')")
     t.add_argument("--dueling", action="store_true", default=None,
                    help="critics as V(s) + A(s, a) - mean A: resolves small action gaps")
     t.add_argument("--no-progress", action="store_true")

@@ -64,6 +64,8 @@ def test_reward_matches_the_formula_and_relabels_with_the_target():
     assert r_side[0] == pytest.approx(-min((np.pi / 2) ** 2, 3.0) + 100 * progress - 0.5)
     _, done_close = rewards(rows, target=(0.5, 0.54), constants=RewardConstants())
     assert done_close[0]
+    r_light, _ = rewards(rows, target=(1.0, 0.52), constants=RewardConstants(heading=0.25))
+    assert r_light[0] == pytest.approx(-0.25 * min((np.pi / 2) ** 2, 3.0) + 100 * progress - 0.5)
 
 
 def test_unknown_sensor_and_state_kind_are_named():

@@ -22,10 +22,14 @@ STATE_KINDS = {"force15": 15, "baseline12": 12}
 
 @dataclass(frozen=True)
 class RewardConstants:
-    """r = -min(theta^2, theta_cap) + clip(A v, 0, progress_cap) - B d (authors' code: A = 100, B = 1)."""
+    """r = -w min(theta^2, theta_cap) + clip(A v, 0, progress_cap) - B d (authors' code: A = 100, B = 1, w = 1).
+
+    The heading weight w is ours: time to a target is the progress term's business, and the heading
+    term, which is not a potential difference, can make a policy turn at the cost of progress."""
 
     a: float = 100.0
     b: float = 1.0
+    heading: float = 1.0
     theta_cap: float = 3.0
     progress_cap: float = 3.0
     done_distance: float = 0.03
@@ -77,7 +81,7 @@ def rewards(rows: np.ndarray, target, constants: RewardConstants = RewardConstan
     the target (decrease of the distance)."""
     d, theta = geometry(rows, target)
     progress = d[:-1] - d[1:]
-    r = (-np.minimum(theta[1:] ** 2, constants.theta_cap)
+    r = (-constants.heading * np.minimum(theta[1:] ** 2, constants.theta_cap)
          + np.clip(constants.a * progress, 0.0, constants.progress_cap)
          - constants.b * d[1:])
     return r, d[1:] < constants.done_distance
