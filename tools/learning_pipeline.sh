@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
 # Train the three compared policies on one dataset, then evaluate them (and `heading` when it is
 # installed) on the single-obstacle layouts. Every step is resumable or skipped when its output exists.
-#   tools/learning_pipeline.sh DATASET.h5 OUTDIR [STEPS] [LAYOUTS] [PERIODS]
+#   [TRAIN_FLAGS="..."] tools/learning_pipeline.sh DATASET.h5 OUTDIR [STEPS] [LAYOUTS] [PERIODS]
+# TRAIN_FLAGS go to every `jellymission train` (the shipped recipe: README, "Learning").
 set -euo pipefail
 data=$1; out=$2; steps=${3:-50000}; layouts=${4:-10}; periods=${5:-60}
 py=${PYTHON:-python}
 mkdir -p "$out/policies"
 train() {  # name state sensor
   [ -f "$out/policies/$1.pt" ] || $py -m jellymission.cli train "$data" --state "$2" --sensor "$3" \
-    --steps "$steps" --out "$out/policies/$1.pt" --no-progress
+    --steps "$steps" --out "$out/policies/$1.pt" --no-progress ${TRAIN_FLAGS:-}
 }
 train baseline12 baseline12 pressure_skin
 train force15-pressure_skin force15 pressure_skin

@@ -11,7 +11,7 @@
 # boundary (contact) or within 1 d0 of the periodic box's edge.
 name: shipped
 seed: 20240901
-episodes: 80            # `--resume` with a larger number grows it
+episodes: 200           # `--resume` with a larger number grows it
 decisions: 48            # 12 periods at most
 solver: {box: 1.6, resolution: 16, reynolds: 100, stepping: fast}   # fast on d0/16: implicit, dt = 5e-3
 mix: {open: 1, wall: 1, cylinder: 1}   # episode i's kind cycles open, wall, cylinder
