@@ -134,6 +134,16 @@ def test_train_and_evaluate_commands(tmp_path, capsys):
     assert main(["train", str(SAMPLE), "--state", "baseline12", "--out", str(bad), "--gamma", "1.5",
                  "--no-progress"]) == 2
     assert "--gamma" in capsys.readouterr().err and not bad.exists()
+    for flag in ("--pilot-radius", "--relabel-width", "--heading-weight"):
+        assert main(["train", str(SAMPLE), "--state", "baseline12", "--out", str(bad), flag, "-1", "--no-progress"]) == 2
+        assert flag in capsys.readouterr().err and not bad.exists()
+    piloted = tmp_path / "piloted.pt"
+    assert main(["train", str(SAMPLE), "--state", "force15", "--out", str(piloted), "--steps", "5", "--rotate",
+                 "--pilot-radius", "0.4", "--relabel-width", "1", "--heading-weight", "0.5", "--no-progress"]) == 0
+    card = json.loads(piloted.with_suffix(".json").read_text())
+    assert card["augmentation"] == {"relabels": 10, "half_width": 1.0, "mirror": True, "rotate": True,
+                                    "pilot_radius": 0.4, "seed": 0}
+    assert card["reward"]["heading"] == 0.5
     capsys.readouterr()
     ev = tmp_path / "ev"
     args = ["evaluate", str(out), "--layouts", "1", "--periods", "0.5", "--resolution", "8", "--out", str(ev),
