@@ -128,3 +128,23 @@ def test_shipped_campaign_file_is_valid():
     campaign, text = campaigns.load(root / "missions" / "campaigns" / "shipped.yaml")
     assert campaign.solver.stepping == "fast" and campaign.solver.resolution == 16
     assert campaign.wall.distance_d0 == (0.75, 3.0)
+
+
+def test_steered_periods_are_the_heading_rules_choice(tmp_path):
+    """With steered: 1 every period's action is what the heading rule picks at its quarter 0, towards the
+    episode's goal; and steered: 0 (the default) leaves a campaign's identity as it was."""
+    from jellymission.planning.heading import HeadingController
+
+    text = TINY.format(episodes=1, decisions=8)
+    plain, _ = campaigns.load(write(tmp_path, episodes=1, decisions=8))
+    (tmp_path / "s.yaml").write_text(text + "actions: {steered: 1.0, goal_d0: [3, 4]}\n")
+    steered, _ = campaigns.load(tmp_path / "s.yaml")
+    (tmp_path / "z.yaml").write_text(text + "actions: {steered: 0.0}\n")
+    assert campaigns.load(tmp_path / "z.yaml")[0].identity() == plain.identity() != steered.identity()
+    result = campaigns.run_episode((steered.model_dump(mode="json"), 0))
+    rows, goal = result["rows"], np.array(result["world"]["goal"])
+    assert 3 * 0.1 <= np.hypot(*(goal - rows[0, 10:12])) <= 4 * 0.1 + 1e-9
+    rule = HeadingController()
+    for k in (0, 4):
+        history = rows[:k + 1] if k else rows[[0, 0]]
+        assert np.all(rows[k + 1:k + 5, 3] == rule.act(history, goal))

@@ -9,6 +9,12 @@ swimmer. An episode therefore draws one action at each period's quarter 0 only w
 has run out (hold lengths uniform in `actions.hold_periods`, whole periods) and asks for that same
 action in all four quarters of the period: no randomness is spent where it cannot matter, and a
 turn held for several periods reaches the large heading rates the controller must know about.
+
+Steered periods (`actions.steered`, default 0: all random). Random holds seldom swim far in a
+straight line or come out of a turn the way a good controller does, and offline learning can only
+rank actions in states the data visits. With `steered: f`, each period is, with probability f, one
+of the `heading` rule's (planning.heading) steering to a goal drawn per episode
+(`actions.goal_d0` from the start, in any direction); the other periods keep the random plan.
 """
 
 from __future__ import annotations
@@ -90,9 +96,12 @@ class Cylinder(_Strict):
 class Actions(_Strict):
     weights: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
     hold_periods: tuple[int, int] = (1, 3)
+    steered: float = Field(0.0, ge=0, le=1, description="fraction of periods the heading rule chooses")
+    goal_d0: tuple[float, float] = (4.0, 10.0)
 
     @model_validator(mode="after")
     def _ok(self):
+        _range(0.0)(self.goal_d0)
         if min(self.weights) < 0 or sum(self.weights) <= 0:
             raise ValueError("weights: must be non-negative with a positive sum")
         if not 1 <= self.hold_periods[0] <= self.hold_periods[1]:
@@ -129,6 +138,9 @@ class Campaign(_Strict):
         """A hash of everything that shapes an episode: the episode count is left out, so a campaign
         can grow (resume with more episodes) without invalidating what is done."""
         fields = self.model_dump(mode="json", exclude={"episodes"})
+        if self.actions.steered == 0:  # fields added later, at their defaults, keep older datasets' identity
+            for key in ("steered", "goal_d0"):
+                fields["actions"].pop(key)
         # the preset's resolved step too: a preset whose dt changes must not grow an old dataset
         flow = self.solver.flow()
         fields["resolved_stepping"] = [flow.coupling_scheme, flow.step]
@@ -234,7 +246,21 @@ def run_episode(job: tuple[dict, int]) -> dict:
     rows = [swimmer.record_now().as_row()]
     end = "decisions"
     min_gap = watch.gap(swimmer.bell.points)
-    for action in plan:
+    steer = None
+    if campaign.actions.steered > 0:  # drawn after the plan, so steered: 0 leaves every draw as it was
+        from ..planning.heading import HeadingController
+
+        angle = rng.uniform(-np.pi, np.pi)
+        goal = scene.start + rng.uniform(*campaign.actions.goal_d0) * D0 * np.array([np.cos(angle), np.sin(angle)])
+        steered = rng.random(len(plan) // 4 + 1) < campaign.actions.steered
+        steer = HeadingController()
+        description["goal"] = goal.tolist()
+    for k, action in enumerate(plan):
+        if steer is not None and steered[k // 4]:
+            if k % 4 == 0:  # the rule decides at quarter 0 and its choice is held for the period
+                history = np.array(rows if len(rows) >= 2 else [rows[0], rows[0]])
+                held = steer.act(history, goal)
+            action = held
         rows.append(swimmer.decide(int(action)).as_row())
         min_gap = min(min_gap, watch.gap(swimmer.bell.points))
         reason = watch.end(swimmer.bell.points)

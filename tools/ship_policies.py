@@ -1,0 +1,47 @@
+"""Copy evaluated policies into the package (jellymission/learning/shipped/) with their evaluation on the card.
+
+    python tools/ship_policies.py EVAL_DIR NAME=POLICY.pt [NAME=POLICY.pt ...] [--note TEXT]
+
+NAME is the shipped name (force15-pressure_skin, force15-lagrangian, baseline12); POLICY.pt was
+evaluated in EVAL_DIR under its file stem. The policy file, its curves and its card are copied; the
+card gains `evaluation` (that controller's entry of EVAL_DIR/summary.json, with the layouts, period
+limit, stepping and where the runs are) and an optional `note`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+from pathlib import Path
+
+SHIPPED = Path(__file__).resolve().parents[1] / "jellymission" / "learning" / "shipped"
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("eval_dir", type=Path)
+    p.add_argument("policies", nargs="+", help="NAME=POLICY.pt")
+    p.add_argument("--note", default=None)
+    a = p.parse_args()
+    summary = json.loads((a.eval_dir / "summary.json").read_text())
+    for item in a.policies:
+        name, _, path = item.partition("=")
+        src = Path(path)
+        entry = summary["controllers"][src.stem]
+        card = json.loads(src.with_suffix(".json").read_text())
+        card["evaluation"] = {**entry, "layouts": summary["layouts"], "periods_limit": summary["periods_limit"],
+                              "stepping": summary["stepping"], "where": str(a.eval_dir), "evaluated_as": src.stem}
+        if a.note:
+            card["note"] = a.note
+        else:
+            card.pop("note", None)
+        shutil.copyfile(src, SHIPPED / f"{name}.pt")
+        for suffix in (".curves.csv", ".curves.png"):
+            shutil.copyfile(src.with_suffix(suffix), SHIPPED / f"{name}{suffix}")
+        (SHIPPED / f"{name}.json").write_text(json.dumps(card, indent=1) + "\n")
+        print(f"{name}: {entry['successes']}/{entry['runs']} reached, median {entry['time_median_T']} T")
+
+
+if __name__ == "__main__":
+    main()
