@@ -251,7 +251,7 @@ def _parser() -> argparse.ArgumentParser:
     sc.set_defaults(func=_schema)
 
     t = sub.add_parser("train", help="train an offline discrete SAC policy on a campaign dataset")
-    t.add_argument("dataset", type=Path)
+    t.add_argument("dataset", type=Path, nargs="+", help="one dataset file or several (their episodes together)")
     t.add_argument("--state", required=True, choices=["force15", "baseline12"])
     t.add_argument("--sensor", default="pressure_skin", choices=["lagrangian", "pressure_skin"])
     t.add_argument("--out", type=Path, required=True, help="policy file (.pt); curves and card go beside it")

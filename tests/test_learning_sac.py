@@ -1,9 +1,11 @@
 """Offline discrete SAC, policy files and the train/evaluate commands, on the committed campaign sample."""
 
 import json
+import shutil
 from dataclasses import replace
 from pathlib import Path
 
+import h5py
 import numpy as np
 import pytest
 import torch
@@ -144,6 +146,19 @@ def test_train_and_evaluate_commands(tmp_path, capsys):
     assert card["augmentation"] == {"relabels": 10, "half_width": 1.0, "mirror": True, "rotate": True,
                                     "pilot_radius": 0.4, "seed": 0}
     assert card["reward"]["heading"] == 0.5
+    two = tmp_path / "two.pt"
+    assert main(["train", str(SAMPLE), str(SAMPLE), "--state", "baseline12", "--out", str(two), "--steps", "5",
+                 "--no-progress"]) == 0
+    both = json.loads(two.with_suffix(".json").read_text())
+    assert both["episodes"] == 2 * card["episodes"] and len(both["datasets"]) == 2
+    other = tmp_path / "other.h5"
+    shutil.copyfile(SAMPLE, other)
+    with h5py.File(other, "r+") as f:
+        f.attrs["dt"] = 1e-3
+    capsys.readouterr()
+    assert main(["train", str(SAMPLE), str(other), "--state", "baseline12", "--out", str(bad), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "other.h5" in err and "dt" in err and not bad.exists()
     capsys.readouterr()
     ev = tmp_path / "ev"
     args = ["evaluate", str(out), "--layouts", "1", "--periods", "0.5", "--resolution", "8", "--out", str(ev),

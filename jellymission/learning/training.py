@@ -30,10 +30,32 @@ def greedy_choices(trained: Trained, transitions: augment.Transitions) -> dict:
             "data": np.bincount(transitions.a[choice], minlength=N_ACTIONS).tolist()}
 
 
-def train_policy(data_path: str | Path, state: str, sensor: str, out: str | Path,
+_SAME = ("stepping", "coupling", "dt", "grid", "resolution", "box", "stroke", "regulation")
+
+
+def load_data(paths: list[Path]) -> tuple[dict, list[np.ndarray], list[dict]]:
+    """The first file's attributes, every file's episodes, and what each file held; files whose solver
+    or bell differ are refused, since their transitions would not describe one swimmer."""
+    attrs, rows, held = None, [], []
+    for path in paths:
+        data = dataset.load(path)
+        if attrs is None:
+            attrs = data.attrs
+        else:
+            differ = [k for k in _SAME if data.attrs.get(k) != attrs.get(k)]
+            if differ:
+                raise ConfigError(f"{path}: its {', '.join(differ)} differ from {paths[0]}'s; train on one solver")
+        rows += [e.rows for e in data.episodes]
+        held.append({"file": Path(path).name, "bytes": Path(path).stat().st_size, "episodes": len(data.episodes),
+                     "decisions": data.decisions, "campaign": data.attrs.get("campaign_name")})
+    return attrs, rows, held
+
+
+def train_policy(data_path: str | Path | list, state: str, sensor: str, out: str | Path,
                  aug: augment.Augmentation = augment.Augmentation(), config: SACConfig = SACConfig(), progress=None,
                  reward: RewardConstants = RewardConstants()) -> dict:
-    """Train one policy; writes OUT (.pt), OUT.curves.csv/png and OUT.json (the card) and returns the card."""
+    """Train one policy on one dataset file or several; writes OUT (.pt), OUT.curves.csv/png and OUT.json
+    (the card) and returns the card."""
     if state not in STATE_KINDS:
         raise ConfigError(f"state: must be one of {', '.join(STATE_KINDS)}, got {state!r}")
     check_name(sensor)
@@ -42,14 +64,15 @@ def train_policy(data_path: str | Path, state: str, sensor: str, out: str | Path
     out = Path(out)
     if out.suffix != ".pt":
         raise ConfigError(f"out: a policy file ends in .pt, got {out}")
-    data = dataset.load(data_path)
-    a = data.attrs
-    transitions = augment.build([e.rows for e in data.episodes], state, sensor, aug, constants=reward,
+    paths = [Path(p) for p in (data_path if isinstance(data_path, (list, tuple)) else [data_path])]
+    a, episodes, held = load_data(paths)
+    transitions = augment.build(episodes, state, sensor, aug, constants=reward,
                                 stroke=str(a.get("stroke", "pull")), regulation=bool(a.get("regulation", True)))
     trained = train(transitions, config, progress=progress)
     card = {
-        "state": state, "sensor": sensor, "dataset": Path(data_path).name, "dataset_bytes": Path(data_path).stat().st_size,
-        "episodes": len(data.episodes), "decisions": data.decisions, "relabels": aug.relabels, "mirror": aug.mirror,
+        "state": state, "sensor": sensor, "dataset": " + ".join(h["file"] for h in held),
+        "dataset_bytes": sum(h["bytes"] for h in held), "datasets": held,
+        "episodes": len(episodes), "decisions": sum(h["decisions"] for h in held), "relabels": aug.relabels, "mirror": aug.mirror,
         "augmentation": asdict(aug),
         "transitions": len(transitions), "free_fraction": float(transitions.free.mean()),
         "reward": asdict(reward), "gradient_steps": config.steps, "seed": config.seed, "threads": config.threads,
