@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..swimmer.actions import MIRROR
-from ..swimmer.state import COL, RewardConstants, geometry, rewards, states
+from ..swimmer.state import COL, RewardConstants, rewards, states
 
 RELABEL_HALF_WIDTH = 0.5
 _DISTANCE = 8  # the column of d in both state kinds
@@ -155,9 +155,9 @@ def episode_transitions(rows: np.ndarray, target, kind: str, sensor: str,
     s_all = states(padded(rows), target, kind, sensor)
     r, done = rewards(rows, target, constants)
     if pilot_radius is not None:
-        s_all[:, _DISTANCE] = np.minimum(s_all[:, _DISTANCE], pilot_radius)
-        d = geometry(rows[1:], target)[0]
+        d = s_all[1:, _DISTANCE].copy()  # the uncapped distance of rows[1:], where the rewards are
         r = r + constants.b * (d - np.minimum(d, pilot_radius))
+        s_all[:, _DISTANCE] = np.minimum(s_all[:, _DISTANCE], pilot_radius)
     n = len(r)
     if done.any():
         n = int(np.argmax(done)) + 1
@@ -173,7 +173,8 @@ def segments(episodes: list[np.ndarray], kind: str, sensor: str, aug: Augmentati
         targets = relabel_targets(rows, aug.relabels, rng, aug.half_width)
         variants = [(rows, t) for t in targets]
         if aug.mirror:
-            variants += [(mirror_rows(rows), mirror_point(t)) for t in targets]
+            mirrored = mirror_rows(rows)
+            variants += [(mirrored, mirror_point(t)) for t in targets]
         for r, t in variants:
             if aug.rotate:
                 angle = rng.uniform(-np.pi, np.pi)

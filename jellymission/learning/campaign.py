@@ -248,6 +248,7 @@ def run_episode(job: tuple[dict, int]) -> dict:
     min_gap = watch.gap(swimmer.bell.points)
     steer = None
     if campaign.actions.steered > 0:  # drawn after the plan, so steered: 0 leaves every draw as it was
+        from ..planning.controller import controller_rows
         from ..planning.heading import HeadingController
 
         angle = rng.uniform(-np.pi, np.pi)
@@ -258,8 +259,7 @@ def run_episode(job: tuple[dict, int]) -> dict:
     for k, action in enumerate(plan):
         if steer is not None and steered[k // 4]:
             if k % 4 == 0:  # the rule decides at quarter 0 and its choice is held for the period
-                history = np.array(rows if len(rows) >= 2 else [rows[0], rows[0]])
-                held = steer.act(history, goal)
+                held = steer.act(controller_rows(rows), goal)
             action = held
         rows.append(swimmer.decide(int(action)).as_row())
         min_gap = min(min_gap, watch.gap(swimmer.bell.points))

@@ -26,6 +26,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..geometry import World, circle
+from ..planning.controller import controller_rows
 from ..planning.navigator import Navigator
 from ..runs import flow_provenance, run_jobs, write_atomic
 from ..scales import D0, PERIOD
@@ -86,8 +87,7 @@ def run_one(job: tuple[str, str, dict, dict, float]) -> dict:
         if decision.mode in ("arrived", "unreachable"):
             end = decision.mode
             break
-        history = np.array(rows if len(rows) >= 2 else [rows[0], rows[0]])
-        action = controller.act(history, decision.pilot)
+        action = controller.act(controller_rows(rows), decision.pilot)
         rows.append(swimmer.decide(action).as_row())
         pilots.append(decision.pilot.tolist())
         gaps.append(watch.gap(swimmer.bell.points))

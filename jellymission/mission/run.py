@@ -21,6 +21,7 @@ import yaml
 from solvers import BlowUpError
 
 from ..errors import ConfigError
+from ..planning.controller import controller_rows
 from ..planning.navigator import Navigator
 from ..scales import D0, PERIOD, QUARTER
 from ..swimmer.state import COL, rewards
@@ -192,7 +193,7 @@ class MissionRun:
                     return ("home" if decision.mode == "arrived" and self.scene.target is None else decision.mode), None
                 if self.body.time >= limit - _EPS:
                     return "period_limit", None
-                action = self.controller.act(self._controller_rows(), decision.pilot) if self.fluid else -1
+                action = self.controller.act(controller_rows(self.rows), decision.pilot) if self.fluid else -1
                 try:
                     self.rows.append(self.body.step(action, decision.pilot))
                 except BlowUpError as e:
@@ -225,12 +226,6 @@ class MissionRun:
         self.coverages.append(decision.coverage)
         self.paths.append(np.asarray(decision.path, float).reshape(-1, 2))
         return decision
-
-    def _controller_rows(self) -> np.ndarray:
-        """The rows so far, at least two: before the first decision the swimmer is at rest, and its first
-        row stands for its own predecessor (zero velocity and rotation), as in the learning environment."""
-        rows = self.rows
-        return np.array(rows if len(rows) >= 2 else [rows[0], rows[0]])
 
     def _bar(self):
         if not self.progress_enabled:

@@ -23,3 +23,9 @@ class Controller(Protocol):
     def reset(self) -> None: ...
 
     def act(self, rows: np.ndarray, target: np.ndarray) -> int: ...
+
+
+def controller_rows(rows) -> np.ndarray:
+    """The rows so far as a controller takes them, at least two: before the first decision the swimmer is
+    at rest, and its first row stands for its own predecessor (zero velocity and rotation)."""
+    return np.array(rows if len(rows) >= 2 else [rows[0], rows[0]])
