@@ -15,6 +15,7 @@ from jellymission.errors import ConfigError
 from jellymission.learning import augment, dataset, sac
 from jellymission.learning.augment import Transitions
 from jellymission.learning.policies import load_controller, load_policy, save_policy
+from jellymission.swimmer.state import COL
 
 SAMPLE = Path(__file__).parent / "data" / "campaign_sample.h5"
 QUICK = sac.SACConfig(steps=40, batch=64, log_every=20)
@@ -187,3 +188,22 @@ def test_heading_and_shipped_names_resolve():
         assert shipped.name == name and shipped.state == state
     with pytest.raises(ConfigError, match="shipped|neither"):
         load_controller("force15-nonexistent")
+
+
+def test_ensemble_acts_on_its_members_mean_probabilities():
+    rows = np.zeros((2, len(COL)))
+    rows[:, COL["apex_y"]] = 0.1
+    rows[1, [COL["centre_x"], COL["centre_y"]]] = 0.002, 0.003
+    other = Path(__file__).parents[1] / "docs" / "learning-eval-pilot" / "policies" / "baseline12-seed1.pt"
+    members = [load_controller(n) for n in ("baseline12", str(other))]
+    ensemble = load_controller(f"baseline12+{other}")
+    assert ensemble.name == "baseline12+baseline12-seed1"
+    for target in ([0.5, 0.5], [-0.3, 0.1], [0.0, -0.4]):
+        mean = np.mean([m.probabilities(rows, np.array(target)) for m in members], axis=0)
+        assert np.allclose(ensemble.probabilities(rows, np.array(target)), mean)
+        assert ensemble.act(rows, np.array(target)) == int(np.argmax(mean))
+    assert not np.allclose(*[m.probabilities(rows, np.array([0.5, 0.5])) for m in members])
+    with pytest.raises(ConfigError, match="share state"):
+        load_controller("force15-lagrangian+force15-pressure_skin")
+    with pytest.raises(ConfigError, match="two or more learned"):
+        load_controller("heading+baseline12")

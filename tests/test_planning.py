@@ -99,3 +99,19 @@ def test_enclosed_target_is_reported_unreachable():
     result = kinematic_trip(world, START, (1.6, 1.6), heading=0.0, max_periods=300)
     assert result.mode == "unreachable" and not result.reached
     assert result.t_over_T < 300
+
+
+def test_pilot_keeps_to_one_side_of_an_obstacle_dead_ahead():
+    # The evaluation's layout 1016: a cylinder straight between start and target. A swimmer that wobbles
+    # a little sideways as it swims up used to get a pilot on the left at one decision and on the right
+    # at the next (A* ties the two sides), and it turned to each in turn straight into the cylinder.
+    centre, radius = np.array([0.8, 0.72]), 0.12
+    world = World(domain=(0.0, 0.0, 1.6, 1.6), obstacles=[circle(tuple(centre), radius)])
+    navigator = Navigator(world, (0.8, 0.25), (0.8, 1.25))
+    sides = []
+    for k, y in enumerate(np.arange(0.25, 0.52, 0.01)):
+        position = np.array([0.8 + 0.015 * np.sin(1.3 * k), y])
+        aim = navigator.decide(position).pilot
+        sides.append(np.sign(aim[0] - centre[0]))
+    changes = np.flatnonzero(np.diff(sides) != 0)
+    assert len(changes) <= 1 and (len(changes) == 0 or changes[0] < 3), sides

@@ -3,7 +3,8 @@
 A controller is any object with `name`, `reset()` and `act(rows, target) -> int` (the missions'
 Controller protocol): rows are the raw ROW_FIELDS rows so far, the first from record_now(), and
 target is the current pilot point. `load_controller` resolves a shipped policy's name, a path to a
-.pt file, or "heading" (the transparent rule controller of jellymission.planning.heading).
+.pt file, "heading" (the transparent rule controller of jellymission.planning.heading), or several
+policies joined by "+" (an ensemble).
 """
 
 from __future__ import annotations
@@ -80,6 +81,31 @@ class PolicyController:
         return int(np.argmax(self.probabilities(rows, target)))
 
 
+class EnsembleController:
+    """Policies of one state kind as one controller: the greedy action of their mean action probabilities.
+
+    Policies trained alike from different seeds differ in time to target by several periods (README,
+    Learning); the mean of their probabilities is a way to use that spread without choosing a seed."""
+
+    def __init__(self, members: list[PolicyController], name: str):
+        kinds = {(m.state, m.sensor if m.state == "force15" else None) for m in members}
+        if len(kinds) != 1:
+            raise ConfigError(f"policy: {name}: an ensemble's members must share state and sensor, got "
+                              + ", ".join(f"{m.name} ({m.state}, {m.sensor})" for m in members))
+        self.members, self.name = members, name
+        self.state, self.sensor = members[0].state, members[0].sensor
+
+    def reset(self) -> None:
+        for m in self.members:
+            m.reset()
+
+    def probabilities(self, rows: np.ndarray, target: np.ndarray) -> np.ndarray:
+        return np.mean([m.probabilities(rows, target) for m in self.members], axis=0)
+
+    def act(self, rows: np.ndarray, target: np.ndarray) -> int:
+        return int(np.argmax(self.probabilities(rows, target)))
+
+
 def load_policy(path: str | Path, sensor: str | None = None, state: str | None = None) -> PolicyController:
     """A policy file as a controller; a file that is not one, or whose state or sensor differs from what
     the caller runs, is a ConfigError of one line naming the file."""
@@ -109,7 +135,12 @@ def load_policy(path: str | Path, sensor: str | None = None, state: str | None =
 
 def load_controller(spec: str, base_dir: Path | None = None, sensor: str | None = None):
     """The controller `spec` names: "heading", a shipped policy (force15, baseline12, ...) or a .pt path
-    (relative to base_dir when given)."""
+    (relative to base_dir when given), or several of the policies joined by "+" (an EnsembleController)."""
+    if "+" in spec:
+        members = [load_controller(part, base_dir, sensor) for part in spec.split("+")]
+        if not all(isinstance(m, PolicyController) for m in members) or len(members) < 2:
+            raise ConfigError(f"policy: {spec!r}: an ensemble joins two or more learned policies with '+'")
+        return EnsembleController(members, "+".join(m.name for m in members))
     if spec == "heading":
         try:
             from ..planning.heading import HeadingController

@@ -24,6 +24,9 @@ class CostConfig(BaseModel):
     sight_clearance: float = Field(
         D0, ge=0, description="the line to the pilot keeps to cells at least this far from blocked ones"
     )
+    switch_margin: float = Field(
+        0.3, ge=0, description="a new path replaces the one being followed only when it is this fraction cheaper"
+    )
 
 
 def penalty(maze: Maze, config: CostConfig) -> np.ndarray:
@@ -46,6 +49,21 @@ def edge_weight(passable: np.ndarray, cell_penalty: np.ndarray) -> Callable:
         return edge["step"] + pen[v]
 
     return weight
+
+
+def path_cost(maze: Maze, path: list[int], passable: np.ndarray, cell_penalty: np.ndarray) -> float:
+    """What astar() charges for `path` (its first cell free, as there), or inf when an edge is missing or hidden."""
+    passable = passable.copy()
+    passable[path[0]] = True
+    weight = edge_weight(passable, cell_penalty)
+    edges = maze.graph.edges
+    total = 0.0
+    for u, v in zip(path[:-1], path[1:]):
+        w = weight(u, v, edges[u, v]) if maze.graph.has_edge(u, v) else None
+        if w is None:
+            return float("inf")
+        total += w
+    return total
 
 
 def astar(maze: Maze, start: int, goal: int, passable: np.ndarray, cell_penalty: np.ndarray) -> list[int] | None:

@@ -12,7 +12,7 @@ from ..geometry import World
 from ..geometry.sensing import SeenMap, SensingConfig, Sensor
 from ..scales import D0
 from . import frontier as frontiers
-from .astar import CostConfig, astar, penalty
+from .astar import CostConfig, astar, path_cost, penalty
 from .frontier import FrontierConfig
 from .maze import Maze, MazeConfig
 from .pilot import pilot
@@ -65,6 +65,7 @@ class Navigator:
         self.chased = 0  # decisions since the path to the goal last got shorter
         self.closest = np.inf  # shortest path to the goal so far, in cells
         self.exhausted = False  # exploration ended because no reachable frontier was left
+        self.followed: list[int] = []  # the path being followed, its goal cell last
 
     def sense(self, position: np.ndarray) -> None:
         probes = self.maze.within(position, self.config.sensing.radius - self.config.frontier.observe_margin)
@@ -101,9 +102,11 @@ class Navigator:
             path = astar(self.maze, here, int(self.maze.index(goal)), passable, cell_penalty)
             if path is None:
                 return self._end("unreachable", goal)
+            path = self._keep(path, here, passable, cell_penalty)
             points = self.maze.centres[path]
             points[-1] = goal
         else:
+            path = self._keep(path, here, passable, cell_penalty)
             points = self.maze.centres[path]
             goal = points[-1]
         radius = self.config.sensing.radius
@@ -111,8 +114,38 @@ class Navigator:
         aim = pilot(self.maze, passable, position, points, radius, walls, goal, self.config.cost.sight_clearance)
         return Decision(self.mode, aim, goal, points, self.seen.coverage)
 
+    def _keep(self, fresh: list[int], here: int, passable: np.ndarray, cell_penalty: np.ndarray) -> list[int]:
+        """The path to follow: the one followed so far, rejoined from `here`, unless `fresh` (this decision's
+        A* path to the same goal) is cheaper by more than switch_margin.
+
+        Round a symmetric obstacle the two sides cost nearly the same, and which one A* returns changes
+        with the swimmer's cell; following the cheaper one at every decision sent the pilot from side to
+        side and the swimmer, turning to each in turn, straight into the obstacle (evaluation layouts 1007,
+        1016, 1018). The margin must exceed the cost noise of the greedy L1 search, which returns paths on
+        one side whose costs differ by up to about 20% from one cell to the next. With `heading` on those
+        three layouts and 1006: at 15% two ended in contact, at 30% one (1016, whose first path was drawn
+        before the cylinder was fully seen).
+        """
+        old = self.followed
+        if old and old[-1] == fresh[-1] and len(old) > 1:
+            # rejoin the old path as far ahead as the sensor reaches: its own start, planned from where
+            # the swimmer was, no longer is the way to its side from where the swimmer is now
+            reach = np.sum((self.maze.centres[old] - self.maze.centres[here]) ** 2, axis=1)
+            ahead = np.flatnonzero(reach <= self.config.sensing.radius**2)
+            rejoin = int(ahead[-1]) if len(ahead) else int(np.argmin(reach))
+            bridge = astar(self.maze, here, old[rejoin], passable, cell_penalty)
+            if bridge is not None:
+                kept = bridge + old[rejoin + 1:]
+                margin = 1.0 + self.config.cost.switch_margin
+                if path_cost(self.maze, kept, passable, cell_penalty) <= margin * path_cost(
+                        self.maze, fresh, passable, cell_penalty):
+                    fresh = kept
+        self.followed = list(fresh)
+        return fresh
+
     def _end(self, mode: Mode, goal: np.ndarray) -> Decision:
         self.mode = mode
+        self.followed = []
         return Decision(mode, None, goal, np.zeros((0, 2)), self.seen.coverage)
 
     def _explore(self, position, here, passable, cell_penalty) -> list[int] | None:
@@ -161,6 +194,7 @@ class Navigator:
             "excluded": self.excluded.copy(), "goal_cell": np.array(-1 if self.goal_cell is None else self.goal_cell),
             "chased": np.array(self.chased), "closest": np.array(self.closest, dtype=float),
             "exhausted": np.array(self.exhausted), "mode": np.array(self.mode),
+            "followed": np.array(self.followed, dtype=np.int64),
         }
 
     def restore(self, state: dict[str, np.ndarray]) -> None:
@@ -180,3 +214,4 @@ class Navigator:
         self.closest = float(state["closest"])
         self.exhausted = bool(state["exhausted"])
         self.mode = str(state["mode"])
+        self.followed = [int(c) for c in state.get("followed", ())]
