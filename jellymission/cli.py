@@ -106,7 +106,8 @@ def _train(args: argparse.Namespace) -> int:
     reward = RewardConstants(heading=args.heading_weight,
                              **({} if args.done_distance is None else {"done_distance": args.done_distance}))
     aug = Augmentation(relabels=args.relabels, half_width=args.relabel_width, mirror=not args.no_mirror,
-                       rotate=args.rotate, pilot_radius=args.pilot_radius, seed=config.seed)
+                       rotate=args.rotate, pilot_radius=args.pilot_radius, to_choice=args.to_choice,
+                       seed=config.seed)
     card = train_policy(args.dataset, args.state, args.sensor, args.out, aug=aug, config=config, reward=reward,
                         progress=_progress_bar("train", not args.no_progress, "step"))
     print(json.dumps({k: card[k] for k in ("state", "sensor", "transitions", "gradient_steps", "train_seconds")}))
@@ -263,6 +264,8 @@ def _parser() -> argparse.ArgumentParser:
     t.add_argument("--pilot-radius", type=float, default=None,
                    help="the state sees targets through a pilot at most this far away (domain units; "
                         "the evaluation's is 0.4, 4 d0); default: the target itself")
+    t.add_argument("--to-choice", action="store_true",
+                   help="each transition runs to the next state whose action matters (a choice's spans its period)")
     t.add_argument("--steps", type=int, default=None, help="gradient steps (default 50000)")
     t.add_argument("--seed", type=int, default=None)
     t.add_argument("--threads", type=int, default=None, help="torch threads (default 1)")

@@ -142,10 +142,11 @@ def test_train_and_evaluate_commands(tmp_path, capsys):
         assert flag in capsys.readouterr().err and not bad.exists()
     piloted = tmp_path / "piloted.pt"
     assert main(["train", str(SAMPLE), "--state", "force15", "--out", str(piloted), "--steps", "5", "--rotate",
-                 "--pilot-radius", "0.4", "--relabel-width", "1", "--heading-weight", "0.5", "--no-progress"]) == 0
+                 "--pilot-radius", "0.4", "--relabel-width", "1", "--heading-weight", "0.5", "--to-choice",
+                 "--no-progress"]) == 0
     card = json.loads(piloted.with_suffix(".json").read_text())
     assert card["augmentation"] == {"relabels": 10, "half_width": 1.0, "mirror": True, "rotate": True,
-                                    "pilot_radius": 0.4, "seed": 0}
+                                    "pilot_radius": 0.4, "to_choice": True, "seed": 0}
     assert card["reward"]["heading"] == 0.5
     two = tmp_path / "two.pt"
     assert main(["train", str(SAMPLE), str(SAMPLE), "--state", "baseline12", "--out", str(two), "--steps", "5",
@@ -207,3 +208,16 @@ def test_ensemble_acts_on_its_members_mean_probabilities():
         load_controller("force15-lagrangian+force15-pressure_skin")
     with pytest.raises(ConfigError, match="two or more learned"):
         load_controller("heading+baseline12")
+
+
+def test_a_transition_of_k_decisions_is_discounted_by_gamma_to_the_k():
+    """Reward 1 for ever: Q = 1 / (1 - gamma^k) when each transition spans k decisions (plus the small
+    entropy bonus), 2 for k = 1 and 4/3 for k = 2 at gamma = 0.5."""
+    data, _ = _bandit()
+    values = {}
+    for k in (1, 2):
+        loop = Transitions(data.s, data.a, np.ones(len(data.a)), data.s, np.zeros(len(data.a), bool),
+                           np.ones(len(data.a), bool), np.full(len(data.a), k))
+        trained = sac.train(loop, sac.SACConfig(steps=600, batch=128, lr=3e-3, gamma=0.5, tau=0.05, log_every=100))
+        values[k] = trained.curves[-1]["mean_q"]
+    assert values[1] == pytest.approx(2.0, abs=0.15) and values[2] == pytest.approx(4 / 3, abs=0.1)

@@ -26,6 +26,12 @@ produced (tests check this on the real solver).
 
 Transitions whose action cannot matter (with the pull stroke and regulation: decisions taken in
 quarters 1, 2 and 3) are flagged `free`, so the learner can credit them to every action.
+
+Returns to the next choice (an option, not the authors'): a transition runs to the next state whose
+action matters, its reward the discounted sum of the decisions in between and its discount gamma^k
+(k = `steps`). Only free decisions lie in between, so this multi-step return has none of the bias
+that n-step returns take from the data's later actions; a choice's transition spans its whole
+period, and the critic bootstraps a quarter as often as with one-step transitions.
 """
 
 from __future__ import annotations
@@ -121,6 +127,7 @@ class Augmentation:
     mirror: bool = True  # each (episode, target) also mirrored
     rotate: bool = False  # each (episode, target) turned by a random angle
     pilot_radius: float | None = None  # the state sees the target through a pilot this far away at most
+    to_choice: bool = False  # each transition runs to the next state whose action matters
     seed: int = 0
 
 
@@ -132,9 +139,32 @@ class Transitions:
     s2: np.ndarray  # (N, obs)
     done: np.ndarray  # (N,) bool: the target was reached
     free: np.ndarray  # (N,) bool: the action taken could not change what followed
+    steps: np.ndarray | None = None  # (N,) int: decisions from s to s2 (r is their discounted sum); 1 if None
+
+    def __post_init__(self):
+        if self.steps is None:
+            self.steps = np.ones(len(self.a), np.int64)
 
     def __len__(self) -> int:
         return len(self.a)
+
+
+def to_next_choice(t: Transitions, gamma: float) -> Transitions:
+    """One episode's consecutive one-step transitions as transitions to the next choice state (or to the
+    episode's end): the rewards on the way summed with discount gamma."""
+    n = len(t)
+    end = np.empty(n, np.int64)  # end[i]: the first choice decision after i, or n
+    nxt = n
+    for i in range(n - 1, -1, -1):
+        end[i] = nxt
+        if not t.free[i]:
+            nxt = i
+    ret = np.zeros(n + 1)
+    r = np.zeros(n)
+    for i in range(n - 1, -1, -1):  # r[i] = sum_{k=i}^{end[i]-1} gamma^(k-i) r_k, from the back
+        ret[i] = t.r[i] + gamma * ret[i + 1]
+        r[i] = ret[i] - gamma ** (end[i] - i) * ret[end[i]]
+    return Transitions(t.s, t.a, r, t.s2[end - 1], t.done[end - 1], t.free, end - np.arange(n))
 
 
 def free_actions(rows: np.ndarray, stroke: str = "pull", regulation: bool = True) -> np.ndarray:
@@ -166,7 +196,8 @@ def episode_transitions(rows: np.ndarray, target, kind: str, sensor: str,
 
 
 def segments(episodes: list[np.ndarray], kind: str, sensor: str, aug: Augmentation = Augmentation(),
-             constants: RewardConstants = RewardConstants(), stroke: str = "pull", regulation: bool = True):
+             constants: RewardConstants = RewardConstants(), stroke: str = "pull", regulation: bool = True,
+             gamma: float | None = None):
     """The transitions of each (episode, target), and of its mirror image, one segment at a time."""
     rng = np.random.default_rng(aug.seed)
     for rows in episodes:
@@ -179,12 +210,18 @@ def segments(episodes: list[np.ndarray], kind: str, sensor: str, aug: Augmentati
             if aug.rotate:
                 angle = rng.uniform(-np.pi, np.pi)
                 r, t = rotate_rows(r, angle), rotate_point(t, angle)
-            yield episode_transitions(r, t, kind, sensor, constants, stroke, regulation, aug.pilot_radius)
+            part = episode_transitions(r, t, kind, sensor, constants, stroke, regulation, aug.pilot_radius)
+            yield to_next_choice(part, gamma) if aug.to_choice else part
 
 
 def build(episodes: list[np.ndarray], kind: str, sensor: str, aug: Augmentation = Augmentation(),
-          constants: RewardConstants = RewardConstants(), stroke: str = "pull", regulation: bool = True) -> Transitions:
+          constants: RewardConstants = RewardConstants(), stroke: str = "pull", regulation: bool = True,
+          gamma: float | None = None) -> Transitions:
     """All transitions of the episodes: `relabels` targets each, and each (episode, target) mirrored too,
-    so N = relabels * (2 if mirror else 1) * decisions, less what arrival cuts off."""
-    parts = list(segments(episodes, kind, sensor, aug, constants, stroke, regulation))
-    return Transitions(*(np.concatenate([getattr(p, f) for p in parts]) for f in ("s", "a", "r", "s2", "done", "free")))
+    so N = relabels * (2 if mirror else 1) * decisions, less what arrival cuts off. `gamma` (the
+    learner's) is needed with aug.to_choice, which sums rewards over several decisions."""
+    if aug.to_choice and gamma is None:
+        raise ValueError("augment.build: returns to the next choice need the learner's gamma")
+    parts = list(segments(episodes, kind, sensor, aug, constants, stroke, regulation, gamma))
+    return Transitions(*(np.concatenate([getattr(p, f) for p in parts])
+                         for f in ("s", "a", "r", "s2", "done", "free", "steps")))

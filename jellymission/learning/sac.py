@@ -136,7 +136,8 @@ def train(data: Transitions, config: SACConfig = SACConfig(), progress=None) -> 
     s2 = torch.as_tensor(norm(data.s2), dtype=torch.float32)
     a = torch.as_tensor(data.a, dtype=torch.int64)
     r = torch.as_tensor(data.r, dtype=torch.float32)
-    not_done = torch.as_tensor(~data.done, dtype=torch.float32)
+    # a transition spanning k decisions (augment.to_next_choice) is discounted by gamma^k
+    discount = torch.as_tensor(config.gamma ** data.steps * ~data.done, dtype=torch.float32)
     free = torch.as_tensor(data.free)
     n, dim = s.shape
 
@@ -158,7 +159,7 @@ def train(data: Transitions, config: SACConfig = SACConfig(), progress=None) -> 
     started, cpu_started = time.perf_counter(), time.process_time()
     for step in range(1, config.steps + 1):
         idx = torch.randint(0, n, (config.batch,), generator=gen)
-        sb, s2b, rb, nd = s[idx], s2[idx], r[idx], not_done[idx]
+        sb, s2b, rb, disc = s[idx], s2[idx], r[idx], discount[idx]
         ab = torch.where(free[idx], torch.randint(0, N_ACTIONS, (config.batch,), generator=gen), a[idx])
         alpha = log_alpha.exp().detach()
 
@@ -169,7 +170,7 @@ def train(data: Transitions, config: SACConfig = SACConfig(), progress=None) -> 
             p2 = logp2.exp()
         with torch.no_grad():
             v2 = (p2 * target(s2b)).sum(-1).min(0).values
-            y = rb + config.gamma * nd * (v2 - alpha * (p2 * logp2).sum(-1))
+            y = rb + disc * (v2 - alpha * (p2 * logp2).sum(-1))
         q_all = critic(sb)
         pred = q_all.gather(2, ab[None, :, None].expand(2, -1, 1))[..., 0]
         losses = 0.5 * (pred - y).pow(2).mean(1)

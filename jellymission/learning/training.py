@@ -67,7 +67,8 @@ def train_policy(data_path: str | Path | list, state: str, sensor: str, out: str
     paths = [Path(p) for p in (data_path if isinstance(data_path, (list, tuple)) else [data_path])]
     a, episodes, held = load_data(paths)
     transitions = augment.build(episodes, state, sensor, aug, constants=reward,
-                                stroke=str(a.get("stroke", "pull")), regulation=bool(a.get("regulation", True)))
+                                stroke=str(a.get("stroke", "pull")), regulation=bool(a.get("regulation", True)),
+                                gamma=config.gamma)
     trained = train(transitions, config, progress=progress)
     card = {
         "state": state, "sensor": sensor, "dataset": " + ".join(h["file"] for h in held),
