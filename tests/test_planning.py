@@ -115,3 +115,22 @@ def test_pilot_keeps_to_one_side_of_an_obstacle_dead_ahead():
         sides.append(np.sign(aim[0] - centre[0]))
     changes = np.flatnonzero(np.diff(sides) != 0)
     assert len(changes) <= 1 and (len(changes) == 0 or changes[0] < 3), sides
+
+
+def test_paths_round_an_obstacle_are_on_one_side_or_the_other():
+    # which side matters, not the path's shape: a fresh path on the followed side replaces it at once
+    world = World(domain=(0.0, 0.0, 1.6, 1.6), obstacles=[circle((0.8, 0.72), 0.12)])
+    navigator = Navigator(world, (0.8, 0.25), (0.8, 1.25))
+    navigator.decide(np.array([0.8, 0.45]))  # the cylinder's near half is seen from here
+    assert navigator.maze.blocked.any()
+
+    def path(*corners):
+        points = np.vstack([np.linspace(a, b, 50) for a, b in zip(corners[:-1], corners[1:])])
+        cells = navigator.maze.index(points)
+        return [int(c) for i, c in enumerate(cells) if i == 0 or c != cells[i - 1]]
+
+    left = path((0.8, 0.45), (0.55, 0.72), (0.8, 1.25))
+    left_staircase = path((0.8, 0.45), (0.55, 0.45), (0.55, 1.0), (0.8, 1.25))
+    right = path((0.8, 0.45), (1.05, 0.72), (0.8, 1.25))
+    assert navigator._same_side(left, left_staircase)
+    assert not navigator._same_side(left, right) and not navigator._same_side(right, left_staircase)

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
+import shapely
 from pydantic import BaseModel, ConfigDict, Field
 
 from ..geometry import World
@@ -115,16 +116,15 @@ class Navigator:
         return Decision(self.mode, aim, goal, points, self.seen.coverage)
 
     def _keep(self, fresh: list[int], here: int, passable: np.ndarray, cell_penalty: np.ndarray) -> list[int]:
-        """The path to follow: the one followed so far, rejoined from `here`, unless `fresh` (this decision's
-        A* path to the same goal) is cheaper by more than switch_margin.
+        """The path to follow: `fresh` (this decision's A* path) when it passes every seen obstacle on the
+        same side as the path followed so far; otherwise the old one, rejoined from `here`, unless `fresh`
+        is cheaper by more than switch_margin.
 
         Round a symmetric obstacle the two sides cost nearly the same, and which one A* returns changes
         with the swimmer's cell; following the cheaper one at every decision sent the pilot from side to
         side and the swimmer, turning to each in turn, straight into the obstacle (evaluation layouts 1007,
         1016, 1018). The margin must exceed the cost noise of the greedy L1 search, which returns paths on
-        one side whose costs differ by up to about 20% from one cell to the next. With `heading` on those
-        three layouts and 1006: at 15% two ended in contact, at 30% one (1016, whose first path was drawn
-        before the cylinder was fully seen).
+        one side whose costs differ by up to about 20% from one cell to the next.
         """
         old = self.followed
         if old and old[-1] == fresh[-1] and len(old) > 1:
@@ -137,11 +137,21 @@ class Navigator:
             if bridge is not None:
                 kept = bridge + old[rejoin + 1:]
                 margin = 1.0 + self.config.cost.switch_margin
-                if path_cost(self.maze, kept, passable, cell_penalty) <= margin * path_cost(
-                        self.maze, fresh, passable, cell_penalty):
+                if not self._same_side(kept, fresh) and path_cost(self.maze, kept, passable, cell_penalty) <= (
+                        margin * path_cost(self.maze, fresh, passable, cell_penalty)):
                     fresh = kept
         self.followed = list(fresh)
         return fresh
+
+    def _same_side(self, a: list[int], b: list[int]) -> bool:
+        """Whether paths a and b (same ends) pass every blocked cell on the same side: the loop of the two
+        encloses none. Keeping an old path whatever its shape, the pilot stayed on a staircase the greedy
+        search had drawn earlier, and led the swimmer back into the cylinder it had passed (layout 1002)."""
+        blocked = self.maze.centres[self.maze.blocked]
+        if len(blocked) == 0 or a == b or len(a) + len(b) < 3:
+            return True
+        loop = shapely.make_valid(shapely.Polygon(np.vstack([self.maze.centres[a], self.maze.centres[b[::-1]]])))
+        return not shapely.contains_xy(loop, blocked[:, 0], blocked[:, 1]).any()
 
     def _end(self, mode: Mode, goal: np.ndarray) -> Decision:
         self.mode = mode
