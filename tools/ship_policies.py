@@ -3,7 +3,7 @@
     python tools/ship_policies.py EVAL_DIR NAME=POLICY.pt [NAME=POLICY.pt ...] [--note TEXT]
 
 NAME is the shipped name (force15-pressure_skin, force15-lagrangian, baseline12); POLICY.pt was
-evaluated in EVAL_DIR under its file stem. The policy file, its curves and its card are copied; the
+evaluated in EVAL_DIR under its file stem (a shipped policy's own file updates its card only). The policy file, its curves and its card are copied; the
 card gains `evaluation` (that controller's entry of EVAL_DIR/summary.json, with the layouts, period
 limit, stepping and where the runs are) and an optional `note`.
 """
@@ -36,9 +36,10 @@ def main() -> None:
             card["note"] = a.note
         else:
             card.pop("note", None)
-        shutil.copyfile(src, SHIPPED / f"{name}.pt")
-        for suffix in (".curves.csv", ".curves.png"):
-            shutil.copyfile(src.with_suffix(suffix), SHIPPED / f"{name}{suffix}")
+        if src.resolve() != (SHIPPED / f"{name}.pt").resolve():  # a shipped policy re-evaluated: its card only
+            shutil.copyfile(src, SHIPPED / f"{name}.pt")
+            for suffix in (".curves.csv", ".curves.png"):
+                shutil.copyfile(src.with_suffix(suffix), SHIPPED / f"{name}{suffix}")
         (SHIPPED / f"{name}.json").write_text(json.dumps(card, indent=1) + "\n")
         print(f"{name}: {entry['successes']}/{entry['runs']} reached, median {entry['time_median_T']} T")
 
