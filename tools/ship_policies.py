@@ -3,9 +3,10 @@
     python tools/ship_policies.py EVAL_DIR NAME=POLICY.pt [NAME=POLICY.pt ...] [--note TEXT]
 
 NAME is the shipped name (force15-pressure_skin, force15-lagrangian, baseline12); POLICY.pt was
-evaluated in EVAL_DIR under its file stem (a shipped policy's own file updates its card only). The policy file, its curves and its card are copied; the
-card gains `evaluation` (that controller's entry of EVAL_DIR/summary.json, with the layouts, period
-limit, stepping and where the runs are) and an optional `note`.
+evaluated in EVAL_DIR under its file stem. The policy file, its curves and its card are copied (a
+shipped policy's own file: its card only); the card gains `evaluation` (that controller's entry of
+EVAL_DIR/summary.json, with the layouts, period limit, stepping and where the runs are) and an
+optional `note`.
 """
 
 from __future__ import annotations

@@ -74,7 +74,11 @@ class PolicyController:
         """Nothing to clear: the policy acts on the last two rows only."""
 
     def probabilities(self, rows: np.ndarray, target: np.ndarray) -> np.ndarray:
-        s = (observation(rows, target, self.state, self.sensor) - self.mean) / self.std
+        return self.probabilities_at(observation(rows, target, self.state, self.sensor))
+
+    def probabilities_at(self, state: np.ndarray) -> np.ndarray:
+        """Action probabilities at a raw (unnormalised) state."""
+        s = (state - self.mean) / self.std
         with torch.no_grad():
             return torch.softmax(self.network(torch.as_tensor(s, dtype=torch.float32)[None]), -1)[0].numpy()
 
@@ -101,7 +105,8 @@ class EnsembleController:
             m.reset()
 
     def probabilities(self, rows: np.ndarray, target: np.ndarray) -> np.ndarray:
-        return np.mean([m.probabilities(rows, target) for m in self.members], axis=0)
+        state = observation(rows, target, self.state, self.sensor)  # the members share it
+        return np.mean([m.probabilities_at(state) for m in self.members], axis=0)
 
     def act(self, rows: np.ndarray, target: np.ndarray) -> int:
         return int(np.argmax(self.probabilities(rows, target)))

@@ -56,10 +56,11 @@ def path_cost(maze: Maze, path: list[int], passable: np.ndarray, cell_penalty: n
     passable = passable.copy()
     passable[path[0]] = True
     weight = edge_weight(passable, cell_penalty)
-    edges = maze.graph.edges
+    graph = maze.graph
     total = 0.0
     for u, v in zip(path[:-1], path[1:]):
-        w = weight(u, v, edges[u, v]) if maze.graph.has_edge(u, v) else None
+        edge = graph.get_edge_data(u, v)
+        w = None if edge is None else weight(u, v, edge)
         if w is None:
             return float("inf")
         total += w
