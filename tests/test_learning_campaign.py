@@ -104,6 +104,26 @@ def test_existing_output_needs_resume_and_a_campaign_grows(tmp_path, capsys):
     assert "another campaign" in capsys.readouterr().err
 
 
+def test_a_dataset_without_its_parts_grows_with_resume(tmp_path, unbroken):
+    """A committed dataset has no parts beside it: --resume takes its episodes as done (not rerun: the
+    wall time each episode recorded is kept) and adds the new ones, as an unbroken campaign has them."""
+    import shutil
+
+    import h5py
+
+    out = tmp_path / "d.h5"
+    campaigns.collect(write(tmp_path, episodes=2, decisions=3), out, workers=1)
+    shutil.rmtree(dataset.parts_dir(out))
+    with h5py.File(out, "r") as f:
+        before = [f["episodes"][k].attrs["seconds"] for k in sorted(f["episodes"])]
+    assert main(["collect", str(write(tmp_path, episodes=4, decisions=3, name="c4.yaml")), "--out", str(out),
+                 "--workers", "1", "--resume", "--no-progress"]) == 0
+    with h5py.File(out, "r") as f:
+        assert [f["episodes"][k].attrs["seconds"] for k in sorted(f["episodes"])][:2] == before
+    for a, b in zip(rows_of(out), rows_of(unbroken), strict=True):
+        assert np.array_equal(a, b)
+
+
 @pytest.mark.parametrize("text, field", [
     ("name: x\nseed: 1\nepisodes: 2\ndecisions: 4\nbogus: 1\n", "bogus"),
     ("name: x\nseed: 1\nepisodes: 0\ndecisions: 4\n", "episodes"),

@@ -283,6 +283,8 @@ def collect(path: str | Path, out: str | Path, workers: int | None = None, clust
     if (out.exists() or parts.exists()) and not resume:
         raise ConfigError(f"out: {out} (or its parts) exists; pass --resume to continue it")
     parts.mkdir(parents=True, exist_ok=True)
+    if out.exists():  # its episodes count as done even where their parts were deleted
+        dataset.unpack(out, parts, campaign.identity())
     done = dataset.finished(parts, campaign.identity())
     todo = [i for i in range(campaign.episodes) if i not in done]
     decisions = sum(done.values())

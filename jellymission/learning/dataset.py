@@ -106,6 +106,23 @@ def finished(parts: Path, identity: str) -> dict[int, int]:
     return found
 
 
+def unpack(out: Path, parts: Path, identity: str) -> int:
+    """Write the episodes of an assembled dataset back as parts (those not there already), so that a campaign
+    whose parts are gone, such as a committed dataset, can grow with --resume; returns how many it wrote.
+    Episodes of another campaign are refused as finished() refuses them."""
+    written = 0
+    with h5py.File(out, "r") as f:
+        for key in sorted(f["episodes"]):
+            result = _read_group(f["episodes"][key])
+            if result["identity"] != identity:
+                raise ConfigError(f"out: {out} holds episodes of another campaign (identity {result['identity']}, "
+                                  f"this file's is {identity}); use another --out")
+            if not (parts / _part_name(result["index"])).exists():
+                write_part(parts, result)
+                written += 1
+    return written
+
+
 def assemble(parts: Path, out: Path, episodes: int, attrs: dict) -> None:
     """Gather parts 0..episodes-1 into one HDF5 file at `out` (temporary name, then renamed)."""
     missing = [i for i in range(episodes) if not (parts / _part_name(i)).exists()]
