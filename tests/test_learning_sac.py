@@ -170,6 +170,7 @@ def test_train_and_evaluate_commands(tmp_path, capsys):
     assert summary["controllers"]["pol"]["runs"] == 1 and summary["stepping"]["stepping"] == "fast"
     run = json.loads((ev / "runs" / "pol__1000.json").read_text())
     assert len(run["rows"]) == 3 and run["end"] == "periods"
+    assert summary["controllers"]["pol"]["time_capped_mean_T"] == 0.5  # the one failure counts at the limit
     assert (ev / "trajectory_pol.png").exists() and (ev / "action_histograms.png").exists()
     stamp = (ev / "runs" / "pol__1000.json").stat().st_mtime_ns
     assert main(args) == 0  # resumed: the finished run is not redone

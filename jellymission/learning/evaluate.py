@@ -11,8 +11,9 @@ limit, at contact with the cylinder (the bell within 2 cells), or at the box edg
 
 Each finished (controller, layout) run is written at once to DIR/runs/ (atomically), so an
 interrupted evaluation resumes where it stopped; the summary is made from whatever runs are there.
-Time to target is summarised over successful runs (median, 95% bootstrap interval); the paired
-difference against the baseline is over the layouts both reached.
+Time to target is summarised over successful runs (median, 95% bootstrap interval), and over all
+runs as a mean with each failure counted at the period limit; the paired difference against the
+baseline is over the layouts both reached.
 """
 
 from __future__ import annotations
@@ -169,6 +170,9 @@ def summarise(out: str | Path, baseline: str = "baseline12") -> dict:
         entry = {"runs": len(rs), "successes": int(len(ok)), "success_rate": len(ok) / len(rs),
                  "time_median_T": float(np.median(ok)) if len(ok) else None,
                  "time_ci95_T": _bootstrap(ok) if len(ok) else None,
+                 # one number for success and speed together: a failure costs the whole limit
+                 "time_capped_mean_T": float(np.mean([r["t_over_T"] if r["success"] else r["periods_limit"]
+                                                      for r in rs.values()])),
                  "closest_median_d0": float(np.median([r["closest_d0"] for r in rs.values()])),
                  "closest_min_d0": float(min(r["closest_d0"] for r in rs.values())),
                  "ends": {e: sum(r["end"] == e for r in rs.values()) for e in sorted({r["end"] for r in rs.values()})},
@@ -196,15 +200,17 @@ def markdown(summary: dict, baseline: str = "baseline12") -> str:
     def ci(v):
         return "-" if not v else f"{v[0]:.1f}-{v[1]:.1f}"
 
-    lines = [f"| controller | reached | median t/T (95% CI) | closest approach / d0 (median, min) | "
-             f"t - t({baseline}) / T, paired (95% CI, layouts) | quarter-0 choices A0/A1/A2/A3 |",
-             "|---|---|---|---|---|---|"]
+    lines = [f"| controller | reached | median t/T (95% CI) | mean t/T, failures at the limit | "
+             f"closest approach / d0 (median, min) | t - t({baseline}) / T, paired (95% CI, layouts) | "
+             "quarter-0 choices A0/A1/A2/A3 |",
+             "|---|---|---|---|---|---|---|"]
     for name, e in summary["controllers"].items():
         median = "-" if e["time_median_T"] is None else f"{e['time_median_T']:.2f} ({ci(e['time_ci95_T'])})"
         paired = e.get("paired_vs_" + baseline)
         diff = "-" if not paired or paired["mean_diff_T"] is None else \
             f"{paired['mean_diff_T']:+.2f} ({ci(paired['ci95_T'])}, {paired['layouts']})"
-        lines.append(f"| {name} | {e['successes']}/{e['runs']} | {median} | {e['closest_median_d0']:.2f}, "
+        lines.append(f"| {name} | {e['successes']}/{e['runs']} | {median} | {e['time_capped_mean_T']:.2f} | "
+                     f"{e['closest_median_d0']:.2f}, "
                      f"{e['closest_min_d0']:.2f} | {diff} | {'/'.join(map(str, e['quarter0_choices']))} |")
     return "\n".join(lines) + "\n"
 
