@@ -101,13 +101,17 @@ def _train(args: argparse.Namespace) -> int:
         raise ConfigError(f"--pilot-radius: must be positive, got {args.pilot_radius}")
     if not args.relabel_width > 0:
         raise ConfigError(f"--relabel-width: must be positive, got {args.relabel_width}")
+    if args.prior_alpha is not None and not args.prior_alpha > 0:
+        raise ConfigError(f"--prior-alpha: must be positive, got {args.prior_alpha}")
+    if args.prior_epsilon is not None and not 0 < args.prior_epsilon < 1:
+        raise ConfigError(f"--prior-epsilon: must lie between 0 and 1, got {args.prior_epsilon}")
     if not args.heading_weight >= 0:
         raise ConfigError(f"--heading-weight: must be non-negative, got {args.heading_weight}")
     reward = RewardConstants(heading=args.heading_weight,
                              **({} if args.done_distance is None else {"done_distance": args.done_distance}))
     aug = Augmentation(relabels=args.relabels, half_width=args.relabel_width, mirror=not args.no_mirror,
                        rotate=args.rotate, pilot_radius=args.pilot_radius, to_choice=args.to_choice,
-                       seed=config.seed)
+                       prior=args.prior, seed=config.seed)
     card = train_policy(args.dataset, args.state, args.sensor, args.out, aug=aug, config=config, reward=reward,
                         progress=_progress_bar("train", not args.no_progress, "step"))
     print(json.dumps({k: card[k] for k in ("state", "sensor", "transitions", "gradient_steps", "train_seconds")}))
@@ -279,6 +283,12 @@ def _parser() -> argparse.ArgumentParser:
                    help="weight w of the reward's heading term -w min(theta^2, 3) (default 1, the authors')")
     t.add_argument("--dueling", action="store_true", default=None,
                    help="critics as V(s) + A(s, a) - mean A: resolves small action gaps")
+    t.add_argument("--prior", choices=["heading"], default=None,
+                   help="learn on top of the heading rule: KL to it instead of entropy (residual learning)")
+    t.add_argument("--prior-alpha", type=float, default=None,
+                   help="with --prior: the fixed weight of KL(pi || rule) (default 0.1)")
+    t.add_argument("--prior-epsilon", type=float, default=None,
+                   help="with --prior: the probability the prior leaves to the rule's other actions (default 0.1)")
     t.add_argument("--no-progress", action="store_true")
     t.set_defaults(func=_train)
 

@@ -32,6 +32,10 @@ action matters, its reward the discounted sum of the decisions in between and it
 (k = `steps`). Only free decisions lie in between, so this multi-step return has none of the bias
 that n-step returns take from the data's later actions; a choice's transition spans its whole
 period, and the critic bootstraps a quarter as often as with one-step transitions.
+
+Prior (an option): the `heading` rule's action at every state and next state, computed from the
+(relabelled, mirrored, turned) rows as the rule would see them, for a learner that stays close to
+the rule where the data gives no reason to leave it (sac.py, "Prior").
 """
 
 from __future__ import annotations
@@ -40,6 +44,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import ConfigError
 from ..swimmer.actions import MIRROR
 from ..swimmer.state import COL, RewardConstants, rewards, states
 
@@ -128,6 +133,7 @@ class Augmentation:
     rotate: bool = False  # each (episode, target) turned by a random angle
     pilot_radius: float | None = None  # the state sees the target through a pilot this far away at most
     to_choice: bool = False  # each transition runs to the next state whose action matters
+    prior: str | None = None  # "heading": each transition carries the rule's action at s and s2
     seed: int = 0
 
 
@@ -140,6 +146,8 @@ class Transitions:
     done: np.ndarray  # (N,) bool: the target was reached
     free: np.ndarray  # (N,) bool: the action taken could not change what followed
     steps: np.ndarray | None = None  # (N,) int: decisions from s to s2 (r is their discounted sum); 1 if None
+    prior: np.ndarray | None = None  # (N,) int: the prior rule's action at s (Augmentation.prior)
+    prior2: np.ndarray | None = None  # (N,) int: and at s2
 
     def __post_init__(self):
         if self.steps is None:
@@ -164,7 +172,8 @@ def to_next_choice(t: Transitions, gamma: float) -> Transitions:
     for i in range(n - 1, -1, -1):  # r[i] = sum_{k=i}^{end[i]-1} gamma^(k-i) r_k, from the back
         ret[i] = t.r[i] + gamma * ret[i + 1]
         r[i] = ret[i] - gamma ** (end[i] - i) * ret[end[i]]
-    return Transitions(t.s, t.a, r, t.s2[end - 1], t.done[end - 1], t.free, end - np.arange(n))
+    return Transitions(t.s, t.a, r, t.s2[end - 1], t.done[end - 1], t.free, end - np.arange(n), t.prior,
+                       None if t.prior2 is None else t.prior2[end - 1])
 
 
 def free_actions(rows: np.ndarray, stroke: str = "pull", regulation: bool = True) -> np.ndarray:
@@ -180,7 +189,8 @@ def free_actions(rows: np.ndarray, stroke: str = "pull", regulation: bool = True
 
 def episode_transitions(rows: np.ndarray, target, kind: str, sensor: str,
                         constants: RewardConstants = RewardConstants(), stroke: str = "pull",
-                        regulation: bool = True, pilot_radius: float | None = None) -> Transitions:
+                        regulation: bool = True, pilot_radius: float | None = None,
+                        prior: str | None = None) -> Transitions:
     """The transitions of one episode towards one target, cut at the first arrival."""
     s_all = states(padded(rows), target, kind, sensor)
     r, done = rewards(rows, target, constants)
@@ -191,8 +201,16 @@ def episode_transitions(rows: np.ndarray, target, kind: str, sensor: str,
     n = len(r)
     if done.any():
         n = int(np.argmax(done)) + 1
+    rule = None
+    if prior is not None:
+        if prior != "heading":
+            raise ConfigError(f"prior: the only prior policy is 'heading', got {prior!r}")
+        from ..planning.heading import rule_actions
+
+        rule = rule_actions(rows, target).astype(np.int64)
     return Transitions(s_all[:n], rows[1:n + 1, COL["chosen"]].astype(np.int64), r[:n], s_all[1:n + 1],
-                       done[:n], free_actions(rows, stroke, regulation)[:n])
+                       done[:n], free_actions(rows, stroke, regulation)[:n],
+                       None, None if rule is None else rule[:n], None if rule is None else rule[1:n + 1])
 
 
 def segments(episodes: list[np.ndarray], kind: str, sensor: str, aug: Augmentation = Augmentation(),
@@ -210,7 +228,7 @@ def segments(episodes: list[np.ndarray], kind: str, sensor: str, aug: Augmentati
             if aug.rotate:
                 angle = rng.uniform(-np.pi, np.pi)
                 r, t = rotate_rows(r, angle), rotate_point(t, angle)
-            part = episode_transitions(r, t, kind, sensor, constants, stroke, regulation, aug.pilot_radius)
+            part = episode_transitions(r, t, kind, sensor, constants, stroke, regulation, aug.pilot_radius, aug.prior)
             yield to_next_choice(part, gamma) if aug.to_choice else part
 
 
@@ -223,5 +241,5 @@ def build(episodes: list[np.ndarray], kind: str, sensor: str, aug: Augmentation 
     if aug.to_choice and gamma is None:
         raise ValueError("augment.build: returns to the next choice need the learner's gamma")
     parts = list(segments(episodes, kind, sensor, aug, constants, stroke, regulation, gamma))
-    return Transitions(*(np.concatenate([getattr(p, f) for p in parts])
-                         for f in ("s", "a", "r", "s2", "done", "free", "steps")))
+    fields = ("s", "a", "r", "s2", "done", "free", "steps") + (("prior", "prior2") if aug.prior else ())
+    return Transitions(*(np.concatenate([getattr(p, f) for p in parts]) for f in fields))

@@ -10,6 +10,7 @@ policies joined by "+" (an ensemble).
 from __future__ import annotations
 
 import io
+import json
 from pathlib import Path
 
 import numpy as np
@@ -20,7 +21,7 @@ from ..runs import write_atomic
 from ..swimmer.sensors import SENSORS
 from ..swimmer.state import STATE_KINDS
 from .env import observation
-from .sac import N_ACTIONS, Trained, mlp
+from .sac import N_ACTIONS, Trained, mlp, prior_logits
 
 FORMAT = "jellymission-policy/1"
 SHIPPED_DIR = Path(__file__).parent / "shipped"
@@ -34,8 +35,11 @@ SHIPPED = {"force15": "force15-pressure_skin.pt", "baseline12": "baseline12.pt",
 
 
 def save_network(path: str | Path, state_dict: dict, state: str, sensor: str, mean: np.ndarray, std: np.ndarray,
-                 hidden: int, extra: dict | None = None, norm_after_activation: bool = False) -> Path:
-    """Write a policy network (an mlp() whose largest output is the action) and what it needs to run."""
+                 hidden: int, extra: dict | None = None, norm_after_activation: bool = False,
+                 prior: dict | None = None) -> Path:
+    """Write a policy network (an mlp() whose largest output is the action) and what it needs to run; with
+    a prior ({"rule": "heading", "epsilon", "threshold_deg", "lookahead"}) the action is the largest of
+    the outputs plus log pi0 of the rule's action (sac.py, "Prior")."""
     path = Path(path)
     payload = {
         "format": FORMAT, "state": state, "sensor": sensor, "obs_size": STATE_KINDS[state], "hidden": int(hidden),
@@ -44,6 +48,8 @@ def save_network(path: str | Path, state_dict: dict, state: str, sensor: str, me
         "std": torch.as_tensor(np.asarray(std), dtype=torch.float64),
         "state_dict": {k: v.detach().clone() for k, v in state_dict.items()}, "extra": dict(extra or {}),
     }
+    if prior is not None:
+        payload["prior"] = dict(prior)
     buffer = io.BytesIO()
     torch.save(payload, buffer)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -53,9 +59,14 @@ def save_network(path: str | Path, state_dict: dict, state: str, sensor: str, me
 
 def save_policy(path: str | Path, trained: Trained, state: str, sensor: str, extra: dict | None = None) -> Path:
     """Write a trained SAC policy with its state kind, sensor, normalisation and config."""
+    from ..planning.heading import LOOKAHEAD, THRESHOLD_DEG
+
     extra = {"config": dict(vars(trained.config)), "seconds": float(trained.seconds), **(extra or {})}
+    prior = None if trained.prior_epsilon is None else {
+        "rule": "heading", "epsilon": float(trained.prior_epsilon), "threshold_deg": float(THRESHOLD_DEG),
+        "lookahead": float(LOOKAHEAD)}
     return save_network(path, trained.policy.state_dict(), state, sensor, trained.normaliser.mean,
-                        trained.normaliser.std, trained.config.hidden, extra)
+                        trained.normaliser.std, trained.config.hidden, extra, prior=prior)
 
 
 class PolicyController:
@@ -69,18 +80,30 @@ class PolicyController:
         self.network.load_state_dict(payload["state_dict"])
         self.network.eval()
         self.mean, self.std = payload["mean"].numpy(), payload["std"].numpy()
+        self.prior = payload.get("prior")
+        self.rule = None
+        if self.prior is not None:
+            from ..planning.heading import HeadingController
+
+            self.rule = HeadingController(self.prior["threshold_deg"], self.prior["lookahead"])
 
     def reset(self) -> None:
-        """Nothing to clear: the policy acts on the last two rows only."""
+        """Nothing to clear: the policy (and its prior rule) acts on the last rows only."""
 
     def probabilities(self, rows: np.ndarray, target: np.ndarray) -> np.ndarray:
-        return self.probabilities_at(observation(rows, target, self.state, self.sensor))
+        rule = None if self.rule is None else self.rule.act(_history(rows), target)
+        return self.probabilities_at(observation(rows, target, self.state, self.sensor), rule)
 
-    def probabilities_at(self, state: np.ndarray) -> np.ndarray:
-        """Action probabilities at a raw (unnormalised) state."""
+    def probabilities_at(self, state: np.ndarray, rule_action: int | None = None) -> np.ndarray:
+        """Action probabilities at a raw (unnormalised) state; a policy with a prior needs the rule's action."""
         s = (state - self.mean) / self.std
         with torch.no_grad():
-            return torch.softmax(self.network(torch.as_tensor(s, dtype=torch.float32)[None]), -1)[0].numpy()
+            logits = self.network(torch.as_tensor(s, dtype=torch.float32)[None])[0]
+            if self.prior is not None:
+                if rule_action is None:
+                    raise ValueError(f"policy {self.name} learned on the heading rule: give the rule's action")
+                logits = logits + prior_logits(rule_action, self.prior["epsilon"])
+            return torch.softmax(logits, -1).numpy()
 
     def act(self, rows: np.ndarray, target: np.ndarray) -> int:
         return int(np.argmax(self.probabilities(rows, target)))
@@ -93,12 +116,13 @@ class EnsembleController:
     Learning); the mean of their probabilities is a way to use that spread without choosing a seed."""
 
     def __init__(self, members: list[PolicyController], name: str):
-        kinds = {(m.state, m.sensor if m.state == "force15" else None) for m in members}
+        kinds = {(m.state, m.sensor if m.state == "force15" else None, json.dumps(m.prior, sort_keys=True))
+                 for m in members}
         if len(kinds) != 1:
-            raise ConfigError(f"policy: {name}: an ensemble's members must share state and sensor, got "
-                              + ", ".join(f"{m.name} ({m.state}, {m.sensor})" for m in members))
+            raise ConfigError(f"policy: {name}: an ensemble's members must share state, sensor and prior, got "
+                              + ", ".join(f"{m.name} ({m.state}, {m.sensor}, prior {m.prior})" for m in members))
         self.members, self.name = members, name
-        self.state, self.sensor = members[0].state, members[0].sensor
+        self.state, self.sensor, self.rule = members[0].state, members[0].sensor, members[0].rule
 
     def reset(self) -> None:
         for m in self.members:
@@ -106,10 +130,17 @@ class EnsembleController:
 
     def probabilities(self, rows: np.ndarray, target: np.ndarray) -> np.ndarray:
         state = observation(rows, target, self.state, self.sensor)  # the members share it
-        return np.mean([m.probabilities_at(state) for m in self.members], axis=0)
+        rule = None if self.rule is None else self.rule.act(_history(rows), target)
+        return np.mean([m.probabilities_at(state, rule) for m in self.members], axis=0)
 
     def act(self, rows: np.ndarray, target: np.ndarray) -> int:
         return int(np.argmax(self.probabilities(rows, target)))
+
+
+def _history(rows: np.ndarray) -> np.ndarray:
+    """The rows as the rule reads them: a lone first row stands for its own predecessor (as observation())."""
+    rows = np.asarray(rows, float)
+    return rows if len(rows) >= 2 else np.vstack([rows[-1:], rows[-1:]])
 
 
 def load_policy(path: str | Path, sensor: str | None = None, state: str | None = None) -> PolicyController:

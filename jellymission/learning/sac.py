@@ -11,6 +11,14 @@ to each critic's loss, which pushes unseen actions down.
 
 Transitions flagged `free` (the action could not have changed what followed) are credited to an
 action drawn uniformly at each gradient step, so every action's value is learned there.
+
+Prior (when the transitions carry a rule's actions, augment.Augmentation.prior): residual learning on
+a rule. The prior pi0 puts 1 - prior_epsilon on the rule's action and the rest evenly on the others;
+the policy's logits are log pi0(.|s) + net(s), and the entropy bonus alpha H(pi) becomes the penalty
+-alpha KL(pi || pi0) in both the critics' target and the policy's loss (with a uniform pi0 that is
+SAC's own objective, up to a constant). The policy then leaves the rule only where the critics rank
+another action above it by about alpha log((1 - eps) / (eps / 3)), 0.33 at the defaults. alpha is
+held at prior_alpha: tuning it to an entropy target has no meaning when pi0 sets the entropy.
 """
 
 from __future__ import annotations
@@ -49,6 +57,8 @@ class SACConfig:
     # critics as V(s) + A(s, a) - mean_a A (Wang et al. 2016): the action gaps here are a few percent
     # of |Q| (tools/action_gap.py), within a plain critic's fitting error
     dueling: bool = False
+    prior_epsilon: float = 0.1  # with a prior: the mass pi0 leaves to actions other than the rule's
+    prior_alpha: float = 0.1  # with a prior: the fixed weight of KL(pi || pi0)
     seed: int = 0
     threads: int = 1
     log_every: int = 250
@@ -117,6 +127,7 @@ class Trained:
     seconds: float
     config: SACConfig
     critic: nn.Module | None = None
+    prior_epsilon: float | None = None  # set when the policy's logits are net(s) + log pi0 (a prior)
 
 
 def _deterministic(config: SACConfig) -> torch.Generator:
@@ -140,6 +151,9 @@ def train(data: Transitions, config: SACConfig = SACConfig(), progress=None) -> 
     discount = torch.as_tensor(config.gamma ** data.steps * ~data.done, dtype=torch.float32)
     free = torch.as_tensor(data.free)
     n, dim = s.shape
+    with_prior = data.prior is not None
+    if with_prior:
+        log_prior, log_prior2 = prior_logits(data.prior, config.prior_epsilon), prior_logits(data.prior2, config.prior_epsilon)
 
     policy = mlp(dim, N_ACTIONS, config.hidden)
     critic = TwinQ(dim, N_ACTIONS, config.hidden, dueling=config.dueling)
@@ -147,7 +161,8 @@ def train(data: Transitions, config: SACConfig = SACConfig(), progress=None) -> 
     target.load_state_dict(critic.state_dict())
     for p in target.parameters():
         p.requires_grad_(False)
-    log_alpha = torch.tensor(math.log(config.alpha_init), requires_grad=True)
+    log_alpha = torch.tensor(math.log(config.prior_alpha if with_prior else config.alpha_init),
+                             requires_grad=not with_prior)
     opt_pi = torch.optim.AdamW(policy.parameters(), lr=config.lr, weight_decay=config.weight_decay, fused=True)
     opt_q = torch.optim.AdamW(critic.parameters(), lr=config.lr, weight_decay=config.weight_decay, fused=True)
     opt_alpha = torch.optim.Adam([log_alpha], lr=config.alpha_lr)
@@ -163,14 +178,17 @@ def train(data: Transitions, config: SACConfig = SACConfig(), progress=None) -> 
         ab = torch.where(free[idx], torch.randint(0, N_ACTIONS, (config.batch,), generator=gen), a[idx])
         alpha = log_alpha.exp().detach()
 
-        logp = F.log_softmax(policy(sb), -1)
+        # the policy's log pi relative to pi0: log pi itself for SAC's entropy (uniform pi0, a constant)
+        lp0 = log_prior[idx] if with_prior else 0.0
+        logp = F.log_softmax(policy(sb) + lp0, -1)
         p = logp.exp()
         with torch.no_grad():  # the next state's policy enters the target only: no gradient through it
-            logp2 = F.log_softmax(policy(s2b), -1)
+            lp02 = log_prior2[idx] if with_prior else 0.0
+            logp2 = F.log_softmax(policy(s2b) + lp02, -1)
             p2 = logp2.exp()
         with torch.no_grad():
             v2 = (p2 * target(s2b)).sum(-1).min(0).values
-            y = rb + disc * (v2 - alpha * (p2 * logp2).sum(-1))
+            y = rb + disc * (v2 - alpha * (p2 * (logp2 - lp02)).sum(-1))
         q_all = critic(sb)
         pred = q_all.gather(2, ab[None, :, None].expand(2, -1, 1))[..., 0]
         losses = 0.5 * (pred - y).pow(2).mean(1)
@@ -182,16 +200,17 @@ def train(data: Transitions, config: SACConfig = SACConfig(), progress=None) -> 
         opt_q.step()
 
         q_min = q_all.detach().min(0).values  # the critics as they were for this batch
-        pi_loss = (p * (alpha * logp - q_min)).sum(-1).mean()
+        pi_loss = (p * (alpha * (logp - lp0) - q_min)).sum(-1).mean()
         opt_pi.zero_grad(set_to_none=True)
         pi_loss.backward()
         opt_pi.step()
 
         entropy = -(p * logp).sum(-1).detach().mean()
-        alpha_loss = log_alpha * (entropy - target_entropy)
-        opt_alpha.zero_grad(set_to_none=True)
-        alpha_loss.backward()
-        opt_alpha.step()
+        if not with_prior:
+            alpha_loss = log_alpha * (entropy - target_entropy)
+            opt_alpha.zero_grad(set_to_none=True)
+            alpha_loss.backward()
+            opt_alpha.step()
 
         with torch.no_grad():
             torch._foreach_lerp_(target_params, online_params, config.tau)
@@ -206,7 +225,15 @@ def train(data: Transitions, config: SACConfig = SACConfig(), progress=None) -> 
             count = 0
             if progress:
                 progress(step, config.steps)
-    return Trained(policy, norm, curves, time.perf_counter() - started, config, critic)
+    return Trained(policy, norm, curves, time.perf_counter() - started, config, critic,
+                   config.prior_epsilon if with_prior else None)
+
+
+def prior_logits(rule_actions, epsilon: float) -> torch.Tensor:
+    """log pi0 for the rule's actions (any shape of ints): log(1 - eps) on each, log(eps / 3) elsewhere."""
+    a = torch.as_tensor(rule_actions, dtype=torch.int64)
+    out = torch.full((*a.shape, N_ACTIONS), math.log(epsilon / (N_ACTIONS - 1)))
+    return out.scatter_(-1, a[..., None], math.log(1 - epsilon))
 
 
 def write_curves(curves: list[dict], stem: Path) -> tuple[Path, Path]:

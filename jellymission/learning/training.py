@@ -15,7 +15,7 @@ from ..swimmer.sensors import check_name
 from ..swimmer.state import STATE_KINDS, RewardConstants
 from . import augment, dataset
 from .policies import save_policy
-from .sac import N_ACTIONS, SACConfig, Trained, train, write_curves
+from .sac import N_ACTIONS, SACConfig, Trained, prior_logits, train, write_curves
 
 
 def greedy_choices(trained: Trained, transitions: augment.Transitions) -> dict:
@@ -25,9 +25,16 @@ def greedy_choices(trained: Trained, transitions: augment.Transitions) -> dict:
     choice = ~transitions.free
     s = torch.as_tensor(trained.normaliser(transitions.s[choice]), dtype=torch.float32)
     with torch.no_grad():
-        greedy = trained.policy(s).argmax(1).numpy()
-    return {"greedy": np.bincount(greedy, minlength=N_ACTIONS).tolist(),
-            "data": np.bincount(transitions.a[choice], minlength=N_ACTIONS).tolist()}
+        logits = trained.policy(s)
+        if trained.prior_epsilon is not None:
+            logits = logits + prior_logits(transitions.prior[choice], trained.prior_epsilon)
+        greedy = logits.argmax(1).numpy()
+    out = {"greedy": np.bincount(greedy, minlength=N_ACTIONS).tolist(),
+           "data": np.bincount(transitions.a[choice], minlength=N_ACTIONS).tolist()}
+    if trained.prior_epsilon is not None:  # how often the policy overrules the rule it learned on
+        out["rule"] = np.bincount(transitions.prior[choice], minlength=N_ACTIONS).tolist()
+        out["leaves_rule"] = float(np.mean(greedy != transitions.prior[choice]))
+    return out
 
 
 _SAME = ("stepping", "coupling", "dt", "grid", "resolution", "box", "stroke", "regulation")
@@ -90,6 +97,7 @@ def train_policy(data_path: str | Path | list, state: str, sensor: str, out: str
 
 
 def config_from_args(args) -> SACConfig:
-    overrides = {k: getattr(args, k) for k in ("steps", "seed", "threads", "cql", "target_entropy_ratio", "dueling", "gamma")
+    overrides = {k: getattr(args, k) for k in ("steps", "seed", "threads", "cql", "target_entropy_ratio", "dueling", "gamma",
+                                               "prior_alpha", "prior_epsilon")
                  if getattr(args, k, None) is not None}
     return replace(SACConfig(), **overrides)

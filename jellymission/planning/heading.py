@@ -31,6 +31,22 @@ _THETA, _OMEGA = 9, 10
 WINDOW = 4  # decisions Omega is averaged over: one period
 
 
+def rule_actions(rows: np.ndarray, target, threshold_deg: float = THRESHOLD_DEG,
+                 lookahead: float = LOOKAHEAD) -> np.ndarray:
+    """The rule's action after each row of an episode: entry k is what act(rows[:k + 1], target) picks
+    (row 0 standing for its own predecessor, as at a reset). Learning uses it as a prior policy."""
+    rows = np.asarray(rows, dtype=float)
+    s = states(np.vstack([rows[:1], rows]), target, kind="baseline12")  # s[k]: the state after row k
+    omega = s[:, _OMEGA]
+    # Omega averaged as act() averages it: over the last WINDOW decisions, fewer at the start (with the
+    # same sequential sums, so the two agree to the bit)
+    mean = np.array([omega[max(k - WINDOW, 0) + 1:k + 1].mean() if k else 0.0 for k in range(len(rows))])
+    error = s[:, _THETA] - lookahead * mean
+    threshold = np.radians(threshold_deg)
+    return np.where(error > threshold, int(Action.LEFT), np.where(error < -threshold, int(Action.RIGHT),
+                                                                  int(Action.FORWARD)))
+
+
 @dataclass
 class HeadingController:
     threshold_deg: float = THRESHOLD_DEG
