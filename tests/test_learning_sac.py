@@ -137,7 +137,7 @@ def test_train_and_evaluate_commands(tmp_path, capsys):
     assert main(["train", str(SAMPLE), "--state", "baseline12", "--out", str(bad), "--gamma", "1.5",
                  "--no-progress"]) == 2
     assert "--gamma" in capsys.readouterr().err and not bad.exists()
-    for flag in ("--pilot-radius", "--relabel-width", "--heading-weight"):
+    for flag in ("--pilot-radius", "--relabel-width", "--heading-weight", "--prior-alpha", "--prior-epsilon"):
         assert main(["train", str(SAMPLE), "--state", "baseline12", "--out", str(bad), flag, "-1", "--no-progress"]) == 2
         assert flag in capsys.readouterr().err and not bad.exists()
     piloted = tmp_path / "piloted.pt"
@@ -146,7 +146,7 @@ def test_train_and_evaluate_commands(tmp_path, capsys):
                  "--no-progress"]) == 0
     card = json.loads(piloted.with_suffix(".json").read_text())
     assert card["augmentation"] == {"relabels": 10, "half_width": 1.0, "mirror": True, "rotate": True,
-                                    "pilot_radius": 0.4, "to_choice": True, "seed": 0}
+                                    "pilot_radius": 0.4, "to_choice": True, "prior": None, "seed": 0}
     assert card["reward"]["heading"] == 0.5
     two = tmp_path / "two.pt"
     assert main(["train", str(SAMPLE), str(SAMPLE), "--state", "baseline12", "--out", str(two), "--steps", "5",
@@ -222,3 +222,60 @@ def test_a_transition_of_k_decisions_is_discounted_by_gamma_to_the_k():
         trained = sac.train(loop, sac.SACConfig(steps=600, batch=128, lr=3e-3, gamma=0.5, tau=0.05, log_every=100))
         values[k] = trained.curves[-1]["mean_q"]
     assert values[1] == pytest.approx(2.0, abs=0.15) and values[2] == pytest.approx(4 / 3, abs=0.1)
+
+
+def _with_rule(data: Transitions, rule: np.ndarray) -> Transitions:
+    return Transitions(data.s, data.a, data.r, data.s2, data.done, data.free, None, rule, rule)
+
+
+def test_a_prior_is_kept_where_the_data_is_silent_and_left_where_it_is_not():
+    """Residual learning on a rule: with every action paying the same the policy is the rule's, action 3
+    here; with the bandit's rewards (a gap of 1, well above alpha log((1 - eps) / (eps / 3)) = 0.33)
+    it leaves the rule for the best action."""
+    data, best = _bandit()
+    rule = np.full(len(data.a), 3)
+    config = sac.SACConfig(steps=600, batch=128, lr=3e-3, log_every=100)
+
+    def greedy(d):
+        trained = sac.train(d, config)
+        assert trained.prior_epsilon == config.prior_epsilon and trained.curves[-1]["alpha"] == pytest.approx(0.1)
+        with torch.no_grad():
+            logits = trained.policy(torch.as_tensor(trained.normaliser(d.s), dtype=torch.float32))
+            return (logits + sac.prior_logits(d.prior, config.prior_epsilon)).argmax(1).numpy()
+
+    flat = Transitions(data.s, data.a, np.ones(len(data.a)), data.s2, data.done, data.free)
+    assert (greedy(_with_rule(flat, rule)) == 3).mean() > 0.95
+    assert (greedy(_with_rule(data, rule)) == best).mean() > 0.9
+
+
+def test_prior_transitions_carry_the_rules_actions_and_policy_files_apply_them(tmp_path):
+    """augment's prior actions are HeadingController's on the (mirrored) rows; a policy learned on the
+    rule acts as net(s) + log pi0 of the rule's action at evaluation too, and ensembles must share it."""
+    from jellymission.planning.heading import HeadingController, rule_actions
+
+    data = dataset.load(SAMPLE)
+    rule = HeadingController()
+    for rows in [e.rows for e in data.episodes[:3]] + [augment.mirror_rows(data.episodes[0].rows)]:
+        target = rows[2, [COL["centre_x"], COL["centre_y"]]] + 0.2
+        assert [rule.act(rows[:k + 1] if k else rows[[0, 0]], target) for k in range(len(rows))] == \
+            rule_actions(rows, target).tolist()
+    aug = augment.Augmentation(relabels=2, prior="heading")
+    t = augment.build([e.rows for e in data.episodes], "baseline12", "pressure_skin", aug)
+    assert t.prior.shape == t.a.shape == t.prior2.shape and set(np.unique(t.prior)) <= {0, 1, 2}
+    trained = sac.train(t, QUICK)
+    path = save_policy(tmp_path / "p.pt", trained, "baseline12", "pressure_skin")
+    controller = load_controller(str(path))
+    assert controller.prior["rule"] == "heading"
+    rows, target = data.episodes[0].rows[:6], np.array([0.8, 0.8])
+    state = controller.probabilities(rows, target)
+    s = torch.as_tensor((augment.states(rows[-2:], target, "baseline12", "pressure_skin")[-1] - controller.mean)
+                        / controller.std, dtype=torch.float32)
+    with torch.no_grad():
+        expected = torch.softmax(controller.network(s) + sac.prior_logits(rule.act(rows, target), 0.1), -1).numpy()
+    assert np.allclose(state, expected, atol=1e-6)
+    plain = save_policy(tmp_path / "q.pt", sac.train(augment.build(
+        [e.rows for e in data.episodes], "baseline12", "pressure_skin", augment.Augmentation(relabels=2)), QUICK),
+        "baseline12", "pressure_skin")
+    with pytest.raises(ConfigError, match="prior"):
+        load_controller(f"{path}+{plain}")
+    assert load_controller(f"{path}+{path}").act(rows, target) == controller.act(rows, target)
