@@ -283,6 +283,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="weight w of the reward's heading term -w min(theta^2, 3) (default 1, the authors')")
     t.add_argument("--dueling", action="store_true", default=None,
                    help="critics as V(s) + A(s, a) - mean A: resolves small action gaps")
+    t.add_argument("--symmetric", action="store_true", default=None,
+                   help="policy and critics exactly left-right symmetric (not only trained on mirrored data)")
     t.add_argument("--prior", choices=["heading"], default=None,
                    help="learn on top of the heading rule: KL to it instead of entropy (residual learning)")
     t.add_argument("--prior-alpha", type=float, default=None,

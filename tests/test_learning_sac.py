@@ -279,3 +279,19 @@ def test_prior_transitions_carry_the_rules_actions_and_policy_files_apply_them(t
     with pytest.raises(ConfigError, match="prior"):
         load_controller(f"{path}+{plain}")
     assert load_controller(f"{path}+{path}").act(rows, target) == controller.act(rows, target)
+
+
+def test_symmetric_networks_are_exactly_mirror_equivariant(tmp_path, transitions):
+    """--symmetric: the critics' and the policy's values at a mirrored state are their values at the state
+    with A1 and A2 exchanged; so is a saved policy's choice on mirrored rows (a target mirrored with them)."""
+    trained, plain = sac.train(transitions, replace(QUICK, symmetric=True)), sac.train(transitions, QUICK)
+    z = torch.as_tensor(trained.normaliser(transitions.s[:50]), dtype=torch.float32)
+    zm = torch.as_tensor(trained.normaliser(augment.mirror_states(transitions.s[:50], "force15")), dtype=torch.float32)
+    with torch.no_grad():
+        assert torch.allclose(trained.critic(zm), trained.critic(z)[..., sac.SWAP], atol=1e-4)
+        assert torch.allclose(trained.policy(zm), trained.policy(z)[..., sac.SWAP], atol=1e-4)
+        assert not torch.allclose(plain.policy(zm), plain.policy(z)[..., sac.SWAP], atol=1e-4)
+    controller = load_controller(str(save_policy(tmp_path / "s.pt", trained, "force15", "pressure_skin")))
+    rows, target = dataset.load(SAMPLE).episodes[0].rows[:6], np.array([0.8, 0.8])
+    mirrored = controller.probabilities(augment.mirror_rows(rows), augment.mirror_point(target))
+    assert np.allclose(mirrored, controller.probabilities(rows, target)[sac.SWAP], atol=1e-5)

@@ -21,7 +21,7 @@ from ..runs import write_atomic
 from ..swimmer.sensors import SENSORS
 from ..swimmer.state import STATE_KINDS
 from .env import observation
-from .sac import N_ACTIONS, Trained, mlp, prior_logits
+from .sac import N_ACTIONS, Mirrored, Trained, mlp, prior_logits
 
 FORMAT = "jellymission-policy/1"
 SHIPPED_DIR = Path(__file__).parent / "shipped"
@@ -36,7 +36,7 @@ SHIPPED = {"force15": "force15-pressure_skin.pt", "baseline12": "baseline12.pt",
 
 def save_network(path: str | Path, state_dict: dict, state: str, sensor: str, mean: np.ndarray, std: np.ndarray,
                  hidden: int, extra: dict | None = None, norm_after_activation: bool = False,
-                 prior: dict | None = None) -> Path:
+                 prior: dict | None = None, symmetric: bool = False) -> Path:
     """Write a policy network (an mlp() whose largest output is the action) and what it needs to run; with
     a prior ({"rule": "heading", "epsilon", "threshold_deg", "lookahead"}) the action is the largest of
     the outputs plus log pi0 of the rule's action (sac.py, "Prior")."""
@@ -50,6 +50,8 @@ def save_network(path: str | Path, state_dict: dict, state: str, sensor: str, me
     }
     if prior is not None:
         payload["prior"] = dict(prior)
+    if symmetric:  # the network is the inner net of sac.Mirrored, rebuilt from state, mean and std on loading
+        payload["symmetric"] = True
     buffer = io.BytesIO()
     torch.save(payload, buffer)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -65,8 +67,10 @@ def save_policy(path: str | Path, trained: Trained, state: str, sensor: str, ext
     prior = None if trained.prior_epsilon is None else {
         "rule": "heading", "epsilon": float(trained.prior_epsilon), "threshold_deg": float(THRESHOLD_DEG),
         "lookahead": float(LOOKAHEAD)}
-    return save_network(path, trained.policy.state_dict(), state, sensor, trained.normaliser.mean,
-                        trained.normaliser.std, trained.config.hidden, extra, prior=prior)
+    symmetric = isinstance(trained.policy, Mirrored)
+    net = trained.policy.net if symmetric else trained.policy
+    return save_network(path, net.state_dict(), state, sensor, trained.normaliser.mean,
+                        trained.normaliser.std, trained.config.hidden, extra, prior=prior, symmetric=symmetric)
 
 
 class PolicyController:
@@ -78,8 +82,10 @@ class PolicyController:
         self.meta = payload
         self.network = mlp(payload["obs_size"], N_ACTIONS, payload["hidden"], payload.get("norm_after_activation", False))
         self.network.load_state_dict(payload["state_dict"])
-        self.network.eval()
         self.mean, self.std = payload["mean"].numpy(), payload["std"].numpy()
+        if payload.get("symmetric", False):
+            self.network = Mirrored(self.network, self.state, self.mean, self.std)
+        self.network.eval()
         self.prior = payload.get("prior")
         self.rule = None
         if self.prior is not None:

@@ -35,7 +35,8 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-from .augment import Transitions
+from ..swimmer.state import STATE_KINDS
+from .augment import Transitions, mirror_states
 
 N_ACTIONS = 4
 
@@ -57,6 +58,8 @@ class SACConfig:
     # critics as V(s) + A(s, a) - mean_a A (Wang et al. 2016): the action gaps here are a few percent
     # of |Q| (tools/action_gap.py), within a plain critic's fitting error
     dueling: bool = False
+    # policy and critics exactly left-right symmetric (Mirrored) rather than only trained on mirrored data
+    symmetric: bool = False
     prior_epsilon: float = 0.1  # with a prior: the mass pi0 leaves to actions other than the rule's
     prior_alpha: float = 0.1  # with a prior: the fixed weight of KL(pi || pi0)
     seed: int = 0
@@ -103,6 +106,28 @@ class TwinQ(nn.Module):
             return out
         advantage = out[..., 1:]
         return out[..., :1] + advantage - advantage.mean(-1, keepdim=True)
+
+
+SWAP = [0, 2, 1, 3]  # the mirror image of each action: A1 (right) and A2 (left) exchange
+
+
+class Mirrored(nn.Module):
+    """`net` made exactly left-right symmetric: out(z) = (net(z) + swap(net(mirror(z)))) / 2, with mirror the
+    reflection of a normalised state (augment.mirror_states, a signed permutation of the raw state) and
+    swap exchanging A1 and A2. Mirrored data teach a plain network the symmetry only up to its fitting
+    error, which is the size of the action gaps here: one seed's policy turned right where the rule
+    swam on 20 times, left 4 times (README, Learning)."""
+
+    def __init__(self, net: nn.Module, kind: str, mean: np.ndarray, std: np.ndarray):
+        super().__init__()
+        self.net = net
+        a = mirror_states(np.eye(len(mean)), kind)  # raw: mirror(s) = s @ a
+        # normalised: mirror(z) = z @ (diag(std) a diag(1/std)) + (mean @ a - mean) / std
+        self.register_buffer("a", torch.as_tensor(std[:, None] * a / std[None, :], dtype=torch.float32))
+        self.register_buffer("b", torch.as_tensor((mean @ a - mean) / std, dtype=torch.float32))
+
+    def forward(self, z: torch.Tensor) -> torch.Tensor:
+        return 0.5 * (self.net(z) + self.net(z @ self.a + self.b)[..., SWAP])
 
 
 @dataclass
@@ -158,6 +183,9 @@ def train(data: Transitions, config: SACConfig = SACConfig(), progress=None) -> 
     policy = mlp(dim, N_ACTIONS, config.hidden)
     critic = TwinQ(dim, N_ACTIONS, config.hidden, dueling=config.dueling)
     target = TwinQ(dim, N_ACTIONS, config.hidden, dueling=config.dueling)
+    if config.symmetric:
+        kind = {v: k for k, v in STATE_KINDS.items()}[dim]
+        policy, critic, target = (Mirrored(m, kind, norm.mean, norm.std) for m in (policy, critic, target))
     target.load_state_dict(critic.state_dict())
     for p in target.parameters():
         p.requires_grad_(False)

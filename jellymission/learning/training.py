@@ -98,6 +98,6 @@ def train_policy(data_path: str | Path | list, state: str, sensor: str, out: str
 
 def config_from_args(args) -> SACConfig:
     overrides = {k: getattr(args, k) for k in ("steps", "seed", "threads", "cql", "target_entropy_ratio", "dueling", "gamma",
-                                               "prior_alpha", "prior_epsilon")
+                                               "prior_alpha", "prior_epsilon", "symmetric")
                  if getattr(args, k, None) is not None}
     return replace(SACConfig(), **overrides)
