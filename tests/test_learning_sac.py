@@ -196,10 +196,11 @@ def test_ensemble_acts_on_its_members_mean_probabilities():
     rows = np.zeros((2, len(COL)))
     rows[:, COL["apex_y"]] = 0.1
     rows[1, [COL["centre_x"], COL["centre_y"]]] = 0.002, 0.003
-    other = Path(__file__).parents[1] / "docs" / "learning-eval-pilot" / "policies" / "baseline12-seed1.pt"
-    members = [load_controller(n) for n in ("baseline12", str(other))]
-    ensemble = load_controller(f"baseline12+{other}")
-    assert ensemble.name == "baseline12+baseline12-seed1"
+    here = Path(__file__).parents[1] / "docs" / "learning-eval-pilot" / "policies"
+    first, other = here / "baseline12-seed2.pt", here / "baseline12-seed1.pt"
+    members = [load_controller(str(n)) for n in (first, other)]
+    ensemble = load_controller(f"{first}+{other}")
+    assert ensemble.name == "baseline12-seed2+baseline12-seed1"
     for target in ([0.5, 0.5], [-0.3, 0.1], [0.0, -0.4]):
         mean = np.mean([m.probabilities(rows, np.array(target)) for m in members], axis=0)
         assert np.allclose(ensemble.probabilities(rows, np.array(target)), mean)
@@ -207,6 +208,8 @@ def test_ensemble_acts_on_its_members_mean_probabilities():
     assert not np.allclose(*[m.probabilities(rows, np.array([0.5, 0.5])) for m in members])
     with pytest.raises(ConfigError, match="share state"):
         load_controller("force15-lagrangian+force15-pressure_skin")
+    with pytest.raises(ConfigError, match="prior"):  # the shipped baseline12 learned on the heading rule
+        load_controller(f"baseline12+{other}")
     with pytest.raises(ConfigError, match="two or more learned"):
         load_controller("heading+baseline12")
 

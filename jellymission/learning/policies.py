@@ -26,10 +26,11 @@ from .sac import N_ACTIONS, Mirrored, Trained, mlp, prior_logits
 FORMAT = "jellymission-policy/1"
 SHIPPED_DIR = Path(__file__).parent / "shipped"
 # shipped names -> files in SHIPPED_DIR. `force15` names the force15 variant of the better sensor by the
-# single-obstacle comparison (README, Learning). Twenty layouts do not separate the two (lagrangian 10/20
-# and 12/20 targets in two rounds, pressure_skin 8/20 and 9/20, all below baseline12's 15/20 and 17/20),
-# so it stays pressure_skin, the sensor that feels walls (the lagrangian sum of a massless bell is minus
-# its own muscle loads).
+# single-obstacle comparison (README, Learning). Twenty layouts do not separate the two (lagrangian 10/20,
+# 12/20 and, learned on the heading rule, 16/20 targets in three rounds; pressure_skin 8/20, 9/20 and 13/20;
+# in the third, 5 layouts reached by lagrangian alone and 2 by pressure_skin alone, p = 0.45), so it stays
+# pressure_skin, the sensor that feels walls (the lagrangian sum of a massless bell is minus its own
+# muscle loads).
 SHIPPED = {"force15": "force15-pressure_skin.pt", "baseline12": "baseline12.pt",
            "force15-lagrangian": "force15-lagrangian.pt", "force15-pressure_skin": "force15-pressure_skin.pt"}
 
