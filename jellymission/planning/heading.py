@@ -41,7 +41,12 @@ def rule_actions(rows: np.ndarray, target, threshold_deg: float = THRESHOLD_DEG,
     # Omega averaged as act() averages it: over the last WINDOW decisions, fewer at the start (with the
     # same sequential sums, so the two agree to the bit)
     mean = np.array([omega[max(k - WINDOW, 0) + 1:k + 1].mean() if k else 0.0 for k in range(len(rows))])
-    error = s[:, _THETA] - lookahead * mean
+    return _turn(s[:, _THETA] - lookahead * mean, threshold_deg)
+
+
+def _turn(error, threshold_deg: float) -> np.ndarray:
+    """The rule on the predicted heading error (radians, any shape): left above the threshold, right below
+    minus it, forward between."""
     threshold = np.radians(threshold_deg)
     return np.where(error > threshold, int(Action.LEFT), np.where(error < -threshold, int(Action.RIGHT),
                                                                   int(Action.FORWARD)))
@@ -73,10 +78,4 @@ class HeadingController:
         return float(recent[-1, _THETA] - self.lookahead * omega)
 
     def act(self, rows: np.ndarray, target: np.ndarray) -> int:
-        error = self.predicted_error(rows, target)
-        threshold = np.radians(self.threshold_deg)
-        if error > threshold:
-            return int(Action.LEFT)
-        if error < -threshold:
-            return int(Action.RIGHT)
-        return int(Action.FORWARD)
+        return int(_turn(self.predicted_error(rows, target), self.threshold_deg))
