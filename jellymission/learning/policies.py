@@ -21,6 +21,8 @@ from ..runs import write_atomic
 from ..swimmer.sensors import SENSORS
 from ..swimmer.state import STATE_KINDS
 from .env import observation
+from .mpc import load_mpc
+from .period_map import FORMAT as MAP_FORMAT
 from .sac import N_ACTIONS, Mirrored, Trained, mlp, prior_logits
 
 FORMAT = "jellymission-policy/1"
@@ -33,6 +35,7 @@ SHIPPED_DIR = Path(__file__).parent / "shipped"
 # muscle loads).
 SHIPPED = {"force15": "force15-pressure_skin.pt", "baseline12": "baseline12.pt",
            "force15-lagrangian": "force15-lagrangian.pt", "force15-pressure_skin": "force15-pressure_skin.pt"}
+MPC_FILE = "mpc.pt"  # `mpc`: the learned period map and the search settings (learning/mpc.py)
 
 
 def save_network(path: str | Path, state_dict: dict, state: str, sensor: str, mean: np.ndarray, std: np.ndarray,
@@ -198,9 +201,23 @@ def load_controller(spec: str, base_dir: Path | None = None, sensor: str | None 
         controller = load_policy(path, sensor)
         controller.name = spec
         return controller
+    if spec == "mpc":
+        return load_mpc(SHIPPED_DIR / MPC_FILE, "mpc")
     path = Path(spec)
     if not path.is_absolute() and base_dir is not None:
         path = Path(base_dir) / path
     if path.suffix != ".pt":
-        raise ConfigError(f"policy: {spec!r} is neither heading, a shipped policy ({', '.join(SHIPPED)}) nor a .pt file")
+        raise ConfigError(f"policy: {spec!r} is neither heading, mpc, a shipped policy ({', '.join(SHIPPED)}) "
+                          "nor a .pt file")
+    if _format(path) == MAP_FORMAT:
+        return load_mpc(path)
     return load_policy(path, sensor)
+
+
+def _format(path: Path) -> str | None:
+    """The format a .pt file declares (None when it is not ours; load_policy then says why)."""
+    try:
+        payload = torch.load(path, weights_only=True, map_location="cpu")
+    except Exception:
+        return None
+    return payload.get("format") if isinstance(payload, dict) else None
