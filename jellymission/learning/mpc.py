@@ -31,6 +31,12 @@ from .period_map import PeriodMap, features, history, load, periods
 class Search:
     horizon: int = 8  # periods rolled out: about 3.8 d0 at full speed, the pilot's 4 d0
     free: int = 2  # periods whose strokes are searched exhaustively (4^free plans); the rule after
+    # A plan's cost is the sum over its period ends of an estimate of the time still to go, in distance:
+    # d + turn |theta| + corridor e, with e the distance from the line of sight to the pilot, which the
+    # planner has checked is clear. turn is the distance the bell swims while it turns one radian (0.476
+    # d0/T at the fastest turn, 7.5 degrees a period: 3.6 d0 = 0.36).
+    turn: float = 0.36
+    corridor: float = 0.0
     margin: float = 0.0  # domain units x periods a plan must beat the rule's own by to be taken
     threshold_deg: float = THRESHOLD_DEG  # the rule's, in the plans' tails and as the fallback
     lookahead: float = LOOKAHEAD
@@ -76,6 +82,8 @@ class MPCController:
         angle = np.full(n, psi)
         position = np.repeat(centre[None], n, axis=0)
         cost = np.zeros(n)
+        sight = target - centre
+        sight = sight / max(np.hypot(*sight), 1e-12)
         first = None
         for k in range(self.search.horizon):
             to = target - position
@@ -92,7 +100,10 @@ class MPCController:
             angle = angle + step[:, 0]
             motion = np.concatenate([motion[:, 1:], step[:, None]], axis=1)
             past = np.column_stack([past[:, 1:], action])
-            cost += np.hypot(*(target - position).T)
+            to, off = target - position, position - centre
+            theta = _wrap(np.arctan2(to[:, 1], to[:, 0]) - angle)
+            cost += (np.hypot(*to.T) + self.search.turn * np.abs(theta)
+                     + self.search.corridor * np.abs(off[:, 0] * sight[1] - off[:, 1] * sight[0]))
         return cost, first
 
 

@@ -64,7 +64,7 @@ def periods(rows: np.ndarray) -> np.ndarray:
     """
     rows = np.asarray(rows, dtype=float)
     ends = np.flatnonzero(rows[:, COL["quarter"]] == 3)
-    ends = ends[np.concatenate([[True], np.diff(rows[ends, COL["time"]]) > 0])]  # a repeated first row
+    ends = ends[np.concatenate([np.diff(rows[ends, COL["time"]]) > 0, [True]])]  # a repeated row counts once
     if len(ends) < 2:
         return np.zeros((0, 4))
     breaks = np.flatnonzero(np.diff(ends) != 4)

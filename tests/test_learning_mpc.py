@@ -1,0 +1,112 @@
+"""The period map (learning/period_map.py) and the mpc controller (learning/mpc.py), on the campaign sample."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from jellymission.errors import ConfigError
+from jellymission.learning import period_map as pm
+from jellymission.learning.augment import mirror_rows
+from jellymission.learning.dataset import load
+from jellymission.learning.mpc import MPCController, Search, load_mpc, save_mpc
+from jellymission.learning.policies import load_controller
+from jellymission.planning.heading import HeadingController
+from jellymission.swimmer.state import COL, axis_angle
+
+SAMPLE = Path(__file__).parent / "data" / "campaign_sample.h5"
+
+
+@pytest.fixture(scope="module")
+def episodes():
+    return [e.rows for e in load(SAMPLE).episodes]
+
+
+@pytest.fixture(scope="module")
+def fitted(episodes):
+    torch.set_num_threads(1)
+    return pm.fit(episodes, pm.MapConfig(members=2, steps=1500, hidden=32, holdout=0.34, seed=3))
+
+
+def test_periods_add_up_to_the_episode(episodes):
+    """Summing the periods' turns and their body-frame steps gives back the axis angle and centre of the
+    last whole period's end: the frame bookkeeping is exact."""
+    for rows in episodes:
+        table = pm.periods(rows)
+        ends = np.flatnonzero(rows[:, COL["quarter"]] == 3)[: len(table) + 1]
+        psi = axis_angle(rows[ends[:1]])[0]
+        centre = rows[ends[0], [COL["centre_x"], COL["centre_y"]]].copy()
+        for dpsi, forward, sideways, _ in table:
+            centre += forward * np.array([np.cos(psi), np.sin(psi)]) + sideways * np.array([-np.sin(psi), np.cos(psi)])
+            psi += dpsi
+        end = rows[ends[-1]]
+        assert np.allclose(centre, end[[COL["centre_x"], COL["centre_y"]]], atol=1e-12)
+        assert np.isclose(np.angle(np.exp(1j * (psi - axis_angle(end[None])[0]))), 0, atol=1e-12)
+        assert np.array_equal(table[:, 3], rows[ends[:-1] + 1, COL["action"]])
+
+
+def test_mirrored_rows_give_mirrored_periods(episodes):
+    for rows in episodes:
+        assert np.allclose(pm.periods(mirror_rows(rows)), pm.mirror_periods(pm.periods(rows)), atol=1e-12)
+
+
+def test_a_repeated_first_row_is_one_period_end(episodes):
+    rows = episodes[0]
+    assert np.array_equal(pm.periods(np.vstack([rows[:1], rows])), pm.periods(rows))
+
+
+def test_the_map_fits_and_is_exactly_symmetric(fitted, episodes):
+    tables = [pm.periods(r) for r in episodes]
+    x, y, _ = pm.samples(tables, mirror=False)
+    residual = y - fitted.predict(x)
+    assert np.all(1 - residual.var(0) / y.var(0) > 0.8)  # turn, forward and sideways travel
+    xm, ym, _ = pm.samples([pm.mirror_periods(t) for t in tables], mirror=False)
+    assert np.allclose(fitted.predict(xm), fitted.predict(x) * [-1, 1, -1], atol=1e-6)
+    assert set(fitted.card["held_out"]) == {"held_out_episodes", "r2", "rollout"}
+
+
+def test_with_no_free_period_it_is_the_heading_rule(fitted, episodes):
+    rule, mpc = HeadingController(), MPCController(fitted, Search(free=0))
+    rng = np.random.default_rng(0)
+    checked = 0
+    for rows in episodes:
+        target = rows[0, [COL["centre_x"], COL["centre_y"]]] + rng.uniform(-0.5, 0.5, 2)
+        for k in range(1, len(rows)):
+            if (rows[k, COL["quarter"]] + 1) % 4 == 0:
+                assert mpc.act(rows[: k + 1], target) == rule.act(rows[: k + 1], target)
+                checked += 1
+    assert checked > 40
+
+
+def test_it_holds_the_stroke_between_choices(fitted, episodes):
+    mpc = MPCController(fitted, Search(free=2))
+    rows = episodes[1]
+    for k in range(1, len(rows)):
+        quarter = int(rows[k, COL["quarter"]] + 1) % 4
+        if quarter:
+            assert mpc.act(rows[: k + 1], np.array([0.5, 0.5])) == rows[k + 1 - quarter, COL["action"]]
+
+
+def test_a_straight_target_is_swum_at_and_a_side_target_turned_to(fitted, episodes):
+    """From a bell swimming straight along +y, a target dead ahead gets A0 and one far to the right A1."""
+    mpc = MPCController(fitted, Search(free=2))
+    motion = np.tile([0.0, 0.045, 0.0], (pm.HISTORY, 1))
+    past = np.zeros(pm.HISTORY, int)
+    centre = np.array([0.8, 0.4])
+    assert mpc.choose(motion, past, np.pi / 2, centre, np.array([0.8, 0.8])) == 0
+    assert mpc.choose(motion, past, np.pi / 2, centre, np.array([1.2, 0.4])) == 1
+
+
+def test_files_round_trip_and_resolve(fitted, tmp_path, episodes):
+    path = save_mpc(tmp_path / "m.pt", fitted, Search(horizon=6, free=1))
+    controller = load_controller(str(path))
+    assert isinstance(controller, MPCController) and controller.search == Search(horizon=6, free=1)
+    x, _, _ = pm.samples([pm.periods(episodes[0])], mirror=False)
+    assert np.array_equal(controller.model.predict(x), fitted.predict(x))
+    assert isinstance(load_mpc(path), MPCController)
+    torch.save({"format": "something else"}, tmp_path / "other.pt")
+    with pytest.raises(ConfigError, match="other.pt"):
+        load_mpc(tmp_path / "other.pt")
+    with pytest.raises(ConfigError, match="horizon"):
+        Search(horizon=0)
