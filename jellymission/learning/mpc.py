@@ -31,12 +31,10 @@ from .period_map import PeriodMap, features, history, load, periods
 class Search:
     horizon: int = 8  # periods rolled out: about 3.8 d0 at full speed, the pilot's 4 d0
     free: int = 2  # periods whose strokes are searched exhaustively (4^free plans); the rule after
-    # A plan's cost is the sum over its period ends of an estimate of the time still to go, in distance:
-    # d + turn |theta| + corridor e, with e the distance from the line of sight to the pilot, which the
-    # planner has checked is clear. turn is the distance the bell swims while it turns one radian (0.476
-    # d0/T at the fastest turn, 7.5 degrees a period: 3.6 d0 = 0.36).
-    turn: float = 0.36
-    corridor: float = 0.0
+    # A plan's cost is the number of periods before it comes within `reach` of the pilot, plus, for one that
+    # does not within the horizon, its last distance over the A0 speed (0.476 d0/T: 0.0476 a period).
+    reach: float = 0.1
+    speed: float = 0.0476
     margin: float = 0.0  # domain units x periods a plan must beat the rule's own by to be taken
     threshold_deg: float = THRESHOLD_DEG  # the rule's, in the plans' tails and as the fallback
     lookahead: float = LOOKAHEAD
@@ -82,8 +80,7 @@ class MPCController:
         angle = np.full(n, psi)
         position = np.repeat(centre[None], n, axis=0)
         cost = np.zeros(n)
-        sight = target - centre
-        sight = sight / max(np.hypot(*sight), 1e-12)
+        arrived = np.zeros(n, dtype=bool)
         first = None
         for k in range(self.search.horizon):
             to = target - position
@@ -100,10 +97,9 @@ class MPCController:
             angle = angle + step[:, 0]
             motion = np.concatenate([motion[:, 1:], step[:, None]], axis=1)
             past = np.column_stack([past[:, 1:], action])
-            to, off = target - position, position - centre
-            theta = _wrap(np.arctan2(to[:, 1], to[:, 0]) - angle)
-            cost += (np.hypot(*to.T) + self.search.turn * np.abs(theta)
-                     + self.search.corridor * np.abs(off[:, 0] * sight[1] - off[:, 1] * sight[0]))
+            cost += ~arrived
+            arrived |= np.hypot(*(target - position).T) <= self.search.reach
+        cost += np.where(arrived, 0.0, np.hypot(*(target - position).T) / self.search.speed)
         return cost, first
 
 
