@@ -118,6 +118,20 @@ def _train(args: argparse.Namespace) -> int:
     return 0
 
 
+def _fit_map(args: argparse.Namespace) -> int:
+    from .learning.mpc import Search
+    from .learning.period_map import MapConfig
+    from .learning.training import fit_period_map
+
+    config = MapConfig(history=args.history, unroll=args.unroll, members=args.members, steps=args.steps, seed=args.seed)
+    card = fit_period_map(args.dataset, args.out, config, Search(horizon=args.horizon, free=args.free))
+    measured = card["held_out"]
+    print(f"wrote {args.out} ({card['periods']} periods from {card['episodes']} episodes, {card['fit_seconds']} s); "
+          f"held out: R^2 turn {measured['r2']['dpsi']:.3f}, travel {measured['r2']['forward']:.3f}; "
+          f"12-period turn error median {measured['rollout_12'].get('turn_error_deg_median', float('nan')):.1f} deg")
+    return 0
+
+
 def _evaluate(args: argparse.Namespace) -> int:
     from .learning.evaluate import evaluate
 
@@ -293,6 +307,18 @@ def _parser() -> argparse.ArgumentParser:
                    help="with --prior: the probability the prior leaves to the rule's other actions (default 0.1)")
     t.add_argument("--no-progress", action="store_true")
     t.set_defaults(func=_train)
+
+    m = sub.add_parser("fit-map", help="fit the period map of the mpc controller on campaign datasets")
+    m.add_argument("dataset", type=Path, nargs="+", help="one dataset file or several (their episodes together)")
+    m.add_argument("--out", type=Path, required=True, help="map file (.pt, a controller for evaluate and missions); "
+                   "its card goes beside it")
+    for name, default, text in (("history", 3, "periods of motion and strokes the map reads"),
+                                ("unroll", 6, "periods each training window is rolled out through"),
+                                ("members", 5, "ensemble size"), ("steps", 4000, "gradient steps per member"),
+                                ("seed", 0, "seed of the fit"), ("horizon", 24, "periods the controller rolls out"),
+                                ("free", 2, "periods whose strokes the controller searches exhaustively")):
+        m.add_argument(f"--{name}", type=int, default=default, help=f"{text} (default {default})")
+    m.set_defaults(func=_fit_map)
 
     e = sub.add_parser("evaluate", help="controllers on the single-obstacle task (paper figure 8), seeded layouts")
     e.add_argument("policies", nargs="+", help="policy files (.pt), shipped names (force15, baseline12, ...) or heading")

@@ -58,12 +58,12 @@ def test_a_repeated_first_row_is_one_period_end(episodes):
 
 def test_the_map_fits_and_is_exactly_symmetric(fitted, episodes):
     tables = [pm.periods(r) for r in episodes]
-    x, y, _ = pm.samples(tables, mirror=False)
+    x, y, _ = pm.samples(tables, fitted.config.history, mirror=False)
     residual = y - fitted.predict(x)
     assert np.all(1 - residual.var(0) / y.var(0) > 0.8)  # turn, forward and sideways travel
-    xm, ym, _ = pm.samples([pm.mirror_periods(t) for t in tables], mirror=False)
+    xm, ym, _ = pm.samples([pm.mirror_periods(t) for t in tables], fitted.config.history, mirror=False)
     assert np.allclose(fitted.predict(xm), fitted.predict(x) * [-1, 1, -1], atol=1e-6)
-    assert set(fitted.card["held_out"]) == {"held_out_episodes", "r2", "rollout"}
+    assert set(fitted.card["held_out"]) == {"held_out_episodes", "r2", "rollout", "rollout_12"}
 
 
 def test_with_no_free_period_it_is_the_heading_rule(fitted, episodes):
@@ -91,8 +91,8 @@ def test_it_holds_the_stroke_between_choices(fitted, episodes):
 def test_a_straight_target_is_swum_at_and_a_side_target_turned_to(fitted, episodes):
     """From a bell swimming straight along +y, a target dead ahead gets A0 and one far to the right A1."""
     mpc = MPCController(fitted, Search(free=2))
-    motion = np.tile([0.0, 0.045, 0.0], (pm.HISTORY, 1))
-    past = np.zeros(pm.HISTORY, int)
+    motion = np.tile([0.0, 0.045, 0.0], (fitted.config.history, 1))
+    past = np.zeros(fitted.config.history, int)
     centre = np.array([0.8, 0.4])
     assert mpc.choose(motion, past, np.pi / 2, centre, np.array([0.8, 0.8])) == 0
     assert mpc.choose(motion, past, np.pi / 2, centre, np.array([1.2, 0.4])) == 1
@@ -102,7 +102,7 @@ def test_files_round_trip_and_resolve(fitted, tmp_path, episodes):
     path = save_mpc(tmp_path / "m.pt", fitted, Search(horizon=6, free=1))
     controller = load_controller(str(path))
     assert isinstance(controller, MPCController) and controller.search == Search(horizon=6, free=1)
-    x, _, _ = pm.samples([pm.periods(episodes[0])], mirror=False)
+    x, _, _ = pm.samples([pm.periods(episodes[0])], fitted.config.history, mirror=False)
     assert np.array_equal(controller.model.predict(x), fitted.predict(x))
     assert isinstance(load_mpc(path), MPCController)
     torch.save({"format": "something else"}, tmp_path / "other.pt")
@@ -110,3 +110,18 @@ def test_files_round_trip_and_resolve(fitted, tmp_path, episodes):
         load_mpc(tmp_path / "other.pt")
     with pytest.raises(ConfigError, match="horizon"):
         Search(horizon=0)
+
+
+def test_fit_map_command(tmp_path, capsys):
+    from jellymission.cli import main
+
+    out = tmp_path / "m.pt"
+    args = ["fit-map", str(SAMPLE), "--out", str(out), "--members", "1", "--steps", "100", "--unroll", "3"]
+    assert main(args) == 0
+    assert "held out: R^2" in capsys.readouterr().out
+    controller = load_controller(str(out))
+    assert controller.model.config.unroll == 3 and controller.search.horizon == 24
+    assert (tmp_path / "m.json").exists()
+    assert main(["fit-map", str(SAMPLE), "--out", str(tmp_path / "m.txt")]) == 2
+    assert main(["fit-map", str(SAMPLE), "--out", str(tmp_path / "n.pt"), "--history", "0"]) == 2
+    assert "history" in capsys.readouterr().err and not (tmp_path / "n.pt").exists()

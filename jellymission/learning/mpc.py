@@ -29,7 +29,7 @@ from .period_map import PeriodMap, features, history, load, periods
 
 @dataclass(frozen=True)
 class Search:
-    horizon: int = 8  # periods rolled out: about 3.8 d0 at full speed, the pilot's 4 d0
+    horizon: int = 24  # periods rolled out: long enough to turn round (a U-turn takes some 24 T) and reach the pilot
     free: int = 2  # periods whose strokes are searched exhaustively (4^free plans); the rule after
     # A plan's cost is the number of periods before it comes within `reach` of the pilot, plus, for one that
     # does not within the horizon, its last distance over the A0 speed (0.476 d0/T: 0.0476 a period).
@@ -59,7 +59,7 @@ class MPCController:
         if quarter != 0:
             return int(rows[-quarter, COL["action"]])
         table = periods(rows)
-        motion, past = history(table, len(table))
+        motion, past = history(table, len(table), self.model.config.history)
         centre = rows[-1, [COL["centre_x"], COL["centre_y"]]]
         return self.choose(motion, past, float(axis_angle(rows[-1:])[0]), centre, np.asarray(target, float))
 

@@ -7,7 +7,7 @@ turn goes on for several periods in the fluid it set turning, which is what make
 need its lookahead and what the offline critics never learned to use. In the bell's own frame the
 period's motion does not depend on where the bell is or which way it points (physics is translation
 and rotation invariant; only walls break that, and the map does not see them), so one small function
-of the last HISTORY periods describes all of it. On the campaigns' held-out episodes it explains 97%
+of the last few periods describes all of it. On the campaigns' held-out episodes it explains 97%
 of the variance of a period's turn and 99% of its travel (the card has the numbers); a linear map
 explains 95% and 98%.
 
@@ -38,7 +38,6 @@ from ..swimmer.actions import Action
 from ..swimmer.state import COL, axis_angle
 
 FORMAT = "jellymission-period-map/1"
-HISTORY = 3  # periods of motion and strokes the map reads: the turn's memory is a few periods
 N_ACTIONS = 4
 _SWAP = np.array([0, 2, 1, 3])  # the mirror swaps A1 and A2
 _MIRROR_MOTION = np.array([-1.0, 1.0, -1.0])  # dpsi and sideways change sign
@@ -46,14 +45,23 @@ _MIRROR_MOTION = np.array([-1.0, 1.0, -1.0])  # dpsi and sideways change sign
 
 @dataclass(frozen=True)
 class MapConfig:
+    history: int = 3  # periods of motion and strokes the map reads: the turn's memory is a few periods
     members: int = 5  # ensemble size: the mean of five fits halves the one-fit scatter of a rollout
     hidden: int = 64
     steps: int = 4000
     batch: int = 256
     lr: float = 1e-3
     weight_decay: float = 1e-4
+    unroll: int = 1  # periods each training window is rolled out through (1: one-step fit)
     holdout: float = 0.2  # fraction of episodes held out to measure the fit (then refitted on all)
     seed: int = 0
+
+    def __post_init__(self) -> None:
+        for name in ("history", "members", "hidden", "steps", "batch", "unroll"):
+            if not (isinstance(getattr(self, name), int) and getattr(self, name) >= 1):
+                raise ConfigError(f"{name}: must be a whole number >= 1, got {getattr(self, name)!r}")
+        if not 0 < self.holdout < 1:
+            raise ConfigError(f"holdout: must lie between 0 and 1, got {self.holdout!r}")
 
 
 def periods(rows: np.ndarray) -> np.ndarray:
@@ -80,31 +88,31 @@ def periods(rows: np.ndarray) -> np.ndarray:
 
 
 def features(motion: np.ndarray, actions: np.ndarray) -> np.ndarray:
-    """Map inputs from (..., HISTORY, 3) past motion (oldest first) and (..., HISTORY + 1) actions (the
+    """Map inputs from (..., H, 3) past motion (oldest first) and (..., H + 1) actions (the
     past ones, then this period's): the motion, then one-hot actions."""
     onehot = np.eye(N_ACTIONS)[np.asarray(actions, dtype=int)]
     lead = motion.shape[:-2]
     return np.concatenate([motion.reshape(*lead, -1), onehot.reshape(*lead, -1)], axis=-1)
 
 
-def history(table: np.ndarray, j: int) -> tuple[np.ndarray, np.ndarray]:
-    """The HISTORY periods before period j of a periods() table, padded with rest under A3."""
-    motion = np.zeros((HISTORY, 3))
-    actions = np.full(HISTORY, int(Action.DRIFT))
-    for m in range(1, HISTORY + 1):
+def history(table: np.ndarray, j: int, length: int) -> tuple[np.ndarray, np.ndarray]:
+    """The `length` periods before period j of a periods() table, padded with rest under A3."""
+    motion = np.zeros((length, 3))
+    actions = np.full(length, int(Action.DRIFT))
+    for m in range(1, length + 1):
         if j - m >= 0:
-            motion[HISTORY - m] = table[j - m, :3]
-            actions[HISTORY - m] = int(table[j - m, 3])
+            motion[length - m] = table[j - m, :3]
+            actions[length - m] = int(table[j - m, 3])
     return motion, actions
 
 
-def samples(tables: list[np.ndarray], mirror: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def samples(tables: list[np.ndarray], length: int, mirror: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Inputs, outputs and episode index of every period of every table (and of its mirror image)."""
     x, y, group = [], [], []
     for g, table in enumerate(tables):
         for image in ([table, mirror_periods(table)] if mirror else [table]):
             for j in range(len(image)):
-                motion, past = history(image, j)
+                motion, past = history(image, j, length)
                 x.append(features(motion, np.append(past, image[j, 3])))
                 y.append(image[j, :3])
                 group.append(g)
@@ -119,8 +127,9 @@ def mirror_periods(table: np.ndarray) -> np.ndarray:
 
 
 def _mirror_inputs(x: torch.Tensor) -> torch.Tensor:
-    motion = x[..., :3 * HISTORY] * torch.as_tensor(np.tile(_MIRROR_MOTION, HISTORY), dtype=x.dtype)
-    onehot = x[..., 3 * HISTORY:].reshape(*x.shape[:-1], HISTORY + 1, N_ACTIONS)[..., _SWAP]
+    length = (x.shape[-1] - N_ACTIONS) // (3 + N_ACTIONS)
+    motion = x[..., :3 * length] * torch.as_tensor(np.tile(_MIRROR_MOTION, length), dtype=x.dtype)
+    onehot = x[..., 3 * length:].reshape(*x.shape[:-1], length + 1, N_ACTIONS)[..., _SWAP]
     return torch.cat([motion, onehot.reshape(*x.shape[:-1], -1)], dim=-1)
 
 
@@ -157,7 +166,7 @@ class PeriodMap:
     def save(self, path: str | Path, search: dict | None = None) -> Path:
         """A map file (torch.save of tensors and plain containers, loadable with weights_only=True);
         `search` holds the mpc controller's settings, so that one file is one controller."""
-        payload = {"format": FORMAT, "history": HISTORY, "hidden": self.config.hidden,
+        payload = {"format": FORMAT, "hidden": self.config.hidden,
                    "members": [{k: v.detach().clone() for k, v in net.state_dict().items()} for net in self.nets],
                    "x_mean": torch.as_tensor(self.x_mean), "x_std": torch.as_tensor(self.x_std),
                    "y_mean": torch.as_tensor(self.y_mean), "y_std": torch.as_tensor(self.y_std),
@@ -181,8 +190,6 @@ def load(path: str | Path) -> tuple[PeriodMap, dict]:
         raise ConfigError(f"policy: {path}: not a period-map file ({type(e).__name__})") from None
     if not isinstance(payload, dict) or payload.get("format") != FORMAT:
         raise ConfigError(f"policy: {path}: not a {FORMAT} file")
-    if payload["history"] != HISTORY:
-        raise ConfigError(f"policy: {path}: its map reads {payload['history']} periods, this version {HISTORY}")
     config = MapConfig(**payload["config"])
     inputs = len(payload["x_mean"])
     nets = []
@@ -194,20 +201,51 @@ def load(path: str | Path) -> tuple[PeriodMap, dict]:
     return PeriodMap(nets, config=config, card=json.loads(payload["card"]), **arrays), dict(payload["search"])
 
 
-def _fit(x: np.ndarray, y: np.ndarray, config: MapConfig) -> PeriodMap:
+def windows(tables: list[np.ndarray], length: int, unroll: int) -> tuple[np.ndarray, ...]:
+    """Every run of `unroll` consecutive periods of each table and of its mirror image: the history
+    before it, its actions and its motion, and the table it came from."""
+    motion, past, actions, target, group = [], [], [], [], []
+    for g, table in enumerate(tables):
+        for image in (table, mirror_periods(table)):
+            for j in range(len(image) - unroll + 1):
+                m, p = history(image, j, length)
+                motion.append(m)
+                past.append(p)
+                actions.append(image[j:j + unroll, 3])
+                target.append(image[j:j + unroll, :3])
+                group.append(g)
+    return tuple(np.array(v) for v in (motion, past, actions, target, group))
+
+
+def _fit(data: tuple[np.ndarray, ...], config: MapConfig) -> PeriodMap:
+    """Fit the members on windows(): each is rolled out through its window on its own predictions, from
+    the logged history and with the logged actions, and the loss is the mean over the window's periods.
+    With unroll = 1 that is the one-step fit; longer windows teach the map what its own errors do."""
+    motion, past, actions, target, _ = data
     torch.manual_seed(config.seed)
     rng = np.random.default_rng(config.seed)
-    x_mean, x_std = x.mean(0), x.std(0) + 1e-6
+    first = features(motion, np.column_stack([past, actions[:, 0]]))
+    x_mean, x_std = first.mean(0), first.std(0) + 1e-6
+    y = target.reshape(-1, 3)
     y_mean, y_std = y.mean(0), y.std(0)
-    xt = torch.as_tensor((x - x_mean) / x_std, dtype=torch.float32)
-    yt = torch.as_tensor((y - y_mean) / y_std, dtype=torch.float32)
+    tensor = {k: torch.as_tensor(v, dtype=torch.float32) for k, v in
+              (("motion", motion), ("target", (target - y_mean) / y_std))}
+    onehot = torch.as_tensor(np.eye(N_ACTIONS)[np.column_stack([past, actions]).astype(int)], dtype=torch.float32)
+    xm, xs, ym, ys = (torch.as_tensor(v, dtype=torch.float32) for v in (x_mean, x_std, y_mean, y_std))
+    length, unroll = config.history, actions.shape[1]
     nets = []
     for _ in range(config.members):
-        net = _net(x.shape[1], config.hidden)
+        net = _net(first.shape[1], config.hidden)
         opt = torch.optim.AdamW(net.parameters(), lr=config.lr, weight_decay=config.weight_decay)
         for _ in range(config.steps):
-            batch = torch.as_tensor(rng.integers(0, len(x), config.batch))
-            loss = torch.mean((net(xt[batch]) - yt[batch]) ** 2)
+            batch = torch.as_tensor(rng.integers(0, len(motion), config.batch))
+            state, hot, goal = tensor["motion"][batch], onehot[batch], tensor["target"][batch]
+            loss = 0.0
+            for k in range(unroll):
+                x = torch.cat([state.flatten(1), hot[:, k:k + length + 1].flatten(1)], dim=1)
+                out = net((x - xm) / xs)
+                loss = loss + torch.mean((out - goal[:, k]) ** 2) / unroll
+                state = torch.cat([state[:, 1:], (out * ys + ym)[:, None]], dim=1)
             opt.zero_grad()
             loss.backward()
             opt.step()
@@ -224,7 +262,7 @@ def rollout_errors(model: PeriodMap, tables: list[np.ndarray], horizon: int = 6)
             psi = np.zeros(2)  # predicted, logged
             xy = np.zeros((2, 2))
             for j in range(j0, j0 + horizon):
-                motion, past = history(sim, j)
+                motion, past = history(sim, j, model.config.history)
                 step = model.predict(features(motion, np.append(past, sim[j, 3]))[None])[0]
                 sim[j, :3] = step
                 for k, s in enumerate((step, table[j, :3])):
@@ -235,6 +273,8 @@ def rollout_errors(model: PeriodMap, tables: list[np.ndarray], horizon: int = 6)
             place.append(np.hypot(*(xy[0] - xy[1])))
             turned.append(abs(psi[1]))
             travelled.append(np.hypot(*xy[1]))
+    if not turn:
+        return {"horizon_periods": horizon, "starts": 0}
     return {"horizon_periods": horizon, "starts": len(turn),
             "turn_error_deg_median": float(np.degrees(np.median(turn))),
             "turn_error_deg_p90": float(np.degrees(np.percentile(turn, 90))),
@@ -252,20 +292,23 @@ def fit(episodes: list[np.ndarray], config: MapConfig = MapConfig(), held: list[
     """Fit on a share of the episodes to measure the map (R^2 per output, 6-period rollouts on the
     held-out ones), then on all of them; the card holds both."""
     started = time.perf_counter()
+    torch.set_num_threads(1)  # the nets are small: one thread is fastest and makes the fit repeatable
     tables = [periods(rows) for rows in episodes]
     tables = [t for t in tables if len(t)]
     if len(tables) < 5:
         raise ConfigError(f"dataset: {len(tables)} episodes with a whole period; the map needs at least 5")
     rng = np.random.default_rng(config.seed)
     out = rng.random(len(tables)) < config.holdout
-    x, y, group = samples(tables)
-    trial = _fit(x[~out[group]], y[~out[group]], config)
+    data = windows(tables, config.history, config.unroll)
+    keep = ~out[data[-1]]
+    trial = _fit(tuple(v[keep] for v in data), config)
     test = [t for t, o in zip(tables, out) if o]
-    measured = {"held_out_episodes": int(out.sum()), "r2": _scores(trial, x[out[group]], y[out[group]]),
-                "rollout": rollout_errors(trial, test)}
-    model = _fit(x, y, config)
+    x, y, _ = samples(test, config.history, mirror=False)
+    measured = {"held_out_episodes": int(out.sum()), "r2": _scores(trial, x, y),
+                "rollout": rollout_errors(trial, test), "rollout_12": rollout_errors(trial, test, 12)}
+    model = _fit(data, config)
     model.card = {"format": FORMAT, "episodes": len(tables), "periods": int(sum(len(t) for t in tables)),
-                  "samples_with_mirror": len(x), "datasets": held or [], "config": asdict(config),
+                  "windows_with_mirror": len(data[0]), "datasets": held or [], "config": asdict(config),
                   "held_out": measured, "fit_seconds": round(time.perf_counter() - started, 1),
                   "versions": versions()}
     return model

@@ -1,4 +1,5 @@
-"""From a dataset file to a saved policy: relabel and mirror the raw rows, train SAC, write curves and a card."""
+"""From dataset files to a saved controller: SAC policies (relabel and mirror the raw rows, train, write curves
+and a card), and the period map of the mpc controller."""
 
 from __future__ import annotations
 
@@ -14,6 +15,8 @@ from ..runs import write_atomic
 from ..swimmer.sensors import check_name
 from ..swimmer.state import STATE_KINDS, RewardConstants
 from . import augment, dataset
+from .mpc import Search, save_mpc
+from .period_map import MapConfig, fit
 from .policies import save_policy
 from .sac import N_ACTIONS, SACConfig, Trained, prior_logits, train, write_curves
 
@@ -101,3 +104,18 @@ def config_from_args(args) -> SACConfig:
                                                "prior_alpha", "prior_epsilon", "symmetric")
                  if getattr(args, k, None) is not None}
     return replace(SACConfig(), **overrides)
+
+
+def fit_period_map(data_paths: list, out: str | Path, config: MapConfig = MapConfig(), search: Search = Search()) -> dict:
+    """Fit the period map on dataset files; writes OUT (.pt, the map and the mpc controller's search
+    settings: `jellymission evaluate OUT` runs it) and OUT.json (its card), and returns the card."""
+    out = Path(out)
+    if out.suffix != ".pt":
+        raise ConfigError(f"out: a period-map file ends in .pt, got {out}")
+    paths = [Path(p) for p in data_paths]
+    _, episodes, held = load_data(paths)
+    model = fit(episodes, config, held)
+    model.card["search"] = asdict(search)
+    save_mpc(out, model, search)
+    write_atomic(out.with_suffix(".json"), json.dumps(model.card, indent=1))
+    return model.card
