@@ -31,8 +31,10 @@ from .period_map import PeriodMap, features, history, load, periods
 class Search:
     horizon: int = 24  # periods rolled out: long enough to turn round (a U-turn takes some 24 T) and reach the pilot
     free: int = 2  # periods whose strokes are searched exhaustively (4^free plans); the rule after
-    # A plan's cost is the number of periods before it comes within `reach` of the pilot, plus, for one that
-    # does not within the horizon, its last distance over the A0 speed (0.476 d0/T: 0.0476 a period).
+    # A plan's cost: "arrival", the number of periods before it comes within `reach` of the pilot, plus,
+    # for one that does not within the horizon, its last distance over the A0 speed (0.476 d0/T: 0.0476
+    # a period); "distance", the sum of its distances to the pilot at the period ends, over that speed.
+    objective: str = "arrival"
     reach: float = 0.1
     speed: float = 0.0476
     margin: float = 0.0  # domain units x periods a plan must beat the rule's own by to be taken
@@ -43,6 +45,8 @@ class Search:
         if not (1 <= self.horizon <= 40 and 0 <= self.free <= min(self.horizon, 5)):
             raise ConfigError(f"policy.search: need 1 <= horizon <= 40 and 0 <= free <= min(horizon, 5), "
                               f"got horizon {self.horizon}, free {self.free}")
+        if self.objective not in ("arrival", "distance"):
+            raise ConfigError(f"policy.search.objective: must be arrival or distance, got {self.objective!r}")
 
 
 class MPCController:
@@ -97,9 +101,14 @@ class MPCController:
             angle = angle + step[:, 0]
             motion = np.concatenate([motion[:, 1:], step[:, None]], axis=1)
             past = np.column_stack([past[:, 1:], action])
-            cost += ~arrived
-            arrived |= np.hypot(*(target - position).T) <= self.search.reach
-        cost += np.where(arrived, 0.0, np.hypot(*(target - position).T) / self.search.speed)
+            distance = np.hypot(*(target - position).T)
+            if self.search.objective == "distance":
+                cost += distance / self.search.speed
+            else:
+                cost += ~arrived
+                arrived |= distance <= self.search.reach
+        if self.search.objective == "arrival":
+            cost += np.where(arrived, 0.0, distance / self.search.speed)
         return cost, first
 
 
