@@ -10,7 +10,7 @@ from jellymission.errors import ConfigError
 from jellymission.learning import period_map as pm
 from jellymission.learning.augment import mirror_rows
 from jellymission.learning.dataset import load
-from jellymission.learning.mpc import MPCController, Search, load_mpc, save_mpc
+from jellymission.learning.mpc import MPCController, Search, _Path, load_mpc, save_mpc
 from jellymission.learning.policies import load_controller
 from jellymission.planning.heading import HeadingController
 from jellymission.swimmer.state import COL, axis_angle
@@ -66,21 +66,26 @@ def test_the_map_fits_and_is_exactly_symmetric(fitted, episodes):
     assert set(fitted.card["held_out"]) == {"held_out_episodes", "r2", "rollout", "rollout_12"}
 
 
-def test_with_no_free_period_it_is_the_heading_rule(fitted, episodes):
-    rule, mpc = HeadingController(), MPCController(fitted, Search(free=0))
+@pytest.mark.parametrize("objective", ["path", "arrival", "distance"])
+def test_with_no_free_period_it_is_the_heading_rule(fitted, episodes, objective):
+    rule, mpc = HeadingController(), MPCController(fitted, Search(free=0, objective=objective))
     rng = np.random.default_rng(0)
     checked = 0
     for rows in episodes:
         target = rows[0, [COL["centre_x"], COL["centre_y"]]] + rng.uniform(-0.5, 0.5, 2)
         for k in range(1, len(rows)):
             if (rows[k, COL["quarter"]] + 1) % 4 == 0:
-                assert mpc.act(rows[: k + 1], target) == rule.act(rows[: k + 1], target)
+                path = np.array([rows[k, [COL["centre_x"], COL["centre_y"]]], target])
+                assert mpc.act(rows[: k + 1], target, path) == rule.act(rows[: k + 1], target)
                 checked += 1
     assert checked > 40
+    if objective == "path":
+        with pytest.raises(ValueError, match="path"):
+            mpc.act(episodes[0][:5], target)
 
 
 def test_it_holds_the_stroke_between_choices(fitted, episodes):
-    mpc = MPCController(fitted, Search(free=2))
+    mpc = MPCController(fitted, Search(free=2, objective="arrival"))
     rows = episodes[1]
     for k in range(1, len(rows)):
         quarter = int(rows[k, COL["quarter"]] + 1) % 4
@@ -94,8 +99,19 @@ def test_a_straight_target_is_swum_at_and_a_side_target_turned_to(fitted, episod
     motion = np.tile([0.0, 0.045, 0.0], (fitted.config.history, 1))
     past = np.zeros(fitted.config.history, int)
     centre = np.array([0.8, 0.4])
-    assert mpc.choose(motion, past, np.pi / 2, centre, np.array([0.8, 0.8])) == 0
-    assert mpc.choose(motion, past, np.pi / 2, centre, np.array([1.2, 0.4])) == 1
+    for target, action in (([0.8, 0.8], 0), ([1.2, 0.4], 1), ([0.4, 0.4], 2)):
+        target = np.array(target)
+        assert mpc.choose(motion, past, np.pi / 2, centre, target, np.array([centre, target])) == action
+
+
+def test_path_projection():
+    route = _Path(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 2.0]]))
+    along, off = route.project(np.array([[0.5, 0.2], [1.3, 1.0], [-1.0, 0.0], [2.0, 3.0]]))
+    assert np.allclose(along, [0.5, 2.0, 0.0, 3.0]) and np.allclose(off, [0.2, 0.3, 1.0, np.sqrt(2)])
+    assert np.allclose(route.at(np.array([0.25, 1.5, 9.0])), [[0.25, 0], [1, 0.5], [1, 2]])
+    # a window of arc length keeps the projection off the path's far parts
+    along, _ = route.project(np.array([[0.9, 0.1]]), low=1.2, high=3.0)
+    assert along[0] > 1.0
 
 
 def test_files_round_trip_and_resolve(fitted, tmp_path, episodes):

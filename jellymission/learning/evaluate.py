@@ -27,7 +27,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..geometry import World, circle
-from ..planning.controller import controller_rows
+from ..planning.controller import controller_action
 from ..planning.navigator import Navigator
 from ..runs import flow_provenance, run_jobs, write_atomic
 from ..scales import D0, PERIOD
@@ -88,7 +88,7 @@ def run_one(job: tuple[str, str, dict, dict, float]) -> dict:
         if decision.mode in ("arrived", "unreachable"):
             end = decision.mode
             break
-        action = controller.act(controller_rows(rows), decision.pilot)
+        action = controller_action(controller, rows, decision)
         rows.append(swimmer.decide(action).as_row())
         pilots.append(decision.pilot.tolist())
         gaps.append(watch.gap(swimmer.bell.points))

@@ -2,15 +2,27 @@
 
 At each period's choice (quarter 0) every plan of the next `free` periods' strokes is rolled out
 through the period map, each followed by the heading rule for the rest of `horizon` periods, and the
-first stroke of the plan that keeps the pilot nearest (the sum of its distances at the period ends)
-is swum. The rule's own plan is one of the candidates, so in the map's world the controller never
-does worse than the rule by that measure (rollout policy improvement, Bertsekas); what it buys is
-foresight of the turn the fluid keeps going, which the rule approximates with theta - n Omega and
-the offline critics did not learn. In quarters 1-3 it holds the period's stroke: there the choice
-does not move the bell (no load in quarter 2, regulation in 1 and 3).
+first stroke of the cheapest plan is swum. The rule's own plan is one of the candidates, so in the
+map's world the controller never does worse than the rule by the cost it minimises (rollout policy
+improvement, Bertsekas). What it buys is foresight of the turn the fluid keeps going, which the rule
+approximates with theta - n Omega and the offline critics did not learn. In quarters 1-3 it holds
+the period's stroke: there the choice does not move the bell (no load in quarter 2, regulation in
+1 and 3).
 
-The map sees neither walls nor obstacles: the pilot keeps the swimmer off them, as it does for the
-rule. The pilot moves on as the swimmer swims, so the plan is remade at every choice.
+The cost (`objective`):
+- "path" (the default): how far along the planner's path the plan gets, summed over its period ends,
+  less `corridor` times its distance from the path; the rule in the plans' tails steers to the path
+  point `pilot_radius` ahead, as the navigator's pilot moves on. The path keeps its clearance from
+  what the swimmer has seen, the map sees no walls, so leaving the path is what the corridor prices.
+- "arrival": periods until the plan comes within `reach` of the pilot (the pilot fixed). It cannot
+  tell that a near pilot abeam is a corner to round, not a point to reach: swimming away and looping
+  back reaches such a point sooner, and on two of the four tuning layouts it swam to the box edge.
+- "distance": the summed distance to the pilot. With an 8-period horizon it swam straight and turned
+  late, into the cylinder, on every tuning layout; with 24 it still met it on two of four.
+The pilot-only objectives need no path; they are kept for controllers given only a pilot.
+
+The map sees neither walls nor obstacles: the path, replanned at every decision, keeps the swimmer
+off them, as the pilot does for the rule.
 """
 
 from __future__ import annotations
@@ -23,41 +35,75 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..planning.heading import LOOKAHEAD, THRESHOLD_DEG, WINDOW, _turn
+from ..scales import D0
 from ..swimmer.state import COL, _wrap, axis_angle
 from .period_map import PeriodMap, features, history, load, periods
+
+OBJECTIVES = ("path", "arrival", "distance")
 
 
 @dataclass(frozen=True)
 class Search:
-    horizon: int = 24  # periods rolled out: long enough to turn round (a U-turn takes some 24 T) and reach the pilot
+    horizon: int = 24  # periods rolled out: long enough to turn round (a U-turn takes some 24 T)
     free: int = 2  # periods whose strokes are searched exhaustively (4^free plans); the rule after
-    # A plan's cost: "arrival", the number of periods before it comes within `reach` of the pilot, plus,
-    # for one that does not within the horizon, its last distance over the A0 speed (0.476 d0/T: 0.0476
-    # a period); "distance", the sum of its distances to the pilot at the period ends, over that speed.
-    objective: str = "arrival"
-    reach: float = 0.1
-    speed: float = 0.0476
-    margin: float = 0.0  # domain units x periods a plan must beat the rule's own by to be taken
-    threshold_deg: float = THRESHOLD_DEG  # the rule's, in the plans' tails and as the fallback
+    objective: str = "path"
+    corridor: float = 1.0  # "path": price of a unit of distance from the path, in units of progress along it
+    pilot_radius: float = 4 * D0  # "path": the tails' rule steers to the path point this far ahead
+    reach: float = D0  # "arrival": the pilot is reached within this distance; "path": the path's end
+    speed: float = 0.0476  # A0 speed a period (0.476 d0/T), to put the pilot-only costs in periods
+    margin: float = 0.0  # a plan must beat the rule's own by more than this to be taken
+    threshold_deg: float = THRESHOLD_DEG  # the rule's, in the plans' tails
     lookahead: float = LOOKAHEAD
 
     def __post_init__(self) -> None:
         if not (1 <= self.horizon <= 40 and 0 <= self.free <= min(self.horizon, 5)):
             raise ConfigError(f"policy.search: need 1 <= horizon <= 40 and 0 <= free <= min(horizon, 5), "
                               f"got horizon {self.horizon}, free {self.free}")
-        if self.objective not in ("arrival", "distance"):
-            raise ConfigError(f"policy.search.objective: must be arrival or distance, got {self.objective!r}")
+        if self.objective not in OBJECTIVES:
+            raise ConfigError(f"policy.search.objective: must be one of {', '.join(OBJECTIVES)}, got {self.objective!r}")
+
+
+class _Path:
+    """A polyline with arc length: projection of points onto it and the point at an arc length."""
+
+    def __init__(self, points: np.ndarray):
+        self.points = np.asarray(points, dtype=float)
+        self.segments = np.diff(self.points, axis=0)
+        self.lengths = np.hypot(*self.segments.T)
+        self.start = np.concatenate([[0.0], np.cumsum(self.lengths)])
+
+    def project(self, x: np.ndarray, low: float = -np.inf, high: float = np.inf) -> tuple[np.ndarray, np.ndarray]:
+        """Arc length of the nearest point of the path to each of x (n, 2), among the segments that start
+        before `high` and end after `low`, and the distance to it."""
+        use = np.flatnonzero((self.start[:-1] <= high) & (self.start[1:] >= low))
+        if len(use) == 0:
+            use = np.arange(len(self.segments))
+        origin, seg, length = self.points[use], self.segments[use], np.maximum(self.lengths[use], 1e-12)
+        rel = x[:, None, :] - origin[None]
+        t = np.clip(np.sum(rel * seg[None], axis=2) / length**2, 0.0, 1.0)
+        gap = np.hypot(*(rel - t[..., None] * seg[None]).transpose(2, 0, 1))
+        best = np.argmin(gap, axis=1)
+        rows = np.arange(len(x))
+        return self.start[use][best] + t[rows, best] * self.lengths[use][best], gap[rows, best]
+
+    def at(self, s: np.ndarray) -> np.ndarray:
+        s = np.clip(s, 0.0, self.start[-1])
+        i = np.clip(np.searchsorted(self.start, s, side="right") - 1, 0, len(self.segments) - 1)
+        t = (s - self.start[i]) / np.maximum(self.lengths[i], 1e-12)
+        return self.points[i] + t[:, None] * self.segments[i]
 
 
 class MPCController:
     def __init__(self, model: PeriodMap, search: Search = Search(), name: str = "mpc"):
         self.model, self.search, self.name = model, search, name
-        self.plans = np.array(list(itertools.product(range(4), repeat=search.free)), dtype=int).reshape(4 ** search.free, search.free)
+        self.follows_path = search.objective == "path"  # the evaluation and missions then pass the path
+        self.plans = np.array(list(itertools.product(range(4), repeat=search.free)), dtype=int).reshape(
+            4 ** search.free, search.free)
 
     def reset(self) -> None:
         """Nothing to clear: every choice is planned from the rows alone."""
 
-    def act(self, rows: np.ndarray, target: np.ndarray) -> int:
+    def act(self, rows: np.ndarray, target: np.ndarray, path: np.ndarray | None = None) -> int:
         rows = np.asarray(rows, dtype=float)
         quarter = int(rows[-1, COL["quarter"]] + 1) % 4  # of the decision to make
         if quarter != 0:
@@ -65,32 +111,40 @@ class MPCController:
         table = periods(rows)
         motion, past = history(table, len(table), self.model.config.history)
         centre = rows[-1, [COL["centre_x"], COL["centre_y"]]]
-        return self.choose(motion, past, float(axis_angle(rows[-1:])[0]), centre, np.asarray(target, float))
+        return self.choose(motion, past, float(axis_angle(rows[-1:])[0]), centre, np.asarray(target, float), path)
 
-    def choose(self, motion: np.ndarray, past: np.ndarray, psi: float, centre: np.ndarray, target: np.ndarray) -> int:
+    def choose(self, motion: np.ndarray, past: np.ndarray, psi: float, centre: np.ndarray, target: np.ndarray,
+               path: np.ndarray | None = None) -> int:
         """The first stroke of the best plan from a period end: past motion and strokes (history()), the axis
-        angle and the centre."""
+        angle, the centre, the pilot and (objective "path") the planner's path."""
         plans = np.vstack([np.full((1, self.search.free), -1), self.plans])  # row 0: the rule throughout
-        cost, first = self.rollout(motion, past, psi, centre, target, plans)
+        cost, first = self.rollout(motion, past, psi, centre, target, plans, path)
         best = int(np.argmin(cost[1:])) + 1
         return int(first[best] if cost[best] < cost[0] - self.search.margin else first[0])
 
-    def rollout(self, motion, past, psi, centre, target, plans) -> tuple[np.ndarray, np.ndarray]:
-        """Cost (sum of pilot distances at the period ends) and first stroke of each plan; -1 in a plan
-        means the rule's stroke."""
+    def rollout(self, motion, past, psi, centre, target, plans, path=None) -> tuple[np.ndarray, np.ndarray]:
+        """Cost and first stroke of each plan; -1 in a plan means the rule's stroke."""
+        search = self.search
+        if search.objective == "path" and (path is None or len(path) < 2):
+            raise ValueError("the mpc controller's path objective needs the planner's path (two points or more)")
         n = len(plans)
         motion = np.repeat(motion[None], n, axis=0)
         past = np.repeat(np.asarray(past, int)[None], n, axis=0)
         angle = np.full(n, psi)
         position = np.repeat(centre[None], n, axis=0)
+        goal = np.repeat(target[None], n, axis=0)
         cost = np.zeros(n)
         arrived = np.zeros(n, dtype=bool)
+        if search.objective == "path":
+            route = _Path(path)
+            s0 = route.project(centre[None])[0][0]
+            window = (s0 - 2 * D0, s0 + 2 * search.horizon * search.speed + 2 * D0)
         first = None
-        for k in range(self.search.horizon):
-            to = target - position
+        for k in range(search.horizon):
+            to = goal - position
             # the rule's predicted error: Omega over the last period is its turn over four decisions
-            error = _wrap(np.arctan2(to[:, 1], to[:, 0]) - angle) - self.search.lookahead * motion[:, -1, 0] / WINDOW
-            action = _turn(error, self.search.threshold_deg)
+            error = _wrap(np.arctan2(to[:, 1], to[:, 0]) - angle) - search.lookahead * motion[:, -1, 0] / WINDOW
+            action = _turn(error, search.threshold_deg)
             if k < plans.shape[1]:
                 action = np.where(plans[:, k] >= 0, plans[:, k], action)
             if first is None:
@@ -102,13 +156,19 @@ class MPCController:
             motion = np.concatenate([motion[:, 1:], step[:, None]], axis=1)
             past = np.column_stack([past[:, 1:], action])
             distance = np.hypot(*(target - position).T)
-            if self.search.objective == "distance":
-                cost += distance / self.search.speed
+            if search.objective == "path":
+                along, off = route.project(position, *window)
+                # within reach of the path's end is arrival (the navigator's goal tolerance): full marks
+                arrived |= np.hypot(*(route.points[-1] - position).T) <= search.reach
+                cost -= np.where(arrived, route.start[-1], along - search.corridor * off)
+                goal = route.at(along + search.pilot_radius)
+            elif search.objective == "distance":
+                cost += distance / search.speed
             else:
                 cost += ~arrived
-                arrived |= distance <= self.search.reach
-        if self.search.objective == "arrival":
-            cost += np.where(arrived, 0.0, distance / self.search.speed)
+                arrived |= distance <= search.reach
+        if search.objective == "arrival":
+            cost += np.where(arrived, 0.0, distance / search.speed)
         return cost, first
 
 
@@ -119,4 +179,3 @@ def load_mpc(path: str | Path, name: str | None = None) -> MPCController:
 
 def save_mpc(path: str | Path, model: PeriodMap, search: Search = Search()) -> Path:
     return model.save(path, asdict(search))
-

@@ -21,7 +21,7 @@ import yaml
 from solvers import BlowUpError
 
 from ..errors import ConfigError
-from ..planning.controller import controller_rows
+from ..planning.controller import controller_action
 from ..planning.navigator import Navigator
 from ..scales import D0, PERIOD, QUARTER
 from ..swimmer.state import COL, rewards
@@ -193,7 +193,7 @@ class MissionRun:
                     return ("home" if decision.mode == "arrived" and self.scene.target is None else decision.mode), None
                 if self.body.time >= limit - _EPS:
                     return "period_limit", None
-                action = self.controller.act(controller_rows(self.rows), decision.pilot) if self.fluid else -1
+                action = controller_action(self.controller, self.rows, decision) if self.fluid else -1
                 try:
                     self.rows.append(self.body.step(action, decision.pilot))
                 except BlowUpError as e:

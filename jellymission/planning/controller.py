@@ -15,7 +15,9 @@ class Controller(Protocol):
     per-decision difference) exists before the first decision. A controller keeps no hidden state between
     calls beyond what `reset()` clears, so that a mission resumed from its rows acts as an unbroken one;
     one that must (a sampling policy's random generator) may add `state() -> dict[str, array]` and
-    `restore(state)`, which a mission's checkpoint then saves and restores.
+    `restore(state)`, which a mission's checkpoint then saves and restores. One that follows the
+    planner's whole path, not only its pilot, sets `follows_path = True` and is called as
+    `act(rows, pilot, path)` (controller_action does that).
     """
 
     name: str
@@ -29,3 +31,10 @@ def controller_rows(rows) -> np.ndarray:
     """The rows so far as a controller takes them, at least two: before the first decision the swimmer is
     at rest, and its first row stands for its own predecessor (zero velocity and rotation)."""
     return np.array(rows if len(rows) >= 2 else [rows[0], rows[0]])
+
+
+def controller_action(controller: Controller, rows, decision) -> int:
+    """The controller's action for a navigator decision: from the pilot, and the path where it follows it."""
+    if getattr(controller, "follows_path", False):
+        return controller.act(controller_rows(rows), decision.pilot, decision.path)
+    return controller.act(controller_rows(rows), decision.pilot)
