@@ -72,19 +72,20 @@ class _Path:
         self.lengths = np.hypot(*self.segments.T)
         self.start = np.concatenate([[0.0], np.cumsum(self.lengths)])
 
-    def project(self, x: np.ndarray, low: float = -np.inf, high: float = np.inf) -> tuple[np.ndarray, np.ndarray]:
+    def project(self, x: np.ndarray, low=-np.inf, high=np.inf) -> tuple[np.ndarray, np.ndarray]:
         """Arc length of the nearest point of the path to each of x (n, 2), among the segments that start
-        before `high` and end after `low`, and the distance to it."""
-        use = np.flatnonzero((self.start[:-1] <= high) & (self.start[1:] >= low))
-        if len(use) == 0:
-            use = np.arange(len(self.segments))
-        origin, seg, length = self.points[use], self.segments[use], np.maximum(self.lengths[use], 1e-12)
-        rel = x[:, None, :] - origin[None]
-        t = np.clip(np.sum(rel * seg[None], axis=2) / length**2, 0.0, 1.0)
-        gap = np.hypot(*(rel - t[..., None] * seg[None]).transpose(2, 0, 1))
-        best = np.argmin(gap, axis=1)
+        before `high` and end after `low` (scalars or one per point), and the distance to it. The window
+        keeps a projection from jumping to a later part of a path that bends round an obstacle."""
+        low, high = np.broadcast_to(low, len(x))[:, None], np.broadcast_to(high, len(x))[:, None]
+        usable = (self.start[None, :-1] <= high) & (self.start[None, 1:] >= low)
+        usable[~usable.any(axis=1)] = True
+        length = np.maximum(self.lengths, 1e-12)
+        rel = x[:, None, :] - self.points[None, :-1]
+        t = np.clip(np.sum(rel * self.segments[None], axis=2) / length**2, 0.0, 1.0)
+        gap = np.hypot(*(rel - t[..., None] * self.segments[None]).transpose(2, 0, 1))
+        best = np.argmin(np.where(usable, gap, np.inf), axis=1)
         rows = np.arange(len(x))
-        return self.start[use][best] + t[rows, best] * self.lengths[use][best], gap[rows, best]
+        return self.start[best] + t[rows, best] * self.lengths[best], gap[rows, best]
 
     def at(self, s: np.ndarray) -> np.ndarray:
         s = np.clip(s, 0.0, self.start[-1])
@@ -137,8 +138,7 @@ class MPCController:
         arrived = np.zeros(n, dtype=bool)
         if search.objective == "path":
             route = _Path(path)
-            s0 = route.project(centre[None])[0][0]
-            window = (s0 - 2 * D0, s0 + 2 * search.horizon * search.speed + 2 * D0)
+            along = np.full(n, route.project(centre[None], high=2 * D0)[0][0])
         first = None
         for k in range(search.horizon):
             to = goal - position
@@ -157,7 +157,11 @@ class MPCController:
             past = np.column_stack([past[:, 1:], action])
             distance = np.hypot(*(target - position).T)
             if search.objective == "path":
-                along, off = route.project(position, *window)
+                # the projection moves on by no more than the plan swam: off the path, the nearest point of a
+                # window ahead is no progress
+                travel = np.hypot(step[:, 1], step[:, 2])
+                ahead, off = route.project(position, along - D0, along + travel)
+                along = np.minimum(ahead, along + travel)
                 # within reach of the path's end is arrival (the navigator's goal tolerance): full marks
                 arrived |= np.hypot(*(route.points[-1] - position).T) <= search.reach
                 cost -= np.where(arrived, route.start[-1], along - search.corridor * off)
