@@ -12,8 +12,9 @@ the period's stroke: there the choice does not move the bell (no load in quarter
 The cost (`objective`):
 - "path" (the default): how far along the planner's path the plan gets, summed over its period ends,
   less `corridor` times its distance from the path; the rule in the plans' tails steers to the path
-  point `pilot_radius` ahead, as the navigator's pilot moves on. The path keeps its clearance from
-  what the swimmer has seen, the map sees no walls, so leaving the path is what the corridor prices.
+  point `pilot_radius` ahead, as the navigator's pilot moves on. The map sees no walls: leaving the
+  path is what the corridor prices, and coming within `berth` of what the swimmer has seen is priced
+  `shy` times the shortfall.
 - "arrival": periods until the plan comes within `reach` of the pilot (the pilot fixed). It cannot
   tell that a near pilot abeam is a corner to round, not a point to reach: swimming away and looping
   back reaches such a point sooner, and on two of the four tuning layouts it swam to the box edge.
@@ -48,6 +49,11 @@ class Search:
     free: int = 2  # periods whose strokes are searched exhaustively (4^free plans); the rule after
     objective: str = "path"
     corridor: float = 1.0  # "path": price of a unit of distance from the path, in units of progress along it
+    # "path": a period end closer than `berth` to a seen obstacle costs `shy` x the shortfall: the map
+    # cannot see the cylinder, and a plan that turns a period later than the rule, cheap in the map's
+    # world, met it on tuning layout 10002 (contact is the bell within two cells, its centre some 0.6 d0)
+    berth: float = 1.5 * D0
+    shy: float = 10.0
     pilot_radius: float = 4 * D0  # "path": the tails' rule steers to the path point this far ahead
     reach: float = D0  # "arrival": the pilot is reached within this distance; "path": the path's end
     speed: float = 0.0476  # A0 speed a period (0.476 d0/T), to put the pilot-only costs in periods
@@ -104,7 +110,7 @@ class MPCController:
     def reset(self) -> None:
         """Nothing to clear: every choice is planned from the rows alone."""
 
-    def act(self, rows: np.ndarray, target: np.ndarray, path: np.ndarray | None = None) -> int:
+    def act(self, rows: np.ndarray, target: np.ndarray, path: np.ndarray | None = None, clearance=None) -> int:
         rows = np.asarray(rows, dtype=float)
         quarter = int(rows[-1, COL["quarter"]] + 1) % 4  # of the decision to make
         if quarter != 0:
@@ -112,18 +118,20 @@ class MPCController:
         table = periods(rows)
         motion, past = history(table, len(table), self.model.config.history)
         centre = rows[-1, [COL["centre_x"], COL["centre_y"]]]
-        return self.choose(motion, past, float(axis_angle(rows[-1:])[0]), centre, np.asarray(target, float), path)
+        return self.choose(motion, past, float(axis_angle(rows[-1:])[0]), centre, np.asarray(target, float), path,
+                           clearance)
 
     def choose(self, motion: np.ndarray, past: np.ndarray, psi: float, centre: np.ndarray, target: np.ndarray,
-               path: np.ndarray | None = None) -> int:
+               path: np.ndarray | None = None, clearance=None) -> int:
         """The first stroke of the best plan from a period end: past motion and strokes (history()), the axis
-        angle, the centre, the pilot and (objective "path") the planner's path."""
+        angle, the centre, the pilot and (objective "path") the planner's path and the distance to what has
+        been seen (a function of points, or None)."""
         plans = np.vstack([np.full((1, self.search.free), -1), self.plans])  # row 0: the rule throughout
-        cost, first = self.rollout(motion, past, psi, centre, target, plans, path)
+        cost, first = self.rollout(motion, past, psi, centre, target, plans, path, clearance)
         best = int(np.argmin(cost[1:])) + 1
         return int(first[best] if cost[best] < cost[0] - self.search.margin else first[0])
 
-    def rollout(self, motion, past, psi, centre, target, plans, path=None) -> tuple[np.ndarray, np.ndarray]:
+    def rollout(self, motion, past, psi, centre, target, plans, path=None, clearance=None) -> tuple[np.ndarray, np.ndarray]:
         """Cost and first stroke of each plan; -1 in a plan means the rule's stroke."""
         search = self.search
         if search.objective == "path" and (path is None or len(path) < 2):
@@ -165,6 +173,8 @@ class MPCController:
                 # within reach of the path's end is arrival (the navigator's goal tolerance): full marks
                 arrived |= np.hypot(*(route.points[-1] - position).T) <= search.reach
                 cost -= np.where(arrived, route.start[-1], along - search.corridor * off)
+                if clearance is not None:
+                    cost += search.shy * np.maximum(search.berth - clearance(position), 0.0)
                 goal = route.at(along + search.pilot_radius)
             elif search.objective == "distance":
                 cost += distance / search.speed

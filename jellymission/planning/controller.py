@@ -17,7 +17,8 @@ class Controller(Protocol):
     one that must (a sampling policy's random generator) may add `state() -> dict[str, array]` and
     `restore(state)`, which a mission's checkpoint then saves and restores. One that follows the
     planner's whole path, not only its pilot, sets `follows_path = True` and is called as
-    `act(rows, pilot, path)` (controller_action does that).
+    `act(rows, pilot, path, clearance)`, clearance giving the distance from points to what has been
+    seen (controller_action does that).
     """
 
     name: str
@@ -36,5 +37,5 @@ def controller_rows(rows) -> np.ndarray:
 def controller_action(controller: Controller, rows, decision) -> int:
     """The controller's action for a navigator decision: from the pilot, and the path where it follows it."""
     if getattr(controller, "follows_path", False):
-        return controller.act(controller_rows(rows), decision.pilot, decision.path)
+        return controller.act(controller_rows(rows), decision.pilot, decision.path, decision.clearance)
     return controller.act(controller_rows(rows), decision.pilot)

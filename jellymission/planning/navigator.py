@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
+from typing import Callable, Literal
 
 import numpy as np
 import shapely
@@ -39,6 +39,9 @@ class Decision:
     goal: np.ndarray | None  # target, frontier cell centre or start
     path: np.ndarray  # (p, 2) planned path, swimmer's cell first
     coverage: float  # fraction of the boundary length seen so far
+    # distance from points (n, 2) to the nearest cell blocked by what has been seen (inf where nothing is);
+    # for controllers that plan their own way along the path
+    clearance: Callable[[np.ndarray], np.ndarray] | None = None
 
 
 class Navigator:
@@ -113,7 +116,11 @@ class Navigator:
         radius = self.config.sensing.radius
         walls = self.seen.walls_near(position, radius + self.config.sensing.marker_spacing)
         aim = pilot(self.maze, passable, position, points, radius, walls, goal, self.config.cost.sight_clearance)
-        return Decision(self.mode, aim, goal, points, self.seen.coverage)
+        return Decision(self.mode, aim, goal, points, self.seen.coverage, self.clearance_at)
+
+    def clearance_at(self, xy: np.ndarray) -> np.ndarray:
+        """Distance from each point to the nearest blocked cell (cell centres, world units)."""
+        return self.maze.clearance()[self.maze.index(np.asarray(xy, dtype=float))]
 
     def _keep(self, fresh: list[int], here: int, passable: np.ndarray, cell_penalty: np.ndarray) -> list[int]:
         """The path to follow: `fresh` (this decision's A* path) when it passes every seen obstacle on the
