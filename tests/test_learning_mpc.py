@@ -141,3 +141,23 @@ def test_fit_map_command(tmp_path, capsys):
     assert main(["fit-map", str(SAMPLE), "--out", str(tmp_path / "m.txt")]) == 2
     assert main(["fit-map", str(SAMPLE), "--out", str(tmp_path / "n.pt"), "--history", "0"]) == 2
     assert "history" in capsys.readouterr().err and not (tmp_path / "n.pt").exists()
+
+
+def test_the_shipped_mpc_swims_at_a_target_ahead_and_turns_to_one_aside():
+    """The shipped map and search: from a bell swimming straight along +y, a path straight ahead gets A0,
+    one to the right A1 (clockwise) and one to the left A2; a seen obstacle on the side of the turn delays it."""
+    mpc = load_controller("mpc")
+    assert isinstance(mpc, MPCController) and mpc.follows_path and mpc.name == "mpc"
+    h = mpc.model.config.history
+    motion, past = np.tile([0.0, 0.045, 0.0], (h, 1)), np.zeros(h, int)
+    centre = np.array([0.8, 0.4])
+    for target, action in (([0.8, 1.2], 0), ([1.2, 0.4], 1), ([0.4, 0.4], 2)):
+        target = np.array(target)
+        assert mpc.choose(motion, past, np.pi / 2, centre, target, np.array([centre, target])) == action
+    # a path a little to the right: turn right, unless a seen rock lies right ahead; mirrored, the same
+    for target, rock, turn in (([1.0, 1.2], [0.86, 0.6], 1), ([0.6, 1.2], [0.74, 0.6], 2)):
+        target, rock, path = np.array(target), np.array(rock), np.array([centre, target])
+        clearance = lambda xy, rock=rock: np.hypot(*(np.atleast_2d(xy) - rock).T)  # noqa: E731
+        assert mpc.choose(motion, past, np.pi / 2, centre, target, path) == turn
+        assert mpc.choose(motion, past, np.pi / 2, centre, target, path, clearance) == 0
+    assert "held_out" in mpc.model.card and mpc.model.card["held_out"]["r2"]["dpsi"] > 0.95

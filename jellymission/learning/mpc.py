@@ -49,10 +49,13 @@ class Search:
     free: int = 2  # periods whose strokes are searched exhaustively (4^free plans); the rule after
     objective: str = "path"
     corridor: float = 1.0  # "path": price of a unit of distance from the path, in units of progress along it
-    # "path": a period end closer than `berth` to a seen obstacle costs `shy` x the shortfall: the map
-    # cannot see the cylinder, and a plan that turns a period later than the rule, cheap in the map's
-    # world, met it on tuning layout 10002 (contact is the bell within two cells, its centre some 0.6 d0)
-    berth: float = 1.5 * D0
+    # "path": a period end closer than `berth` to a seen obstacle costs `shy` x the shortfall. The map
+    # cannot see the cylinder, and a plan that turned a period later than the rule, cheap in the map's
+    # world, met it on tuning layout 10002 (contact is the bell within two cells, its centre some 0.6 d0
+    # from the surface). The berth must not exceed the path's own clearance (mostly 1.41 d0 from the
+    # nearest blocked cell, at times 1.12): at 1.5 d0 following the path was priced, and from rest on
+    # held-out layout 2002 a plan that waited one period (A3) always looked cheaper, for 50 T.
+    berth: float = 1.0 * D0
     shy: float = 10.0
     pilot_radius: float = 4 * D0  # "path": the tails' rule steers to the path point this far ahead
     reach: float = D0  # "arrival": the pilot is reached within this distance; "path": the path's end
