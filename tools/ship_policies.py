@@ -2,9 +2,10 @@
 
     python tools/ship_policies.py EVAL_DIR NAME=POLICY.pt [NAME=POLICY.pt ...] [--note TEXT]
 
-NAME is the shipped name (force15-pressure_skin, force15-lagrangian, baseline12); POLICY.pt was
-evaluated in EVAL_DIR under its file stem. The policy file, its curves and its card are copied (a
-shipped policy's own file: its card only); the card gains `evaluation` (that controller's entry of
+NAME is the shipped name (force15-pressure_skin, force15-lagrangian, baseline12, mpc); POLICY.pt was
+evaluated in EVAL_DIR under its file stem (or NAME, for a shipped file). The policy file, its curves and
+its card are copied (a shipped policy's own file: its card only; a period-map file has no curves, and
+its card is the one it carries, with its search settings); the card gains `evaluation` (that controller's entry of
 EVAL_DIR/summary.json, with the layouts, period limit, stepping and where the runs are) and an
 optional `note`.
 """
@@ -29,10 +30,17 @@ def main() -> None:
     for item in a.policies:
         name, _, path = item.partition("=")
         src = Path(path)
-        entry = summary["controllers"][src.stem]
-        card = json.loads(src.with_suffix(".json").read_text())
+        evaluated = src.stem if src.stem in summary["controllers"] else name
+        entry = summary["controllers"][evaluated]
+        if src.with_suffix(".json").exists():
+            card = json.loads(src.with_suffix(".json").read_text())
+        else:  # a period-map file (jellymission.learning.period_map) carries its card and search settings
+            import torch
+
+            payload = torch.load(src, weights_only=True)
+            card = {**json.loads(payload["card"]), "search": payload["search"]}
         card["evaluation"] = {**entry, "layouts": summary["layouts"], "periods_limit": summary["periods_limit"],
-                              "stepping": summary["stepping"], "where": str(a.eval_dir), "evaluated_as": src.stem}
+                              "stepping": summary["stepping"], "where": str(a.eval_dir), "evaluated_as": evaluated}
         if a.note:
             card["note"] = a.note
         else:
@@ -40,7 +48,8 @@ def main() -> None:
         if src.resolve() != (SHIPPED / f"{name}.pt").resolve():  # a shipped policy re-evaluated: its card only
             shutil.copyfile(src, SHIPPED / f"{name}.pt")
             for suffix in (".curves.csv", ".curves.png"):
-                shutil.copyfile(src.with_suffix(suffix), SHIPPED / f"{name}{suffix}")
+                if src.with_suffix(suffix).exists():
+                    shutil.copyfile(src.with_suffix(suffix), SHIPPED / f"{name}{suffix}")
         (SHIPPED / f"{name}.json").write_text(json.dumps(card, indent=1) + "\n")
         print(f"{name}: {entry['successes']}/{entry['runs']} reached, median {entry['time_median_T']} T")
 

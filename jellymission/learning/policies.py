@@ -181,8 +181,9 @@ def load_policy(path: str | Path, sensor: str | None = None, state: str | None =
 
 
 def load_controller(spec: str, base_dir: Path | None = None, sensor: str | None = None):
-    """The controller `spec` names: "heading", a shipped policy (force15, baseline12, ...) or a .pt path
-    (relative to base_dir when given), or several of the policies joined by "+" (an EnsembleController)."""
+    """The controller `spec` names: "heading", "mpc" (learning/mpc.py), a shipped policy (force15,
+    baseline12, ...) or a .pt path (a policy or a period-map file, relative to base_dir when given), or
+    several of the policies joined by "+" (an EnsembleController)."""
     if "+" in spec:
         members = [load_controller(part, base_dir, sensor) for part in spec.split("+")]
         if not all(isinstance(m, PolicyController) for m in members) or len(members) < 2:

@@ -202,7 +202,9 @@ class MissionSpec(Section):
     sensing: SensingSpec = Field(SensingSpec(), description="what the swimmer sees of the boundary")
     planner: PlannerSpec = Field(PlannerSpec(), description="maze, A*, pilot and frontier settings")
     policy: Annotated[str, Field(strict=True)] = Field("heading", min_length=1, description="the controller, no unit: 'heading' (the rule "
-                        "controller), a shipped learned policy's name, or a path to a .pt file")
+                        "controller), 'mpc' (the rule improved by rollout through the learned period map, "
+                        "along the planned path), a shipped learned policy's name, or a path to a .pt file "
+                        "(a policy or a period map)")
     limits: Limits = Field(Limits(), description="when the run gives up")
     output: Output = Field(Output(), description="what the run writes")
 
