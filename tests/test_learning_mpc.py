@@ -161,3 +161,16 @@ def test_the_shipped_mpc_swims_at_a_target_ahead_and_turns_to_one_aside():
         assert mpc.choose(motion, past, np.pi / 2, centre, target, path) == turn
         assert mpc.choose(motion, past, np.pi / 2, centre, target, path, clearance) == 0
     assert "held_out" in mpc.model.card and mpc.model.card["held_out"]["r2"]["dpsi"] > 0.95
+
+
+def test_aiming_at_the_path_is_the_rule_on_the_path_point_ahead(fitted, episodes):
+    """free = 0 with aim "path" is the heading rule steering at the path point pilot_radius ahead."""
+    rule, mpc = HeadingController(), MPCController(fitted, Search(free=0, aim="path", pilot_radius=0.3))
+    rows = episodes[2]
+    for k in range(1, len(rows)):
+        if (rows[k, COL["quarter"]] + 1) % 4 == 0:
+            centre = rows[k, [COL["centre_x"], COL["centre_y"]]]
+            path = np.array([centre, centre + [0.1, 0.0], centre + [0.1, 0.5]])
+            assert mpc.act(rows[: k + 1], np.array([9.0, 9.0]), path) == rule.act(rows[: k + 1], centre + [0.1, 0.2])
+    with pytest.raises(ConfigError, match="aim"):
+        Search(aim="path", objective="arrival")

@@ -61,6 +61,10 @@ class Search:
     reach: float = D0  # "arrival": the pilot is reached within this distance; "path": the path's end
     speed: float = 0.0476  # A0 speed a period (0.476 d0/T), to put the pilot-only costs in periods
     margin: float = 0.0  # a plan must beat the rule's own by more than this to be taken
+    # what the rule steers at in the first period: the navigator's pilot, or ("path") the path point
+    # pilot_radius ahead, as in the tails. With free = 0 and aim "path" the controller is the rule given
+    # the path instead of the pilot: the ablation that tells the map's part from the path's.
+    aim: str = "pilot"
     threshold_deg: float = THRESHOLD_DEG  # the rule's, in the plans' tails
     lookahead: float = LOOKAHEAD
 
@@ -68,6 +72,8 @@ class Search:
         if not (1 <= self.horizon <= 40 and 0 <= self.free <= min(self.horizon, 5)):
             raise ConfigError(f"policy.search: need 1 <= horizon <= 40 and 0 <= free <= min(horizon, 5), "
                               f"got horizon {self.horizon}, free {self.free}")
+        if self.aim not in ("pilot", "path") or (self.aim == "path" and self.objective != "path"):
+            raise ConfigError(f"policy.search.aim: pilot, or path with the path objective; got {self.aim!r}")
         if self.objective not in OBJECTIVES:
             raise ConfigError(f"policy.search.objective: must be one of {', '.join(OBJECTIVES)}, got {self.objective!r}")
 
@@ -150,6 +156,8 @@ class MPCController:
         if search.objective == "path":
             route = _Path(path)
             along = np.full(n, route.project(centre[None], high=2 * D0)[0][0])
+            if search.aim == "path":
+                goal = route.at(along + search.pilot_radius)
         first = None
         for k in range(search.horizon):
             to = goal - position
