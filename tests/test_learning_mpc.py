@@ -79,9 +79,10 @@ def test_with_no_free_period_it_is_the_heading_rule(fitted, episodes, objective)
                 assert mpc.act(rows[: k + 1], target, path) == rule.act(rows[: k + 1], target)
                 checked += 1
     assert checked > 40
-    if objective == "path":
-        with pytest.raises(ValueError, match="path"):
-            mpc.act(episodes[0][:5], target)
+    if objective == "path":  # without a path, the straight line to the pilot stands for it
+        rows = episodes[0][:5]
+        line = np.array([rows[-1, [COL["centre_x"], COL["centre_y"]]], target])
+        assert mpc.act(rows, target) == mpc.act(rows, target, line)
 
 
 def test_it_holds_the_stroke_between_choices(fitted, episodes):

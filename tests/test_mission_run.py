@@ -229,3 +229,24 @@ def test_a_run_resumed_with_a_later_period_limit_equals_an_unbroken_one(tmp_path
         resume=True)
     assert resumed["t_over_T"] == whole["t_over_T"] == 3.0
     assert (tmp_path / "cut" / "trajectory.csv").read_text() == (tmp_path / "whole" / "trajectory.csv").read_text()
+
+
+def test_mpc_drives_a_mission_with_the_path(tmp_path, monkeypatch):
+    """`policy: mpc` gets the planner's path and the seen-obstacle clearance at each choice (the wiring of
+    planning.controller.controller_action in the mission loop) and swims."""
+    from jellymission.learning import mpc as mpc_module
+
+    seen = []
+    choose = mpc_module.MPCController.choose
+
+    def spy(self, motion, past, psi, centre, target, path=None, clearance=None):
+        seen.append((len(path), clearance(np.atleast_2d(centre))[0]))
+        return choose(self, motion, past, psi, centre, target, path, clearance)
+
+    monkeypatch.setattr(mpc_module.MPCController, "choose", spy)
+    mission = tiny(limits={"periods": 2}, output={"record": False, "map": False}, policy="mpc")
+    path = write(tmp_path / "m.yaml", mission)
+    assert main(["run", str(path), "--out", str(tmp_path / "out"), "--no-progress"]) == 0
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["policy"]["name"] == "mpc" and summary["decisions"] == 8
+    assert len(seen) == 2 and all(n >= 2 and c > 0 for n, c in seen)  # one choice a period

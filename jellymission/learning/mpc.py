@@ -144,7 +144,7 @@ class MPCController:
         """Cost and first stroke of each plan; -1 in a plan means the rule's stroke."""
         search = self.search
         if search.objective == "path" and (path is None or len(path) < 2):
-            raise ValueError("the mpc controller's path objective needs the planner's path (two points or more)")
+            path = np.array([centre, target])  # no path (a caller that gives only the pilot, or one cell): the line to it
         n = len(plans)
         motion = np.repeat(motion[None], n, axis=0)
         past = np.repeat(np.asarray(past, int)[None], n, axis=0)
