@@ -143,8 +143,8 @@ class MPCController:
     def rollout(self, motion, past, psi, centre, target, plans, path=None, clearance=None) -> tuple[np.ndarray, np.ndarray]:
         """Cost and first stroke of each plan; -1 in a plan means the rule's stroke."""
         search = self.search
-        if search.objective == "path":
-            path = _sighted(path, centre, target)
+        if search.objective == "path" and (path is None or len(path) < 2):
+            path = np.array([centre, target])  # no path (a caller that gives only the pilot, or one cell): the line to it
         n = len(plans)
         motion = np.repeat(motion[None], n, axis=0)
         past = np.repeat(np.asarray(past, int)[None], n, axis=0)
@@ -195,19 +195,6 @@ class MPCController:
         if search.objective == "arrival":
             cost += np.where(arrived, 0.0, distance / search.speed)
         return cost, first
-
-
-def _sighted(path: np.ndarray | None, centre: np.ndarray, pilot: np.ndarray) -> np.ndarray:
-    """The path as the pilot sees it: the straight line to the pilot (which the navigator has checked is
-    clear), then the planner's path on from the pilot. The path's first cells are a grid staircase that
-    can dip away before it turns: on external_flow it led south-east round an obstacle while the pilot,
-    and the rule, went north-east, and mpc, following the staircase, turned round (71.0 T against 63.75).
-    With no path (a caller that gives only the pilot) it is the line to the pilot."""
-    if path is None or len(path) < 2:
-        return np.array([centre, pilot])
-    path = np.asarray(path, dtype=float)
-    on = int(np.argmin(np.hypot(*(path - pilot).T)))
-    return np.vstack([centre, pilot, path[on + 1:]])
 
 
 def load_mpc(path: str | Path, name: str | None = None) -> MPCController:
