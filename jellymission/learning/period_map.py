@@ -36,10 +36,10 @@ from ..errors import ConfigError
 from ..runs import versions, write_atomic
 from ..swimmer.actions import Action
 from ..swimmer.state import COL, axis_angle
+from .sac import N_ACTIONS, SWAP
 
 FORMAT = "jellymission-period-map/1"
-N_ACTIONS = 4
-_SWAP = np.array([0, 2, 1, 3])  # the mirror swaps A1 and A2
+_SWAP = np.array(SWAP)
 _MIRROR_MOTION = np.array([-1.0, 1.0, -1.0])  # dpsi and sideways change sign
 
 
@@ -108,15 +108,8 @@ def history(table: np.ndarray, j: int, length: int) -> tuple[np.ndarray, np.ndar
 
 def samples(tables: list[np.ndarray], length: int, mirror: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Inputs, outputs and episode index of every period of every table (and of its mirror image)."""
-    x, y, group = [], [], []
-    for g, table in enumerate(tables):
-        for image in ([table, mirror_periods(table)] if mirror else [table]):
-            for j in range(len(image)):
-                motion, past = history(image, j, length)
-                x.append(features(motion, np.append(past, image[j, 3])))
-                y.append(image[j, :3])
-                group.append(g)
-    return np.array(x), np.array(y), np.array(group)
+    motion, past, actions, target, group = windows(tables, length, 1, mirror)
+    return features(motion, np.column_stack([past, actions[:, 0]])), target[:, 0], group
 
 
 def mirror_periods(table: np.ndarray) -> np.ndarray:
@@ -201,12 +194,12 @@ def load(path: str | Path) -> tuple[PeriodMap, dict]:
     return PeriodMap(nets, config=config, card=json.loads(payload["card"]), **arrays), dict(payload["search"])
 
 
-def windows(tables: list[np.ndarray], length: int, unroll: int) -> tuple[np.ndarray, ...]:
+def windows(tables: list[np.ndarray], length: int, unroll: int, mirror: bool = True) -> tuple[np.ndarray, ...]:
     """Every run of `unroll` consecutive periods of each table and of its mirror image: the history
     before it, its actions and its motion, and the table it came from."""
     motion, past, actions, target, group = [], [], [], [], []
     for g, table in enumerate(tables):
-        for image in (table, mirror_periods(table)):
+        for image in ([table, mirror_periods(table)] if mirror else [table]):
             for j in range(len(image) - unroll + 1):
                 m, p = history(image, j, length)
                 motion.append(m)
