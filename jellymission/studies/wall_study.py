@@ -2,8 +2,9 @@
 with a straight side wall parallel to its axis at distance d_w from its mass centre, or none.
 
 Each case runs in its own process (a local pool, or a Dask cluster) and writes its result to
-DIR/cases/ as soon as it finishes, so an interrupted study resumes where it stopped. The
-figures' CSV files and PNG plots are made from all cases at the end:
+DIR/cases/ (with a sha256 sidecar) as soon as it finishes, so an interrupted study resumes where
+it stopped and a damaged case file is run again. One study at a time may use DIR (jellymission.rundir
+holds DIR/.lock). The figures' CSV files and PNG plots are made from all cases at the end:
 
     fig2b_deflection.csv   deflection angle of the axis after t/T = periods, against d_w, per Re
     fig6_signatures.csv    Re = 100, t/T <= 2: |F|, F angle and M against the wall-free run, x drift
@@ -30,6 +31,7 @@ import numpy as np
 from solvers import BlowUpError, RigidBoundary
 
 from ..errors import ConfigError
+from ..rundir import check_out, default_warn, hold, read_verified, write_verified
 from ..runs import run_jobs, versions, write_atomic
 from ..scales import D0, PERIOD
 from ..swimmer.actions import Action
@@ -103,28 +105,38 @@ def run_study(out: Path, reynolds=(10.0, 100.0, 1000.0), distances=(1.0, 1.5, 2.
               cluster: str | None = None, progress: Callable[[int, int], None] | None = None,
               stepping: str = "reference") -> dict:
     validate(reynolds, distances, periods, resolution, coupling, dt, stepping)
-    out = Path(out)
-    (out / "cases").mkdir(parents=True, exist_ok=True)
-    cases = [Case(float(re), dw, float(periods), resolution, coupling, dt, stepping)
-             for re in reynolds for dw in (None, *map(float, distances))]
-    todo = [c for c in cases if not (out / "cases" / f"{c.key}.json").exists()]
-    done = len(cases) - len(todo)
-    if progress:
-        progress(done, len(cases))
-
-    def store(result: dict) -> None:
-        nonlocal done
-        key = Case(**result["case"]).key
-        write_atomic(out / "cases" / f"{key}.json", json.dumps(result))
-        done += 1
+    out = check_out(Path(out))
+    with hold(out, "jellymission wall-study"):
+        (out / "cases").mkdir(parents=True, exist_ok=True)
+        cases = [Case(float(re), dw, float(periods), resolution, coupling, dt, stepping)
+                 for re in reynolds for dw in (None, *map(float, distances))]
+        results = {c.key: r for c in cases if (r := _stored(out, c)) is not None}
+        todo = [c for c in cases if c.key not in results]
+        done = len(results)
         if progress:
             progress(done, len(cases))
 
-    run_jobs(run_case, todo, store, workers, cluster)
+        def store(result: dict) -> None:
+            nonlocal done
+            key = Case(**result["case"]).key
+            data = json.dumps(result).encode("utf-8")
+            write_verified(out / "cases" / f"{key}.json", data)
+            results[key] = json.loads(data)  # the figures see what a resumed study would read back
+            done += 1
+            if progress:
+                progress(done, len(cases))
 
-    results = {Case(**r["case"]).key: r for r in
-               (json.loads((out / "cases" / f"{c.key}.json").read_text()) for c in cases)}
-    return figures(out, cases, results)
+        run_jobs(run_case, todo, store, workers, cluster)
+        return figures(out, cases, results)
+
+
+def _stored(out: Path, case: Case) -> dict | None:
+    """A finished case's result, or None if it must be run: missing, or damaged (it is then run again)."""
+    path = out / "cases" / f"{case.key}.json"
+    data = read_verified(path)
+    if data is None and path.exists():
+        default_warn(f"{path} is damaged or unrecorded (no matching {path.name}.sha256); running case {case.key} again")
+    return None if data is None else json.loads(data)
 
 
 def _trace(result: dict) -> dict[str, np.ndarray]:
