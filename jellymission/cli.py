@@ -10,7 +10,9 @@ from pathlib import Path
 
 from solvers import BlowUpError, SolverInputError
 
+from . import config
 from .errors import ConfigError, GeometryError
+from .rundir import Terminated, exit_code, terminate_as_interrupt
 
 BAD_INPUT = (SolverInputError, GeometryError, ConfigError)
 
@@ -87,44 +89,37 @@ def _collect(args: argparse.Namespace) -> int:
     return 0
 
 
-def _train(args: argparse.Namespace) -> int:
-    from .learning.augment import Augmentation
-    from .learning.training import config_from_args, train_policy
-    from .swimmer.state import RewardConstants
+def _recipe(args: argparse.Namespace, kind: str):
+    """The recipe the command runs: --recipe FILE (or the defaults) with the command line's values on top."""
+    from .learning import recipe as recipes
 
-    config = config_from_args(args)
-    if args.gamma is not None and not 0 < args.gamma < 1:
-        raise ConfigError(f"--gamma: must lie between 0 and 1, got {args.gamma}")
-    if args.done_distance is not None and not args.done_distance > 0:
-        raise ConfigError(f"--done-distance: must be positive, got {args.done_distance}")
-    if args.pilot_radius is not None and not args.pilot_radius > 0:
-        raise ConfigError(f"--pilot-radius: must be positive, got {args.pilot_radius}")
-    if not args.relabel_width > 0:
-        raise ConfigError(f"--relabel-width: must be positive, got {args.relabel_width}")
-    if args.prior_alpha is not None and not args.prior_alpha > 0:
-        raise ConfigError(f"--prior-alpha: must be positive, got {args.prior_alpha}")
-    if args.prior_epsilon is not None and not 0 < args.prior_epsilon < 1:
-        raise ConfigError(f"--prior-epsilon: must lie between 0 and 1, got {args.prior_epsilon}")
-    if not args.heading_weight >= 0:
-        raise ConfigError(f"--heading-weight: must be non-negative, got {args.heading_weight}")
-    reward = RewardConstants(heading=args.heading_weight,
-                             **({} if args.done_distance is None else {"done_distance": args.done_distance}))
-    aug = Augmentation(relabels=args.relabels, half_width=args.relabel_width, mirror=not args.no_mirror,
-                       rotate=args.rotate, pilot_radius=args.pilot_radius, to_choice=args.to_choice,
-                       prior=args.prior, seed=config.seed)
-    card = train_policy(args.dataset, args.state, args.sensor, args.out, aug=aug, config=config, reward=reward,
-                        progress=_progress_bar("train", not args.no_progress, "step"))
+    sections = recipes.SECTIONS[kind]
+    given = {name: config.given(args, name) for name in sections}
+    if args.recipe is not None:
+        base = recipes.load(args.recipe, kind)
+        return recipes.override(base, given, args.dataset or None, getattr(args, "state", None),
+                                getattr(args, "sensor", None), args.seed)
+    if not args.dataset:
+        raise ConfigError("dataset: name a dataset file, or give --recipe")
+    state = getattr(args, "state", None)
+    if kind == "policy" and state is None:
+        raise ConfigError("--state: required without --recipe (force15 or baseline12)")
+    return recipes.make(kind, args.dataset, given, state, getattr(args, "sensor", None) or "pressure_skin",
+                        0 if args.seed is None else args.seed)
+
+
+def _train(args: argparse.Namespace) -> int:
+    from .learning.training import train_policy
+
+    card = train_policy(_recipe(args, "policy"), args.out, progress=_progress_bar("train", not args.no_progress, "step"))
     print(json.dumps({k: card[k] for k in ("state", "sensor", "transitions", "gradient_steps", "train_seconds")}))
     return 0
 
 
 def _fit_map(args: argparse.Namespace) -> int:
-    from .learning.mpc import Search
-    from .learning.period_map import MapConfig
     from .learning.training import fit_period_map
 
-    config = MapConfig(history=args.history, unroll=args.unroll, members=args.members, steps=args.steps, seed=args.seed)
-    card = fit_period_map(args.dataset, args.out, config, Search(horizon=args.horizon, free=args.free))
+    card = fit_period_map(_recipe(args, "map"), args.out)
     measured = card["held_out"]
     print(f"wrote {args.out} ({card['periods']} periods from {card['episodes']} episodes, {card['fit_seconds']} s); "
           f"held out: R^2 turn {measured['r2']['dpsi']:.3f}, travel {measured['r2']['forward']:.3f}; "
@@ -202,7 +197,12 @@ def _run(args: argparse.Namespace) -> int:
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="jellymission", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
+    for add in (_bench_parser, _swim_parser, _wall_study_parser, _collect_parser, _run_parser, _validate_parser, _schema_parser, _train_parser, _fit_map_parser, _evaluate_parser):
+        add(sub)
+    return p
 
+
+def _bench_parser(sub) -> None:
     b = sub.add_parser("bench", help="solver throughput against the yardstick FFT pair")
     b.add_argument("--grid", type=int, default=512, help="grid points per side (power of two)")
     b.add_argument("--threads", type=int, default=1, help="FFTW threads (the solver's default is 1)")
@@ -215,6 +215,8 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--json", action="store_true", help="print one JSON object")
     b.set_defaults(func=_bench)
 
+
+def _swim_parser(sub) -> None:
     s = sub.add_parser("swim", help="swim in open water with one fixed action")
     s.add_argument("--action", default="A0", help="A0 forward, A1 right, A2 left, A3 drift")
     s.add_argument("--periods", type=float, default=10.0)
@@ -230,6 +232,8 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.set_defaults(func=_swim)
 
+
+def _wall_study_parser(sub) -> None:
     w = sub.add_parser("wall-study", help="swimming beside a wall: the paper's figures 2(b), 6 and 7")
     w.add_argument("--re", type=float, nargs="+", default=[10.0, 100.0, 1000.0])
     w.add_argument("--dw", type=float, nargs="+", default=[1.0, 1.5, 2.0, 2.5, 3.0], help="wall distances in d0")
@@ -244,6 +248,8 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--no-progress", action="store_true")
     w.set_defaults(func=_wall_study)
 
+
+def _collect_parser(sub) -> None:
     c = sub.add_parser("collect", help="run a random-action CFD data campaign into an HDF5 dataset")
     c.add_argument("campaign", type=Path, help="campaign YAML file (missions/campaigns/)")
     c.add_argument("--out", type=Path, required=True, help="dataset file (.h5); finished episodes go to OUT.parts/")
@@ -254,6 +260,8 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--no-progress", action="store_true")
     c.set_defaults(func=_collect)
 
+
+def _run_parser(sub) -> None:
     r = sub.add_parser("run", help="run a mission file: summary.json, trajectory.csv, recording.rrd, map.png")
     r.add_argument("mission", type=Path, help="the mission YAML file")
     r.add_argument("--out", type=Path, default=None, help="output folder (default: out/<mission name>)")
@@ -262,64 +270,48 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--resume", action="store_true", help="continue the run checkpointed in --out")
     r.set_defaults(func=_run)
 
+
+def _validate_parser(sub) -> None:
     v = sub.add_parser("validate", help="check a mission file: exit 0, or 2 with one 'field.path: message' line each")
     v.add_argument("mission", type=Path)
     v.set_defaults(func=_validate)
 
+
+def _schema_parser(sub) -> None:
     sc = sub.add_parser("schema", help="print the JSON schema of mission files")
     sc.set_defaults(func=_schema)
 
-    t = sub.add_parser("train", help="train an offline discrete SAC policy on a campaign dataset")
-    t.add_argument("dataset", type=Path, nargs="+", help="one dataset file or several (their episodes together)")
-    t.add_argument("--state", required=True, choices=["force15", "baseline12"])
-    t.add_argument("--sensor", default="pressure_skin", choices=["lagrangian", "pressure_skin"])
-    t.add_argument("--out", type=Path, required=True, help="policy file (.pt); curves and card go beside it")
-    t.add_argument("--relabels", type=int, default=10, help="targets drawn per episode")
-    t.add_argument("--no-mirror", action="store_true", help="leave out the left-right mirrored episodes")
-    t.add_argument("--relabel-width", type=float, default=0.5,
-                   help="targets lie within a square of this half width about a path point (default 0.5, the authors')")
-    t.add_argument("--rotate", action="store_true", help="turn each relabelled episode by a random angle")
-    t.add_argument("--pilot-radius", type=float, default=None,
-                   help="the state sees targets through a pilot at most this far away (domain units; "
-                        "the evaluation's is 0.4, 4 d0); default: the target itself")
-    t.add_argument("--to-choice", action="store_true",
-                   help="each transition runs to the next state whose action matters (a choice's spans its period)")
-    t.add_argument("--steps", type=int, default=None, help="gradient steps (default 50000)")
-    t.add_argument("--seed", type=int, default=None)
-    t.add_argument("--threads", type=int, default=None, help="torch threads (default 1)")
-    t.add_argument("--cql", type=float, default=None, help="weight of the conservative (CQL) term (default 0)")
-    t.add_argument("--target-entropy-ratio", type=float, default=None,
-                   help="target entropy as a fraction of log 4 (default 0.3)")
-    t.add_argument("--gamma", type=float, default=None, help="discount per decision (default 0.99, the authors')")
-    t.add_argument("--done-distance", type=float, default=None,
-                   help="arrival radius of the relabelled targets, domain units (default 0.03, the authors')")
-    t.add_argument("--heading-weight", type=float, default=1.0,
-                   help="weight w of the reward's heading term -w min(theta^2, 3) (default 1, the authors')")
-    t.add_argument("--dueling", action="store_true", default=None,
-                   help="critics as V(s) + A(s, a) - mean A: resolves small action gaps")
-    t.add_argument("--symmetric", action="store_true", default=None,
-                   help="policy and critics exactly left-right symmetric (not only trained on mirrored data)")
-    t.add_argument("--prior", choices=["heading"], default=None,
-                   help="learn on top of the heading rule: KL to it instead of entropy (residual learning)")
-    t.add_argument("--prior-alpha", type=float, default=None,
-                   help="with --prior: the fixed weight of KL(pi || rule) (default 0.1)")
-    t.add_argument("--prior-epsilon", type=float, default=None,
-                   help="with --prior: the probability the prior leaves to the rule's other actions (default 0.1)")
+
+def _learning_parser(sub, command: str, kind: str, help: str, out_help: str) -> None:
+    from .learning.recipe import SECTIONS
+
+    t = sub.add_parser(command, help=help, description=f"{help}. Settings come from --recipe (missions/recipes/) "
+                       "or their defaults; each flag below overrides one.")
+    t.add_argument("dataset", type=Path, nargs="*", help="dataset files (their episodes together); default: the recipe's")
+    t.add_argument("--recipe", type=Path, default=None, help=f"a {kind} recipe file (missions/recipes/*.yaml)")
+    if kind == "policy":
+        t.add_argument("--state", default=None, choices=["force15", "baseline12"], help="the policy's state")
+        t.add_argument("--sensor", default=None, choices=["lagrangian", "pressure_skin"],
+                       help="the force sensor a force15 state reads (default pressure_skin)")
+    t.add_argument("--out", type=Path, required=True, help=out_help)
+    t.add_argument("--seed", type=int, default=None, help="seed of every section that has one (default 0)")
     t.add_argument("--no-progress", action="store_true")
-    t.set_defaults(func=_train)
+    for section, cls in SECTIONS[kind].items():
+        config.add_flags(t, cls, section, skip=("seed",))
+    t.set_defaults(func=_train if kind == "policy" else _fit_map)
 
-    m = sub.add_parser("fit-map", help="fit the period map of the mpc controller on campaign datasets")
-    m.add_argument("dataset", type=Path, nargs="+", help="one dataset file or several (their episodes together)")
-    m.add_argument("--out", type=Path, required=True, help="map file (.pt, a controller for evaluate and missions); "
-                   "its card goes beside it")
-    for name, default, text in (("history", 3, "periods of motion and strokes the map reads"),
-                                ("unroll", 6, "periods each training window is rolled out through"),
-                                ("members", 5, "ensemble size"), ("steps", 4000, "gradient steps per member"),
-                                ("seed", 0, "seed of the fit"), ("horizon", 24, "periods the controller rolls out"),
-                                ("free", 2, "periods whose strokes the controller searches exhaustively")):
-        m.add_argument(f"--{name}", type=int, default=default, help=f"{text} (default {default})")
-    m.set_defaults(func=_fit_map)
 
+def _train_parser(sub) -> None:
+    _learning_parser(sub, "train", "policy", "train an offline discrete SAC policy on campaign datasets",
+                     "policy file (.pt); curves and card go beside it")
+
+
+def _fit_map_parser(sub) -> None:
+    _learning_parser(sub, "fit-map", "map", "fit the period map of the mpc controller on campaign datasets",
+                     "map file (.pt, a controller for evaluate and missions); its card goes beside it")
+
+
+def _evaluate_parser(sub) -> None:
     e = sub.add_parser("evaluate", help="controllers on the single-obstacle task (paper figure 8), seeded layouts")
     e.add_argument("policies", nargs="+", help="policy files (.pt), shipped names (force15, baseline12, ...) or heading")
     e.add_argument("--layouts", type=int, default=10)
@@ -334,7 +326,6 @@ def _parser() -> argparse.ArgumentParser:
     where.add_argument("--cluster", default=None, help="address of a Dask scheduler")
     e.add_argument("--no-progress", action="store_true")
     e.set_defaults(func=_evaluate)
-    return p
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -342,7 +333,8 @@ def main(argv: list[str] | None = None) -> int:
 
     args = _parser().parse_args(argv)
     try:
-        return args.func(args)
+        with terminate_as_interrupt():
+            return args.func(args)
     except MissionError as e:  # one line per problem, each naming the field or the file
         for line in e.lines:
             print(line, file=sys.stderr)
@@ -353,14 +345,23 @@ def main(argv: list[str] | None = None) -> int:
     except BlowUpError as e:  # not bad input, but a run that cannot go on: say where, no traceback
         print(f"error: {e}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:  # a mission keeps its last checkpoint; say how to go on
-        print("interrupted" + (f"; continue with: jellymission run {args.mission} --resume"
-                               + (f" --out {args.out}" if args.out else "") if args.command == "run" else ""),
-              file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as e:  # Ctrl-C or SIGTERM: what is done stays done; say how to go on
+        print(f"{'terminated' if isinstance(e, Terminated) else 'interrupted'}{_resume_hint(args)}", file=sys.stderr)
+        return exit_code(e)
     except BrokenPipeError:  # output piped into `head` and the like: stop quietly, as Unix tools do
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 1
+
+
+def _resume_hint(args: argparse.Namespace) -> str:
+    """How to continue the interrupted command from what it kept (checkpoint, parts, finished runs)."""
+    if args.command == "run":
+        return f"; continue with: jellymission run {args.mission} --resume" + (f" --out {args.out}" if args.out else "")
+    if args.command == "collect":
+        return f"; continue with: jellymission collect {args.campaign} --out {args.out} --resume"
+    if args.command in ("evaluate", "wall-study"):
+        return f"; the same command again continues it (finished runs in {args.out} are kept)"
+    return ""
 
 
 if __name__ == "__main__":

@@ -42,7 +42,7 @@ from pathlib import Path
 from typing import Literal, NamedTuple
 
 from .errors import ConfigError
-from .runs import write_atomic
+from .files import write_bytes, write_text
 
 LOCK = ".lock"
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, what shells report for Ctrl-C
@@ -152,8 +152,8 @@ def _sidecar(path: Path) -> Path:
 def write_verified(path: Path, data: bytes) -> None:
     """Write `path` atomically, then its sidecar: a crash between the two leaves a file that reads as damaged."""
     path = Path(path)
-    write_atomic(path, data)
-    write_atomic(_sidecar(path), f"{hashlib.sha256(data).hexdigest()}  {path.name}\n")
+    write_bytes(path, data)
+    write_text(_sidecar(path), f"{hashlib.sha256(data).hexdigest()}  {path.name}\n")
 
 
 def read_verified(path: Path) -> bytes | None:
@@ -227,7 +227,7 @@ class Checkpoints:
         except BaseException:
             shutil.rmtree(partial, ignore_errors=True)
             raise
-        write_atomic(self._manifest(generation),
+        write_text(self._manifest(generation),
                      json.dumps({"generation": generation, "meta": meta, "files": recorded}, indent=1) + "\n")
         _fsync(self.folder)  # the manifest is on disk before the generation it supersedes is deleted
         self._prune(keep={generation, *[g for g in self.generations() if g < generation][:1]})

@@ -1,32 +1,12 @@
-"""Running many independent jobs on a local process pool or a Dask cluster, with atomic outputs and provenance."""
+"""Running many independent jobs on a local process pool or a Dask cluster, and the stepping they record."""
 
 from __future__ import annotations
 
 import os
-import tempfile
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict
 from multiprocessing import get_context
-from pathlib import Path
-from typing import Any, Callable, Iterable, Sequence
-
-PACKAGES = ("jellymission", "numpy", "scipy", "numba", "pyfftw", "matplotlib")
-
-
-def write_atomic(path: Path, text: str | bytes) -> None:
-    """Write to a temporary name beside `path`, then rename: a killed run leaves the old file or the new one."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb" if isinstance(text, bytes) else "w") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, 0o644)  # mkstemp makes files private; outputs are meant to be read by others
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+from typing import Any, Callable, Sequence
 
 
 def run_jobs(job: Callable[[Any], Any], todo: Sequence[Any], store: Callable[[Any], None],
@@ -59,17 +39,6 @@ def run_jobs(job: Callable[[Any], Any], todo: Sequence[Any], store: Callable[[An
                 future.cancel()
             raise
 
-
-def versions(packages: Iterable[str] = PACKAGES) -> dict[str, str]:
-    from importlib.metadata import PackageNotFoundError, version
-
-    found = {}
-    for p in packages:
-        try:
-            found[p] = version(p)
-        except PackageNotFoundError:
-            found[p] = "not installed"
-    return found
 
 
 def flow_provenance(flow) -> dict:

@@ -4,8 +4,8 @@ reduces it (A1 right = clockwise, A2 left)."""
 import numpy as np
 import pytest
 
-from jellymission.planning.controller import Controller
-from jellymission.planning.heading import HeadingController
+from jellymission.controllers import Controller
+from jellymission.controllers.heading import HeadingController
 from jellymission.swimmer.state import COL
 from jellymission.swimmer.swimmer import ROW_FIELDS
 

@@ -9,7 +9,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from jellymission.learning import augment, dataset
-from jellymission.swimmer.state import COL, RewardConstants, states
+from jellymission.swimmer.state import COL, RewardConstants, S, mirror_states, states
 from jellymission.swimmer.swimmer import FlowParameters, Swimmer
 
 SAMPLE = Path(__file__).parent / "data" / "campaign_sample.h5"
@@ -33,8 +33,8 @@ def test_states_of_mirrored_rows_are_mirrored_states(sample, episode, tx, ty, ki
     rows = sample.episodes[episode].rows
     target = rows[len(rows) // 2, [COL["centre_x"], COL["centre_y"]]] + (tx, ty)
     mirrored = states(augment.mirror_rows(rows), augment.mirror_point(target), kind, sensor)
-    expected = augment.mirror_states(states(rows, target, kind, sensor), kind)
-    theta = 9
+    expected = mirror_states(states(rows, target, kind, sensor), kind)
+    theta = S["theta"]
     # theta = +-pi is one angle with two names; compare it modulo 2 pi
     d = mirrored - expected
     d[:, theta] = (d[:, theta] + np.pi) % (2 * np.pi) - np.pi

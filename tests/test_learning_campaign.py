@@ -143,17 +143,21 @@ def test_bad_campaign_file_is_one_line_exit_2_nothing_written(tmp_path, capsys, 
     assert not out.exists() and not dataset.parts_dir(out).exists()
 
 
-def test_shipped_campaign_file_is_valid():
-    root = Path(__file__).resolve().parents[1]
-    campaign, text = campaigns.load(root / "missions" / "campaigns" / "shipped.yaml")
-    assert campaign.solver.stepping == "fast" and campaign.solver.resolution == 16
-    assert campaign.wall.distance_d0 == (0.75, 3.0)
+@pytest.mark.parametrize("name", ["shipped", "steered", "cruise"])
+def test_committed_datasets_were_made_from_their_campaign_files(name):
+    """Each committed dataset records the campaign text and identity it was collected with: the file
+    beside it must still describe it, or `collect --resume` would refuse to grow it."""
+    root = Path(__file__).resolve().parents[1] / "missions" / "campaigns"
+    campaign, text = campaigns.load(root / f"{name}.yaml")
+    with h5py.File(root / f"{name}.h5", "r") as f:
+        assert f.attrs["campaign_identity"] == campaign.identity()
+        assert f.attrs["episodes"] == campaign.episodes and len(f["episodes"]) == campaign.episodes
 
 
 def test_steered_periods_are_the_heading_rules_choice(tmp_path):
     """With steered: 1 every period's action is what the heading rule picks at its quarter 0, towards the
     episode's goal; and steered: 0 (the default) leaves a campaign's identity as it was."""
-    from jellymission.planning.heading import HeadingController
+    from jellymission.controllers.heading import HeadingController
 
     text = TINY.format(episodes=1, decisions=8)
     plain, _ = campaigns.load(write(tmp_path, episodes=1, decisions=8))

@@ -35,7 +35,7 @@ def test_world_start_heading_target_through_reset(kind, size):
         ends.append((terminated, truncated, info["end"]))
     # the observation is the state module's, from the raw rows, and the skin feels the wall on the right
     assert np.allclose(obs, states(np.array(rows), target, kind, "pressure_skin")[-1].astype(np.float32))
-    assert ends == [(False, False, None), (False, True, "periods")]
+    assert ends == [(False, False, None), (False, True, "period_limit")]
     assert len(env.swimmer.sim.rigids) == 1
 
 

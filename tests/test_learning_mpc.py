@@ -6,13 +6,20 @@ import numpy as np
 import pytest
 import torch
 
+from jellymission.controllers import load as load_controller
+from jellymission.controllers import period_map as pm
+from jellymission.controllers.heading import HeadingController
+from jellymission.controllers.mpc import (
+    MPCController,
+    Search,
+    _Path,
+    load_mpc,
+    save_mpc,
+)
 from jellymission.errors import ConfigError
-from jellymission.learning import period_map as pm
+from jellymission.learning import fit_map
 from jellymission.learning.augment import mirror_rows
 from jellymission.learning.dataset import load
-from jellymission.learning.mpc import MPCController, Search, _Path, load_mpc, save_mpc
-from jellymission.learning.policies import load_controller
-from jellymission.planning.heading import HeadingController
 from jellymission.swimmer.state import COL, axis_angle
 
 SAMPLE = Path(__file__).parent / "data" / "campaign_sample.h5"
@@ -26,7 +33,7 @@ def episodes():
 @pytest.fixture(scope="module")
 def fitted(episodes):
     torch.set_num_threads(1)
-    return pm.fit(episodes, pm.MapConfig(members=2, steps=1500, hidden=32, holdout=0.34, seed=3))
+    return fit_map.fit(episodes, pm.MapConfig(members=2, steps=1500, hidden=32, holdout=0.34, seed=3))
 
 
 def test_periods_add_up_to_the_episode(episodes):
@@ -58,17 +65,16 @@ def test_a_repeated_first_row_is_one_period_end(episodes):
 
 def test_the_map_fits_and_is_exactly_symmetric(fitted, episodes):
     tables = [pm.periods(r) for r in episodes]
-    x, y, _ = pm.samples(tables, fitted.config.history, mirror=False)
+    x, y, _ = fit_map.samples(tables, fitted.config.history, mirror=False)
     residual = y - fitted.predict(x)
     assert np.all(1 - residual.var(0) / y.var(0) > 0.8)  # turn, forward and sideways travel
-    xm, ym, _ = pm.samples([pm.mirror_periods(t) for t in tables], fitted.config.history, mirror=False)
+    xm, ym, _ = fit_map.samples([pm.mirror_periods(t) for t in tables], fitted.config.history, mirror=False)
     assert np.allclose(fitted.predict(xm), fitted.predict(x) * [-1, 1, -1], atol=1e-6)
     assert set(fitted.card["held_out"]) == {"held_out_episodes", "r2", "rollout", "rollout_12"}
 
 
-@pytest.mark.parametrize("objective", ["path", "arrival", "distance"])
-def test_with_no_free_period_it_is_the_heading_rule(fitted, episodes, objective):
-    rule, mpc = HeadingController(), MPCController(fitted, Search(free=0, objective=objective))
+def test_with_no_free_period_it_is_the_heading_rule(fitted, episodes):
+    rule, mpc = HeadingController(), MPCController(fitted, Search(free=0))
     rng = np.random.default_rng(0)
     checked = 0
     for rows in episodes:
@@ -79,14 +85,14 @@ def test_with_no_free_period_it_is_the_heading_rule(fitted, episodes, objective)
                 assert mpc.act(rows[: k + 1], target, path) == rule.act(rows[: k + 1], target)
                 checked += 1
     assert checked > 40
-    if objective == "path":  # without a path, the straight line to the pilot stands for it
-        rows = episodes[0][:5]
-        line = np.array([rows[-1, [COL["centre_x"], COL["centre_y"]]], target])
-        assert mpc.act(rows, target) == mpc.act(rows, target, line)
+    # without a path, the straight line to the pilot stands for it
+    rows = episodes[0][:5]
+    line = np.array([rows[-1, [COL["centre_x"], COL["centre_y"]]], target])
+    assert mpc.act(rows, target) == mpc.act(rows, target, line)
 
 
 def test_it_holds_the_stroke_between_choices(fitted, episodes):
-    mpc = MPCController(fitted, Search(free=2, objective="arrival"))
+    mpc = MPCController(fitted, Search(free=2))
     rows = episodes[1]
     for k in range(1, len(rows)):
         quarter = int(rows[k, COL["quarter"]] + 1) % 4
@@ -119,7 +125,7 @@ def test_files_round_trip_and_resolve(fitted, tmp_path, episodes):
     path = save_mpc(tmp_path / "m.pt", fitted, Search(horizon=6, free=1))
     controller = load_controller(str(path))
     assert isinstance(controller, MPCController) and controller.search == Search(horizon=6, free=1)
-    x, _, _ = pm.samples([pm.periods(episodes[0])], fitted.config.history, mirror=False)
+    x, _, _ = fit_map.samples([pm.periods(episodes[0])], fitted.config.history, mirror=False)
     assert np.array_equal(controller.model.predict(x), fitted.predict(x))
     assert isinstance(load_mpc(path), MPCController)
     torch.save({"format": "something else"}, tmp_path / "other.pt")
@@ -133,14 +139,14 @@ def test_fit_map_command(tmp_path, capsys):
     from jellymission.cli import main
 
     out = tmp_path / "m.pt"
-    args = ["fit-map", str(SAMPLE), "--out", str(out), "--members", "1", "--steps", "100", "--unroll", "3"]
+    args = ["fit-map", str(SAMPLE), "--out", str(out), "--map.members", "1", "--map.steps", "100", "--map.unroll", "3"]
     assert main(args) == 0
     assert "held out: R^2" in capsys.readouterr().out
     controller = load_controller(str(out))
     assert controller.model.config.unroll == 3 and controller.search.horizon == 24
     assert (tmp_path / "m.json").exists()
     assert main(["fit-map", str(SAMPLE), "--out", str(tmp_path / "m.txt")]) == 2
-    assert main(["fit-map", str(SAMPLE), "--out", str(tmp_path / "n.pt"), "--history", "0"]) == 2
+    assert main(["fit-map", str(SAMPLE), "--out", str(tmp_path / "n.pt"), "--map.history", "0"]) == 2
     assert "history" in capsys.readouterr().err and not (tmp_path / "n.pt").exists()
 
 
@@ -161,7 +167,16 @@ def test_the_shipped_mpc_swims_at_a_target_ahead_and_turns_to_one_aside():
         clearance = lambda xy, rock=rock: np.hypot(*(np.atleast_2d(xy) - rock).T)  # noqa: E731
         assert mpc.choose(motion, past, np.pi / 2, centre, target, path) == turn
         assert mpc.choose(motion, past, np.pi / 2, centre, target, path, clearance) == 0
-    assert "held_out" in mpc.model.card and mpc.model.card["held_out"]["r2"]["dpsi"] > 0.95
+
+
+
+def test_the_shipped_map_predicts_periods_it_never_saw(episodes):
+    """The shipped map on the test sample's episodes (tests/data, collected apart from the map's datasets):
+    one period's turn and travel explained to R^2 > 0.9, computed here, not read from its card."""
+    mpc = load_controller("mpc")
+    x, y, _ = fit_map.samples([pm.periods(r) for r in episodes], mpc.model.config.history, mirror=False)
+    residual = y - mpc.model.predict(x)
+    assert len(y) > 40 and np.all(1 - residual.var(0) / y.var(0) > 0.9)
 
 
 def test_aiming_at_the_path_is_the_rule_on_the_path_point_ahead(fitted, episodes):
@@ -174,4 +189,4 @@ def test_aiming_at_the_path_is_the_rule_on_the_path_point_ahead(fitted, episodes
             path = np.array([centre, centre + [0.1, 0.0], centre + [0.1, 0.5]])
             assert mpc.act(rows[: k + 1], np.array([9.0, 9.0]), path) == rule.act(rows[: k + 1], centre + [0.1, 0.2])
     with pytest.raises(ConfigError, match="aim"):
-        Search(aim="path", objective="arrival")
+        Search(aim="sideways")

@@ -11,11 +11,12 @@ import pytest
 import torch
 
 from jellymission.cli import main
+from jellymission.controllers import load as load_controller
+from jellymission.controllers.policy import load_policy, save_policy
 from jellymission.errors import ConfigError
 from jellymission.learning import augment, dataset, sac
 from jellymission.learning.augment import Transitions
-from jellymission.learning.policies import load_controller, load_policy, save_policy
-from jellymission.swimmer.state import COL
+from jellymission.swimmer.state import COL, mirror_states
 
 SAMPLE = Path(__file__).parent / "data" / "campaign_sample.h5"
 QUICK = sac.SACConfig(steps=40, batch=64, log_every=20)
@@ -122,7 +123,7 @@ def test_policy_file_round_trip_and_refusals(tmp_path, transitions):
 
 def test_train_and_evaluate_commands(tmp_path, capsys):
     out = tmp_path / "pol.pt"
-    assert main(["train", str(SAMPLE), "--state", "baseline12", "--out", str(out), "--steps", "30", "--no-progress"]) == 0
+    assert main(["train", str(SAMPLE), "--state", "baseline12", "--out", str(out), "--sac.steps", "30", "--no-progress"]) == 0
     card = json.loads(out.with_suffix(".json").read_text())
     assert card["state"] == "baseline12" and card["gradient_steps"] == 30 and card["relabels"] == 10
     assert card["data_stepping"]["stepping"] == "fast" and card["reward"]["done_distance"] == 0.03
@@ -131,25 +132,22 @@ def test_train_and_evaluate_commands(tmp_path, capsys):
     for suffix in (".curves.csv", ".curves.png"):
         assert (tmp_path / f"pol{suffix}").stat().st_size > 0
     bad = tmp_path / "bad.pt"
-    assert main(["train", str(SAMPLE), "--state", "baseline12", "--out", str(bad), "--done-distance", "-1",
-                 "--no-progress"]) == 2
-    assert "--done-distance" in capsys.readouterr().err and not bad.exists()
-    assert main(["train", str(SAMPLE), "--state", "baseline12", "--out", str(bad), "--gamma", "1.5",
-                 "--no-progress"]) == 2
-    assert "--gamma" in capsys.readouterr().err and not bad.exists()
-    for flag in ("--pilot-radius", "--relabel-width", "--heading-weight", "--prior-alpha", "--prior-epsilon"):
-        assert main(["train", str(SAMPLE), "--state", "baseline12", "--out", str(bad), flag, "-1", "--no-progress"]) == 2
-        assert flag in capsys.readouterr().err and not bad.exists()
+    for flag in ("reward.done-distance", "sac.gamma", "augmentation.pilot-radius", "augmentation.half-width",
+                 "reward.heading", "sac.prior-alpha", "sac.prior-epsilon", "sac.steps"):
+        assert main(["train", str(SAMPLE), "--state", "baseline12", "--out", str(bad), f"--{flag}", "-1",
+                     "--no-progress"]) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and flag.replace("-", "_") in err and not bad.exists()
     piloted = tmp_path / "piloted.pt"
-    assert main(["train", str(SAMPLE), "--state", "force15", "--out", str(piloted), "--steps", "5", "--rotate",
-                 "--pilot-radius", "0.4", "--relabel-width", "1", "--heading-weight", "0.5", "--to-choice",
-                 "--no-progress"]) == 0
+    assert main(["train", str(SAMPLE), "--state", "force15", "--out", str(piloted), "--sac.steps", "5",
+                 "--augmentation.rotate", "--augmentation.pilot-radius", "0.4", "--augmentation.half-width", "1",
+                 "--reward.heading", "0.5", "--augmentation.to-choice", "--no-progress"]) == 0
     card = json.loads(piloted.with_suffix(".json").read_text())
     assert card["augmentation"] == {"relabels": 10, "half_width": 1.0, "mirror": True, "rotate": True,
                                     "pilot_radius": 0.4, "to_choice": True, "prior": None, "seed": 0}
     assert card["reward"]["heading"] == 0.5
     two = tmp_path / "two.pt"
-    assert main(["train", str(SAMPLE), str(SAMPLE), "--state", "baseline12", "--out", str(two), "--steps", "5",
+    assert main(["train", str(SAMPLE), str(SAMPLE), "--state", "baseline12", "--out", str(two), "--sac.steps", "5",
                  "--no-progress"]) == 0
     both = json.loads(two.with_suffix(".json").read_text())
     assert both["episodes"] == 2 * card["episodes"] and len(both["datasets"]) == 2
@@ -169,7 +167,7 @@ def test_train_and_evaluate_commands(tmp_path, capsys):
     summary = json.loads((ev / "summary.json").read_text())
     assert summary["controllers"]["pol"]["runs"] == 1 and summary["stepping"]["stepping"] == "fast"
     run = json.loads((ev / "runs" / "pol__1000.json").read_text())
-    assert len(run["rows"]) == 3 and run["end"] == "periods"
+    assert len(run["rows"]) == 3 and run["end"] == "period_limit"
     assert summary["controllers"]["pol"]["time_capped_mean_T"] == 0.5  # the one failure counts at the limit
     assert (ev / "trajectory_pol.png").exists() and (ev / "action_histograms.png").exists()
     stamp = (ev / "runs" / "pol__1000.json").stat().st_mtime_ns
@@ -254,7 +252,7 @@ def test_a_prior_is_kept_where_the_data_is_silent_and_left_where_it_is_not():
 def test_prior_transitions_carry_the_rules_actions_and_policy_files_apply_them(tmp_path):
     """augment's prior actions are HeadingController's on the (mirrored) rows; a policy learned on the
     rule acts as net(s) + log pi0 of the rule's action at evaluation too, and ensembles must share it."""
-    from jellymission.planning.heading import HeadingController, rule_actions
+    from jellymission.controllers.heading import HeadingController, rule_actions
 
     data = dataset.load(SAMPLE)
     rule = HeadingController()
@@ -289,7 +287,7 @@ def test_symmetric_networks_are_exactly_mirror_equivariant(tmp_path, transitions
     with A1 and A2 exchanged; so is a saved policy's choice on mirrored rows (a target mirrored with them)."""
     trained, plain = sac.train(transitions, replace(QUICK, symmetric=True)), sac.train(transitions, QUICK)
     z = torch.as_tensor(trained.normaliser(transitions.s[:50]), dtype=torch.float32)
-    zm = torch.as_tensor(trained.normaliser(augment.mirror_states(transitions.s[:50], "force15")), dtype=torch.float32)
+    zm = torch.as_tensor(trained.normaliser(mirror_states(transitions.s[:50], "force15")), dtype=torch.float32)
     with torch.no_grad():
         assert torch.allclose(trained.critic(zm), trained.critic(z)[..., sac.SWAP], atol=1e-4)
         assert torch.allclose(trained.policy(zm), trained.policy(z)[..., sac.SWAP], atol=1e-4)
@@ -298,3 +296,46 @@ def test_symmetric_networks_are_exactly_mirror_equivariant(tmp_path, transitions
     rows, target = dataset.load(SAMPLE).episodes[0].rows[:6], np.array([0.8, 0.8])
     mirrored = controller.probabilities(augment.mirror_rows(rows), augment.mirror_point(target))
     assert np.allclose(mirrored, controller.probabilities(rows, target)[sac.SWAP], atol=1e-5)
+
+
+RECIPES = Path(__file__).resolve().parents[1] / "missions" / "recipes"
+
+
+@pytest.mark.parametrize("name", ["baseline12", "force15-pressure_skin", "force15-lagrangian"])
+def test_shipped_recipes_are_what_made_the_shipped_policies(name):
+    """The recipe files resolve to the settings the shipped policies' cards recorded when they were trained."""
+    from dataclasses import asdict
+
+    from jellymission.controllers import SHIPPED_DIR
+    from jellymission.learning import recipe
+
+    r = recipe.load(RECIPES / f"{name}.yaml", "policy")
+    card = json.loads((SHIPPED_DIR / f"{name}.json").read_text())
+    assert (r.state, r.sensor) == (card["state"], card["sensor"])
+    assert asdict(r.sections["augmentation"]) == card["augmentation"]
+    assert asdict(r.sections["reward"]) == card["reward"]
+    assert {k: v for k, v in asdict(r.sections["sac"]).items() if k in card["config"]} == card["config"]
+    assert [p.name for p in r.datasets] == [d["file"] for d in card["datasets"]] and all(p.exists() for p in r.datasets)
+    assert card["recipe"] == f"missions/recipes/{name}.yaml"
+
+
+def test_train_from_a_recipe_with_overrides(tmp_path, capsys):
+    recipe_file = tmp_path / "r.yaml"
+    recipe_file.write_text(f"kind: policy\ndatasets: [{SAMPLE}]\nstate: baseline12\nseed: 4\n"
+                           "augmentation: {relabels: 2}\nsac: {gamma: 0.9, steps: 7}\n")
+    out = tmp_path / "p.pt"
+    assert main(["train", "--recipe", str(recipe_file), "--sac.gamma", "0.8", "--out", str(out), "--no-progress"]) == 0
+    card = json.loads(out.with_suffix(".json").read_text())
+    assert card["config"]["gamma"] == 0.8 and card["config"]["steps"] == 7 and card["config"]["seed"] == 4
+    assert card["augmentation"]["relabels"] == 2 and card["augmentation"]["seed"] == 4
+    assert card["recipe"]["file"] == recipe_file.read_text()
+    capsys.readouterr()
+    for text, field in (("sac: {gama: 0.9}", "sac.gama"), ("kind: map", "kind"), ("seeds: 3", "seeds"),
+                        ("augmentation: {relabels: 0}", "augmentation.relabels")):
+        bad = tmp_path / "bad.yaml"
+        bad.write_text(f"kind: policy\ndatasets: [{SAMPLE}]\nstate: baseline12\n{text}\n"
+                       if not text.startswith("kind") else f"{text}\ndatasets: [{SAMPLE}]\n")
+        assert main(["train", "--recipe", str(bad), "--out", str(tmp_path / "x.pt"), "--no-progress"]) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and field in err and "bad.yaml" in err, err
+    assert not (tmp_path / "x.pt").exists()

@@ -192,8 +192,8 @@ def test_a_learned_policy_file_drives_a_mission_and_its_sensor_must_match(tmp_pa
     """`policy: some.pt` goes through jellymission.learning's load_controller (an untrained network here:
     this checks the wiring, not the policy)."""
     torch = pytest.importorskip("torch")
+    from jellymission.controllers.policy import save_policy
     from jellymission.learning import sac
-    from jellymission.learning.policies import save_policy
 
     torch.manual_seed(0)
     network = sac.mlp(15, sac.N_ACTIONS, 16)

@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from jellymission.cli import main
+from jellymission.mission import Mission
 
 MISSIONS = Path(__file__).resolve().parents[1] / "missions"
 SHIPPED = sorted(MISSIONS.glob("*.yaml"))
@@ -19,11 +20,15 @@ def test_the_paper_scenarios_are_shipped():
 
 
 @pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
-def test_shipped_mission_validates_and_says_what_it_shows(path, capsys):
+def test_shipped_mission_validates_and_its_resolved_form_reruns_it(path, capsys, tmp_path):
+    """Every shipped file validates, and the resolved mission a run writes is itself a valid mission that
+    resolves to the same text: `jellymission run mission.resolved.yaml` repeats the run."""
     assert main(["validate", str(path)]) == 0, capsys.readouterr().err
-    header = path.read_text().splitlines()[0]
-    assert header.startswith(f"# {path.stem}:")
-    assert "2 cores" in path.read_text().split("\nname:")[0]
+    assert path.read_text().splitlines()[0].startswith(f"# {path.stem}:")
+    resolved = Mission.from_yaml(path).resolved()
+    again = tmp_path / "mission.resolved.yaml"
+    again.write_text(resolved)
+    assert Mission.from_yaml(again).resolved() == resolved
 
 
 @pytest.mark.slow

@@ -20,8 +20,8 @@ import argparse
 import numpy as np
 import torch
 
+from jellymission.controllers.policy import load_policy
 from jellymission.learning import augment, dataset
-from jellymission.learning.policies import load_policy
 from jellymission.swimmer.state import RewardConstants
 
 HORIZON = 24

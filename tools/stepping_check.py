@@ -20,7 +20,7 @@ from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
 from pathlib import Path
 
-from jellymission.runs import write_atomic
+from jellymission.files import write_text
 from jellymission.studies.swim import swim
 from jellymission.studies.wall_study import run_study
 from jellymission.swimmer.actions import Action
@@ -36,7 +36,7 @@ TOLERANCE = {"open water": 0.01, "deflection": 0.03, "torque ratio": 0.05}
 def _swim(job: tuple[str, float | None, int, float, Path]) -> None:
     stepping, dt, action, periods, path = job
     if not path.exists():
-        write_atomic(path, json.dumps(swim(Action(action), periods, stepping=stepping, dt=dt)))
+        write_text(path, json.dumps(swim(Action(action), periods, stepping=stepping, dt=dt)))
 
 
 def run(out: Path, workers: int, reference_study: Path | None, dt: float | None = None) -> list[dict]:
@@ -76,7 +76,7 @@ def run(out: Path, workers: int, reference_study: Path | None, dt: float | None 
                           if r["sensor"] == "pressure_skin"}[(re, dw)] for s in PRESET_NAMES)
             add("torque ratio", f"Re {re:g}, d_w {dw:g} d0, pressure skin at t/T = 0.1", ref, fast)
     presets = {s: {str(k): list(v) for k, v in PRESETS[s].items()} for s in PRESET_NAMES}
-    write_atomic(out / f"check_{tag['fast']}.json", json.dumps({"presets": presets, "fast_dt": dt, "rows": rows}, indent=1))
+    write_text(out / f"check_{tag['fast']}.json", json.dumps({"presets": presets, "fast_dt": dt, "rows": rows}, indent=1))
     return rows
 
 

@@ -19,7 +19,7 @@ import time
 
 import numpy as np
 
-from jellymission.planning.heading import HeadingController
+from jellymission.controllers.heading import HeadingController
 from jellymission.scales import D0, PERIOD
 from jellymission.swimmer.swimmer import FlowParameters, Swimmer
 

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import json
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 import shapely
 from shapely.geometry import shape as geojson_shape
 from shapely.geometry.base import BaseGeometry
@@ -71,10 +73,14 @@ def _from_geojson(text: str, source: str) -> Drawing:
         if role is not None and role not in ROLES:
             raise GeometryError(source, f"{where} has role {role!r}; expected one of {', '.join(ROLES)}")
         try:
-            geometry = geojson_shape(feature["geometry"])
+            with warnings.catch_warnings():  # NaN coordinates warn in shapely before the check below names them
+                warnings.simplefilter("ignore", RuntimeWarning)
+                geometry = geojson_shape(feature["geometry"])
         except (KeyError, TypeError, ValueError, AttributeError, IndexError,
                 shapely.errors.GEOSException) as exc:
             raise GeometryError(source, f"{where}: malformed GeoJSON geometry ({exc})") from None
+        if not np.all(np.isfinite(shapely.get_coordinates(geometry))):
+            raise GeometryError(source, f"{where}: a coordinate is not a finite number (NaN or infinity)")
         shapes.extend(Shape(part, role) for part in _parts(geometry))
     bbox = document.get("bbox")
     if bbox is not None:

@@ -15,10 +15,10 @@ from .world import World
 class SensingConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    radius: float = Field(4 * D0, gt=0, description="sensing range R around the mass centre")
+    radius: float = Field(4 * D0, gt=0, description="sensing range R around the mass centre, domain units (4 d0)")
     marker_spacing: float = Field(
         D0 / 20, gt=0,
-        description="spacing of the boundary points the swimmer can see; a tenth of a maze cell, so that "
+        description="spacing of the boundary points the swimmer can see, domain units; a tenth of a maze cell, so that "
         "a wall seldom crosses a cell without leaving a point in it (only across a corner tip)",
     )
 

@@ -44,15 +44,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..config import check, setting
 from ..errors import ConfigError
 from ..swimmer.actions import MIRROR
-from ..swimmer.state import COL, RewardConstants, rewards, states
+from ..swimmer.state import COL, RewardConstants, S, padded, rewards, states
 
 RELABEL_HALF_WIDTH = 0.5
-_DISTANCE = 8  # the column of d in both state kinds
 _POSITIONS = (("centre_x", "centre_y"), ("apex_x", "apex_y"), ("left_x", "left_y"), ("right_x", "right_y"),
               ("lag_fx", "lag_fy"), ("skin_fx", "skin_fy"))
-_MIRROR_ACTION = np.array([int(MIRROR[a]) for a in sorted(MIRROR)])
 
 
 def mirror_rows(rows: np.ndarray, about: float = 0.0) -> np.ndarray:
@@ -67,7 +66,7 @@ def mirror_rows(rows: np.ndarray, about: float = 0.0) -> np.ndarray:
     for name in ("lag_fx", "lag_m", "skin_fx", "skin_m"):
         out[:, COL[name]] = -rows[:, COL[name]]
     for name in ("action", "chosen"):
-        out[:, COL[name]] = _MIRROR_ACTION[rows[:, COL[name]].astype(int)]
+        out[:, COL[name]] = MIRROR[rows[:, COL[name]].astype(int)]
     return out
 
 
@@ -94,26 +93,6 @@ def rotate_point(point, angle: float) -> np.ndarray:
     return np.stack([c * p[..., 0] - s * p[..., 1], s * p[..., 0] + c * p[..., 1]], axis=-1)
 
 
-def mirror_states(s: np.ndarray, kind: str = "force15") -> np.ndarray:
-    """The mirror image of states: tips swap with x negated, u1, theta, Omega, Fx and M change sign."""
-    s = np.asarray(s, float)
-    out = s.copy()
-    out[:, 0], out[:, 1] = -s[:, 4], s[:, 5]
-    out[:, 2] = -s[:, 2]
-    out[:, 4], out[:, 5] = -s[:, 0], s[:, 1]
-    out[:, 6] = -s[:, 6]
-    out[:, 9] = -s[:, 9]
-    out[:, 10] = -s[:, 10]
-    if kind == "force15":
-        out[:, 11] = -s[:, 11]
-        out[:, 13] = -s[:, 13]
-    return out
-
-
-def padded(rows: np.ndarray) -> np.ndarray:
-    """Rows with the first repeated, so that states() gives one state per row: the swimmer starts at rest,
-    so the first row stands for its own predecessor (as the environment's reset does)."""
-    return np.vstack([rows[:1], rows])
 
 
 def relabel_targets(rows: np.ndarray, n: int, rng: np.random.Generator,
@@ -127,14 +106,21 @@ def relabel_targets(rows: np.ndarray, n: int, rng: np.random.Generator,
 class Augmentation:
     """How raw episodes become transitions. The defaults are the authors' scheme."""
 
-    relabels: int = 10  # targets per episode
-    half_width: float = RELABEL_HALF_WIDTH  # targets: a path point plus U[-w, w]^2
-    mirror: bool = True  # each (episode, target) also mirrored
-    rotate: bool = False  # each (episode, target) turned by a random angle
-    pilot_radius: float | None = None  # the state sees the target through a pilot this far away at most
-    to_choice: bool = False  # each transition runs to the next state whose action matters
-    prior: str | None = None  # "heading": each transition carries the rule's action at s and s2
-    seed: int = 0
+    relabels: int = setting(10, "targets drawn per episode", ge=1)
+    half_width: float = setting(RELABEL_HALF_WIDTH, "targets lie within a square of this half width about a path "
+                                "point, domain units (the authors' 0.5)", gt=0)
+    mirror: bool = setting(True, "each (episode, target) also mirrored left-right")
+    rotate: bool = setting(False, "each (episode, target) turned by a random angle")
+    pilot_radius: float | None = setting(None, "the state sees targets through a pilot at most this far away, "
+                                         "domain units (missions: 0.4, 4 d0); none: the target itself", gt=0)
+    to_choice: bool = setting(False, "each transition runs to the next state whose action matters")
+    prior: str | None = setting(None, "'heading': learn on top of the heading rule (KL to it instead of entropy)")
+    seed: int = setting(0, "seed of the relabelled targets and rotations", ge=0)
+
+    def __post_init__(self) -> None:
+        check(self)
+        if self.prior not in (None, "heading"):
+            raise ConfigError(f"prior: must be heading or none, got {self.prior!r}")
 
 
 @dataclass
@@ -195,9 +181,9 @@ def episode_transitions(rows: np.ndarray, target, kind: str, sensor: str,
     s_all = states(padded(rows), target, kind, sensor)
     r, done = rewards(rows, target, constants)
     if pilot_radius is not None:
-        d = s_all[1:, _DISTANCE].copy()  # the uncapped distance of rows[1:], where the rewards are
+        d = s_all[1:, S["d"]].copy()  # the uncapped distance of rows[1:], where the rewards are
         r = r + constants.b * (d - np.minimum(d, pilot_radius))
-        s_all[:, _DISTANCE] = np.minimum(s_all[:, _DISTANCE], pilot_radius)
+        s_all[:, S["d"]] = np.minimum(s_all[:, S["d"]], pilot_radius)
     n = len(r)
     if done.any():
         n = int(np.argmax(done)) + 1
@@ -205,7 +191,7 @@ def episode_transitions(rows: np.ndarray, target, kind: str, sensor: str,
     if prior is not None:
         if prior != "heading":
             raise ConfigError(f"prior: the only prior policy is 'heading', got {prior!r}")
-        from ..planning.heading import rule_actions
+        from ..controllers.heading import rule_actions
 
         rule = rule_actions(rows, target).astype(np.int64)
     return Transitions(s_all[:n], rows[1:n + 1, COL["chosen"]].astype(np.int64), r[:n], s_all[1:n + 1],

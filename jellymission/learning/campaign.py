@@ -23,7 +23,7 @@ import hashlib
 import json
 import time
 from pathlib import Path
-from typing import Callable, Literal
+from typing import Annotated, Callable, Literal
 
 import numpy as np
 import yaml
@@ -31,12 +31,14 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from shapely.geometry import LineString, Point
 from shapely.geometry import box as shapely_box
 
+from ..controllers import Controller, HeadingController
+from ..episode import Episode, bell_in
 from ..errors import ConfigError, GeometryError
 from ..geometry import World, circle
+from ..mission import schema
 from ..runs import flow_provenance, run_jobs
 from ..scales import D0
 from ..swimmer.swimmer import FlowParameters
-from .env import Scene, make_swimmer
 
 Kind = Literal["open", "wall", "cylinder"]
 
@@ -45,12 +47,13 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
-class Solver(_Strict):
-    box: float = Field(1.6, gt=0)
-    resolution: Literal[8, 16, 32, 64] = 16
-    reynolds: float = Field(100.0, gt=0)
-    stepping: Literal["reference", "fast"] = "fast"
-    dt: float | None = Field(None, gt=0, description="time step overriding the preset's (time units); none: the preset's")
+class Solver(schema.Solver):
+    """The fluid of a campaign: a mission's solver keys, with the box its layouts are drawn in, and a time
+    step that may override the preset's."""
+
+    box: Annotated[float, Field(gt=0)] = Field(1.6, description="side of the periodic fluid box, domain units")
+    dt: Annotated[float, Field(gt=0)] | None = Field(
+        None, description="time step overriding the preset's (time units); none: the preset's")
 
     def flow(self) -> FlowParameters:
         return FlowParameters(reynolds=self.reynolds, resolution=self.resolution, box=self.box, stepping=self.stepping,
@@ -170,8 +173,8 @@ def load(path: str | Path) -> tuple[Campaign, str]:
     return campaign, text
 
 
-def layout(campaign: Campaign, index: int, rng: np.random.Generator) -> tuple[Scene, dict]:
-    """The episode's world, start and heading, and a JSON-able description of its world."""
+def layout(campaign: Campaign, index: int, rng: np.random.Generator) -> tuple[World, np.ndarray, float, dict]:
+    """The episode's world, start and heading (radians), and a JSON-able description of its world."""
     flow = campaign.solver.flow()
     box = flow.box
     margin = campaign.start.margin_d0 * D0
@@ -212,12 +215,11 @@ def layout(campaign: Campaign, index: int, rng: np.random.Generator) -> tuple[Sc
                 world = World(domain=domain, obstacles=[circle(centre, radius)], source=f"episode {index}")
                 description.update(cylinder={"centre": centre.tolist(), "radius": radius})
             world.check_position(start, "start")
-            scene = Scene(world, start, heading)
-            make_swimmer(scene, flow)  # refuses a bell within the kernel width of a rigid: draw again
+            bell_in(world, start, heading, flow)  # refuses a bell within the kernel width of a rigid: draw again
         except (GeometryError, ConfigError):
             continue
         description.update(start=start.tolist(), heading_deg=float(np.degrees(heading)))
-        return scene, description
+        return world, start, heading, description
     raise ConfigError(f"episode {index}: no valid {kind} layout in 1000 draws; widen the campaign's ranges")
 
 
@@ -233,52 +235,76 @@ def action_plan(campaign: Campaign, rng: np.random.Generator) -> np.ndarray:
     return np.repeat(plan[:periods], 4)[:campaign.decisions]
 
 
+class Plan(Controller):
+    """The campaign's actions as a controller: the drawn plan, decision by decision, and in steered periods
+    the heading rule's choice at quarter 0, held for the period, steering to the episode's goal."""
+
+    name = "campaign"
+
+    def __init__(self, plan: np.ndarray, steered: np.ndarray | None = None):
+        self.plan, self.steered = plan, steered
+        self.rule = HeadingController() if steered is not None else None
+        self.reset()
+
+    def reset(self) -> None:
+        self.k, self.held = 0, None
+
+    def act(self, rows: np.ndarray, target: np.ndarray, path=None, clearance=None) -> int:
+        k, action = self.k, int(self.plan[self.k])
+        self.k += 1
+        if self.rule is not None and self.steered[k // 4]:
+            if k % 4 == 0:  # the rule decides at quarter 0 and its choice is held for the period
+                self.held = self.rule.act(rows, target)
+            action = self.held
+        return int(action)
+
+    def state(self) -> dict[str, np.ndarray]:
+        return {"k": np.array(self.k), "held": np.array(-1 if self.held is None else self.held)}
+
+    def restore(self, state: dict[str, np.ndarray]) -> None:
+        self.k, held = int(state["k"]), int(state["held"])
+        self.held = None if held < 0 else held
+
+
 def run_episode(job: tuple[dict, int]) -> dict:
     """One episode from (campaign fields, index): raw rows from record_now() on, and what made them."""
     fields, index = job
     campaign = Campaign.model_validate(fields)
     rng = np.random.default_rng([campaign.seed, index])
-    scene, description = layout(campaign, index, rng)
+    world, start, heading, description = layout(campaign, index, rng)
     plan = action_plan(campaign, rng)
     flow = campaign.solver.flow()
-    swimmer, watch = make_swimmer(scene, flow)
-    started = time.perf_counter()
-    rows = [swimmer.record_now().as_row()]
-    end = "decisions"
-    min_gap = watch.gap(swimmer.bell.points)
-    steer = None
+    body, watch = bell_in(world, start, heading, flow)
+    goal = steered = None
     if campaign.actions.steered > 0:  # drawn after the plan, so steered: 0 leaves every draw as it was
-        from ..planning.controller import controller_rows
-        from ..planning.heading import HeadingController
-
         angle = rng.uniform(-np.pi, np.pi)
-        goal = scene.start + rng.uniform(*campaign.actions.goal_d0) * D0 * np.array([np.cos(angle), np.sin(angle)])
+        goal = start + rng.uniform(*campaign.actions.goal_d0) * D0 * np.array([np.cos(angle), np.sin(angle)])
         steered = rng.random(len(plan) // 4 + 1) < campaign.actions.steered
-        steer = HeadingController()
         description["goal"] = goal.tolist()
-    for k, action in enumerate(plan):
-        if steer is not None and steered[k // 4]:
-            if k % 4 == 0:  # the rule decides at quarter 0 and its choice is held for the period
-                held = steer.act(controller_rows(rows), goal)
-            action = held
-        rows.append(swimmer.decide(int(action)).as_row())
-        min_gap = min(min_gap, watch.gap(swimmer.bell.points))
-        reason = watch.end(swimmer.bell.points)
-        if reason:
-            end = reason
-            break
-    return {"index": index, "identity": campaign.identity(), "rows": np.array(rows),
-            "world": description, "end": end, "min_gap": min_gap, "seconds": time.perf_counter() - started}
+    episode = Episode(body, Plan(plan, steered), target=goal, watch=watch, periods=len(plan) / 4)
+    started = time.perf_counter()
+    end = episode.start().run()
+    log = episode.log
+    return {"index": index, "identity": campaign.identity(), "rows": np.array(log.rows),
+            "world": description, "end": end, "min_gap": min(log.gaps), "seconds": time.perf_counter() - started}
 
 
 def collect(path: str | Path, out: str | Path, workers: int | None = None, cluster: str | None = None,
             resume: bool = False, progress: Callable[[int, int, int], None] | None = None) -> Path:
     """Run the campaign in `path` into the HDF5 dataset `out`: every finished episode goes at once, whole,
     into its own part file beside it (OUT.parts/), and the parts are assembled into `out` at the end."""
-    from . import dataset
+    from ..rundir import check_out, hold
 
     campaign, text = load(path)
-    out = Path(out)
+    out = check_out(Path(out), kind="file")
+    with hold(out.parent, f"jellymission collect {path}", lock=Path(f"{out}.lock")):
+        _collect(campaign, text, out, workers, cluster, resume, progress)
+    return out
+
+
+def _collect(campaign: Campaign, text: str, out: Path, workers, cluster, resume: bool, progress) -> None:
+    from . import dataset
+
     parts = dataset.parts_dir(out)
     if (out.exists() or parts.exists()) and not resume:
         raise ConfigError(f"out: {out} (or its parts) exists; pass --resume to continue it")
@@ -303,13 +329,12 @@ def collect(path: str | Path, out: str | Path, workers: int | None = None, clust
     attrs = {"campaign_yaml": text, "campaign_name": campaign.name, "campaign_identity": campaign.identity(),
              "seed": campaign.seed, "episodes": campaign.episodes, **_provenance(campaign.solver.flow())}
     dataset.assemble(parts, out, campaign.episodes, attrs)
-    return out
 
 
 def _provenance(flow: FlowParameters) -> dict:
     from dataclasses import asdict
 
-    from ..runs import versions
+    from ..files import versions
     from ..swimmer.bell import BellParameters
     from ..swimmer.swimmer import ROW_FIELDS
 

@@ -13,13 +13,14 @@ and the rows the solver made are the rows learning reads, bit for bit.
 
 A finished episode is first written to its own file in OUT.parts/ under a temporary name and
 renamed, so a SIGKILL at any moment leaves every finished episode exactly once and no half file.
+The rows carry HDF5's Fletcher-32 checksum, so a part damaged later (a full disk, a dying machine)
+reads as damaged: `finished` drops it and the campaign runs that episode again.
 """
 
 from __future__ import annotations
 
 import json
-import os
-import tempfile
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -27,6 +28,7 @@ import h5py
 import numpy as np
 
 from ..errors import ConfigError
+from ..files import write_with
 from ..swimmer.swimmer import ROW_FIELDS
 
 
@@ -57,7 +59,8 @@ def _part_name(index: int) -> str:
 
 
 def _write_group(group: h5py.Group, result: dict) -> None:
-    group.create_dataset("rows", data=np.asarray(result["rows"], np.float64), compression="gzip", shuffle=True)
+    group.create_dataset("rows", data=np.asarray(result["rows"], np.float64), compression="gzip", shuffle=True,
+                         fletcher32=True)
     group.attrs["index"] = int(result["index"])
     group.attrs["world"] = json.dumps(result["world"])
     group.attrs["kind"] = result["world"]["kind"]
@@ -67,22 +70,16 @@ def _write_group(group: h5py.Group, result: dict) -> None:
     group.attrs["identity"] = result["identity"]
 
 
+def _h5(write):
+    def into(fh) -> None:
+        with h5py.File(fh, "w") as f:
+            write(f)
+    return into
+
+
 def write_part(parts: Path, result: dict) -> Path:
     """Write one finished episode to parts/episode_NNNNNN.h5, atomically."""
-    path = parts / _part_name(result["index"])
-    fd, tmp = tempfile.mkstemp(dir=parts, prefix="." + path.name, suffix=".tmp")
-    os.close(fd)
-    try:
-        with h5py.File(tmp, "w") as f:
-            _write_group(f.create_group("episode"), result)
-        with open(tmp, "rb") as fh:
-            os.fsync(fh.fileno())
-        os.chmod(tmp, 0o644)  # mkstemp makes it private; a dataset is meant to be shared
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    return write_with(parts / _part_name(result["index"]), _h5(lambda f: _write_group(f.create_group("episode"), result)))
 
 
 def _read_group(group: h5py.Group) -> dict:
@@ -97,12 +94,17 @@ def finished(parts: Path, identity: str) -> dict[int, int]:
         stale.unlink(missing_ok=True)
     found = {}
     for path in sorted(parts.glob("episode_*.h5")):
-        with h5py.File(path, "r") as f:
-            g = f["episode"]
-            if str(g.attrs["identity"]) != identity:
-                raise ConfigError(f"out: {parts} holds episodes of another campaign (identity "
-                                  f"{g.attrs['identity']}, this file's is {identity}); use another --out")
-            found[int(g.attrs["index"])] = int(g["rows"].shape[0]) - 1
+        try:
+            with h5py.File(path, "r") as f:
+                result = _read_group(f["episode"])  # reads the rows whole: their checksum is verified
+        except (OSError, KeyError, ValueError) as e:
+            print(f"warning: {path} is damaged ({type(e).__name__}); its episode runs again", file=sys.stderr)
+            path.unlink()
+            continue
+        if result["identity"] != identity:
+            raise ConfigError(f"out: {parts} holds episodes of another campaign (identity "
+                              f"{result['identity']}, this file's is {identity}); use another --out")
+        found[result["index"]] = len(result["rows"]) - 1
     return found
 
 
@@ -128,25 +130,20 @@ def assemble(parts: Path, out: Path, episodes: int, attrs: dict) -> None:
     missing = [i for i in range(episodes) if not (parts / _part_name(i)).exists()]
     if missing:
         raise ConfigError(f"out: episodes {missing[:5]}... are missing from {parts}")
-    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix="." + out.name, suffix=".tmp")
-    os.close(fd)
-    try:
-        with h5py.File(tmp, "w") as f:
-            for key, value in attrs.items():
-                f.attrs[key] = value
-            group = f.create_group("episodes")
-            decisions = 0
-            for i in range(episodes):
-                with h5py.File(parts / _part_name(i), "r") as part:
-                    result = _read_group(part["episode"])
-                _write_group(group.create_group(f"{i:06d}"), result)
-                decisions += len(result["rows"]) - 1
-            f.attrs["decisions"] = decisions
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, out)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+
+    def write(f) -> None:
+        for key, value in attrs.items():
+            f.attrs[key] = value
+        group = f.create_group("episodes")
+        decisions = 0
+        for i in range(episodes):
+            with h5py.File(parts / _part_name(i), "r") as part:
+                result = _read_group(part["episode"])
+            _write_group(group.create_group(f"{i:06d}"), result)
+            decisions += len(result["rows"]) - 1
+        f.attrs["decisions"] = decisions
+
+    write_with(out, _h5(write))
 
 
 def load(path: str | Path) -> Dataset:

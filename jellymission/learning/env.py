@@ -1,96 +1,22 @@
-"""A Gymnasium environment on the real solver: one step is one decision (T/4) of a swimmer in a World."""
+"""A Gymnasium environment on the real solver: one step is one decision (T/4) of the episode loop
+(jellymission.episode), with the action given from outside."""
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
-from scipy.spatial import cKDTree
 
-from solvers import RigidBoundary
-
+from ..controllers.policy import observation
+from ..episode import Episode, bell_in
 from ..errors import ConfigError
 from ..geometry import World
-from ..geometry.markers import sample
 from ..scales import D0
 from ..swimmer.sensors import check_name
-from ..swimmer.state import STATE_KINDS, RewardConstants, rewards, states
-from ..swimmer.swimmer import FlowParameters, Swimmer
-
-# The bell must stay this far (in cells) from a rigid boundary: at 2h the two delta kernels touch and
-# the rigid forcing starts holding the bell (the Swimmer refuses to start closer, for the same reason).
-CONTACT_CELLS = 2.0
-# ... and this far (in d0) from the edge of the periodic box, beyond which it would meet its own wake.
-BOX_MARGIN_D0 = 1.0
-
-
-@dataclass(frozen=True)
-class Scene:
-    """Where an episode happens: the world (None: open water), the start, the initial heading (radians)."""
-
-    world: World | None
-    start: np.ndarray
-    heading: float
-
-
-def open_water(box: float) -> World:
-    return World(domain=(0.0, 0.0, box, box), source="open water")
-
-
-def check_world(world: World | None, flow: FlowParameters) -> World:
-    """The world, which must fit in the solver's periodic box [0, box]^2."""
-    if world is None:
-        return open_water(flow.box)
-    xmin, ymin, xmax, ymax = world.domain
-    if xmin < 0 or ymin < 0 or xmax > flow.box + 1e-12 or ymax > flow.box + 1e-12:
-        raise ConfigError(f"world: domain {world.domain} does not fit in the solver box [0, {flow.box:g}]^2")
-    return world
-
-
-def rigids(world: World, flow: FlowParameters) -> list[RigidBoundary]:
-    """The world's boundaries as IB rigid markers at h/2, one RigidBoundary per line."""
-    spacing = flow.grid().h / 2
-    return [RigidBoundary(f"boundary{i}", sample([line], spacing).points) for i, line in enumerate(world.boundary_lines)]
-
-
-def make_swimmer(scene: Scene, flow: FlowParameters) -> tuple[Swimmer, "Watch"]:
-    """A Swimmer at the scene's start among the world's rigid boundaries, and the watch that ends its episode."""
-    world = check_world(scene.world, flow)
-    walls = rigids(world, flow)
-    swimmer = Swimmer(scene.start, scene.heading, flow, rigids=walls)
-    return swimmer, Watch(walls, flow)
-
-
-class Watch:
-    """Why an episode cannot go on: the bell touches a rigid boundary, or it nears the box edge."""
-
-    def __init__(self, walls: list[RigidBoundary], flow: FlowParameters):
-        points = np.concatenate([w.points for w in walls]) if walls else np.zeros((0, 2))
-        self.tree = cKDTree(points) if len(points) else None
-        self.contact = CONTACT_CELLS * flow.grid().h
-        self.box = flow.box
-        self.margin = BOX_MARGIN_D0 * D0
-
-    def gap(self, bell_points: np.ndarray) -> float:
-        """Closest distance from the bell to any rigid marker (inf in open water)."""
-        return float(self.tree.query(bell_points)[0].min()) if self.tree is not None else float("inf")
-
-    def end(self, bell_points: np.ndarray) -> str | None:
-        if self.gap(bell_points) <= self.contact:
-            return "contact"
-        if bell_points.min() < self.margin or bell_points.max() > self.box - self.margin:
-            return "box"
-        return None
-
-
-def observation(rows: np.ndarray, target, kind: str, sensor: str) -> np.ndarray:
-    """The state for the last row; with a single row (before any decision) the swimmer is at rest, so
-    the row stands for its own predecessor (zero velocity and rotation)."""
-    rows = np.asarray(rows, float)
-    last = rows[-2:] if len(rows) >= 2 else np.vstack([rows[-1:], rows[-1:]])
-    return states(last, target, kind, sensor)[-1]
+from ..swimmer.state import STATE_KINDS, RewardConstants, rewards
+from ..swimmer.swimmer import FlowParameters, Record
 
 
 class SwimmerEnv(gym.Env):
@@ -117,12 +43,16 @@ class SwimmerEnv(gym.Env):
         self.max_decisions = int(round(4 * max_periods))
         self.observation_space = spaces.Box(-np.inf, np.inf, (STATE_KINDS[state],), np.float32)
         self.action_space = spaces.Discrete(4)
-        self.swimmer: Swimmer | None = None
+        self.episode: Episode | None = None
 
-    def _scene(self, options: dict) -> tuple[Scene, np.ndarray]:
+    @property
+    def swimmer(self):
+        return None if self.episode is None else self.episode.body.swimmer
+
+    def _scene(self, options: dict) -> tuple[World, np.ndarray, float, np.ndarray]:
         rng = self.np_random
         box = self.flow.box
-        world = check_world(options.get("world"), self.flow)
+        world = options.get("world") or World(domain=(0.0, 0.0, box, box), source="open water")
         start = options.get("start")
         if start is None:
             start = rng.uniform(0.4 * box, 0.6 * box, 2)
@@ -133,29 +63,31 @@ class SwimmerEnv(gym.Env):
         if target is None:
             r, a = rng.uniform(3 * D0, 6 * D0), rng.uniform(-np.pi, np.pi)
             target = np.clip(start + r * np.array([np.cos(a), np.sin(a)]), 0.15 * box, 0.85 * box)
-        return Scene(world, start, float(heading)), world.check_position(target, "target")
+        return world, start, float(heading), world.check_position(target, "target")
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
-        scene, self.target = self._scene(options or {})
-        self.swimmer, self.watch = make_swimmer(scene, self.flow)
-        record = self.swimmer.record_now()
-        self.rows = [record.as_row()]
-        obs = observation(np.array(self.rows), self.target, self.kind, self.sensor).astype(np.float32)
-        return obs, {"record": asdict(record), "row": self.rows[-1], "distance": float(np.hypot(*(self.target - scene.start))),
+        world, start, heading, self.target = self._scene(options or {})
+        body, watch = bell_in(world, start, heading, self.flow)
+        self.episode = Episode(body, target=self.target, watch=watch).start()
+        row = self.episode.log.rows[-1]
+        obs = observation(self.episode.log.rows, self.target, self.kind, self.sensor).astype(np.float32)
+        return obs, {"record": asdict(Record.from_row(row)), "row": row, "distance": float(np.hypot(*(self.target - start))),
                      "end": None}
 
     def step(self, action):
-        if self.swimmer is None:
+        if self.episode is None:
             raise RuntimeError("call reset() before step()")
-        record = self.swimmer.decide(int(action))
-        self.rows.append(record.as_row())
-        pair = np.array(self.rows[-2:])
+        end = self.episode.swim(int(action))
+        rows = self.episode.log.rows
+        pair = np.array(rows[-2:])
         obs = observation(pair, self.target, self.kind, self.sensor).astype(np.float32)
         reward, done = rewards(pair, self.target, self.constants)
-        end = "target" if done[-1] else self.watch.end(self.swimmer.bell.points)
-        if end is None and len(self.rows) - 1 >= self.max_decisions:
-            end = "periods"
-        info = {"record": asdict(record), "row": self.rows[-1], "distance": float(np.hypot(*(self.target - record.centre))),
+        if done[-1]:
+            end = "target"
+        if end is None and self.episode.log.decisions >= self.max_decisions:
+            end = "period_limit"
+        record = Record.from_row(rows[-1])
+        info = {"record": asdict(record), "row": rows[-1], "distance": float(np.hypot(*(self.target - record.centre))),
                 "end": end}
         return obs, float(reward[-1]), bool(done[-1]), end not in (None, "target"), info

@@ -9,8 +9,9 @@ decision) gives the point the controller steers to, as in the paper. A run succe
 navigator declares arrival (within 1 d0 of the target) before the period limit; it fails at the
 limit, at contact with the cylinder (the bell within 2 cells), or at the box edge.
 
-Each finished (controller, layout) run is written at once to DIR/runs/ (atomically), so an
-interrupted evaluation resumes where it stopped; the summary is made from whatever runs are there.
+Each finished (controller, layout) run is written at once to DIR/runs/ (atomically, with a checksum),
+so an interrupted evaluation resumes where it stopped and a damaged run file is run again; the summary
+is made from whatever runs are there, with one compact table of them (runs.csv) beside it.
 Time to target is summarised over successful runs (median, 95% bootstrap interval), and over all
 runs as a mean with each failure counted at the period limit; the paired difference against the
 baseline is over the layouts both reached.
@@ -25,15 +26,17 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import controllers
+from ..episode import Episode, bell_in
 from ..errors import ConfigError
+from ..files import write_csv, write_text
 from ..geometry import World, circle
-from ..planning.controller import controller_action
 from ..planning.navigator import Navigator
-from ..runs import flow_provenance, run_jobs, write_atomic
+from ..rundir import check_out, hold, read_verified, write_verified
+from ..runs import flow_provenance, run_jobs
 from ..scales import D0, PERIOD
 from ..swimmer.state import COL
 from ..swimmer.swimmer import FlowParameters
-from .env import Scene, make_swimmer
 
 FIRST_SEED = 1000
 BOOTSTRAP = 10_000
@@ -70,74 +73,61 @@ def _key(name: str, seed: int) -> str:
 
 def run_one(job: tuple[str, str, dict, dict, float]) -> dict:
     """One controller on one layout: (name, spec, layout, flow fields, period limit) -> the run's record."""
-    from .policies import load_controller
-
     name, spec, layout_fields, flow_fields, periods = job
     lay = Layout(**{k: tuple(v) if isinstance(v, list) else v for k, v in layout_fields.items()})
     flow = FlowParameters(**flow_fields)
-    controller = load_controller(spec)
-    controller.reset()
     world = lay.world(flow.box)
-    navigator = Navigator(world, np.array(lay.start), np.array(lay.target))
-    swimmer, watch = make_swimmer(Scene(world, np.array(lay.start), np.radians(lay.heading_deg)), flow)
-    rows = [swimmer.record_now().as_row()]
-    pilots, gaps = [], [watch.gap(swimmer.bell.points)]
-    end, started = "periods", time.perf_counter()
-    for _ in range(int(round(4 * periods))):
-        decision = navigator.decide(rows[-1][[COL["centre_x"], COL["centre_y"]]])
-        if decision.mode in ("arrived", "unreachable"):
-            end = decision.mode
-            break
-        action = controller_action(controller, rows, decision)
-        rows.append(swimmer.decide(action).as_row())
-        pilots.append(decision.pilot.tolist())
-        gaps.append(watch.gap(swimmer.bell.points))
-        reason = watch.end(swimmer.bell.points)
-        if reason:
-            end = reason
-            break
-    else:
-        if navigator.decide(rows[-1][[COL["centre_x"], COL["centre_y"]]]).mode == "arrived":
-            end = "arrived"
-    rows = np.array(rows)
+    start, target = np.array(lay.start), np.array(lay.target)
+    body, watch = bell_in(world, start, np.radians(lay.heading_deg), flow)
+    episode = Episode(body, controllers.load(spec), Navigator(world, start, target), watch=watch, periods=periods)
+    started = time.perf_counter()
+    end = episode.start().run()
+    log = episode.log
+    rows = np.array(log.rows)
     return {"name": name, "spec": spec, "layout": asdict(lay), "end": end, "success": end == "arrived",
-            "t_over_T": float(rows[-1, COL["time"]] / PERIOD), "closest_d0": float(min(gaps) / D0),
-            "rows": rows.tolist(), "pilots": pilots, "seconds": time.perf_counter() - started,
-            "periods_limit": periods, **flow_provenance(flow)}
+            "t_over_T": float(rows[-1, COL["time"]] / PERIOD), "closest_d0": float(min(log.gaps) / D0),
+            "rows": rows.tolist(), "pilots": np.array(log.pilots[:len(rows) - 1]).tolist(),
+            "seconds": time.perf_counter() - started, "periods_limit": periods, **flow_provenance(flow)}
 
 
 def evaluate(specs: list[str], out: str | Path, layouts: int = 10, periods: float = 60.0, resolution: int = 16,
              first_seed: int = FIRST_SEED, workers: int | None = None, cluster: str | None = None,
              baseline: str = "baseline12", progress=None) -> dict:
     """Run every controller on every layout (skipping runs already in DIR/runs), then summarise all runs there."""
-    from .policies import load_controller
-
     if layouts < 1:
         raise ConfigError(f"layouts: must be at least 1, got {layouts}")
-    out = Path(out)
+    out = check_out(Path(out))
     flow = FlowParameters(resolution=resolution, box=1.6, stepping="fast")
     names = {}
     for spec in specs:
-        controller = load_controller(spec)  # a bad file or name fails here, before any run
+        controller = controllers.load(spec)  # a bad file or name fails here, before any run
         names[spec] = controller.name
-    (out / "runs").mkdir(parents=True, exist_ok=True)
-    lays = [layout(first_seed + k) for k in range(layouts)]
-    # layout by layout, every controller on each, so an evaluation stopped half way holds paired runs
-    jobs = [(names[s], s, asdict(l), asdict(flow), float(periods)) for l in lays for s in specs
-            if not (out / "runs" / f"{_key(names[s], l.seed)}.json").exists()]
-    done = len(specs) * len(lays) - len(jobs)
-    if progress:
-        progress(done, len(specs) * len(lays))
-
-    def store(result: dict) -> None:
-        nonlocal done
-        write_atomic(out / "runs" / f"{_key(result['name'], result['layout']['seed'])}.json", json.dumps(result))
-        done += 1
+    with hold(out, "jellymission evaluate " + " ".join(specs)):
+        (out / "runs").mkdir(parents=True, exist_ok=True)
+        lays = [layout(first_seed + k) for k in range(layouts)]
+        # layout by layout, every controller on each, so an evaluation stopped half way holds paired runs
+        jobs = [(names[s], s, asdict(l), asdict(flow), float(periods)) for l in lays for s in specs
+                if _read_run(out / "runs" / f"{_key(names[s], l.seed)}.json") is None]
+        done = len(specs) * len(lays) - len(jobs)
         if progress:
             progress(done, len(specs) * len(lays))
 
-    run_jobs(run_one, jobs, store, workers or 1, cluster)
-    return summarise(out, baseline)
+        def store(result: dict) -> None:
+            nonlocal done
+            path = out / "runs" / f"{_key(result['name'], result['layout']['seed'])}.json"
+            write_verified(path, json.dumps(result).encode())
+            done += 1
+            if progress:
+                progress(done, len(specs) * len(lays))
+
+        run_jobs(run_one, jobs, store, workers or 1, cluster)
+        return summarise(out, baseline)
+
+
+def _read_run(path: Path) -> dict | None:
+    """A stored run, or None where there is none or it is damaged (its sidecar checksum fails)."""
+    data = read_verified(path)
+    return None if data is None else json.loads(data)
 
 
 def _bootstrap(values: np.ndarray, stat=np.median, seed: int = 0) -> tuple[float, float]:
@@ -152,7 +142,7 @@ def summarise(out: str | Path, baseline: str = "baseline12") -> dict:
     """Per controller: success, time to target, closest approach, paired difference against the baseline;
     with the action histograms and one trajectory figure per controller."""
     out = Path(out)
-    runs = [json.loads(p.read_text()) for p in sorted((out / "runs").glob("*.json"))]
+    runs = [r for r in (_read_run(p) for p in sorted((out / "runs").glob("*.json"))) if r is not None]
     if not runs:
         raise ConfigError(f"out: no runs in {out / 'runs'}")
     by_name: dict[str, dict[int, dict]] = {}
@@ -189,10 +179,23 @@ def summarise(out: str | Path, baseline: str = "baseline12") -> dict:
     summary = {"controllers": table, "layouts": sorted({r["layout"]["seed"] for r in runs}),
                "stepping": {k: runs[0][k] for k in ("stepping", "coupling", "dt", "grid")},
                "periods_limit": runs[0]["periods_limit"]}
-    write_atomic(out / "summary.json", json.dumps(summary, indent=1))
-    write_atomic(out / "summary.md", markdown(summary, baseline))
+    write_text(out / "summary.json", json.dumps(summary, indent=1))
+    write_text(out / "summary.md", markdown(summary, baseline))
+    write_csv(out / "runs.csv", run_table(runs))
     _figures(out, by_name, table)
     return summary
+
+
+def run_table(runs: list[dict]) -> dict[str, list]:
+    """One row per run, no trajectories: what a results page keeps of an evaluation."""
+    runs = sorted(runs, key=lambda r: (r["name"], r["layout"]["seed"]))
+    chosen = [np.bincount(np.array(r["rows"])[1:][np.array(r["rows"])[1:, COL["quarter"]] == 0, COL["chosen"]]
+                          .astype(int), minlength=4) for r in runs]
+    return {"controller": [r["name"] for r in runs], "layout": [r["layout"]["seed"] for r in runs],
+            "end": [r["end"] for r in runs], "success": [r["success"] for r in runs],
+            "t_over_T": [r["t_over_T"] for r in runs], "closest_d0": [r["closest_d0"] for r in runs],
+            "periods_limit": [r["periods_limit"] for r in runs], "seconds": [r["seconds"] for r in runs],
+            **{f"chosen_A{a}": [int(c[a]) for c in chosen] for a in range(4)}}
 
 
 def markdown(summary: dict, baseline: str = "baseline12") -> str:

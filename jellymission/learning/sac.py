@@ -35,44 +35,40 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
+from ..config import check, setting
+from ..controllers.networks import Mirrored, mlp, prior_logits
+from ..swimmer.actions import N_ACTIONS
 from ..swimmer.state import STATE_KINDS
-from .augment import Transitions, mirror_states
-
-N_ACTIONS = 4
+from .augment import Transitions
 
 
 @dataclass(frozen=True)
 class SACConfig:
-    hidden: int = 128  # authors: MLP 128-LayerNorm-ReLU x2
-    lr: float = 1e-4  # authors: AdamW
-    weight_decay: float = 0.01  # AdamW's default
-    gamma: float = 0.99
-    tau: float = 0.002
-    batch: int = 256
-    steps: int = 50_000
-    alpha_init: float = 0.1
-    alpha_lr: float = 1e-4
+    hidden: int = setting(128, "width of the two hidden layers (the authors' MLP: 128-LayerNorm-ReLU x2)", ge=1)
+    lr: float = setting(1e-4, "AdamW learning rate of the policy and the critics (the authors')", gt=0)
+    weight_decay: float = setting(0.01, "AdamW weight decay", ge=0)
+    gamma: float = setting(0.99, "discount per decision (the authors' 0.99; the shipped policies use 0.95)", gt=0, lt=1)
+    tau: float = setting(0.002, "Polyak rate of the target critics", gt=0, le=1)
+    batch: int = setting(256, "transitions per gradient step", ge=1)
+    steps: int = setting(50_000, "gradient steps", ge=1)
+    alpha_init: float = setting(0.1, "initial entropy temperature", gt=0)
+    alpha_lr: float = setting(1e-4, "learning rate of the temperature", gt=0)
     # near 1 (log|A|) alpha runs away (a known pitfall): the target asks for a fairly decided policy
-    target_entropy_ratio: float = 0.3
-    cql: float = 0.0  # weight of the conservative term; 0 is plain offline SAC
-    # critics as V(s) + A(s, a) - mean_a A (Wang et al. 2016): the action gaps here are a few percent
-    # of |Q| (tools/action_gap.py), within a plain critic's fitting error
-    dueling: bool = False
-    # policy and critics exactly left-right symmetric (Mirrored) rather than only trained on mirrored data
-    symmetric: bool = False
-    prior_epsilon: float = 0.1  # with a prior: the mass pi0 leaves to actions other than the rule's
-    prior_alpha: float = 0.1  # with a prior: the fixed weight of KL(pi || pi0)
-    seed: int = 0
-    threads: int = 1
-    log_every: int = 250
+    target_entropy_ratio: float = setting(0.3, "target entropy as a fraction of log 4", gt=0, lt=1)
+    cql: float = setting(0.0, "weight of the conservative (CQL) term; 0 is plain offline SAC", ge=0)
+    # the action gaps here are a few percent of |Q| (tools/action_gap.py), within a plain critic's fitting error
+    dueling: bool = setting(False, "critics as V(s) + A(s, a) - mean A (Wang et al. 2016)")
+    symmetric: bool = setting(False, "policy and critics exactly left-right symmetric, not only trained on "
+                              "mirrored data")
+    prior_epsilon: float = setting(0.1, "with a prior: the probability pi0 leaves to the rule's other actions",
+                                   gt=0, lt=1)
+    prior_alpha: float = setting(0.1, "with a prior: the fixed weight of KL(pi || pi0)", gt=0)
+    seed: int = setting(0, "seed of the networks' initialisation and the batches", ge=0)
+    threads: int = setting(1, "torch threads", ge=1)
+    log_every: int = setting(250, "gradient steps between points of the training curves", ge=1)
 
-
-def mlp(n_in: int, n_out: int, hidden: int, norm_after_activation: bool = False) -> nn.Sequential:
-    """Linear-LayerNorm-ReLU twice, then Linear (the authors'); d3rlpy's encoders put ReLU before LayerNorm."""
-    def block(a: int) -> list[nn.Module]:
-        pair = [nn.ReLU(), nn.LayerNorm(hidden)] if norm_after_activation else [nn.LayerNorm(hidden), nn.ReLU()]
-        return [nn.Linear(a, hidden), *pair]
-    return nn.Sequential(*block(n_in), *block(hidden), nn.Linear(hidden, n_out))
+    def __post_init__(self) -> None:
+        check(self)
 
 
 class TwinQ(nn.Module):
@@ -108,26 +104,6 @@ class TwinQ(nn.Module):
         return out[..., :1] + advantage - advantage.mean(-1, keepdim=True)
 
 
-SWAP = [0, 2, 1, 3]  # the mirror image of each action: A1 (right) and A2 (left) exchange
-
-
-class Mirrored(nn.Module):
-    """`net` made exactly left-right symmetric: out(z) = (net(z) + swap(net(mirror(z)))) / 2, with mirror the
-    reflection of a normalised state (augment.mirror_states, a signed permutation of the raw state) and
-    swap exchanging A1 and A2. Mirrored data teach a plain network the symmetry only up to its fitting
-    error, which is the size of the action gaps here: one seed's policy turned right where the rule
-    swam on 20 times, left 4 times (README, Learning)."""
-
-    def __init__(self, net: nn.Module, kind: str, mean: np.ndarray, std: np.ndarray):
-        super().__init__()
-        self.net = net
-        a = mirror_states(np.eye(len(mean)), kind)  # raw: mirror(s) = s @ a
-        # normalised: mirror(z) = z @ (diag(std) a diag(1/std)) + (mean @ a - mean) / std
-        self.register_buffer("a", torch.as_tensor(std[:, None] * a / std[None, :], dtype=torch.float32))
-        self.register_buffer("b", torch.as_tensor((mean @ a - mean) / std, dtype=torch.float32))
-
-    def forward(self, z: torch.Tensor) -> torch.Tensor:
-        return 0.5 * (self.net(z) + self.net(z @ self.a + self.b)[..., SWAP])
 
 
 @dataclass
@@ -257,11 +233,6 @@ def train(data: Transitions, config: SACConfig = SACConfig(), progress=None) -> 
                    config.prior_epsilon if with_prior else None)
 
 
-def prior_logits(rule_actions, epsilon: float) -> torch.Tensor:
-    """log pi0 for the rule's actions (any shape of ints): log(1 - eps) on each, log(eps / 3) elsewhere."""
-    a = torch.as_tensor(rule_actions, dtype=torch.int64)
-    out = torch.full((*a.shape, N_ACTIONS), math.log(epsilon / (N_ACTIONS - 1)))
-    return out.scatter_(-1, a[..., None], math.log(1 - epsilon))
 
 
 def write_curves(curves: list[dict], stem: Path) -> tuple[Path, Path]:
@@ -271,14 +242,14 @@ def write_curves(curves: list[dict], stem: Path) -> tuple[Path, Path]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..runs import write_atomic
+    from ..files import write_text
 
     csv_path, png_path = Path(f"{stem}.curves.csv"), Path(f"{stem}.curves.png")
     text = io.StringIO()
     w = csv.DictWriter(text, fieldnames=list(curves[0]))
     w.writeheader()
     w.writerows(curves)
-    write_atomic(csv_path, text.getvalue())
+    write_text(csv_path, text.getvalue())
     step = [c["step"] for c in curves]
     fig, axes = plt.subplots(1, 4, figsize=(15, 3.3))
     axes[0].semilogy(step, [c["q1_loss"] for c in curves], label="Q1")

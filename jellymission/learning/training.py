@@ -4,21 +4,22 @@ and a card), and the period map of the mpc controller."""
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, replace
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
 import torch
 
+from ..controllers.mpc import save_mpc
+from ..controllers.networks import prior_logits
+from ..controllers.policy import save_policy
 from ..errors import ConfigError
-from ..runs import write_atomic
-from ..swimmer.sensors import check_name
-from ..swimmer.state import STATE_KINDS, RewardConstants
+from ..files import write_text
+from ..swimmer.actions import N_ACTIONS
 from . import augment, dataset
-from .mpc import Search, save_mpc
-from .period_map import MapConfig, fit
-from .policies import save_policy
-from .sac import N_ACTIONS, SACConfig, Trained, prior_logits, train, write_curves
+from .fit_map import fit
+from .recipe import Recipe
+from .sac import Trained, train, write_curves
 
 
 def greedy_choices(trained: Trained, transitions: augment.Transitions) -> dict:
@@ -61,30 +62,24 @@ def load_data(paths: list[Path]) -> tuple[dict, list[np.ndarray], list[dict]]:
     return attrs, rows, held
 
 
-def train_policy(data_path: str | Path | list, state: str, sensor: str, out: str | Path,
-                 aug: augment.Augmentation = augment.Augmentation(), config: SACConfig = SACConfig(), progress=None,
-                 reward: RewardConstants = RewardConstants()) -> dict:
-    """Train one policy on one dataset file or several; writes OUT (.pt), OUT.curves.csv/png and OUT.json
-    (the card) and returns the card."""
-    if state not in STATE_KINDS:
-        raise ConfigError(f"state: must be one of {', '.join(STATE_KINDS)}, got {state!r}")
-    check_name(sensor)
-    if aug.relabels < 1:
-        raise ConfigError(f"relabels: must be at least 1, got {aug.relabels}")
+def train_policy(recipe: Recipe, out: str | Path, progress=None) -> dict:
+    """Train one policy by the recipe; writes OUT (.pt), OUT.curves.csv/png and OUT.json (the card) and
+    returns the card."""
     out = Path(out)
     if out.suffix != ".pt":
         raise ConfigError(f"out: a policy file ends in .pt, got {out}")
-    paths = [Path(p) for p in (data_path if isinstance(data_path, (list, tuple)) else [data_path])]
-    a, episodes, held = load_data(paths)
+    aug, reward, config = (recipe.sections[k] for k in ("augmentation", "reward", "sac"))
+    state, sensor = recipe.state, recipe.sensor
+    a, episodes, held = load_data(recipe.datasets)
     transitions = augment.build(episodes, state, sensor, aug, constants=reward,
                                 stroke=str(a.get("stroke", "pull")), regulation=bool(a.get("regulation", True)),
                                 gamma=config.gamma)
     trained = train(transitions, config, progress=progress)
     card = {
-        "state": state, "sensor": sensor, "dataset": " + ".join(h["file"] for h in held),
+        "state": state, "sensor": sensor, "recipe": recipe.card(), "dataset": " + ".join(h["file"] for h in held),
         "dataset_bytes": sum(h["bytes"] for h in held), "datasets": held,
-        "episodes": len(episodes), "decisions": sum(h["decisions"] for h in held), "relabels": aug.relabels, "mirror": aug.mirror,
-        "augmentation": asdict(aug),
+        "episodes": len(episodes), "decisions": sum(h["decisions"] for h in held), "relabels": aug.relabels,
+        "mirror": aug.mirror, "augmentation": asdict(aug),
         "transitions": len(transitions), "free_fraction": float(transitions.free.mean()),
         "reward": asdict(reward), "gradient_steps": config.steps, "seed": config.seed, "threads": config.threads,
         "train_seconds": round(trained.seconds, 1), "config": asdict(config),
@@ -95,27 +90,21 @@ def train_policy(data_path: str | Path | list, state: str, sensor: str, out: str
     out.parent.mkdir(parents=True, exist_ok=True)
     save_policy(out, trained, state, sensor, {"card": json.dumps(card)})
     write_curves(trained.curves, out.with_suffix(""))
-    write_atomic(out.with_suffix(".json"), json.dumps(card, indent=1))
+    write_text(out.with_suffix(".json"), json.dumps(card, indent=1))
     return card
 
 
-def config_from_args(args) -> SACConfig:
-    overrides = {k: getattr(args, k) for k in ("steps", "seed", "threads", "cql", "target_entropy_ratio", "dueling", "gamma",
-                                               "prior_alpha", "prior_epsilon", "symmetric")
-                 if getattr(args, k, None) is not None}
-    return replace(SACConfig(), **overrides)
-
-
-def fit_period_map(data_paths: list, out: str | Path, config: MapConfig = MapConfig(), search: Search = Search()) -> dict:
-    """Fit the period map on dataset files; writes OUT (.pt, the map and the mpc controller's search
-    settings: `jellymission evaluate OUT` runs it) and OUT.json (its card), and returns the card."""
+def fit_period_map(recipe: Recipe, out: str | Path) -> dict:
+    """Fit the period map by the recipe; writes OUT (.pt, the map and the mpc controller's search settings:
+    `jellymission evaluate OUT` runs it) and OUT.json (its card), and returns the card."""
     out = Path(out)
     if out.suffix != ".pt":
         raise ConfigError(f"out: a period-map file ends in .pt, got {out}")
-    paths = [Path(p) for p in data_paths]
-    _, episodes, held = load_data(paths)
+    config, search = recipe.sections["map"], recipe.sections["search"]
+    _, episodes, held = load_data(recipe.datasets)
     model = fit(episodes, config, held)
     model.card["search"] = asdict(search)
+    model.card["recipe"] = recipe.card()
     save_mpc(out, model, search)
-    write_atomic(out.with_suffix(".json"), json.dumps(model.card, indent=1))
+    write_text(out.with_suffix(".json"), json.dumps(model.card, indent=1))
     return model.card

@@ -9,8 +9,8 @@ from pathlib import Path
 import yaml
 from pydantic import ValidationError
 
+from .. import controllers
 from ..errors import ConfigError, GeometryError
-from . import policies
 from . import scene as scenes
 from .document import read_document
 from .schema import MissionSpec, error_lines
@@ -64,7 +64,7 @@ class Mission:
     @cached_property
     def controller(self):
         try:
-            return policies.resolve(self.spec.policy, self.base_dir, self.spec.swimmer.sensor)
+            return controllers.load(self.spec.policy, self.base_dir, self.spec.swimmer.sensor)
         except ConfigError as e:
             raise MissionError([str(e)]) from None
 
@@ -94,11 +94,12 @@ class Mission:
 
     def run(self, out: str | Path | None = None, *, resume: bool = False, progress: bool = False) -> dict:
         """Run the mission into `out` (default out/<name>); returns the summary (also in out/summary.json)."""
-        from .outputs import write_text
+        from ..files import write_text
+        from ..rundir import check_out
         from .run import MissionRun
 
         self.validate()
-        out = Path(out) if out is not None else Path("out") / self.spec.name
+        out = check_out(Path(out) if out is not None else Path("out") / self.spec.name)
         cave_file = None
         if self.cave_shape is not None:
             # a cave given as a shape is kept beside the outputs, so the resolved mission can be rerun

@@ -25,6 +25,7 @@ import numpy as np
 
 from ..scales import D0
 from ..swimmer.state import COL
+from .summary import goal_distances, transition_rewards
 
 APPLICATION = "jellymission"
 REFRESH = 4  # decisions between updates of the seen boundary, the maze and the track (each update is a full copy)
@@ -87,7 +88,8 @@ def write_recording(run, path: Path, summary: dict) -> Path:
 def _log_run(rec, run) -> None:
     import rerun as rr
 
-    rows = np.array(run.rows)
+    log, navigator = run.log, run.episode.navigator
+    rows = np.array(log.rows)
     n = len(rows)
     centres = rows[:, [COL["centre_x"], COL["centre_y"]]]
     sensor = "lag" if run.spec.swimmer.sensor == "lagrangian" else "skin"
@@ -97,16 +99,16 @@ def _log_run(rec, run) -> None:
     # arrows one d0 long at the run's median force, so that they read against the map
     typical = np.nanmedian(magnitude[magnitude > 0]) if np.any(magnitude > 0) else 1.0
     force_scale = D0 / typical
-    rewards, distances = run.rewards(), run.distances()
-    markers = run.navigator.sensor.markers.points
-    maze = run.navigator.maze
+    rewards, distances = transition_rewards(run), goal_distances(log)
+    markers = navigator.sensor.markers.points
+    maze = navigator.maze
     blocked_at = np.full(maze.size, np.iinfo(np.int64).max)
-    seen = run.seen_at >= 0
-    np.minimum.at(blocked_at, maze.index(markers[seen]), run.seen_at[seen])
-    observed_at = np.where(run.observed_at >= 0, run.observed_at, np.iinfo(np.int64).max)
-    frames = _frames(run)
+    seen = log.seen_at >= 0
+    np.minimum.at(blocked_at, maze.index(markers[seen]), log.seen_at[seen])
+    observed_at = np.where(log.observed_at >= 0, log.observed_at, np.iinfo(np.int64).max)
+    frames, limit = _frames(run.frames_dir, n)
     events: dict[int, list[str]] = {}
-    for k, text in run.events:
+    for k, text in log.events:
         events.setdefault(k, []).append(text)
 
     for k in range(n):
@@ -115,12 +117,12 @@ def _log_run(rec, run) -> None:
         last = k == n - 1
         if k % REFRESH == 0 or last:
             rec.log("map/trajectory", rr.LineStrips2D([centres[:k + 1]], colors=RED, radii=D0 / 30))
-            rec.log("map/seen", rr.Points2D(markers[(run.seen_at >= 0) & (run.seen_at <= k)], colors=BLUE,
+            rec.log("map/seen", rr.Points2D(markers[(log.seen_at >= 0) & (log.seen_at <= k)], colors=BLUE,
                                             radii=D0 / 40))
             state = np.where(blocked_at <= k, 2, np.where(observed_at <= k, 1, 0)).reshape(maze.ny, maze.nx)
             rec.log("map/maze", rr.Image(MAZE_COLOURS[state], color_model="RGBA", draw_order=-5.0),
                     rr.Transform3D(translation=[*maze.origin, 0.0], scale=[maze.cell, maze.cell, 1.0]))
-        shape = run.shapes[k]
+        shape = log.shapes[k]
         if len(shape) > 1:
             rec.log("map/swimmer/bell", rr.LineStrips2D([shape], colors=(30, 30, 30), radii=D0 / 60))
         else:
@@ -131,17 +133,17 @@ def _log_run(rec, run) -> None:
             rec.log("series/force/fx", rr.Scalars([forces[k, 0]]))
             rec.log("series/force/fy", rr.Scalars([forces[k, 1]]))
             rec.log("series/torque", rr.Scalars([torque[k]]))
-        if k < len(run.modes):
-            path = run.paths[k]
+        if k < len(log.modes):
+            path = log.paths[k]
             if len(path) >= 2:
                 rec.log("map/path", rr.LineStrips2D([path], colors=ORANGE, radii=D0 / 40))
             else:
                 rec.log("map/path", rr.Clear(recursive=False))
-            if np.all(np.isfinite(run.pilots[k])):
-                rec.log("map/pilot", rr.Points2D([run.pilots[k]], colors=MAGENTA, radii=D0 / 6, labels=["pilot"]))
-            if np.all(np.isfinite(run.goals[k])):
-                rec.log("map/goal", rr.Points2D([run.goals[k]], colors=GOLD, radii=D0 / 6, labels=[run.modes[k]]))
-            rec.log("series/coverage", rr.Scalars([run.coverages[k]]))
+            if np.all(np.isfinite(log.pilots[k])):
+                rec.log("map/pilot", rr.Points2D([log.pilots[k]], colors=MAGENTA, radii=D0 / 6, labels=["pilot"]))
+            if np.all(np.isfinite(log.goals[k])):
+                rec.log("map/goal", rr.Points2D([log.goals[k]], colors=GOLD, radii=D0 / 6, labels=[log.modes[k]]))
+            rec.log("series/coverage", rr.Scalars([log.coverages[k]]))
         if np.isfinite(distances[k]):
             rec.log("series/distance_d0", rr.Scalars([distances[k]]))
         if np.isfinite(rewards[k]):
@@ -152,7 +154,7 @@ def _log_run(rec, run) -> None:
         for text in events.get(k, []):
             rec.log("log/events", rr.TextLog(text, level=rr.TextLogLevel.INFO))
         if k in frames:
-            _log_frame(rec, run, frames[k])
+            _log_frame(rec, run.scene, frames[k], limit)
     if not run.fluid:
         rec.log("log/events", rr.TextLog("dynamics: kinematic - a planning preview without any fluid",
                                          level=rr.TextLogLevel.WARN))
@@ -160,26 +162,26 @@ def _log_run(rec, run) -> None:
             static=True)
 
 
-def _frames(run) -> dict[int, Path]:
+def _frames(folder: Path, states: int) -> tuple[dict[int, Path], float]:
+    """The vorticity frames by decision, and the colour scale's limit: the 99.5th percentile of |omega|."""
     found = {}
-    for file in sorted(run.frames_dir.glob("vort-*.npy")):
+    for file in sorted(folder.glob("vort-*.npy")):
         k = int(file.stem.split("-")[1])
-        if k < len(run.rows):
+        if k < states:
             found[k] = file
+    limit = 1.0
     if found:
         sample = np.concatenate([np.abs(np.load(f).astype(np.float32)).ravel()[::7] for f in found.values()])
-        run._vorticity_limit = float(np.quantile(sample, 0.995)) or 1.0
-    return found
+        limit = float(np.quantile(sample, 0.995)) or 1.0
+    return found, limit
 
 
-def _log_frame(rec, run, file: Path) -> None:
+def _log_frame(rec, scene, file: Path, limit: float) -> None:
     import matplotlib
     import rerun as rr
 
     w = np.load(file).astype(np.float32)
-    limit = run._vorticity_limit
     colours = matplotlib.colormaps["RdBu_r"]((np.clip(w / limit, -1, 1) + 1) / 2)[..., :3]
     image = rr.Image((colours * 255).astype(np.uint8), color_model="RGB", draw_order=-10.0).compress(jpeg_quality=85)
-    pixel = run.scene.flow.box / w.shape[0]
-    rec.log("map/vorticity", image, rr.Transform3D(translation=[*run.scene.origin, 0.0], scale=[pixel, pixel, 1.0]))
-
+    pixel = scene.flow.box / w.shape[0]
+    rec.log("map/vorticity", image, rr.Transform3D(translation=[*scene.origin, 0.0], scale=[pixel, pixel, 1.0]))

@@ -17,11 +17,7 @@ from shapely.geometry import LineString
 from ..errors import ConfigError, GeometryError
 from ..geometry import World, circle, random_obstacles
 from ..geometry import box as box_shape
-from ..geometry.sensing import SensingConfig
 from ..geometry.shapes import as_polygon
-from ..planning.astar import CostConfig
-from ..planning.frontier import FrontierConfig
-from ..planning.maze import MazeConfig
 from ..planning.navigator import NavigationConfig
 from ..scales import D0
 from ..swimmer.bell import Bell
@@ -170,14 +166,7 @@ def _navigation(spec: MissionSpec, domain) -> NavigationConfig:
     if spec.sensing.marker_spacing > p.cell:
         raise _fail("sensing.marker_spacing", f"{spec.sensing.marker_spacing:g} is wider than a maze cell "
                     f"({p.cell:g}): walls would cross cells without blocking them")
-    return NavigationConfig(
-        sensing=SensingConfig(radius=spec.sensing.radius, marker_spacing=spec.sensing.marker_spacing),
-        maze=MazeConfig(cell=p.cell),
-        cost=CostConfig(penalty_weight=p.penalty_weight, penalty_radius=p.penalty_radius,
-                        sight_clearance=p.sight_clearance),
-        frontier=FrontierConfig(gain_weight=p.gain_weight, patience=p.patience),
-        goal_tolerance=p.goal_tolerance,
-    )
+    return NavigationConfig.from_keys(p.model_dump(), spec.sensing.model_dump())
 
 
 def grid_size(box: float, resolution: int) -> float:

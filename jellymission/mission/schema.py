@@ -1,4 +1,5 @@
-"""The mission file's schema (DESIGN section 7): every key, its type, its default and its unit.
+"""The mission file's schema: every key, its type, its default and its unit (docs/mission-reference.md
+is generated from it).
 
 Lengths are in the domain's units (the bell diameter d0 = 0.1), angles in degrees, times in periods T
 (T = 2 s). Unknown keys are errors, so that a misspelt key is never silently ignored. Paths are
@@ -7,6 +8,7 @@ relative to the mission file.
 
 from __future__ import annotations
 
+import copy
 from typing import Annotated, Any, Literal
 
 from pydantic import (
@@ -16,10 +18,12 @@ from pydantic import (
     Field,
     Tag,
     ValidationError,
+    create_model,
     field_validator,
     model_validator,
 )
 
+from ..planning.navigator import PLANNER_KEYS, SENSING_KEYS
 from ..scales import D0
 from ..swimmer.stepping import PRESETS, RESOLUTIONS
 
@@ -149,26 +153,17 @@ class WorldSpec(Section):
         return v
 
 
-class SensingSpec(Section):
-    radius: Annotated[FiniteFloat, Field(gt=0)] = Field(4 * D0, description="sensing range R, domain units (4 d0)")
-    marker_spacing: Annotated[FiniteFloat, Field(gt=0)] = Field(
-        D0 / 20, description="spacing of the boundary points the swimmer can see, domain units")
+def _section(name: str, doc: str, keys: dict[str, type[BaseModel]]) -> type[Section]:
+    """A mission section whose keys are declared once, in the models that use them (default, bounds,
+    description and unit); the file's values are checked strictly, as everywhere in the schema."""
+    strict = {float: FiniteFloat, int: Int}
+    fields = {key: (strict[model.model_fields[key].annotation], copy.deepcopy(model.model_fields[key]))
+              for key, model in keys.items()}
+    return create_model(name, __base__=Section, __doc__=doc, **fields)
 
 
-class PlannerSpec(Section):
-    cell: Annotated[FiniteFloat, Field(gt=0)] = Field(D0 / 2, description="maze cell side, domain units (d0/2)")
-    penalty_weight: Annotated[FiniteFloat, Field(ge=0)] = Field(
-        6.0, description="A* cost of entering a cell next to a blocked one, in cell steps")
-    penalty_radius: Annotated[FiniteFloat, Field(gt=0)] = Field(
-        2 * D0, description="clearance beyond which a cell costs no penalty, domain units (2 d0)")
-    sight_clearance: Annotated[FiniteFloat, Field(ge=0)] = Field(
-        D0, description="the line to the pilot keeps this far from blocked cells, domain units")
-    gain_weight: Annotated[FiniteFloat, Field(ge=0)] = Field(
-        0.25, description="path cost in cell steps that one frontier cell of gain is worth")
-    patience: Int = Field(80, gt=0, description="decisions (T/4 each) a frontier goal may be chased without "
-                          "getting closer before it is dropped")
-    goal_tolerance: Annotated[FiniteFloat, Field(gt=0)] = Field(
-        D0, description="the target (or home) counts as reached within this distance of the mass centre, domain units")
+SensingSpec = _section("SensingSpec", "What the swimmer sees of the boundary.", SENSING_KEYS)
+PlannerSpec = _section("PlannerSpec", "Maze, A*, pilot and frontier settings.", PLANNER_KEYS)
 
 
 class Limits(Section):
@@ -199,8 +194,8 @@ class MissionSpec(Section):
     world: WorldSpec = Field(WorldSpec(), description="domain, cave, obstacles and walls")
     target: Point | None = Field(None, description="where a navigate mission goes, domain units; default: the "
                                  "cave file's target point")
-    sensing: SensingSpec = Field(SensingSpec(), description="what the swimmer sees of the boundary")
-    planner: PlannerSpec = Field(PlannerSpec(), description="maze, A*, pilot and frontier settings")
+    sensing: SensingSpec = Field(SensingSpec(), description="what the swimmer sees of the boundary")  # type: ignore[valid-type]
+    planner: PlannerSpec = Field(PlannerSpec(), description="maze, A*, pilot and frontier settings")  # type: ignore[valid-type]
     policy: Annotated[str, Field(strict=True)] = Field("heading", min_length=1, description="the controller, no unit: 'heading' (the rule "
                         "controller), 'mpc' (the rule improved by rollout through the learned period map, "
                         "along the planned path), a shipped learned policy's name, or a path to a .pt file "

@@ -16,13 +16,13 @@ class CostConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     penalty_weight: float = Field(
-        6.0, ge=0, description="extra cost, in cell steps, of entering a cell next to a blocked one"
+        6.0, ge=0, description="A* cost of entering a cell next to a blocked one, in cell steps"
     )
     penalty_radius: float = Field(
-        2 * D0, gt=0, description="clearance beyond which a cell costs no penalty (the wall-effect range, 2 d0)"
+        2 * D0, gt=0, description="clearance beyond which a cell costs no penalty, domain units (the wall-effect range, 2 d0)"
     )
     sight_clearance: float = Field(
-        D0, ge=0, description="the line to the pilot keeps to cells at least this far from blocked ones"
+        D0, ge=0, description="the line to the pilot keeps to cells at least this far from blocked ones, domain units"
     )
     switch_margin: float = Field(
         0.3, ge=0, description="a new path replaces the one being followed only when it is this fraction cheaper"

@@ -32,7 +32,7 @@ class FrontierConfig(BaseModel):
         "observed before the wall points beside it are within R",
     )
     patience: int = Field(
-        80, gt=0, description="decisions (20 periods, two U-turns) a goal may be chased without getting closer"
+        80, gt=0, description="decisions (T/4 each; 80 are 20 periods, two U-turns) a frontier goal may be chased without getting closer before it is dropped"
     )
 
 

@@ -18,7 +18,7 @@ SQRT2 = float(np.sqrt(2.0))
 class MazeConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    cell: float = Field(D0 / 2, gt=0, description="side of a maze cell (the paper's grid spacing d0/2)")
+    cell: float = Field(D0 / 2, gt=0, description="maze cell side, domain units (the paper's d0/2)")
 
 
 class Maze:

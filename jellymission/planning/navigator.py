@@ -28,7 +28,24 @@ class NavigationConfig(BaseModel):
     maze: MazeConfig = MazeConfig()
     cost: CostConfig = CostConfig()
     frontier: FrontierConfig = FrontierConfig()
-    goal_tolerance: float = Field(D0, gt=0, description="a target or home closer than this is reached")
+    goal_tolerance: float = Field(
+        D0, gt=0, description="the target (or home) counts as reached within this distance of the mass centre, "
+        "domain units")
+
+    @classmethod
+    def from_keys(cls, planner: dict, sensing: dict) -> NavigationConfig:
+        """The configuration from a mission's flat `planner:` keys (PLANNER_KEYS) and its `sensing:` keys."""
+        def pick(model):
+            return model(**{k: v for k, v in planner.items() if PLANNER_KEYS.get(k) is model})
+        return cls(sensing=SensingConfig(**sensing), maze=pick(MazeConfig), cost=pick(CostConfig),
+                   frontier=pick(FrontierConfig), **{k: v for k, v in planner.items() if PLANNER_KEYS.get(k) is cls})
+
+
+# the planner settings a mission file may set, each declared once in the model that owns it
+PLANNER_KEYS = {"cell": MazeConfig, "penalty_weight": CostConfig, "penalty_radius": CostConfig,
+                "sight_clearance": CostConfig, "gain_weight": FrontierConfig, "patience": FrontierConfig,
+                "goal_tolerance": NavigationConfig}
+SENSING_KEYS = {"radius": SensingConfig, "marker_spacing": SensingConfig}
 
 
 

@@ -31,8 +31,9 @@ import numpy as np
 from solvers import BlowUpError, RigidBoundary
 
 from ..errors import ConfigError
+from ..files import versions, write_text
 from ..rundir import check_out, default_warn, hold, read_verified, write_verified
-from ..runs import run_jobs, versions, write_atomic
+from ..runs import run_jobs
 from ..scales import D0, PERIOD
 from ..swimmer.actions import Action
 from ..swimmer.swimmer import FlowParameters, Swimmer
@@ -203,7 +204,7 @@ def figures(out: Path, cases: list[Case], results: dict[str, dict]) -> dict:
         _write_csv(out / f"{name}.csv", rows)
     _plot(out, fig2b, fig6, fig7, reynolds, distances)
     summary = {"provenance": provenance(cases[0].flow), "cases": [asdict(c) for c in cases], "fig2b": fig2b, "fig7": fig7}
-    write_atomic(out / "summary.json", json.dumps(summary, indent=1))
+    write_text(out / "summary.json", json.dumps(summary, indent=1))
     return summary
 
 
@@ -222,7 +223,7 @@ def _write_csv(path: Path, rows: list[dict]) -> None:
     w = csv.DictWriter(text, fieldnames=list(rows[0]))
     w.writeheader()
     w.writerows(rows)
-    write_atomic(path, text.getvalue())
+    write_text(path, text.getvalue())
 
 
 def _plot(out: Path, fig2b, fig6, fig7, reynolds, distances) -> None:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from enum import IntEnum
 
+import numpy as np
+
 from ..errors import ConfigError
 
 
@@ -28,7 +30,9 @@ FORCES = {
     Action.DRIFT: (0.0, 0.0),
 }
 
-MIRROR = {Action.FORWARD: Action.FORWARD, Action.RIGHT: Action.LEFT, Action.LEFT: Action.RIGHT, Action.DRIFT: Action.DRIFT}
+N_ACTIONS = len(Action)
+# the mirror image of each action, as an index array: A1 (right) and A2 (left) exchange
+MIRROR = np.array([Action.FORWARD, Action.LEFT, Action.RIGHT, Action.DRIFT], dtype=int)
 
 
 def regulate(chosen: Action, quarter: int, previous: Action | None) -> Action:

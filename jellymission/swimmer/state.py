@@ -12,12 +12,24 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..config import check, setting
 from ..errors import ConfigError
 from .sensors import check_name
 from .swimmer import ROW_FIELDS
 
 COL = {name: i for i, name in enumerate(ROW_FIELDS)}
-STATE_KINDS = {"force15": 15, "baseline12": 12}
+# the state's columns: the tips and apex relative to the centre, the centre's displacement per decision,
+# distance and angle to the target, the axis rotation per decision, the sensed force and torque
+# (force15 only) and the quarter of the decision the state is for
+STATE_COLUMNS = {
+    "force15": ("left_x", "left_y", "apex_x", "apex_y", "right_x", "right_y", "u_x", "u_y", "d", "theta", "omega",
+                "fx", "fy", "m", "quarter"),
+    "baseline12": ("left_x", "left_y", "apex_x", "apex_y", "right_x", "right_y", "u_x", "u_y", "d", "theta",
+                   "omega", "quarter"),
+}
+STATE_KINDS = {kind: len(columns) for kind, columns in STATE_COLUMNS.items()}
+# columns shared by both kinds sit at the same place in each
+S = {name: i for i, name in enumerate(STATE_COLUMNS["force15"][:11])}
 
 
 @dataclass(frozen=True)
@@ -27,12 +39,29 @@ class RewardConstants:
     The heading weight w is ours: time to a target is the progress term's business, and the heading
     term, which is not a potential difference, can make a policy turn at the cost of progress."""
 
-    a: float = 100.0
-    b: float = 1.0
-    heading: float = 1.0
-    theta_cap: float = 3.0
-    progress_cap: float = 3.0
-    done_distance: float = 0.03
+    a: float = setting(100.0, "weight A of the progress term", ge=0)
+    b: float = setting(1.0, "weight B of the distance term", ge=0)
+    heading: float = setting(1.0, "weight w of the heading term -w min(theta^2, theta_cap)", ge=0)
+    theta_cap: float = setting(3.0, "cap of theta^2 in the heading term", gt=0)
+    progress_cap: float = setting(3.0, "cap of A v in the progress term", gt=0)
+    done_distance: float = setting(0.03, "arrival radius, domain units (the authors' 0.03)", gt=0)
+
+    def __post_init__(self) -> None:
+        check(self)
+
+
+def padded(rows: np.ndarray) -> np.ndarray:
+    """Rows with the first repeated, so that states() gives one state per row: the swimmer starts at rest,
+    so its first row stands for its own predecessor (zero velocity and rotation)."""
+    rows = np.asarray(rows, float)
+    return np.vstack([rows[:1], rows])
+
+
+def history(rows) -> np.ndarray:
+    """The rows so far as a controller reads them, at least two: before the first decision the lone first
+    row stands for its own predecessor."""
+    rows = np.asarray(rows, float)
+    return rows if len(rows) >= 2 else padded(rows)
 
 
 def _cols(rows: np.ndarray, *names: str) -> np.ndarray:
@@ -85,3 +114,20 @@ def rewards(rows: np.ndarray, target, constants: RewardConstants = RewardConstan
          + np.clip(constants.a * progress, 0.0, constants.progress_cap)
          - constants.b * d[1:])
     return r, d[1:] < constants.done_distance
+
+
+def mirror_states(s: np.ndarray, kind: str = "force15") -> np.ndarray:
+    """The mirror image of states (reflection x -> -x): the tips swap with x negated; u_x, theta, Omega,
+    and for force15 Fx and M, change sign."""
+    s = np.asarray(s, float)
+    out = s.copy()
+    out[:, S["left_x"]], out[:, S["left_y"]] = -s[:, S["right_x"]], s[:, S["right_y"]]
+    out[:, S["apex_x"]] = -s[:, S["apex_x"]]
+    out[:, S["right_x"]], out[:, S["right_y"]] = -s[:, S["left_x"]], s[:, S["left_y"]]
+    for name in ("u_x", "theta", "omega"):
+        out[:, S[name]] = -s[:, S[name]]
+    if kind == "force15":
+        columns = STATE_COLUMNS[kind]
+        for name in ("fx", "m"):
+            out[:, columns.index(name)] = -s[:, columns.index(name)]
+    return out

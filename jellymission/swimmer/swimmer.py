@@ -18,7 +18,7 @@ import numpy as np
 from solvers import Fluid, Grid, RigidBoundary, Simulation, SolverInputError
 
 from ..errors import ConfigError
-from ..runs import write_atomic
+from ..files import write_bytes
 from ..scales import D0, PERIOD, QUARTER
 from . import sensors as force_sensors
 from .actions import FORCES, Action, regulate
@@ -196,7 +196,7 @@ class Swimmer:
         }
         buffer = io.BytesIO()
         np.savez(buffer, **own)
-        write_atomic(Path(f"{path}.swimmer.npz"), buffer.getvalue())
+        write_bytes(Path(f"{path}.swimmer.npz"), buffer.getvalue())
         return path
 
     @classmethod

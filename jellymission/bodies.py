@@ -1,4 +1,4 @@
-"""What swims in a mission, behind one interface: the bell in the fluid, or the kinematic preview.
+"""What swims in an episode, behind one interface: the bell in the fluid, or the kinematic preview.
 
 Both report in the world's coordinates; the fluid box's frame differs from the world's by `origin`
 (the world point at the box's (0, 0)), and only this module crosses between the two.
@@ -10,11 +10,12 @@ from pathlib import Path
 
 import numpy as np
 
-from solvers import RigidBoundary, vorticity
+from solvers import vorticity
 
-from ..planning.kinematic import KinematicSwimmer
-from ..swimmer.swimmer import ROW_FIELDS, Swimmer
-from .scene import Scene
+from .files import write_npz
+from .geometry import World
+from .planning.kinematic import KinematicSwimmer
+from .swimmer.swimmer import ROW_FIELDS, Swimmer
 
 # columns of a ROW_FIELDS row that hold x or y coordinates: shifted between the box's and the world's frame
 _X = [ROW_FIELDS.index(n) for n in ("left_x", "apex_x", "right_x", "centre_x")]
@@ -34,13 +35,9 @@ class FluidBody:
 
     kind = "fluid"
 
-    def __init__(self, scene: Scene, swimmer: Swimmer | None = None):
-        self.scene = scene
-        self.origin = scene.origin
-        if swimmer is None:
-            rigids = [RigidBoundary("world", scene.markers)] if len(scene.markers) else []
-            swimmer = Swimmer(scene.start - scene.origin, scene.heading, scene.flow, rigids=rigids)
+    def __init__(self, swimmer: Swimmer, origin=(0.0, 0.0)):
         self.swimmer = swimmer
+        self.origin = np.asarray(origin, dtype=float)  # the world point at the fluid box's (0, 0)
 
     def first_row(self) -> np.ndarray:
         return to_world(self.swimmer.record_now().as_row(), self.origin)
@@ -66,8 +63,8 @@ class FluidBody:
         self.swimmer.save(path)
 
     @classmethod
-    def load(cls, scene: Scene, path: Path) -> FluidBody:
-        return cls(scene, Swimmer.load(path))
+    def load(cls, path: Path, origin=(0.0, 0.0)) -> FluidBody:
+        return cls(Swimmer.load(path), origin)
 
 
 class KinematicBody:
@@ -75,9 +72,8 @@ class KinematicBody:
 
     kind = "kinematic"
 
-    def __init__(self, scene: Scene):
-        self.scene = scene
-        self.swimmer = KinematicSwimmer(scene.world, scene.start, scene.heading)
+    def __init__(self, world: World, start: np.ndarray, heading: float):
+        self.swimmer = KinematicSwimmer(world, start, heading)
 
     def _row(self) -> np.ndarray:
         s = self.swimmer
@@ -108,14 +104,12 @@ class KinematicBody:
 
     def save(self, path: Path) -> None:
         s = self.swimmer
-        from .outputs import write_npz
-
         write_npz(path, position=s.position, heading=np.array(s.heading), time=np.array(s.time),
                   crossings=np.array(s.crossings), contacts=np.array(s.contacts), track=np.asarray(s.track))
 
     @classmethod
-    def load(cls, scene: Scene, path: Path) -> KinematicBody:
-        body = cls(scene)
+    def load(cls, path: Path, world: World, start: np.ndarray, heading: float) -> KinematicBody:
+        body = cls(world, start, heading)
         z = np.load(path, allow_pickle=False)
         s = body.swimmer
         s.position = z["position"].copy()
@@ -124,11 +118,3 @@ class KinematicBody:
         s.crossings, s.contacts = int(z["crossings"]), int(z["contacts"])
         s.track = [p.copy() for p in z["track"]]
         return body
-
-
-def make_body(scene: Scene):
-    return FluidBody(scene) if scene.spec.dynamics == "fluid" else KinematicBody(scene)
-
-
-def load_body(scene: Scene, path: Path):
-    return FluidBody.load(scene, path) if scene.spec.dynamics == "fluid" else KinematicBody.load(scene, path)

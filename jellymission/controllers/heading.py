@@ -1,7 +1,7 @@
 """The transparent rule controller `heading`: turn towards the pilot on theta - n Omega, else swim forward.
 
 A rule on theta alone circles the target: a massless bell turns with the fluid it set turning, and the
-memory of one stroke's turn lasts several periods (DESIGN section 5). So the rule steers on the heading
+memory of one stroke's turn lasts several periods (docs/swimmer.md). So the rule steers on the heading
 error it will have after `lookahead` more decisions at the present rate of turn, theta - n Omega, with
 Omega the axis rotation per decision, and turns only when that predicted error exceeds `threshold`.
 
@@ -18,16 +18,13 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..swimmer.actions import Action
-from ..swimmer.state import states
+from ..swimmer.state import S, padded, states
+from .base import Controller
 
 # Chosen once on the four tuning layouts of tools/tune_heading.py (seeds 10000-10003, never evaluation
-# layouts): all four reached in 10.2 T on average (README, "Controllers", has the 3 x 3 table;
-# docs/heading-tuning/runs.jsonl the runs).
+# layouts; docs/heading-tuning/runs.jsonl has the runs, docs/learning-results.md the table).
 THRESHOLD_DEG = 10.0
 LOOKAHEAD = 16
-
-# columns of a baseline12 state (jellymission.swimmer.state.states)
-_THETA, _OMEGA = 9, 10
 WINDOW = 4  # decisions Omega is averaged over: one period
 
 
@@ -36,15 +33,15 @@ def rule_actions(rows: np.ndarray, target, threshold_deg: float = THRESHOLD_DEG,
     """The rule's action after each row of an episode: entry k is what act(rows[:k + 1], target) picks
     (row 0 standing for its own predecessor, as at a reset). Learning uses it as a prior policy."""
     rows = np.asarray(rows, dtype=float)
-    s = states(np.vstack([rows[:1], rows]), target, kind="baseline12")  # s[k]: the state after row k
-    omega = s[:, _OMEGA]
+    s = states(padded(rows), target, kind="baseline12")  # s[k]: the state after row k
+    omega = s[:, S["omega"]]
     # Omega averaged as act() averages it: over the last WINDOW decisions, fewer at the start (with the
     # same sequential sums, so the two agree to the bit)
     mean = np.array([omega[max(k - WINDOW, 0) + 1:k + 1].mean() if k else 0.0 for k in range(len(rows))])
-    return _turn(s[:, _THETA] - lookahead * mean, threshold_deg)
+    return turn(s[:, S["theta"]] - lookahead * mean, threshold_deg)
 
 
-def _turn(error, threshold_deg: float) -> np.ndarray:
+def turn(error, threshold_deg: float) -> np.ndarray:
     """The rule on the predicted heading error (radians, any shape): left above the threshold, right below
     minus it, forward between."""
     threshold = np.radians(threshold_deg)
@@ -53,7 +50,7 @@ def _turn(error, threshold_deg: float) -> np.ndarray:
 
 
 @dataclass
-class HeadingController:
+class HeadingController(Controller):
     threshold_deg: float = THRESHOLD_DEG
     lookahead: float = LOOKAHEAD
     name: str = "heading"
@@ -64,18 +61,15 @@ class HeadingController:
         if not (np.isfinite(self.lookahead) and self.lookahead >= 0):
             raise ConfigError(f"policy.lookahead: must be >= 0 decisions, got {self.lookahead!r}")
 
-    def reset(self) -> None:
-        """Nothing to clear: the rule reads everything it needs from the rows."""
-
     def predicted_error(self, rows: np.ndarray, target: np.ndarray) -> float:
         """theta - n Omega at the last row, radians (counter-clockwise positive: the target is to the left)."""
         rows = np.asarray(rows, dtype=float)
         if rows.ndim != 2 or len(rows) < 2:
             raise ValueError(f"the heading rule needs at least two rows, got shape {rows.shape}")
         recent = states(rows[-WINDOW - 1:], target, kind="baseline12")
-        omega = recent[:, _OMEGA].mean()
+        omega = recent[:, S["omega"]].mean()
         # not wrapped: a predicted overshoot past 180 degrees still means "damp this turn"
-        return float(recent[-1, _THETA] - self.lookahead * omega)
+        return float(recent[-1, S["theta"]] - self.lookahead * omega)
 
-    def act(self, rows: np.ndarray, target: np.ndarray) -> int:
-        return int(_turn(self.predicted_error(rows, target), self.threshold_deg))
+    def act(self, rows: np.ndarray, target: np.ndarray, path=None, clearance=None) -> int:
+        return int(turn(self.predicted_error(rows, target), self.threshold_deg))

@@ -9,18 +9,13 @@ approximates with theta - n Omega and the offline critics did not learn. In quar
 the period's stroke: there the choice does not move the bell (no load in quarter 2, regulation in
 1 and 3).
 
-The cost (`objective`):
-- "path" (the default): how far along the planner's path the plan gets, summed over its period ends,
-  less `corridor` times its distance from the path; the rule in the plans' tails steers to the path
-  point `pilot_radius` ahead, as the navigator's pilot moves on. The map sees no walls: leaving the
-  path is what the corridor prices, and coming within `berth` of what the swimmer has seen is priced
-  `shy` times the shortfall.
-- "arrival": periods until the plan comes within `reach` of the pilot (the pilot fixed). It cannot
-  tell that a near pilot abeam is a corner to round, not a point to reach: swimming away and looping
-  back reaches such a point sooner, and on two of the four tuning layouts it swam to the box edge.
-- "distance": the summed distance to the pilot. With an 8-period horizon it swam straight and turned
-  late, into the cylinder, on every tuning layout; with 24 it still met it on two of four.
-The pilot-only objectives need no path; they are kept for controllers given only a pilot.
+The cost: how far along the planner's path the plan gets, summed over its period ends, less `corridor`
+times its distance from the path; the rule in the plans' tails steers to the path point `pilot_radius`
+ahead, as the navigator's pilot moves on. The map sees no walls: leaving the path is what the corridor
+prices, and coming within `berth` of what the swimmer has seen is priced `shy` times the shortfall.
+Costs on the pilot alone (the periods to reach it, the summed distance to it) lost to this one on the
+tuning layouts: they cannot tell a near pilot abeam, a corner to round, from a point to reach
+(docs/history.md).
 
 The map sees neither walls nor obstacles: the path, replanned at every decision, keeps the swimmer
 off them, as the pilot does for the rule.
@@ -34,48 +29,43 @@ from pathlib import Path
 
 import numpy as np
 
+from ..config import check, setting
 from ..errors import ConfigError
-from ..planning.heading import LOOKAHEAD, THRESHOLD_DEG, WINDOW, _turn
 from ..scales import D0
 from ..swimmer.state import COL, _wrap, axis_angle
+from .base import Controller
+from .heading import LOOKAHEAD, THRESHOLD_DEG, WINDOW, turn
 from .period_map import PeriodMap, features, history, load, periods
-
-OBJECTIVES = ("path", "arrival", "distance")
 
 
 @dataclass(frozen=True)
 class Search:
-    horizon: int = 24  # periods rolled out: long enough to turn round (a U-turn takes some 24 T)
-    free: int = 2  # periods whose strokes are searched exhaustively (4^free plans); the rule after
-    objective: str = "path"
-    corridor: float = 1.0  # "path": price of a unit of distance from the path, in units of progress along it
-    # "path": a period end closer than `berth` to a seen obstacle costs `shy` x the shortfall. The map
-    # cannot see the cylinder, and a plan that turned a period later than the rule, cheap in the map's
-    # world, met it on tuning layout 10002 (contact is the bell within two cells, its centre some 0.6 d0
-    # from the surface). The berth must not exceed the path's own clearance (mostly 1.41 d0 from the
-    # nearest blocked cell, at times 1.12): at 1.5 d0 following the path was priced, and from rest on
-    # held-out layout 2002 a plan that waited one period (A3) always looked cheaper, for 50 T.
-    berth: float = 1.0 * D0
-    shy: float = 10.0
-    pilot_radius: float = 4 * D0  # "path": the tails' rule steers to the path point this far ahead
-    reach: float = D0  # "arrival": the pilot is reached within this distance; "path": the path's end
-    speed: float = 0.0476  # A0 speed a period (0.476 d0/T), to put the pilot-only costs in periods
-    margin: float = 0.0  # a plan must beat the rule's own by more than this to be taken
-    # what the rule steers at in the first period: the navigator's pilot, or ("path") the path point
-    # pilot_radius ahead, as in the tails. With free = 0 and aim "path" the controller is the rule given
-    # the path instead of the pilot: the ablation that tells the map's part from the path's.
-    aim: str = "pilot"
-    threshold_deg: float = THRESHOLD_DEG  # the rule's, in the plans' tails
-    lookahead: float = LOOKAHEAD
+    horizon: int = setting(24, "periods rolled out: long enough to turn round (a U-turn takes some 24 T)", ge=1, le=40)
+    free: int = setting(2, "periods whose strokes are searched exhaustively (4^free plans); the rule after", ge=0, le=5)
+    corridor: float = setting(1.0, "price of a unit of distance from the path, in units of progress along it", ge=0)
+    # the map cannot see obstacles, and contact is the bell within two cells, its centre some 0.6 d0 from the
+    # surface. The berth must not exceed the path's own clearance (mostly 1.41 d0 from the nearest blocked
+    # cell, at times 1.12), or following the path is priced and waiting looks cheaper for ever.
+    berth: float = setting(1.0 * D0, "a period end closer than this to a seen obstacle is priced, domain units", ge=0)
+    shy: float = setting(10.0, "price of a unit of shortfall from the berth", ge=0)
+    pilot_radius: float = setting(4 * D0, "the tails' rule steers to the path point this far ahead, domain units",
+                                  gt=0)
+    reach: float = setting(D0, "within this distance of the path's end a plan has arrived, domain units", gt=0)
+    margin: float = setting(0.0, "a plan must beat the rule's own by more than this to be taken", ge=0)
+    # with free = 0 and aim "path" the controller is the rule given the path instead of the pilot: the
+    # ablation that tells the map's part from the path's
+    aim: str = setting("pilot", "what the rule steers at in the first period: 'pilot' (the navigator's) or "
+                       "'path' (the path point pilot_radius ahead, as in the tails)")
+    threshold_deg: float = setting(THRESHOLD_DEG, "the rule's turning threshold in the plans' tails, degrees",
+                                   ge=0, lt=180)
+    lookahead: float = setting(LOOKAHEAD, "the rule's lookahead in the plans' tails, decisions", ge=0)
 
     def __post_init__(self) -> None:
-        if not (1 <= self.horizon <= 40 and 0 <= self.free <= min(self.horizon, 5)):
-            raise ConfigError(f"policy.search: need 1 <= horizon <= 40 and 0 <= free <= min(horizon, 5), "
-                              f"got horizon {self.horizon}, free {self.free}")
-        if self.aim not in ("pilot", "path") or (self.aim == "path" and self.objective != "path"):
-            raise ConfigError(f"policy.search.aim: pilot, or path with the path objective; got {self.aim!r}")
-        if self.objective not in OBJECTIVES:
-            raise ConfigError(f"policy.search.objective: must be one of {', '.join(OBJECTIVES)}, got {self.objective!r}")
+        check(self)
+        if self.free > self.horizon:
+            raise ConfigError(f"free: must not exceed horizon ({self.horizon}), got {self.free}")
+        if self.aim not in ("pilot", "path"):
+            raise ConfigError(f"aim: must be pilot or path, got {self.aim!r}")
 
 
 class _Path:
@@ -109,15 +99,13 @@ class _Path:
         return self.points[i] + t[:, None] * self.segments[i]
 
 
-class MPCController:
+class MPCController(Controller):
+    follows_path = True
+
     def __init__(self, model: PeriodMap, search: Search = Search(), name: str = "mpc"):
         self.model, self.search, self.name = model, search, name
-        self.follows_path = search.objective == "path"  # the evaluation and missions then pass the path
         self.plans = np.array(list(itertools.product(range(4), repeat=search.free)), dtype=int).reshape(
             4 ** search.free, search.free)
-
-    def reset(self) -> None:
-        """Nothing to clear: every choice is planned from the rows alone."""
 
     def act(self, rows: np.ndarray, target: np.ndarray, path: np.ndarray | None = None, clearance=None) -> int:
         rows = np.asarray(rows, dtype=float)
@@ -133,8 +121,8 @@ class MPCController:
     def choose(self, motion: np.ndarray, past: np.ndarray, psi: float, centre: np.ndarray, target: np.ndarray,
                path: np.ndarray | None = None, clearance=None) -> int:
         """The first stroke of the best plan from a period end: past motion and strokes (history()), the axis
-        angle, the centre, the pilot and (objective "path") the planner's path and the distance to what has
-        been seen (a function of points, or None)."""
+        angle, the centre, the pilot, the planner's path and the distance to what has been seen (a function
+        of points, or None)."""
         plans = np.vstack([np.full((1, self.search.free), -1), self.plans])  # row 0: the rule throughout
         cost, first = self.rollout(motion, past, psi, centre, target, plans, path, clearance)
         best = int(np.argmin(cost[1:])) + 1
@@ -143,7 +131,7 @@ class MPCController:
     def rollout(self, motion, past, psi, centre, target, plans, path=None, clearance=None) -> tuple[np.ndarray, np.ndarray]:
         """Cost and first stroke of each plan; -1 in a plan means the rule's stroke."""
         search = self.search
-        if search.objective == "path" and (path is None or len(path) < 2):
+        if path is None or len(path) < 2:
             path = np.array([centre, target])  # no path (a caller that gives only the pilot, or one cell): the line to it
         n = len(plans)
         motion = np.repeat(motion[None], n, axis=0)
@@ -153,17 +141,16 @@ class MPCController:
         goal = np.repeat(target[None], n, axis=0)
         cost = np.zeros(n)
         arrived = np.zeros(n, dtype=bool)
-        if search.objective == "path":
-            route = _Path(path)
-            along = np.full(n, route.project(centre[None], high=2 * D0)[0][0])
-            if search.aim == "path":
-                goal = route.at(along + search.pilot_radius)
+        route = _Path(path)
+        along = np.full(n, route.project(centre[None], high=2 * D0)[0][0])
+        if search.aim == "path":
+            goal = route.at(along + search.pilot_radius)
         first = None
         for k in range(search.horizon):
             to = goal - position
             # the rule's predicted error: Omega over the last period is its turn over four decisions
             error = _wrap(np.arctan2(to[:, 1], to[:, 0]) - angle) - search.lookahead * motion[:, -1, 0] / WINDOW
-            action = _turn(error, search.threshold_deg)
+            action = turn(error, search.threshold_deg)
             if k < plans.shape[1]:
                 action = np.where(plans[:, k] >= 0, plans[:, k], action)
             if first is None:
@@ -174,31 +161,25 @@ class MPCController:
             angle = angle + step[:, 0]
             motion = np.concatenate([motion[:, 1:], step[:, None]], axis=1)
             past = np.column_stack([past[:, 1:], action])
-            distance = np.hypot(*(target - position).T)
-            if search.objective == "path":
-                # the projection moves on by no more than the plan swam: off the path, the nearest point of a
-                # window ahead is no progress
-                travel = np.hypot(step[:, 1], step[:, 2])
-                ahead, off = route.project(position, along - D0, along + travel)
-                along = np.minimum(ahead, along + travel)
-                # within reach of the path's end is arrival (the navigator's goal tolerance): full marks
-                arrived |= np.hypot(*(route.points[-1] - position).T) <= search.reach
-                cost -= np.where(arrived, route.start[-1], along - search.corridor * off)
-                if clearance is not None:
-                    cost += search.shy * np.maximum(search.berth - clearance(position), 0.0)
-                goal = route.at(along + search.pilot_radius)
-            elif search.objective == "distance":
-                cost += distance / search.speed
-            else:
-                cost += ~arrived
-                arrived |= distance <= search.reach
-        if search.objective == "arrival":
-            cost += np.where(arrived, 0.0, distance / search.speed)
+            # the projection moves on by no more than the plan swam: off the path, the nearest point of a
+            # window ahead is no progress
+            travel = np.hypot(step[:, 1], step[:, 2])
+            ahead, off = route.project(position, along - D0, along + travel)
+            along = np.minimum(ahead, along + travel)
+            # within reach of the path's end is arrival (the navigator's goal tolerance): full marks
+            arrived |= np.hypot(*(route.points[-1] - position).T) <= search.reach
+            cost -= np.where(arrived, route.start[-1], along - search.corridor * off)
+            if clearance is not None:
+                cost += search.shy * np.maximum(search.berth - clearance(position), 0.0)
+            goal = route.at(along + search.pilot_radius)
         return cost, first
 
 
 def load_mpc(path: str | Path, name: str | None = None) -> MPCController:
     model, search = load(path)
+    unknown = sorted(set(search) - set(Search.__dataclass_fields__))
+    if unknown:
+        raise ConfigError(f"policy: {path}: unknown search settings {', '.join(unknown)}")
     return MPCController(model, Search(**search), name or Path(path).stem)
 
 

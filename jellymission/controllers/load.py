@@ -1,0 +1,67 @@
+"""Controllers by name, as a mission's `policy:` and `jellymission evaluate` give them."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..errors import ConfigError
+from ..files import read_torch
+from .base import Controller
+from .heading import HeadingController
+from .mpc import load_mpc
+from .period_map import FORMAT as MAP_FORMAT
+from .policy import EnsembleController, PolicyController, load_policy
+
+SHIPPED_DIR = Path(__file__).parent / "shipped"
+# shipped names -> files in SHIPPED_DIR. `force15` is the force15 policy of the sensor that feels walls:
+# twenty layouts do not separate the two sensors (docs/learning-results.md), and the lagrangian sum of a
+# massless bell is minus its own muscle loads.
+SHIPPED = {"force15": "force15-pressure_skin.pt", "baseline12": "baseline12.pt",
+           "force15-lagrangian": "force15-lagrangian.pt", "force15-pressure_skin": "force15-pressure_skin.pt",
+           "mpc": "mpc.pt"}
+NAMES = ("heading", *SHIPPED)
+
+
+def load(spec: str, base_dir: Path | None = None, sensor: str | None = None) -> Controller:
+    """The controller `spec` names: "heading", a shipped name (mpc, force15, baseline12, ...), a .pt file
+    (a policy or a period map, relative to base_dir when given), or several policies joined by "+" (an
+    ensemble). A spec that names none, or a force15 policy trained on another sensor than `sensor`, is
+    one ConfigError "policy: ..."."""
+    try:
+        return _load(spec, base_dir, sensor)
+    except ConfigError as e:
+        raise ConfigError("policy: " + " ".join(str(e).split()).removeprefix("policy: ")) from None
+
+
+def _load(spec: str, base_dir: Path | None, sensor: str | None) -> Controller:
+    if "+" in spec:
+        members = [_load(part, base_dir, sensor) for part in spec.split("+")]
+        if not all(isinstance(m, PolicyController) for m in members) or len(members) < 2:
+            raise ConfigError(f"{spec!r}: an ensemble joins two or more learned policies with '+'")
+        return EnsembleController(members, "+".join(m.name for m in members))
+    if spec == "heading":
+        return HeadingController()
+    if spec in SHIPPED:
+        path = SHIPPED_DIR / SHIPPED[spec]
+        if not path.exists():
+            raise ConfigError(f"shipped controller {spec!r} is not in this installation ({path})")
+        controller = load_mpc(path, spec) if spec == "mpc" else load_policy(path, sensor)
+        controller.name = spec
+        return controller
+    path = Path(spec)
+    if not path.is_absolute() and base_dir is not None:
+        path = Path(base_dir) / path
+    if path.suffix != ".pt":
+        raise ConfigError(f"{spec!r} is neither heading, a shipped controller ({', '.join(SHIPPED)}) nor a .pt file")
+    if _format(path) == MAP_FORMAT:
+        return load_mpc(path)
+    return load_policy(path, sensor)
+
+
+def _format(path: Path) -> str | None:
+    """The format a .pt file declares (None when it is not ours; load_policy then says why)."""
+    try:
+        payload = read_torch(path)
+    except Exception:
+        return None
+    return payload.get("format") if isinstance(payload, dict) else None

@@ -1,0 +1,183 @@
+"""The bell's period map, learned from campaign rows: how one period's stroke turns the bell and moves it
+(forward and sideways, in its own frame), given the strokes and motion of the periods before.
+
+Why a map of periods. With the pull stroke only the choice at quarter 0 moves the swimmer (DESIGN
+section 5), so the swimmer is a discrete system sampled once a period. Its turn has memory: a stroke's
+turn goes on for several periods in the fluid it set turning, which is what makes the rule `heading`
+need its lookahead and what the offline critics never learned to use. In the bell's own frame the
+period's motion does not depend on where the bell is or which way it points (physics is translation
+and rotation invariant; only walls break that, and the map does not see them), so one small function
+of the last few periods describes all of it. On the campaigns' held-out episodes it explains 97%
+of the variance of a period's turn and 99% of its travel (the card has the numbers); a linear map
+explains 95% and 98%.
+
+One period j is (dpsi, forward, sideways, action): the change of the axis angle from the end of
+period j - 1 to the end of period j, the centre's displacement in the frame of the axis at the start,
+and the action chosen at quarter 0. Periods before the first are the swimmer at rest under A3 (a
+campaign's and a mission's first row is the bell at rest, its action A3).
+
+The map is an ensemble of MLPs (the mean of their predictions), trained on the episodes and their
+mirror images and made exactly left-right symmetric as sac.Mirrored makes the critics: the mean of
+f(x) and mirror(f(mirror(x))). So A1 and A2 turn by exactly opposite amounts from mirrored histories.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from ..config import check, setting
+from ..errors import ConfigError
+from ..files import read_torch, write_bytes
+from ..swimmer.actions import MIRROR, N_ACTIONS, Action
+from ..swimmer.state import COL, axis_angle
+
+FORMAT = "jellymission-period-map/1"
+_MIRROR_MOTION = np.array([-1.0, 1.0, -1.0])  # dpsi and sideways change sign
+
+
+@dataclass(frozen=True)
+class MapConfig:
+    history: int = setting(3, "periods of motion and strokes the map reads: the turn's memory is a few periods", ge=1)
+    members: int = setting(5, "ensemble size: the mean of five fits halves the one-fit scatter of a rollout", ge=1)
+    hidden: int = setting(64, "width of each member's two hidden layers", ge=1)
+    steps: int = setting(4000, "gradient steps per member", ge=1)
+    batch: int = setting(256, "training windows per gradient step", ge=1)
+    lr: float = setting(1e-3, "AdamW learning rate", gt=0)
+    weight_decay: float = setting(1e-4, "AdamW weight decay", ge=0)
+    unroll: int = setting(6, "periods each training window is rolled out through on the map's own predictions "
+                          "(1: a one-step fit)", ge=1)
+    holdout: float = setting(0.2, "share of episodes held out to measure the fit (then refitted on all)", gt=0, lt=1)
+    seed: int = setting(0, "seed of the fit", ge=0)
+
+    def __post_init__(self) -> None:
+        check(self)
+
+
+def periods(rows: np.ndarray) -> np.ndarray:
+    """(P, 4) array of whole periods (dpsi, forward, sideways, action) in the rows, oldest first.
+
+    Period ends are rows in quarter 3. Rows are taken from the last run of ends four rows apart, so a
+    controller's rows (whose first row may be repeated, controller_rows) give the periods since the start.
+    """
+    rows = np.asarray(rows, dtype=float)
+    ends = np.flatnonzero(rows[:, COL["quarter"]] == 3)
+    ends = ends[np.concatenate([np.diff(rows[ends, COL["time"]]) > 0, [True]])]  # a repeated row counts once
+    if len(ends) < 2:
+        return np.zeros((0, 4))
+    breaks = np.flatnonzero(np.diff(ends) != 4)
+    ends = ends[breaks[-1] + 1:] if len(breaks) else ends
+    psi = np.unwrap(axis_angle(rows[ends]))
+    centre = rows[ends][:, [COL["centre_x"], COL["centre_y"]]]
+    step = np.diff(centre, axis=0)
+    c, s = np.cos(psi[:-1]), np.sin(psi[:-1])
+    forward = step[:, 0] * c + step[:, 1] * s
+    sideways = -step[:, 0] * s + step[:, 1] * c
+    action = rows[ends[:-1] + 1, COL["action"]]
+    return np.column_stack([np.diff(psi), forward, sideways, action])
+
+
+def features(motion: np.ndarray, actions: np.ndarray) -> np.ndarray:
+    """Map inputs from (..., H, 3) past motion (oldest first) and (..., H + 1) actions (the
+    past ones, then this period's): the motion, then one-hot actions."""
+    onehot = np.eye(N_ACTIONS)[np.asarray(actions, dtype=int)]
+    lead = motion.shape[:-2]
+    return np.concatenate([motion.reshape(*lead, -1), onehot.reshape(*lead, -1)], axis=-1)
+
+
+def history(table: np.ndarray, j: int, length: int) -> tuple[np.ndarray, np.ndarray]:
+    """The `length` periods before period j of a periods() table, padded with rest under A3."""
+    motion = np.zeros((length, 3))
+    actions = np.full(length, int(Action.DRIFT))
+    for m in range(1, length + 1):
+        if j - m >= 0:
+            motion[length - m] = table[j - m, :3]
+            actions[length - m] = int(table[j - m, 3])
+    return motion, actions
+
+
+def mirror_periods(table: np.ndarray) -> np.ndarray:
+    out = table.copy()
+    out[:, :3] *= _MIRROR_MOTION
+    out[:, 3] = MIRROR[table[:, 3].astype(int)]
+    return out
+
+
+def _mirror_inputs(x: torch.Tensor) -> torch.Tensor:
+    length = (x.shape[-1] - N_ACTIONS) // (3 + N_ACTIONS)
+    motion = x[..., :3 * length] * torch.as_tensor(np.tile(_MIRROR_MOTION, length), dtype=x.dtype)
+    onehot = x[..., 3 * length:].reshape(*x.shape[:-1], length + 1, N_ACTIONS)[..., MIRROR]
+    return torch.cat([motion, onehot.reshape(*x.shape[:-1], -1)], dim=-1)
+
+
+def _net(inputs: int, hidden: int) -> torch.nn.Module:
+    return torch.nn.Sequential(torch.nn.Linear(inputs, hidden), torch.nn.Tanh(), torch.nn.Linear(hidden, hidden),
+                               torch.nn.Tanh(), torch.nn.Linear(hidden, 3))
+
+
+@dataclass
+class PeriodMap:
+    """The fitted map: predict() gives (dpsi, forward, sideways) per row of features()."""
+
+    nets: list[torch.nn.Module]
+    x_mean: np.ndarray
+    x_std: np.ndarray
+    y_mean: np.ndarray
+    y_std: np.ndarray
+    config: MapConfig = MapConfig()
+    card: dict = field(default_factory=dict)
+
+    def predict(self, x: np.ndarray) -> np.ndarray:
+        x = torch.as_tensor(np.asarray(x, dtype=np.float32))
+        flip = torch.as_tensor(_MIRROR_MOTION, dtype=torch.float32)
+        mean, std = (torch.as_tensor(a, dtype=torch.float32) for a in (self.x_mean, self.x_std))
+        ym, ys = (torch.as_tensor(a, dtype=torch.float32) for a in (self.y_mean, self.y_std))
+        with torch.no_grad():
+            out = 0.0
+            for net in self.nets:
+                direct = net((x - mean) / std) * ys + ym
+                mirrored = (net((_mirror_inputs(x) - mean) / std) * ys + ym) * flip
+                out = out + 0.5 * (direct + mirrored)
+        return (out / len(self.nets)).double().numpy()
+
+    def save(self, path: str | Path, search: dict | None = None) -> Path:
+        """A map file (torch.save of tensors and plain containers, loadable with weights_only=True);
+        `search` holds the mpc controller's settings, so that one file is one controller."""
+        payload = {"format": FORMAT, "hidden": self.config.hidden,
+                   "members": [{k: v.detach().clone() for k, v in net.state_dict().items()} for net in self.nets],
+                   "x_mean": torch.as_tensor(self.x_mean), "x_std": torch.as_tensor(self.x_std),
+                   "y_mean": torch.as_tensor(self.y_mean), "y_std": torch.as_tensor(self.y_std),
+                   "config": asdict(self.config), "card": json.dumps(self.card), "search": dict(search or {})}
+        buffer = io.BytesIO()
+        torch.save(payload, buffer)
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_bytes(path, buffer.getvalue())
+        return path
+
+
+def load(path: str | Path) -> tuple[PeriodMap, dict]:
+    """A map file's map and its search settings; a file that is not one is a ConfigError naming it."""
+    path = Path(path)
+    try:
+        payload = read_torch(path)
+    except FileNotFoundError:
+        raise ConfigError(f"policy: {path}: no such file") from None
+    except Exception as e:
+        raise ConfigError(f"policy: {path}: not a period-map file ({type(e).__name__})") from None
+    if not isinstance(payload, dict) or payload.get("format") != FORMAT:
+        raise ConfigError(f"policy: {path}: not a {FORMAT} file")
+    config = MapConfig(**payload["config"])
+    inputs = len(payload["x_mean"])
+    nets = []
+    for state in payload["members"]:
+        net = _net(inputs, payload["hidden"])
+        net.load_state_dict(state)
+        nets.append(net.eval())
+    arrays = {k: payload[k].numpy() for k in ("x_mean", "x_std", "y_mean", "y_std")}
+    return PeriodMap(nets, config=config, card=json.loads(payload["card"]), **arrays), dict(payload["search"])

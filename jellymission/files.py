@@ -1,0 +1,108 @@
+"""Writing files so that no reader and no killed process sees one half-written (a temporary name in the
+same folder, fsync, then a rename), and the provenance every output records."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import IO, Callable, Iterable
+
+import numpy as np
+
+PACKAGES = ("jellymission", "numpy", "scipy", "numba", "pyfftw", "torch", "h5py", "shapely", "networkx", "pydantic",
+            "rerun-sdk", "matplotlib")
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+# mkstemp makes its files private (0600); outputs are ordinary files, readable as the umask allows
+FILE_MODE = 0o666 & ~_umask()
+
+
+def write_with(path: Path, write: Callable[[IO[bytes]], object]) -> Path:
+    """Call write(file) on a temporary file beside `path`, then rename it to `path`: a killed process
+    leaves the old file or the new one, never a mix."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w+b") as fh:  # readable too: h5py writes through a file object it also reads
+            write(fh)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.chmod(tmp, FILE_MODE)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def write_bytes(path: Path, data: bytes) -> Path:
+    return write_with(path, lambda fh: fh.write(data))
+
+
+def write_text(path: Path, text: str) -> Path:
+    return write_bytes(path, text.encode("utf-8"))
+
+
+def write_json(path: Path, value, indent: int | None = 1) -> Path:
+    return write_text(path, json.dumps(value, indent=indent) + ("\n" if indent is not None else ""))
+
+
+def write_npz(path: Path, **arrays) -> Path:
+    return write_with(path, lambda fh: np.savez(fh, **arrays))
+
+
+def write_npy(path: Path, array: np.ndarray) -> Path:
+    return write_with(path, lambda fh: np.save(fh, array))
+
+
+def write_csv(path: Path, columns: dict[str, list]) -> Path:
+    """Columns of equal length as CSV; non-finite floats as empty cells, finite ones to the last bit."""
+    text = io.StringIO()
+    writer = csv.writer(text, lineterminator="\n")
+    names = list(columns)
+    writer.writerow(names)
+    for row in zip(*(columns[n] for n in names)):
+        writer.writerow([_cell(v) for v in row])
+    return write_text(path, text.getvalue())
+
+
+def _cell(value) -> str:
+    if isinstance(value, (float, np.floating)):
+        return "" if not np.isfinite(value) else repr(float(value))
+    return str(value)
+
+
+def versions(packages: Iterable[str] = PACKAGES) -> dict[str, str | None]:
+    """The installed version of each package (None where it is missing), as every output records them."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    found = {}
+    for name in packages:
+        try:
+            found[name] = version(name)
+        except PackageNotFoundError:
+            found[name] = None
+    return found
+
+
+def read_torch(path: Path):
+    """A torch file's payload, tensors and plain containers only (weights_only=True). Torch's own warnings
+    (a file written with another pickle protocol, say) are silenced: the caller turns any failure into one
+    line of its own."""
+    import warnings
+
+    import torch
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return torch.load(path, weights_only=True, map_location="cpu")

@@ -1,0 +1,112 @@
+"""Recipes: how a policy or a period map is made, as a file (missions/recipes/*.yaml) that `train` and
+`fit-map` read and the card records. A recipe names its datasets (relative to the file) and the
+settings that differ from the defaults, section by section:
+
+    kind: policy                      # kind: map
+    datasets: [../campaigns/shipped.h5]
+    state: baseline12                 # map: the sections `map` (MapConfig) and `search` (Search)
+    sensor: pressure_skin
+    seed: 0
+    augmentation: {relabels: 20}      # learning.augment.Augmentation
+    reward: {done_distance: 0.1}      # swimmer.state.RewardConstants
+    sac: {gamma: 0.95}                # learning.sac.SACConfig
+
+Command-line flags (--sac.gamma, ...) override what the recipe says.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+import yaml
+
+from ..config import build
+from ..controllers.mpc import Search
+from ..controllers.period_map import MapConfig
+from ..errors import ConfigError
+from ..swimmer.sensors import SENSORS
+from ..swimmer.state import STATE_KINDS, RewardConstants
+from .augment import Augmentation
+from .sac import SACConfig
+
+SECTIONS = {"policy": {"augmentation": Augmentation, "reward": RewardConstants, "sac": SACConfig},
+            "map": {"map": MapConfig, "search": Search}}
+
+
+@dataclass
+class Recipe:
+    kind: str
+    datasets: list[Path]
+    state: str | None = None
+    sensor: str = "pressure_skin"
+    seed: int = 0
+    sections: dict = field(default_factory=dict)
+    source: str | None = None  # the file's text, for the card
+
+    def card(self) -> dict:
+        return {"kind": self.kind, "datasets": [p.name for p in self.datasets], "state": self.state,
+                "sensor": self.sensor, "seed": self.seed, **{k: asdict(v) for k, v in self.sections.items()},
+                "file": self.source}
+
+
+def make(kind: str, datasets: list[Path], values: dict, state: str | None = None, sensor: str = "pressure_skin",
+         seed: int = 0, source: str | None = None) -> Recipe:
+    """A recipe from its parts; `values` maps each section to the settings it changes."""
+    if kind == "policy":
+        if state not in STATE_KINDS:
+            raise ConfigError(f"state: must be one of {', '.join(STATE_KINDS)}, got {state!r}")
+        if sensor not in SENSORS:
+            raise ConfigError(f"sensor: must be one of {', '.join(SENSORS)}, got {sensor!r}")
+    if not datasets:
+        raise ConfigError("datasets: name at least one dataset file")
+    sections = {}
+    for name, cls in SECTIONS[kind].items():
+        settings = dict(values.get(name) or {})
+        if "seed" in {f for f in cls.__dataclass_fields__} and "seed" not in settings:
+            settings["seed"] = seed  # one seed for the whole recipe, unless a section sets its own
+        sections[name] = build(cls, settings, name)
+    return Recipe(kind, [Path(p) for p in datasets], state, sensor, seed, sections, source)
+
+
+def load(path: str | Path, kind: str) -> Recipe:
+    """The recipe in `path`; a bad file is one ConfigError naming the file and the field."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+        data = yaml.safe_load(text)
+    except OSError as e:
+        raise ConfigError(f"{path}: cannot read ({e.strerror})") from None
+    except yaml.YAMLError as e:
+        raise ConfigError(f"{path}: not valid YAML ({str(e).splitlines()[0]})") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: must be a mapping of recipe fields")
+    if data.get("kind") != kind:
+        raise ConfigError(f"{path}: kind: this command takes a {kind} recipe, got {data.get('kind')!r}")
+    known = {"kind", "datasets", "state", "sensor", "seed", *SECTIONS[kind]}
+    unknown = sorted(set(data) - known - ({"state", "sensor"} if kind == "map" else set()))
+    if unknown or (kind == "map" and ({"state", "sensor"} & set(data))):
+        bad = (unknown or sorted({"state", "sensor"} & set(data)))[0]
+        raise ConfigError(f"{path}: {bad}: unknown key (known: {', '.join(sorted(known - {'kind'}))})")
+    datasets = data.get("datasets") or []
+    if not isinstance(datasets, list) or not all(isinstance(d, str) for d in datasets):
+        raise ConfigError(f"{path}: datasets: must be a list of file paths")
+    try:
+        return make(kind, [(path.parent / d).resolve() for d in datasets], {k: data.get(k) for k in SECTIONS[kind]},
+                    data.get("state"), data.get("sensor", "pressure_skin"), int(data.get("seed", 0)), text)
+    except ConfigError as e:
+        raise ConfigError(f"{path}: {e}") from None
+
+
+def override(recipe: Recipe, values: dict[str, dict], datasets: list[Path] | None = None, state: str | None = None,
+             sensor: str | None = None, seed: int | None = None) -> Recipe:
+    """The recipe with command-line values on top."""
+    seed = recipe.seed if seed is None else seed
+    merged = {}
+    for name, cls in SECTIONS[recipe.kind].items():
+        current = asdict(recipe.sections[name])
+        if "seed" in current and seed != recipe.seed and "seed" not in values.get(name, {}):
+            current["seed"] = seed
+        merged[name] = {**current, **values.get(name, {})}
+    return replace(make(recipe.kind, datasets or recipe.datasets, merged, state or recipe.state,
+                        sensor or recipe.sensor, seed, recipe.source))

@@ -1,0 +1,84 @@
+"""Results pinned bit for bit: a refactor of the loop, the controllers or the outputs must not move them.
+
+The references in tests/data/pins/ were made before the episode loop was shared (commit eac5baa):
+the quickstart's trajectory and summary, the first 8 periods of `jellymission evaluate mpc --layouts 1
+--first-seed 1004 --periods 50` (23.25 T in full), and two episodes of a small steered campaign. The
+fast tests run the first periods of each; the slow ones run them whole. Float columns are compared
+exactly: the same machine and the same code path must give the same bits.
+"""
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from jellymission.learning.campaign import Campaign, run_episode
+from jellymission.learning.evaluate import layout, run_one
+from jellymission.mission import Mission
+from jellymission.swimmer.swimmer import FlowParameters
+
+PINS = Path(__file__).parent / "data" / "pins"
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _trajectory(path: Path) -> list[dict]:
+    with open(path) as fh:
+        return list(csv.DictReader(fh))
+
+
+def _quickstart(tmp_path: Path, periods: float | None = None) -> tuple[dict, list[dict]]:
+    mission = Mission.from_yaml(ROOT / "missions" / "quickstart.yaml")
+    if periods is not None:
+        mission = Mission(mission.spec.model_copy(update={"limits": mission.spec.limits.model_copy(
+            update={"periods": periods})}), mission.base_dir)
+    summary = mission.run(tmp_path / "out")
+    return summary, _trajectory(tmp_path / "out" / "trajectory.csv")
+
+
+def test_quickstart_first_periods_are_the_pinned_ones(tmp_path):
+    _, rows = _quickstart(tmp_path, periods=3)
+    reference = _trajectory(PINS / "quickstart_trajectory.csv")
+    assert len(rows) == 13
+    for k, row in enumerate(rows[:-1]):
+        assert row == reference[k], f"trajectory.csv row {k} differs"
+    # the last state: where the bell is, not the decision the period limit cut off
+    for column in ("t_over_T", "x", "y", "heading_deg", "fx", "fy", "torque", "bell_wall_gap_d0"):
+        assert rows[-1][column] == reference[12][column]
+
+
+@pytest.mark.slow
+def test_quickstart_is_the_pinned_run(tmp_path):
+    summary, rows = _quickstart(tmp_path)
+    assert rows == _trajectory(PINS / "quickstart_trajectory.csv")
+    pinned = json.loads((PINS / "quickstart_summary.json").read_text())
+    assert {k: summary[k] for k in pinned} == pinned
+
+
+def _evaluation(periods: float) -> dict:
+    flow = FlowParameters(resolution=16, box=1.6, stepping="fast")
+    from dataclasses import asdict
+
+    return run_one(("mpc", "mpc", asdict(layout(1004)), asdict(flow), periods))
+
+
+def test_evaluation_first_periods_are_the_pinned_ones():
+    run = _evaluation(8.0)
+    assert run["end"] == "period_limit"
+    assert np.array_equal(np.array(run["rows"]), np.load(PINS / "evaluate_mpc_1004_rows.npy"))
+
+
+@pytest.mark.slow
+def test_evaluation_arrives_when_pinned():
+    run = _evaluation(50.0)
+    assert run["end"] == "arrived" and run["t_over_T"] == 23.25
+    assert np.array_equal(np.array(run["rows"])[:33], np.load(PINS / "evaluate_mpc_1004_rows.npy"))
+
+
+@pytest.mark.parametrize("index", [0, 2])
+def test_campaign_episodes_are_the_pinned_ones(index):
+    campaign = Campaign(name="pin", seed=7, episodes=3, decisions=12, mix={"open": 1, "wall": 1, "cylinder": 1},
+                        actions={"weights": [2, 1, 1, 1], "hold_periods": [1, 2], "steered": 0.5})
+    result = run_episode((campaign.model_dump(mode="json"), index))
+    assert np.array_equal(result["rows"], np.load(PINS / f"campaign_pin_{index}.npy"))
