@@ -196,7 +196,7 @@ def test_ensemble_acts_on_its_members_mean_probabilities():
     rows = np.zeros((2, len(COL)))
     rows[:, COL["apex_y"]] = 0.1
     rows[1, [COL["centre_x"], COL["centre_y"]]] = 0.002, 0.003
-    here = Path(__file__).parents[1] / "docs" / "learning-eval-pilot" / "policies"
+    here = Path(__file__).parent / "data" / "policies"
     first, other = here / "baseline12-seed2.pt", here / "baseline12-seed1.pt"
     members = [load_controller(str(n)) for n in (first, other)]
     ensemble = load_controller(f"{first}+{other}")
