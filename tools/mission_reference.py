@@ -63,6 +63,8 @@ def _type(node: dict, defs: dict) -> str:
         if "prefixItems" in node:
             n = len(node["prefixItems"])
             text = {2: "point [x, y]", 4: "bounds [xmin, ymin, xmax, ymax]"}.get(n, f"{n} numbers")
+            if n == 2 and "[min, max]" in node.get("description", ""):
+                text = "pair [min, max]"
         else:
             text = f"list of {_type(node.get('items', {}), defs)}"
     else:
