@@ -1,4 +1,4 @@
-"""The `jellymission` command line (DESIGN section 7). Bad input exits 2 with one line naming the field."""
+"""The `jellymission` command line (docs/design.md has the contract). Bad input exits 2 with one line naming the field."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The bell's geometry, marker layout and muscle loads (DESIGN section 2)."""
+"""The bell's geometry, marker layout and muscle loads (docs/design.md, physics parameters)."""
 
 import numpy as np
 import pytest

@@ -5,7 +5,6 @@ import sys
 from pathlib import Path
 
 
-
 def test_console_script_imports_both_packages_outside_the_repository(tmp_path):
     script = Path(sys.executable).with_name("jellymission")
     # pip puts the console script beside the interpreter of the environment it installs into

@@ -16,6 +16,7 @@ from jellymission.controllers.policy import load_policy, save_policy
 from jellymission.errors import ConfigError
 from jellymission.learning import augment, dataset, sac
 from jellymission.learning.augment import Transitions
+from jellymission.swimmer.actions import MIRROR
 from jellymission.swimmer.state import COL, mirror_states
 
 SAMPLE = Path(__file__).parent / "data" / "campaign_sample.h5"
@@ -289,13 +290,13 @@ def test_symmetric_networks_are_exactly_mirror_equivariant(tmp_path, transitions
     z = torch.as_tensor(trained.normaliser(transitions.s[:50]), dtype=torch.float32)
     zm = torch.as_tensor(trained.normaliser(mirror_states(transitions.s[:50], "force15")), dtype=torch.float32)
     with torch.no_grad():
-        assert torch.allclose(trained.critic(zm), trained.critic(z)[..., sac.SWAP], atol=1e-4)
-        assert torch.allclose(trained.policy(zm), trained.policy(z)[..., sac.SWAP], atol=1e-4)
-        assert not torch.allclose(plain.policy(zm), plain.policy(z)[..., sac.SWAP], atol=1e-4)
+        assert torch.allclose(trained.critic(zm), trained.critic(z)[..., MIRROR], atol=1e-4)
+        assert torch.allclose(trained.policy(zm), trained.policy(z)[..., MIRROR], atol=1e-4)
+        assert not torch.allclose(plain.policy(zm), plain.policy(z)[..., MIRROR], atol=1e-4)
     controller = load_controller(str(save_policy(tmp_path / "s.pt", trained, "force15", "pressure_skin")))
     rows, target = dataset.load(SAMPLE).episodes[0].rows[:6], np.array([0.8, 0.8])
     mirrored = controller.probabilities(augment.mirror_rows(rows), augment.mirror_point(target))
-    assert np.allclose(mirrored, controller.probabilities(rows, target)[sac.SWAP], atol=1e-5)
+    assert np.allclose(mirrored, controller.probabilities(rows, target)[MIRROR], atol=1e-5)
 
 
 RECIPES = Path(__file__).resolve().parents[1] / "missions" / "recipes"

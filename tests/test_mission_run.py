@@ -16,8 +16,10 @@ import pytest
 from mission_helpers import ROOT, cli, tiny, write
 
 from jellymission.cli import main
+from jellymission.controllers import Controller
 from jellymission.mission import Mission
 from jellymission.mission.recording import APPLICATION
+from jellymission.mission.run import MissionRun
 
 SUMMARY_KEYS = {"reached", "t_over_T", "path_length_d0", "min_wall_distance_d0", "coverage", "returned_home",
                 "actions", "wall_seconds"}
@@ -40,7 +42,7 @@ def finished(tmp_path_factory):
 
 def test_outputs_are_written_and_consistent(finished):
     out, summary = finished
-    assert sorted(p.name for p in out.iterdir()) == ["map.png", "mission.resolved.yaml", "recording.rrd",
+    assert sorted(p.name for p in out.iterdir() if p.name != ".lock") == ["map.png", "mission.resolved.yaml", "recording.rrd",
                                                      "summary.json", "trajectory.csv"]
     on_disk = json.loads((out / "summary.json").read_text())
     assert on_disk == json.loads(json.dumps(summary))
@@ -82,10 +84,11 @@ def test_an_unfinished_run_is_not_overwritten_without_resume(tmp_path, capsys):
     path = write(tmp_path / "m.yaml", tiny(limits={"periods": 1}))
     out = tmp_path / "out"
     (out / ".checkpoint").mkdir(parents=True)
-    (out / ".checkpoint" / "manifest.json").write_text('{"generation": 4, "t_over_T": 1.0}')
+    manifest = out / ".checkpoint" / "manifest-0000004.json"
+    manifest.write_text('{"generation": 4, "meta": {"t_over_T": 1.0}, "files": {}}')
     assert main(["run", str(path), "--out", str(out), "--no-progress"]) == 2
     assert "--resume" in capsys.readouterr().err
-    assert (out / ".checkpoint" / "manifest.json").exists()
+    assert manifest.exists()
 
 
 def test_killed_run_resumes_to_the_unbroken_result(tmp_path):
@@ -99,17 +102,16 @@ def test_killed_run_resumes_to_the_unbroken_result(tmp_path):
     command = [sys.executable, "-m", "jellymission.cli", "run", str(path), "--out", str(broken), "--no-progress"]
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     process = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    manifest = broken / ".checkpoint" / "manifest.json"
     deadline = time.monotonic() + 240
     while time.monotonic() < deadline and process.poll() is None:
-        if manifest.exists() and json.loads(manifest.read_text())["decision"] >= 6:
+        if max(checkpointed(broken), default=0) >= 6:
             break
         time.sleep(0.01)
     assert process.poll() is None, "the run ended before it could be killed"
     process.send_signal(signal.SIGKILL)
     process.wait()
     assert not (broken / "summary.json").exists()
-    killed_at = json.loads(manifest.read_text())["decision"]
+    killed_at = max(checkpointed(broken))
     assert 6 <= killed_at < 24
 
     resumed = cli("run", path, "--out", broken, "--no-progress", "--resume")
@@ -125,10 +127,11 @@ def test_killed_run_resumes_to_the_unbroken_result(tmp_path):
 
 def test_resume_refuses_another_mission(tmp_path, capsys):
     path = write(tmp_path / "m.yaml", tiny(limits={"periods": 1}, output={"checkpoint_every": 0.25}))
-    out = tmp_path / "out"
-    (out / ".checkpoint").mkdir(parents=True)
-    (out / ".checkpoint" / "manifest.json").write_text('{"generation": 1, "decision": 1, "mission_sha256": "x"}')
-    assert main(["run", str(path), "--out", str(out), "--no-progress", "--resume", "--seed", "7"]) == 2
+    first = tmp_path / "first"
+    with pytest.raises(KeyboardInterrupt):
+        MissionRun(mission_of(path).scene, SamplingController(stop_after=3), first, mission_of(path).resolved(),
+                   False).execute()
+    assert main(["run", str(path), "--out", str(first), "--no-progress", "--resume", "--seed", "7"]) == 2
     assert "differs" in capsys.readouterr().err
 
 
@@ -149,7 +152,16 @@ def test_a_world_anywhere_in_the_plane_runs_in_the_box_frame(tmp_path):
     assert a["actions"] == b["actions"]
 
 
-class SamplingController:
+def checkpointed(out) -> list[int]:
+    """The decisions of the checkpoint generations in a run folder."""
+    return [int(p.stem.split("-")[1]) for p in (out / ".checkpoint").glob("manifest-*.json")]
+
+
+def mission_of(path) -> Mission:
+    return Mission.from_yaml(path)
+
+
+class SamplingController(Controller):
     """A controller with hidden state (its random generator), as a sampling learned policy has."""
 
     name = "sampling"
@@ -161,7 +173,7 @@ class SamplingController:
     def reset(self):
         self.rng = np.random.default_rng(5)
 
-    def act(self, rows, target):
+    def act(self, rows, target, path=None, clearance=None):
         self.calls += 1
         if self.stop_after is not None and self.calls > self.stop_after:
             raise KeyboardInterrupt  # stands in for the run being stopped mid-way
@@ -196,7 +208,7 @@ def test_a_learned_policy_file_drives_a_mission_and_its_sensor_must_match(tmp_pa
     from jellymission.learning import sac
 
     torch.manual_seed(0)
-    network = sac.mlp(15, sac.N_ACTIONS, 16)
+    network = sac.mlp(15, 4, 16)
     trained = sac.Trained(network, sac.Normaliser(np.zeros(15), np.ones(15)), [], 0.0, sac.SACConfig(hidden=16))
     save_policy(tmp_path / "policy.pt", trained, "force15", "pressure_skin")
     mission = tiny(limits={"periods": 1}, output={"record": False, "map": False}, policy="policy.pt")
@@ -233,8 +245,8 @@ def test_a_run_resumed_with_a_later_period_limit_equals_an_unbroken_one(tmp_path
 
 def test_mpc_drives_a_mission_with_the_path(tmp_path, monkeypatch):
     """`policy: mpc` gets the planner's path and the seen-obstacle clearance at each choice (the wiring of
-    planning.controller.controller_action in the mission loop) and swims."""
-    from jellymission.learning import mpc as mpc_module
+    Controller.steer in the episode loop) and swims."""
+    from jellymission.controllers import mpc as mpc_module
 
     seen = []
     choose = mpc_module.MPCController.choose

@@ -20,8 +20,8 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from jellymission.controllers import period_map as pm
 from jellymission.learning import dataset
-from jellymission.learning import period_map as pm
 from jellymission.swimmer.state import COL, axis_angle
 
 KINDS = ("open", "wall", "cylinder")

@@ -1,6 +1,8 @@
-"""Copy evaluated policies into the package (jellymission/learning/shipped/) with their evaluation on the card.
+"""Copy evaluated policies into the package (jellymission/controllers/shipped/) with their evaluation on the card.
 
     python tools/ship_policies.py EVAL_DIR NAME=POLICY.pt [NAME=POLICY.pt ...] [--note TEXT]
+
+The card also names the recipe the file was made with, missions/recipes/NAME.yaml (it must exist).
 
 NAME is the shipped name (force15-pressure_skin, force15-lagrangian, baseline12, mpc); POLICY.pt was
 evaluated in EVAL_DIR under its file stem (or NAME, for a shipped file). The policy file, its curves and
@@ -17,7 +19,8 @@ import json
 import shutil
 from pathlib import Path
 
-SHIPPED = Path(__file__).resolve().parents[1] / "jellymission" / "learning" / "shipped"
+ROOT = Path(__file__).resolve().parents[1]
+SHIPPED = ROOT / "jellymission" / "controllers" / "shipped"
 
 
 def main() -> None:
@@ -34,13 +37,17 @@ def main() -> None:
         entry = summary["controllers"][evaluated]
         if src.with_suffix(".json").exists():
             card = json.loads(src.with_suffix(".json").read_text())
-        else:  # a period-map file (jellymission.learning.period_map) carries its card and search settings
+        else:  # a period-map file (jellymission.controllers.period_map) carries its card and search settings
             import torch
 
             payload = torch.load(src, weights_only=True)
             card = {**json.loads(payload["card"]), "search": payload["search"]}
         card["evaluation"] = {**entry, "layouts": summary["layouts"], "periods_limit": summary["periods_limit"],
                               "stepping": summary["stepping"], "where": str(a.eval_dir), "evaluated_as": evaluated}
+        recipe = Path("missions") / "recipes" / f"{name}.yaml"
+        if not (ROOT / recipe).exists():
+            raise SystemExit(f"{name}: no recipe {recipe}; write the recipe the file was made with first")
+        card["recipe"] = str(recipe)
         if a.note:
             card["note"] = a.note
         else:

@@ -1,8 +1,8 @@
 """The bell's period map, learned from campaign rows: how one period's stroke turns the bell and moves it
 (forward and sideways, in its own frame), given the strokes and motion of the periods before.
 
-Why a map of periods. With the pull stroke only the choice at quarter 0 moves the swimmer (DESIGN
-section 5), so the swimmer is a discrete system sampled once a period. Its turn has memory: a stroke's
+Why a map of periods. With the pull stroke only the choice at quarter 0 moves the swimmer (docs/swimmer.md,
+"control facts"), so the swimmer is a discrete system sampled once a period. Its turn has memory: a stroke's
 turn goes on for several periods in the fluid it set turning, which is what makes the rule `heading`
 need its lookahead and what the offline critics never learned to use. In the bell's own frame the
 period's motion does not depend on where the bell is or which way it points (physics is translation

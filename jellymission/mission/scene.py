@@ -24,7 +24,7 @@ from ..swimmer.bell import Bell
 from ..swimmer.swimmer import FlowParameters
 from .schema import BoxObstacle, CircleObstacle, MissionSpec, PolygonObstacle
 
-DEFAULT_BOX = 1.6  # DESIGN's 16 d0 box, for worlds that give neither a domain nor a cave
+DEFAULT_BOX = 1.6  # the 16 d0 box of the wall study, for worlds that give neither a domain nor a cave
 MAX_GRID = 2048  # 2048^2 cells: about 1 GB of fields, and some ten minutes a period on 2 cores
 MAX_MAZE_CELLS = 1000  # per side: the planner's grid graph grows as its square
 
