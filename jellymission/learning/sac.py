@@ -140,6 +140,20 @@ def _deterministic(config: SACConfig) -> torch.Generator:
     return torch.Generator().manual_seed(config.seed)
 
 
+def _networks(config: SACConfig, dim: int, norm: Normaliser) -> tuple[nn.Module, nn.Module, nn.Module]:
+    """The policy, the twin critics and their frozen target copy (exactly mirror-symmetric if asked)."""
+    policy = mlp(dim, N_ACTIONS, config.hidden)
+    critic = TwinQ(dim, N_ACTIONS, config.hidden, dueling=config.dueling)
+    target = TwinQ(dim, N_ACTIONS, config.hidden, dueling=config.dueling)
+    if config.symmetric:
+        kind = {v: k for k, v in STATE_KINDS.items()}[dim]
+        policy, critic, target = (Mirrored(m, kind, norm.mean, norm.std) for m in (policy, critic, target))
+    target.load_state_dict(critic.state_dict())
+    for p in target.parameters():
+        p.requires_grad_(False)
+    return policy, critic, target
+
+
 def train(data: Transitions, config: SACConfig = SACConfig(), progress=None) -> Trained:
     """Train on the transitions; same data, config and machine give the same weights, bit for bit."""
     gen = _deterministic(config)
@@ -156,15 +170,7 @@ def train(data: Transitions, config: SACConfig = SACConfig(), progress=None) -> 
     if with_prior:
         log_prior, log_prior2 = prior_logits(data.prior, config.prior_epsilon), prior_logits(data.prior2, config.prior_epsilon)
 
-    policy = mlp(dim, N_ACTIONS, config.hidden)
-    critic = TwinQ(dim, N_ACTIONS, config.hidden, dueling=config.dueling)
-    target = TwinQ(dim, N_ACTIONS, config.hidden, dueling=config.dueling)
-    if config.symmetric:
-        kind = {v: k for k, v in STATE_KINDS.items()}[dim]
-        policy, critic, target = (Mirrored(m, kind, norm.mean, norm.std) for m in (policy, critic, target))
-    target.load_state_dict(critic.state_dict())
-    for p in target.parameters():
-        p.requires_grad_(False)
+    policy, critic, target = _networks(config, dim, norm)
     log_alpha = torch.tensor(math.log(config.prior_alpha if with_prior else config.alpha_init),
                              requires_grad=not with_prior)
     opt_pi = torch.optim.AdamW(policy.parameters(), lr=config.lr, weight_decay=config.weight_decay, fused=True)

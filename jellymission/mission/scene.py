@@ -8,7 +8,8 @@ a box that cannot hold the world. Each problem is a ConfigError whose message na
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from contextlib import contextmanager
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -52,82 +53,53 @@ def _fail(field: str, problem: str) -> ConfigError:
     return ConfigError(f"{field}: {' '.join(problem.split())}")
 
 
-def _geometry(field: str, error: GeometryError) -> ConfigError:
-    return _fail(field, error.problem)
+@contextmanager
+def _field(name: str):
+    """Geometry problems inside the block are the mission's problem with field `name`."""
+    try:
+        yield
+    except GeometryError as e:
+        raise _fail(name, e.problem) from None
 
 
 def build(spec: MissionSpec, base_dir: Path, cave_shape=None) -> Scene:
     """`cave_shape` (a Shapely polygon or a list of points) stands in for a cave file, for missions built in Python."""
     base_dir = Path(base_dir)
-    w = spec.world
-    cave = cave_path = None
-    file_obstacles, file_walls, file_start, file_target, file_domain = [], [], None, None, None
-    if cave_shape is not None:
-        if w.cave is not None:
-            raise _fail("world.cave", "give the cave either as a file or as a shape, not both")
-        try:
-            cave = as_polygon(cave_shape, "cave")
-        except GeometryError as e:
-            raise _geometry("world.cave", e) from None
-        if w.domain is None:
-            xmin, ymin, xmax, ymax = cave.bounds
-            file_domain = (xmin - 4 * D0, ymin - 4 * D0, xmax + 4 * D0, ymax + 4 * D0)
-    elif w.cave is not None:
-        cave_path = (base_dir / w.cave).resolve()
-        if not cave_path.is_file():
-            raise _fail("world.cave", f"file not found: {cave_path}")
-        try:
-            drawn = World.from_file(cave_path, domain=w.domain)
-        except GeometryError as e:
-            raise _fail("world.cave", str(e)) from None
-        cave, file_obstacles, file_walls = drawn.cave, list(drawn.obstacles), list(drawn.walls)
-        file_start, file_target, file_domain = drawn.start, drawn.target, drawn.domain
-
-    domain = w.domain or file_domain
+    drawn, cave_path = _drawn(spec, base_dir, cave_shape)
+    domain = spec.world.domain or drawn.domain
     if domain is None:
         side = spec.solver.box if spec.solver.box is not None else DEFAULT_BOX
         domain = (0.0, 0.0, side, side)
     domain = tuple(float(v) for v in domain)
 
-    start = np.asarray(spec.swimmer.start, dtype=float) if spec.swimmer.start is not None else file_start
+    start = np.asarray(spec.swimmer.start, dtype=float) if spec.swimmer.start is not None else drawn.start
     if start is None:
         raise _fail("swimmer.start", "required key is missing (the world has no start point)")
     target = None
     if spec.kind == "navigate":
-        target = np.asarray(spec.target, dtype=float) if spec.target is not None else file_target
+        target = np.asarray(spec.target, dtype=float) if spec.target is not None else drawn.target
         if target is None:
             raise _fail("target", "a navigate mission needs a target (here, or a target point in the cave file)")
 
-    obstacles = list(file_obstacles)
-    for i, item in enumerate(w.obstacles):
-        field = f"world.obstacles.{i}"
-        try:
-            obstacles.extend(_obstacle(item, field, spec, domain, start, target))
-        except GeometryError as e:
-            raise _geometry(field, e) from None
-    walls = list(file_walls)
-    for i, line in enumerate(w.walls):
+    obstacles = list(drawn.obstacles)
+    for i, item in enumerate(spec.world.obstacles):
+        with _field(f"world.obstacles.{i}"):
+            obstacles.extend(_obstacle(item, f"world.obstacles.{i}", spec, domain, start, target))
+    walls = list(drawn.walls)
+    for i, line in enumerate(spec.world.walls):
         if np.hypot(*np.diff(np.asarray(line, float), axis=0).T).sum() <= 0:
             raise _fail(f"world.walls.{i}", "a wall of zero length")
         walls.append(LineString(line))
 
-    try:
-        shapes = World(domain, cave, obstacles, walls, source="world")
-    except GeometryError as e:
-        raise _geometry("world", e) from None
-    try:
+    with _field("world"):
+        shapes = World(domain, drawn.cave, obstacles, walls, source="world")
+    with _field("swimmer.start"):
         start = shapes.check_position(start, "start")
-    except GeometryError as e:
-        raise _geometry("swimmer.start", e) from None
     if target is not None:
-        try:
+        with _field("target"):
             target = shapes.check_position(target, "target")
-        except GeometryError as e:
-            raise _geometry("target", e) from None
-    try:
-        world = World(domain, cave, obstacles, walls, start=start, target=target, source="world")
-    except GeometryError as e:
-        raise _geometry("world", e) from None
+    with _field("world"):
+        world = World(domain, drawn.cave, obstacles, walls, start=start, target=target, source="world")
 
     navigation = _navigation(spec, domain)
     heading = float(np.radians(spec.swimmer.heading))
@@ -138,6 +110,43 @@ def build(spec: MissionSpec, base_dir: Path, cave_shape=None) -> Scene:
         markers = _markers(world, flow, origin)
         _check_bell(start, heading, flow, origin, markers)
     return Scene(spec, base_dir, cave_path, world, start, heading, target, navigation, flow, origin, markers)
+
+
+@dataclass
+class _Drawn:
+    """What a cave file (or shape) brings: the cave, obstacles, walls, start, target and domain."""
+
+    cave: object = None
+    obstacles: list = field(default_factory=list)
+    walls: list = field(default_factory=list)
+    start: np.ndarray | None = None
+    target: np.ndarray | None = None
+    domain: tuple | None = None
+
+
+def _drawn(spec: MissionSpec, base_dir: Path, cave_shape) -> tuple[_Drawn, Path | None]:
+    w = spec.world
+    if cave_shape is not None:
+        if w.cave is not None:
+            raise _fail("world.cave", "give the cave either as a file or as a shape, not both")
+        with _field("world.cave"):
+            cave = as_polygon(cave_shape, "cave")
+        domain = None
+        if w.domain is None:
+            xmin, ymin, xmax, ymax = cave.bounds
+            domain = (xmin - 4 * D0, ymin - 4 * D0, xmax + 4 * D0, ymax + 4 * D0)
+        return _Drawn(cave=cave, domain=domain), None
+    if w.cave is None:
+        return _Drawn(), None
+    cave_path = (base_dir / w.cave).resolve()
+    if not cave_path.is_file():
+        raise _fail("world.cave", f"file not found: {cave_path}")
+    try:
+        drawn = World.from_file(cave_path, domain=w.domain)
+    except GeometryError as e:
+        raise _fail("world.cave", str(e)) from None
+    return _Drawn(drawn.cave, list(drawn.obstacles), list(drawn.walls), drawn.start, drawn.target,
+                  drawn.domain), cave_path
 
 
 def _obstacle(item, field: str, spec: MissionSpec, domain, start, target) -> list:
