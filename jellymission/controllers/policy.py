@@ -104,8 +104,8 @@ class PolicyController(Controller):
 class EnsembleController(Controller):
     """Policies of one state kind as one controller: the greedy action of their mean action probabilities.
 
-    Policies trained alike from different seeds differ in time to target by several periods (README,
-    Learning); the mean of their probabilities is a way to use that spread without choosing a seed."""
+    Policies trained alike from different seeds differ in time to target by several periods
+    (docs/learning-results.md); the mean of their probabilities is a way to use that spread without choosing a seed."""
 
     def __init__(self, members: list[PolicyController], name: str):
         kinds = {(m.state, m.sensor if m.state == "force15" else None, json.dumps(m.prior, sort_keys=True))

@@ -47,7 +47,7 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
-class Solver(schema.Solver):
+class CampaignSolver(schema.Solver):
     """The fluid of a campaign: a mission's solver keys, with the box its layouts are drawn in, and a time
     step that may override the preset's."""
 
@@ -119,7 +119,7 @@ class Campaign(_Strict):
     seed: int = Field(ge=0)
     episodes: int = Field(gt=0)
     decisions: int = Field(gt=0, description="decisions per episode, at most (an episode ends early at contact or the box edge)")
-    solver: Solver = Solver()
+    solver: CampaignSolver = CampaignSolver()
     # episode i has kind cycle[i % len(cycle)], the cycle holding each kind `mix[kind]` times
     mix: dict[Kind, int] = {"open": 1, "wall": 1, "cylinder": 1}
     start: Start = Start()
@@ -173,7 +173,7 @@ def load(path: str | Path) -> tuple[Campaign, str]:
     return campaign, text
 
 
-def layout(campaign: Campaign, index: int, rng: np.random.Generator) -> tuple[World, np.ndarray, float, dict]:
+def episode_world(campaign: Campaign, index: int, rng: np.random.Generator) -> tuple[World, np.ndarray, float, dict]:
     """The episode's world, start and heading (radians), and a JSON-able description of its world."""
     flow = campaign.solver.flow()
     box = flow.box
@@ -271,7 +271,7 @@ def run_episode(job: tuple[dict, int]) -> dict:
     fields, index = job
     campaign = Campaign.model_validate(fields)
     rng = np.random.default_rng([campaign.seed, index])
-    world, start, heading, description = layout(campaign, index, rng)
+    world, start, heading, description = episode_world(campaign, index, rng)
     plan = action_plan(campaign, rng)
     flow = campaign.solver.flow()
     body, watch = bell_in(world, start, heading, flow)

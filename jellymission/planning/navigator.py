@@ -169,8 +169,8 @@ class Navigator:
 
     def _same_side(self, a: list[int], b: list[int]) -> bool:
         """Whether paths a and b (same ends) pass every blocked cell on the same side: the loop of the two
-        encloses none. Keeping an old path whatever its shape, the pilot stayed on a staircase the greedy
-        search had drawn earlier, and led the swimmer back into the cylinder it had passed (layout 1002)."""
+        encloses none. An old path kept whatever its shape can hold the pilot on a staircase drawn before
+        an obstacle was seen, and lead the swimmer back into it."""
         blocked = self.maze.centres[self.maze.blocked]
         if len(blocked) == 0 or a == b or len(a) + len(b) < 3:
             return True
