@@ -48,13 +48,16 @@ def _overlap(base, w_a, s_b):
 
 
 @njit(cache=True)
-def gram(points, h, length, out_u, out_v, rows):
+def gram(points, h, lx, ly, out_u, out_v, rows):
     """(J S)_ij per velocity component on the MAC grid, in 1/h^2 units of force -> velocity; rows[j] is
-    the range [first, last + 1) of the rows i where column j can be nonzero."""
+    the range [first, last + 1) of the rows i where column j can be nonzero. The box is lx x ly:
+    each axis has its own period."""
     n = points.shape[0]
     inv_h = 1.0 / h
-    cells = length * inv_h
-    half = 0.5 * cells
+    cells_x = lx * inv_h
+    cells_y = ly * inv_h
+    half_x = 0.5 * cells_x
+    half_y = 0.5 * cells_y
     out_u[:] = 0.0
     out_v[:] = 0.0
     for j in range(n):
@@ -76,10 +79,10 @@ def gram(points, h, length, out_u, out_v, rows):
             dy = points[j, 1] * inv_h - yi
             # the nearest periodic image; inside half a box the shift is exactly zero, and the
             # division it costs was the largest part of this loop
-            if abs(dx) >= half:
-                dx -= cells * np.floor(dx / cells + 0.5)
-            if abs(dy) >= half:
-                dy -= cells * np.floor(dy / cells + 0.5)
+            if abs(dx) >= half_x:
+                dx -= cells_x * np.floor(dx / cells_x + 0.5)
+            if abs(dy) >= half_y:
+                dy -= cells_y * np.floor(dy / cells_y + 0.5)
             if abs(dx) >= 4.0 or abs(dy) >= 4.0:
                 continue
             rows[j, 0] = min(rows[j, 0], i)
@@ -197,10 +200,11 @@ def _minus_h(idx, grad, stiff, dx, out):
                 out[k, 1] += f * grad[t, p, 1]
 
 
-def implicit_elastic_force(body, elastic: np.ndarray, velocity: np.ndarray, h: float, length: float, dt: float,
+def implicit_elastic_force(body, elastic: np.ndarray, velocity: np.ndarray, h: float, length, dt: float,
                            rho: float) -> np.ndarray:
     """F(X^n) - H dX for one body, given its elastic force F(X^n) and its markers' velocity U_0 from
-    the fluid solved without it (see the module text)."""
+    the fluid solved without it (see the module text). `length` is the box side, or (Lx, Ly)."""
+    lx, ly = (length, length) if np.isscalar(length) else length
     n = len(body.points)
     terms = len(body.springs) + len(body.hinges)
     idx = np.empty((terms, 3), np.int64)
@@ -210,7 +214,7 @@ def implicit_elastic_force(body, elastic: np.ndarray, velocity: np.ndarray, h: f
     m_u = np.empty((n, n))
     m_v = np.empty((n, n))
     rows = np.empty((n, 2), np.int64)
-    gram(body.points, h, length, m_u, m_v, rows)
+    gram(body.points, h, float(lx), float(ly), m_u, m_v, rows)
     m_u *= dt / rho
     m_v *= dt / rho
     system = np.empty((2 * n, 2 * n))

@@ -4,7 +4,7 @@ delta_h(x, y) = phi(x/h) phi(y/h) / h^2 with phi the standard 4-point kernel (Pe
 it sums to one on the grid and sum phi^2 = 3/8 for every shift, so spreading conserves
 force and momentum exactly and interpolation is translation invariant to ~1%. Staggering
 enters through the offsets: u lives at (i, j + 1/2), v at (i + 1/2, j), p at (i + 1/2, j + 1/2).
-Markers may sit anywhere; indices wrap periodically.
+Markers may sit anywhere; indices wrap periodically, on each axis by its own count.
 """
 
 from __future__ import annotations
@@ -33,49 +33,63 @@ def _weights(s, w):
 
 
 @njit(cache=True, inline="always")
-def _interp_component(f, sx, sy, wx, wy, mask):
+def wrap(i, n):
+    """i mod n. A stencil index is at most a few cells outside [0, n), so one compare and add
+    does it; the division of % (needed once counts are not powers of two, where & did it)
+    is kept for points further out, which a checked marker never is."""
+    if i < 0:
+        i += n
+    elif i >= n:
+        i -= n
+    if i < 0 or i >= n:
+        i %= n
+    return i
+
+
+@njit(cache=True, inline="always")
+def _interp_component(f, sx, sy, wx, wy):
     """sum of f over the 4x4 stencil at grid coordinates (sx, sy) of f's own lattice."""
+    nx, ny = f.shape
     bx = _weights(sx, wx)
     by = _weights(sy, wy)
     acc = 0.0
     for a in range(4):
-        i = (bx + a) & mask
+        i = wrap(bx + a, nx)
         row = 0.0
         for b in range(4):
-            row += wy[b] * f[i, (by + b) & mask]
+            row += wy[b] * f[i, wrap(by + b, ny)]
         acc += wx[a] * row
     return acc
 
 
 @njit(cache=True, inline="always")
-def _spread_component(f, sx, sy, value, wx, wy, mask):
+def _spread_component(f, sx, sy, value, wx, wy):
+    nx, ny = f.shape
     bx = _weights(sx, wx)
     by = _weights(sy, wy)
     for a in range(4):
-        i = (bx + a) & mask
+        i = wrap(bx + a, nx)
         wa = wx[a] * value
         for b in range(4):
-            f[i, (by + b) & mask] += wa * wy[b]
+            f[i, wrap(by + b, ny)] += wa * wy[b]
 
 
 @njit(cache=True)
 def interpolate(u, v, points, h, out):
     """out[k] = sum_x (u, v)(x) delta_h(x - X_k) h^2 on the staggered grid."""
-    mask = u.shape[0] - 1
     wx = np.empty(4)
     wy = np.empty(4)
     inv_h = 1.0 / h
     for k in range(points.shape[0]):
         sx = points[k, 0] * inv_h
         sy = points[k, 1] * inv_h
-        out[k, 0] = _interp_component(u, sx, sy - 0.5, wx, wy, mask)  # u at (i h, (j + 1/2) h)
-        out[k, 1] = _interp_component(v, sx - 0.5, sy, wx, wy, mask)  # v at ((i + 1/2) h, j h)
+        out[k, 0] = _interp_component(u, sx, sy - 0.5, wx, wy)  # u at (i h, (j + 1/2) h)
+        out[k, 1] = _interp_component(v, sx - 0.5, sy, wx, wy)  # v at ((i + 1/2) h, j h)
 
 
 @njit(cache=True)
 def spread(fu, fv, points, forces, h, scale):
     """fu, fv += scale * sum_k F_k delta_h(x - X_k): point forces to force densities."""
-    mask = fu.shape[0] - 1
     wx = np.empty(4)
     wy = np.empty(4)
     inv_h = 1.0 / h
@@ -83,5 +97,5 @@ def spread(fu, fv, points, forces, h, scale):
     for k in range(points.shape[0]):
         sx = points[k, 0] * inv_h
         sy = points[k, 1] * inv_h
-        _spread_component(fu, sx, sy - 0.5, c * forces[k, 0], wx, wy, mask)
-        _spread_component(fv, sx - 0.5, sy, c * forces[k, 1], wx, wy, mask)
+        _spread_component(fu, sx, sy - 0.5, c * forces[k, 0], wx, wy)
+        _spread_component(fv, sx - 0.5, sy, c * forces[k, 1], wx, wy)

@@ -72,8 +72,8 @@ def _y_momentum(u, v, nold_v, rv, i, im, imm, ip, ipp, j, jm, jmm, jp, jpp, a, b
 
 
 @njit(cache=True, fastmath=FMA)
-def momentum_rhs(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe_v, u_inf, v_inf, ru, rv):
-    """Fill ru, rv with the explicit right-hand side; overwrite nold_* with N^n.
+def _momentum_rhs_square(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe_v, u_inf, v_inf, ru, rv):
+    """momentum_rhs on an n x n grid, n a power of two.
 
     One pass per component, and within a row the two columns at each end (which wrap
     periodically) apart from the interior (plain indices): both halve the cost, because the
@@ -101,6 +101,50 @@ def momentum_rhs(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe_v, u_in
                         a, b, inv_h, dt, visc, fringe_v[i], v_inf)
 
 
+@njit(cache=True, fastmath=FMA)
+def _momentum_rhs_box(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe_v, u_inf, v_inf, ru, rv):
+    """momentum_rhs on any nx x ny grid."""
+    nx, ny = u.shape
+    inv_h = 1.0 / h
+    visc = 0.5 * nu / (h * h)
+    # Python's % wraps negatives too, and on any count (a rectangle's sides need not be powers of
+    # two); it runs only on the outer index and the four end columns, so its division is not felt
+    for i in range(nx):
+        im, imm, ip, ipp = (i - 1) % nx, (i - 2) % nx, (i + 1) % nx, (i + 2) % nx
+        for j in (0, 1, ny - 2, ny - 1):
+            _x_momentum(u, v, nold_u, ru, i, im, imm, ip, ipp, j, (j - 1) % ny, (j - 2) % ny,
+                        (j + 1) % ny, (j + 2) % ny, a, b, inv_h, dt, visc, fringe_u[i], u_inf)
+        for j in range(2, ny - 2):
+            _x_momentum(u, v, nold_u, ru, i, im, imm, ip, ipp, j, j - 1, j - 2, j + 1, j + 2,
+                        a, b, inv_h, dt, visc, fringe_u[i], u_inf)
+    for i in range(nx):
+        im, imm, ip, ipp = (i - 1) % nx, (i - 2) % nx, (i + 1) % nx, (i + 2) % nx
+        for j in (0, 1, ny - 2, ny - 1):
+            _y_momentum(u, v, nold_v, rv, i, im, imm, ip, ipp, j, (j - 1) % ny, (j - 2) % ny,
+                        (j + 1) % ny, (j + 2) % ny, a, b, inv_h, dt, visc, fringe_v[i], v_inf)
+        for j in range(2, ny - 2):
+            _y_momentum(u, v, nold_v, rv, i, im, imm, ip, ipp, j, j - 1, j - 2, j + 1, j + 2,
+                        a, b, inv_h, dt, visc, fringe_v[i], v_inf)
+
+
+def momentum_rhs(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe_v, u_inf, v_inf, ru, rv):
+    """Fill ru, rv with the explicit right-hand side; overwrite nold_* with N^n.
+
+    One pass per component, and within a row the two columns at each end (which wrap
+    periodically) apart from the interior (plain indices): both halve the cost, because the
+    compiler can then keep the stencil in registers and vectorise the interior.
+
+    Square power-of-two grids keep their own kernel: the general one (any counts, modulo
+    indexing) compiles to other instructions, and the fused multiply-adds LLVM then picks round
+    the last bit differently, which would move every pinned square trajectory.
+    """
+    nx, ny = u.shape
+    if nx == ny and not nx & (nx - 1):
+        _momentum_rhs_square(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe_v, u_inf, v_inf, ru, rv)
+    else:
+        _momentum_rhs_box(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe_v, u_inf, v_inf, ru, rv)
+
+
 @dataclass(frozen=True)
 class Fringe:
     """A strip x0 <= x <= x1 that relaxes the flow to (U, V) at a rate ramping smoothly up to `rate`.
@@ -115,11 +159,11 @@ class Fringe:
     rate: float
 
     def profiles(self, grid: Grid, dt: float) -> tuple[np.ndarray, np.ndarray]:
-        if not (0.0 <= self.x0 < self.x1 <= grid.length):
-            raise SolverInputError(f"fringe: need 0 <= x0 < x1 <= {grid.length:g}, got ({self.x0:g}, {self.x1:g})")
+        if not (0.0 <= self.x0 < self.x1 <= grid.lx):
+            raise SolverInputError(f"fringe: need 0 <= x0 < x1 <= {grid.lx:g}, got ({self.x0:g}, {self.x1:g})")
         if not (0.0 < self.rate * dt <= 1.0):
             raise SolverInputError(f"fringe.rate: rate * dt must lie in (0, 1], got {self.rate * dt:g}")
-        return self._profile(grid.faces()), self._profile(grid.centres())
+        return self._profile(grid.faces(0)), self._profile(grid.centres(0))
 
     def _profile(self, x: np.ndarray) -> np.ndarray:
         # smooth bump: sin^2 ramps over the first and last quarter of the strip, flat in between

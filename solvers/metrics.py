@@ -10,6 +10,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .delta import wrap
+
 
 def kinetic_energy(u: np.ndarray, v: np.ndarray, h: float, rho: float = 1.0) -> float:
     return 0.5 * rho * float(np.sum(u * u) + np.sum(v * v)) * h * h
@@ -43,31 +45,32 @@ def lagrangian_force_torque(points: np.ndarray, forces: np.ndarray, centre: np.n
 
 
 @njit(cache=True, inline="always")
-def _bilinear(kind, u, v, p, h, sx, sy, mask):
+def _bilinear(kind, u, v, p, h, sx, sy):
     """Bilinear interpolation, at grid coordinates (sx, sy) of its own lattice, of one quantity:
     0 p, 1 du/dx, 2 dvdy (cell centres), 3 du/dy, 4 dv/dx (corners), each MAC difference formed
     at the four lattice points only, so sampling a face costs nothing per grid cell."""
+    nx, ny = p.shape
     i0 = int(np.floor(sx))
     j0 = int(np.floor(sy))
     tx = sx - i0
     ty = sy - j0
     acc = 0.0
     for a in range(2):
-        i = (i0 + a) & mask
+        i = wrap(i0 + a, nx)
         wa = tx if a else 1.0 - tx
         for b in range(2):
-            j = (j0 + b) & mask
+            j = wrap(j0 + b, ny)
             wb = ty if b else 1.0 - ty
             if kind == 0:
                 f = p[i, j]
             elif kind == 1:
-                f = (u[(i + 1) & mask, j] - u[i, j]) / h
+                f = (u[wrap(i + 1, nx), j] - u[i, j]) / h
             elif kind == 2:
-                f = (v[i, (j + 1) & mask] - v[i, j]) / h
+                f = (v[i, wrap(j + 1, ny)] - v[i, j]) / h
             elif kind == 3:
-                f = (u[i, j] - u[i, (j - 1) & mask]) / h
+                f = (u[i, j] - u[i, wrap(j - 1, ny)]) / h
             else:
-                f = (v[i, j] - v[(i - 1) & mask, j]) / h
+                f = (v[i, j] - v[wrap(i - 1, nx), j]) / h
             acc += wa * wb * f
     return acc
 
@@ -75,15 +78,14 @@ def _bilinear(kind, u, v, p, h, sx, sy, mask):
 @njit(cache=True)
 def _stress_samples(u, v, p, h, points, out):
     """out[k] = (p, du/dx, du/dy, dv/dx, dv/dy) at each point, each from its natural MAC location."""
-    mask = u.shape[0] - 1
     for k in range(points.shape[0]):
         cx = points[k, 0] / h
         cy = points[k, 1] / h
-        out[k, 0] = _bilinear(0, u, v, p, h, cx - 0.5, cy - 0.5, mask)
-        out[k, 1] = _bilinear(1, u, v, p, h, cx - 0.5, cy - 0.5, mask)
-        out[k, 2] = _bilinear(3, u, v, p, h, cx, cy, mask)
-        out[k, 3] = _bilinear(4, u, v, p, h, cx, cy, mask)
-        out[k, 4] = _bilinear(2, u, v, p, h, cx - 0.5, cy - 0.5, mask)
+        out[k, 0] = _bilinear(0, u, v, p, h, cx - 0.5, cy - 0.5)
+        out[k, 1] = _bilinear(1, u, v, p, h, cx - 0.5, cy - 0.5)
+        out[k, 2] = _bilinear(3, u, v, p, h, cx, cy)
+        out[k, 3] = _bilinear(4, u, v, p, h, cx, cy)
+        out[k, 4] = _bilinear(2, u, v, p, h, cx - 0.5, cy - 0.5)
 
 
 def traction_force_torque(u, v, p, h, mu, points, normals, lengths, centre) -> tuple[np.ndarray, float]:

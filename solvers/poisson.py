@@ -64,7 +64,8 @@ class Projector:
 
     def __init__(self, grid: Grid, nu: float, dt: float, threads: int = 1, effort: str = "measure",
                  wisdom: tuple[bytes, ...] | None = None) -> None:
-        n, h = grid.n, grid.h
+        nx, ny = grid.shape
+        h = grid.h
         self.grid = grid
         flag = plans.flag(effort)
         if wisdom is not None:
@@ -74,8 +75,8 @@ class Projector:
         before = pyfftw.export_wisdom()
         # two velocity buffers: the right-hand side is built from one into the other, so the
         # step never copies a field; each buffer has its own pair of plans
-        self.fields = [pyfftw.empty_aligned((2, n, n), dtype="float64") for _ in range(2)]
-        self.spectrum = pyfftw.empty_aligned((2, n, n // 2 + 1), dtype="complex128")
+        self.fields = [pyfftw.empty_aligned((2, nx, ny), dtype="float64") for _ in range(2)]
+        self.spectrum = pyfftw.empty_aligned((2, nx, ny // 2 + 1), dtype="complex128")
         self._forward = [
             pyfftw.FFTW(f, self.spectrum, axes=(1, 2), flags=(flag,), threads=threads) for f in self.fields
         ]
@@ -84,9 +85,9 @@ class Projector:
                         flags=(flag, "FFTW_DESTROY_INPUT"), threads=threads)
             for f in self.fields
         ]
-        self.phi_hat = np.zeros((n, n // 2 + 1), dtype=np.complex128)
-        self._p_in = pyfftw.empty_aligned((n, n // 2 + 1), dtype="complex128")
-        self._p_out = pyfftw.empty_aligned((n, n), dtype="float64")
+        self.phi_hat = np.zeros((nx, ny // 2 + 1), dtype=np.complex128)
+        self._p_in = pyfftw.empty_aligned((nx, ny // 2 + 1), dtype="complex128")
+        self._p_out = pyfftw.empty_aligned((nx, ny), dtype="float64")
         self._pressure = pyfftw.FFTW(
             self._p_in, self._p_out, axes=(0, 1), direction="FFTW_BACKWARD",
             flags=(flag, "FFTW_DESTROY_INPUT"), threads=threads,
@@ -97,17 +98,19 @@ class Projector:
         if wisdom is None and self.wisdom != before:
             plans.store_cached()
 
-        theta_x = 2.0 * np.pi * np.fft.fftfreq(n)  # k h for the full axis
-        theta_y = 2.0 * np.pi * np.fft.rfftfreq(n)
+        # k h per axis: x is the full complex axis, y the halved real one; with nx != ny the two
+        # sets of wavenumbers differ, and swapping them would be exact only on squares
+        theta_x = 2.0 * np.pi * np.fft.fftfreq(nx)
+        theta_y = 2.0 * np.pi * np.fft.rfftfreq(ny)
         dx_sym = (np.exp(1j * theta_x) - 1.0) / h  # forward difference: faces -> centres
         dy_sym = (np.exp(1j * theta_y) - 1.0) / h
         self._symbols = (dx_sym.real.copy(), dx_sym.imag.copy(), dy_sym.real.copy(), dy_sym.imag.copy())
         lap = -(4.0 / h**2) * (np.sin(theta_x / 2)[:, None] ** 2 + np.sin(theta_y / 2)[None, :] ** 2)
         with np.errstate(divide="ignore"):
             self.inv_lap = np.where(lap != 0.0, 1.0 / lap, 0.0)  # the mean mode carries no pressure
-        # the 1/n^2 of the unnormalised inverse FFT is folded into the Helmholtz factor
-        self.helm = 1.0 / (1.0 - 0.5 * dt * nu * lap) / (n * n)
-        self._no_viscosity = np.full_like(lap, 1.0 / (n * n))
+        # the 1/(nx ny) of the unnormalised inverse FFT is folded into the Helmholtz factor
+        self.helm = 1.0 / (1.0 - 0.5 * dt * nu * lap) / (nx * ny)
+        self._no_viscosity = np.full_like(lap, 1.0 / (nx * ny))
         self.dt = dt
 
     def solve(self, buffer: int, viscous: bool = True, accumulate: bool = False) -> None:
@@ -122,7 +125,7 @@ class Projector:
     def pressure(self, rho: float) -> np.ndarray:
         """Cell-centred pressure of the last solve (zero box mean), p = rho phi / dt: a read-only
         view of a buffer that the next call overwrites (copy it to keep it). Sensors sample it
-        every few steps, and a new n^2 array each time cost as much as the inverse FFT."""
+        every few steps, and a new nx x ny array each time cost as much as the inverse FFT."""
         self._p_in[:] = self.phi_hat
         self._pressure.execute()
         np.multiply(self._p_out, rho / self.dt, out=self._p_out)

@@ -91,10 +91,11 @@ class Simulation:
             raise SolverInputError(f"threads: must be >= 1, got {threads}")
         self.fft_effort = fft_effort
         self.cfl_limit = float(cfl_limit)
-        n = grid.n
+        nx = grid.nx
+        shape = grid.shape
         if fringe is None:
-            self._fringe_u = np.zeros(n)
-            self._fringe_v = np.zeros(n)
+            self._fringe_u = np.zeros(nx)
+            self._fringe_v = np.zeros(nx)
             self._free_stream = (0.0, 0.0)
         else:
             self._fringe_u, self._fringe_v = fringe.profiles(grid, self.dt)
@@ -104,11 +105,11 @@ class Simulation:
         except ValueError as e:
             raise SolverInputError(str(e)) from None
         self._current = 0
-        self.nold_u = np.zeros((n, n))
-        self.nold_v = np.zeros((n, n))
+        self.nold_u = np.zeros(shape)
+        self.nold_v = np.zeros(shape)
         self.step_index = 0
         if self.rigids:
-            unit_u, unit_v = np.zeros((n, n)), np.zeros((n, n))
+            unit_u, unit_v = np.zeros(shape), np.zeros(shape)
             for w in self.rigids:
                 spread(unit_u, unit_v, w.points, np.ones_like(w.points), grid.h, 1.0)
             for w in self.rigids:
@@ -189,7 +190,7 @@ class Simulation:
             vel = self._marker_velocity[b.name]
             interpolate(new[0], new[1], b.points, h, vel)
             load = loads[b.name]
-            elastic = implicit_elastic_force(b, b.forces - load, vel, h, self.grid.length, dt, rho)
+            elastic = implicit_elastic_force(b, b.forces - load, vel, h, self.grid.lengths, dt, rho)
             b.forces[:] = load + elastic  # what the fluid receives this step, for the sensors
             spread(spare[0], spare[1], b.points, elastic, h, dt / rho)
         self._projector.solve(1 - nxt, accumulate=True)
@@ -217,8 +218,10 @@ class Simulation:
                               f"{self.cfl_limit:g} at step {self.step_index} (t = {self.time:.6g})",
                               self.step_index, self.time)
         x = b.points + self.dt * velocity
-        if x.min() < 0.0 or x.max() >= self.grid.length:
-            raise BlowUpError(f"body '{b.name}' left the box [0, {self.grid.length:g})^2 at step "
+        g = self.grid
+        if x.min() < 0.0 or x[:, 0].max() >= g.lx or x[:, 1].max() >= g.ly:
+            where = f"[0, {g.lx:g})^2" if g.square else f"[0, {g.lx:g}) x [0, {g.ly:g})"
+            raise BlowUpError(f"body '{b.name}' left the box {where} at step "
                               f"{self.step_index} (t = {self.time:.6g})", self.step_index, self.time)
 
     def run(self, steps: int, callback: Callable[["Simulation"], None] | None = None, every: int = 1) -> None:
@@ -234,7 +237,8 @@ class Simulation:
         path = Path(path)
         data: dict[str, np.ndarray] = {
             "version": np.array(CHECKPOINT_VERSION),
-            "grid": np.array([self.grid.n, self.grid.length]),
+            # (nx, Lx, ny): h = Lx / nx exactly as it was built; version-1 files without ny are square
+            "grid": np.array([self.grid.nx, self.grid.length, self.grid.ny]),
             "fluid": np.array([self.fluid.rho, self.fluid.mu]),
             "dt": np.array(self.dt), "threads": np.array(self.threads), "cfl_limit": np.array(self.cfl_limit),
             "fft_effort": np.array(self.fft_effort), "coupling": np.array(self.coupling), "fftw_wisdom": plans.pack(self._projector.wisdom),
@@ -275,7 +279,8 @@ class Simulation:
             raise SolverInputError(f"{path}: not a readable checkpoint ({e})") from None
         if int(z.get("version", -1)) != CHECKPOINT_VERSION:
             raise SolverInputError(f"{path}: checkpoint version {z.get('version')} is not {CHECKPOINT_VERSION}")
-        grid = Grid(int(z["grid"][0]), float(z["grid"][1]))
+        g = z["grid"]
+        grid = Grid(int(g[0]), float(g[1]), int(g[2]) if len(g) > 2 else None)
         fluid = Fluid(float(z["fluid"][0]), float(z["fluid"][1]))
         fringe = None
         if "fringe" in z:

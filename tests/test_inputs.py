@@ -18,8 +18,8 @@ from solvers import (
 )
 
 
-@pytest.mark.parametrize("n", [100, 0, 7])
-def test_grid_must_be_power_of_two(n):
+@pytest.mark.parametrize("n", [88, 0, 7])
+def test_grid_count_must_be_fft_friendly(n):
     with pytest.raises(SolverInputError, match="grid.n"):
         Grid(n, 1.0)
 
@@ -52,7 +52,7 @@ def test_fringe_too_strong_is_refused():
 
 
 def test_cli_bad_grid_exits_2_with_one_line():
-    p = subprocess.run([sys.executable, "-m", "jellymission.cli", "bench", "--grid", "100"],
+    p = subprocess.run([sys.executable, "-m", "jellymission.cli", "bench", "--grid", "88"],
                        capture_output=True, text=True)
     assert p.returncode == 2
     assert p.stderr.strip().count("\n") == 0 and "grid.n" in p.stderr
