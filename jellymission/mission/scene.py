@@ -14,6 +14,8 @@ from pathlib import Path
 import numpy as np
 from shapely.geometry import LineString
 
+from solvers.grid import fft_friendly, next_fft_friendly
+
 from ..errors import ConfigError, GeometryError
 from ..geometry import World, circle, random_obstacles
 from ..geometry import box as box_shape
@@ -46,9 +48,11 @@ class Scene:
     flow: FlowParameters | None  # None for dynamics: kinematic
     origin: np.ndarray  # the world point at the fluid box's (0, 0)
     markers: np.ndarray  # (n, 2) rigid markers in the box's frame, at h/2 (empty without boundaries or fluid)
+    box_rule: str | None = None  # how the fluid box was chosen, for the run's provenance
 
     @property
-    def box(self) -> float | None:
+    def box(self) -> float | tuple[float, float] | None:
+        """The fluid box: a side (square) or (Lx, Ly)."""
         return None if self.flow is None else self.flow.box
 
 
@@ -89,8 +93,9 @@ def build(spec: MissionSpec, base_dir: Path, cave_shape=None) -> Scene:
 
     domain = w.domain or file_domain
     if domain is None:
-        side = spec.solver.box if spec.solver.box is not None else DEFAULT_BOX
-        domain = (0.0, 0.0, side, side)
+        box = spec.solver.box
+        sides = (DEFAULT_BOX, DEFAULT_BOX) if box == "auto" else (box, box) if np.isscalar(box) else box
+        domain = (0.0, 0.0, *sides)
     domain = tuple(float(v) for v in domain)
 
     start = np.asarray(spec.swimmer.start, dtype=float) if spec.swimmer.start is not None else file_start
@@ -136,12 +141,12 @@ def build(spec: MissionSpec, base_dir: Path, cave_shape=None) -> Scene:
     navigation = _navigation(spec, domain)
     heading = float(np.radians(spec.swimmer.heading))
     origin = np.array(domain[:2], dtype=float)
-    flow, markers = None, np.zeros((0, 2))
+    flow, markers, rule = None, np.zeros((0, 2)), None
     if spec.dynamics == "fluid":
-        flow = _flow(spec, domain)
+        flow, origin, rule = _flow(spec, domain, world)
         markers = _markers(world, flow, origin)
         _check_bell(start, heading, flow, origin, markers)
-    return Scene(spec, base_dir, cave_path, world, start, heading, target, navigation, flow, origin, markers)
+    return Scene(spec, base_dir, cave_path, world, start, heading, target, navigation, flow, origin, markers, rule)
 
 
 def _obstacle(item, field: str, spec: MissionSpec, domain, start, target) -> list:
@@ -184,29 +189,90 @@ def grid_size(box: float, resolution: int) -> float:
     return box * resolution / D0
 
 
-def _flow(spec: MissionSpec, domain) -> FlowParameters:
+# The tight box of a closed cave: its boundary's bounding box plus, on every side,
+#   KERNEL_CELLS cells: the 4-point delta reaches 2h, so a wall and its periodic image across the box
+#     edge (2 x 3h apart) never spread into or read from one node; and
+#   WALL_MARGIN of rock: MEASUREMENT PENDING
+KERNEL_CELLS = 3
+WALL_MARGIN = 0.5 * D0
+
+
+def _tight_region(world: World) -> tuple[float, float, float, float] | None:
+    """Bounds of every boundary, for a closed cave: the swimmer lives inside the cave polygon, so no
+    open water outside it can be reached (World.check_position refuses a start outside the cave).
+    None for open worlds (no cave: obstacles, walls, open water), which keep the domain."""
+    if world.cave is None:
+        return None
+    lines = world.boundary_lines
+    lo = np.min([line.bounds[:2] for line in lines], axis=0)
+    hi = np.max([line.bounds[2:] for line in lines], axis=0)
+    return (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
+
+
+def _sides(box) -> tuple[float, float]:
+    return (float(box), float(box)) if np.isscalar(box) else (float(box[0]), float(box[1]))
+
+
+def _flow(spec: MissionSpec, domain, world: World) -> tuple[FlowParameters, np.ndarray, str]:
+    """The fluid box, the world point at its (0, 0) and the rule that chose it.
+
+    A side that holds the domain's extent on its axis starts at the domain's edge (every box before
+    tight boxes did); a shorter one, which only a closed cave allows, is centred on the cave. 'auto'
+    picks the sides and then places them by the same rule, so the resolved mission (which writes
+    the chosen sides) reruns in the very same box."""
     s = spec.solver
-    extent = max(domain[2] - domain[0], domain[3] - domain[1])
-    if s.box is None:
+    h = D0 / s.resolution
+    extent = (domain[2] - domain[0], domain[3] - domain[1])
+    tight = _tight_region(world)
+    if s.box == "auto" and tight is None:
         n = 8
-        while n * D0 / s.resolution < extent - 1e-9:
+        while n * D0 / s.resolution < max(extent) - 1e-9:
             n *= 2
         box = n * D0 / s.resolution
+        rule = "auto: the smallest power-of-two square that holds the world's domain (an open world)"
+    elif s.box == "auto":
+        margin = KERNEL_CELLS + WALL_MARGIN / h
+        counts = [max(8, next_fft_friendly(int(np.ceil((tight[k + 2] - tight[k]) / h + 2 * margin - 1e-6))))
+                  for k in (0, 1)]
+        box = counts[0] * D0 / s.resolution
+        if counts[1] != counts[0]:
+            box = (box, counts[1] * D0 / s.resolution)
+        rule = (f"auto: the closed cave's bounds {_fmt(tight)} plus {KERNEL_CELLS} cells and {WALL_MARGIN / D0:g} d0 "
+                f"a side, in the smallest 2^a 3^b 5^c 7^d counts")
     else:
-        box = s.box
-        cells = grid_size(box, s.resolution)
-        n = int(round(cells))
-        if abs(cells - n) > 1e-6 * cells or n < 8 or n & (n - 1):
-            options = ", ".join(f"{k * D0 / s.resolution:g}" for k in (128, 256, 512))
-            raise _fail("solver.box", f"{box:g} gives {cells:.4g} cells at d0/{s.resolution}; the FFT solver needs "
-                        f"a power of two (for example {options})")
-        if extent > box + 1e-9:
-            raise _fail("solver.box", f"{box:g} cannot hold the world's domain {_fmt(domain)}, "
-                        f"{extent:g} across; leave solver.box out to size the box to the world")
-    if n > MAX_GRID:
-        raise _fail("solver", f"a {n}^2 grid (box {box:g} at d0/{s.resolution}) is beyond this solver's limit "
-                    f"{MAX_GRID}^2; use a coarser resolution or a smaller world")
-    return FlowParameters(reynolds=s.reynolds, resolution=s.resolution, box=box, stepping=s.stepping)
+        box = s.box if np.isscalar(s.box) else tuple(s.box)
+        for side in _sides(box):
+            cells = grid_size(side, s.resolution)
+            n = int(round(cells))
+            if abs(cells - n) > 1e-6 * cells or n < 8 or not fft_friendly(n):
+                options = ", ".join(f"{k * D0 / s.resolution:g}" for k in (128, 160, 192, 240, 256))
+                raise _fail("solver.box", f"{side:g} gives {cells:.4g} cells at d0/{s.resolution}; the FFT solver needs "
+                            f"a whole count 2^a 3^b 5^c 7^d of at least 8 (for example {options})")
+        rule = "given"
+    sides = _sides(box)
+    counts = [int(round(grid_size(side, s.resolution))) for side in sides]
+    if max(counts) > MAX_GRID:
+        raise _fail("solver", f"a {counts[0]} x {counts[1]} grid (box {_fmt(sides)} at d0/{s.resolution}) is beyond "
+                    f"this solver's limit {MAX_GRID} a side; use a coarser resolution or a smaller world")
+    origin = np.array(domain[:2], dtype=float)
+    for k in (0, 1):
+        if sides[k] >= extent[k] - 1e-9:
+            continue
+        if tight is not None and sides[k] >= tight[k + 2] - tight[k] + 2 * KERNEL_CELLS * h - 1e-9:
+            # centred on the cave, but on the lattice a box at the domain's edge would have: the
+            # bell and the walls then sit where they sit in cells in the full box. Off the lattice a
+            # straight swim turned 0.76 degrees in one period (the kernels' translation error) and
+            # the margin's own effect, a thousand times smaller, could not be seen
+            shift = round((0.5 * (tight[k] + tight[k + 2] - sides[k]) - domain[k]) / h)
+            origin[k] = domain[k] + shift * h
+            if tight[k] - origin[k] >= 2 * h and origin[k] + sides[k] - tight[k + 2] >= 2 * h:
+                continue
+        what = (f"the closed cave's bounds {_fmt(tight)} with {KERNEL_CELLS} cells a side" if tight is not None
+                else f"the world's domain {_fmt(domain)}")
+        raise _fail("solver.box", f"{_fmt(sides) if not np.isscalar(box) else f'{box:g}'} cannot hold {what}; "
+                    f"leave solver.box out (auto) to size the box to the world")
+    flow = FlowParameters(reynolds=s.reynolds, resolution=s.resolution, box=box, stepping=s.stepping)
+    return flow, origin, rule
 
 
 def _markers(world: World, flow: FlowParameters, origin: np.ndarray) -> np.ndarray:
@@ -215,9 +281,10 @@ def _markers(world: World, flow: FlowParameters, origin: np.ndarray) -> np.ndarr
     if not world.boundary_lines:
         return np.zeros((0, 2))
     h = flow.grid().h
-    points = np.mod(world.boundary_points(h / 2) - origin, flow.box)
-    points[points >= flow.box] = 0.0  # mod can round a tiny negative up to the box side itself
-    _, keep = np.unique(np.round(points / (1e-9 * flow.box)), axis=0, return_index=True)
+    sides = np.array(flow.lengths)
+    points = np.mod(world.boundary_points(h / 2) - origin, sides)
+    points = np.where(points >= sides, 0.0, points)  # mod can round a tiny negative up to the box side itself
+    _, keep = np.unique(np.round(points / (1e-9 * sides)), axis=0, return_index=True)
     return np.ascontiguousarray(points[np.sort(keep)])
 
 
@@ -225,9 +292,10 @@ def _check_bell(start, heading, flow: FlowParameters, origin, markers) -> None:
     grid = flow.grid()
     bell = Bell(grid.h, start - origin, heading)
     points = bell.points
-    if points.min() < 0 or points.max() >= flow.box:
+    lx, ly = flow.lengths
+    if points.min() < 0 or points[:, 0].max() >= lx or points[:, 1].max() >= ly:
         raise _fail("swimmer.start", f"the bell at {_fmt(start)} reaches outside the fluid box "
-                    f"[{origin[0]:g}, {origin[0] + flow.box:g}) x [{origin[1]:g}, {origin[1] + flow.box:g})")
+                    f"[{origin[0]:g}, {origin[0] + lx:g}) x [{origin[1]:g}, {origin[1] + ly:g})")
     if len(markers):
         from scipy.spatial import cKDTree
 

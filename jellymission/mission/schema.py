@@ -7,6 +7,7 @@ relative to the mission file.
 
 from __future__ import annotations
 
+import math
 from typing import Annotated, Any, Literal
 
 from pydantic import (
@@ -30,6 +31,7 @@ Int = Annotated[int, Field(strict=True)]
 Bool = Annotated[bool, Field(strict=True)]
 Point = Annotated[tuple[FiniteFloat, FiniteFloat], Field(description="(x, y) in domain units")]
 Bounds = tuple[FiniteFloat, FiniteFloat, FiniteFloat, FiniteFloat]
+BoxSides = tuple[Annotated[FiniteFloat, Field(gt=0)], Annotated[FiniteFloat, Field(gt=0)]]
 
 
 class Section(BaseModel):
@@ -37,9 +39,25 @@ class Section(BaseModel):
 
 
 class Solver(Section):
-    box: Annotated[FiniteFloat, Field(gt=0)] | None = Field(
-        None, description="side of the periodic fluid box, domain units; box x resolution / d0 must be a power of "
-        "two (at d0/16: 0.8, 1.6, 3.2). Default: the smallest such box that holds the world's domain")
+    box: Literal["auto"] | Annotated[FiniteFloat, Field(gt=0)] | BoxSides = Field(
+        "auto", description="the periodic fluid box, domain units: 'auto', a side L (a square) or [Lx, Ly]; each side "
+        "x resolution / d0 must be a whole count of cells of the form 2^a 3^b 5^c 7^d (at d0/16: 0.8, 1.2, 1.6, "
+        "2.0, 3.2, ...). 'auto': for a closed cave, its bounding box plus a margin of a few cells and 0.5 d0, "
+        "in the smallest such counts per axis; otherwise the smallest power-of-two square that holds the "
+        "world's domain (the fluid box only: sensing and planning keep the world's domain)")
+
+    @field_validator("box", mode="before")
+    @classmethod
+    def _box_form(cls, v):
+        # one line for any wrong form, instead of one per member of the union
+        if v is None or v == "auto":
+            return "auto"
+        sides = v if isinstance(v, (list, tuple)) else [v]
+        if len(sides) != (2 if isinstance(v, (list, tuple)) else 1) or not all(
+                isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) and x > 0 for x in sides):
+            raise ValueError(f"must be auto, a positive side L or [Lx, Ly], got {v!r}")
+        return v
+
     resolution: Literal[RESOLUTIONS] = Field(  # type: ignore[valid-type]
         16, description="grid cells per bell diameter d0 (8, 16, 32 or 64); d0/16 is the working grid")
     reynolds: Annotated[FiniteFloat, Field(gt=0)] = Field(

@@ -32,12 +32,23 @@ RHO = 100.0
 class FlowParameters:
     reynolds: float = 100.0
     resolution: int = 16  # grid cells per bell diameter d0
-    box: float = 1.6
+    # the periodic fluid box: a side (a square box, as every caller that reads it as a float
+    # expects) or (Lx, Ly) for a rectangle; read `lengths` to handle both
+    box: float | tuple[float, float] = 1.6
     stepping: str = "reference"  # a preset of stepping.py: "reference" or "fast"
     dt: float | None = None  # None: the preset's for this resolution
     coupling: str | None = None  # "explicit" or "implicit"; None: the preset's for this resolution
 
     def __post_init__(self) -> None:
+        box = self.box
+        if not np.isscalar(box):
+            pair = tuple(float(v) for v in box)
+            if len(pair) != 2:
+                raise SolverInputError(f"box: give a side or (Lx, Ly), got {box!r}")
+            # a square given as a pair is the square: the float form keeps its callers and its bits
+            object.__setattr__(self, "box", pair[0] if pair[0] == pair[1] else pair)
+        if not all(np.isfinite(v) and v > 0 for v in self.lengths):
+            raise SolverInputError(f"box: sides must be positive, got {self.box!r}")
         if not (np.isfinite(self.reynolds) and self.reynolds > 0):
             raise SolverInputError(f"reynolds: must be positive, got {self.reynolds!r}")
         if self.resolution not in RESOLUTIONS:
@@ -63,8 +74,20 @@ class FlowParameters:
         """Re = U d0 / nu with U = f d0, so mu = rho f d0^2 / Re (0.005 at Re = 100)."""
         return RHO * (1.0 / PERIOD) * D0**2 / self.reynolds
 
+    @property
+    def lengths(self) -> tuple[float, float]:
+        """(Lx, Ly) of the fluid box, square or not."""
+        return (self.box, self.box) if np.isscalar(self.box) else self.box
+
+    @property
+    def square(self) -> bool:
+        return np.isscalar(self.box)
+
     def grid(self) -> Grid:
-        return Grid(int(round(self.box * self.resolution / D0)), self.box)
+        lx, ly = self.lengths
+        if self.square:
+            return Grid(int(round(lx * self.resolution / D0)), lx)
+        return Grid(int(round(lx * self.resolution / D0)), lx, int(round(ly * self.resolution / D0)))
 
 
 def _min_distance(a: np.ndarray, b: np.ndarray) -> float:
