@@ -16,12 +16,19 @@ BAD_INPUT = (SolverInputError, GeometryError, ConfigError)
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from .studies.bench import bench, bench_decision
+    from .studies.bench import bench, bench_decision, bench_decision_mission
 
-    if args.decision:
+    if args.mission is not None and not args.decision:
+        raise ConfigError("--mission: only with --decision")
+    if args.decision and args.mission is not None:
+        _print(bench_decision_mission(args.mission, decisions=args.decisions, against=args.against_box), args.json)
+    elif args.decision:
         _print(bench_decision(args.box, args.stepping, decisions=args.decisions), args.json)
     else:
-        _print(bench(args.grid, threads=args.threads, steps=args.steps), args.json)
+        if len(args.grid) > 2:
+            raise ConfigError(f"--grid: give N or NX NY, got {len(args.grid)} numbers")
+        ny = args.grid[1] if len(args.grid) == 2 else None
+        _print(bench(args.grid[0], threads=args.threads, steps=args.steps, ny=ny), args.json)
     return 0
 
 
@@ -173,7 +180,22 @@ def _mission(path: Path):
 def _validate(args: argparse.Namespace) -> int:
     mission = _mission(args.mission).validate()
     scene = mission.scene
-    where = "" if scene.flow is None else f", box {scene.flow.box:g} ({scene.flow.grid().n}^2 at d0/{scene.flow.resolution})"
+    flow = scene.flow
+    if flow is None:
+        where = ""
+    else:
+        from .scales import QUARTER
+        from .studies.bench import estimate_cpu_seconds
+        from .swimmer.bell import body_frame_points
+
+        grid = flow.grid()
+        lx, ly = flow.lengths
+        box = f"{lx:g}" if flow.square else f"{lx:g} x {ly:g}"
+        cells = f"{grid.nx}^2" if grid.square else f"{grid.nx} x {grid.ny}"
+        markers = len(scene.markers) + len(body_frame_points(grid.h))
+        cpu = estimate_cpu_seconds(grid.nx * grid.ny, markers, int(round(QUARTER / flow.step)), mission.spec.limits.periods)
+        where = (f", box {box} ({cells} at d0/{flow.resolution}, {scene.box_rule}); "
+                 f"at most {cpu / 60:.3g} CPU minutes for {mission.spec.limits.periods:g} periods")
     print(f"{args.mission}: valid {mission.spec.kind} mission '{mission.spec.name}' ({mission.spec.dynamics}{where})")
     return 0
 
@@ -199,12 +221,18 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _box_value(text: str):
+    sides = [float(v) for v in text.split(",")]
+    return sides[0] if len(sides) == 1 else sides
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="jellymission", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
 
     b = sub.add_parser("bench", help="solver throughput against the yardstick FFT pair")
-    b.add_argument("--grid", type=int, default=512, help="grid points per side (power of two)")
+    b.add_argument("--grid", type=int, nargs="+", default=[512],
+                   help="grid points per side, or NX NY for a rectangle (each 2^a 3^b 5^c 7^d)")
     b.add_argument("--threads", type=int, default=1, help="FFTW threads (the solver's default is 1)")
     b.add_argument("--steps", type=int, default=60, help="timed steps (the median is reported)")
     b.add_argument("--decision", action="store_true",
@@ -212,6 +240,10 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--box", type=float, default=1.6, help="with --decision: 1.6 (a wall, 256^2) or 3.2 (a cave, 512^2)")
     b.add_argument("--stepping", default="fast", help="with --decision: the stepping preset, reference or fast")
     b.add_argument("--decisions", type=int, default=6, help="with --decision: timed decisions (the median is reported)")
+    b.add_argument("--mission", type=Path, default=None,
+                   help="with --decision: time a decision in this mission's scene (its box, grid and markers)")
+    b.add_argument("--against-box", type=_box_value, default=None,
+                   help="with --mission: also time the mission in this solver.box (3.2, or LX,LY) in the same process")
     b.add_argument("--json", action="store_true", help="print one JSON object")
     b.set_defaults(func=_bench)
 

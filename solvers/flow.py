@@ -103,7 +103,11 @@ def _momentum_rhs_square(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe
 
 @njit(cache=True, fastmath=FMA)
 def _momentum_rhs_box(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe_v, u_inf, v_inf, ru, rv):
-    """momentum_rhs on any nx x ny grid."""
+    """momentum_rhs on any nx x ny grid.
+
+    The interior runs over k = j - 2 from 0: written as j in range(2, ny - 2) with ny the arrays'
+    own row length, LLVM did not vectorise the row (its wraparound check on j - 2 survives) and the
+    pass took 4-6 times longer than the square kernel's."""
     nx, ny = u.shape
     inv_h = 1.0 / h
     visc = 0.5 * nu / (h * h)
@@ -114,7 +118,8 @@ def _momentum_rhs_box(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe_v,
         for j in (0, 1, ny - 2, ny - 1):
             _x_momentum(u, v, nold_u, ru, i, im, imm, ip, ipp, j, (j - 1) % ny, (j - 2) % ny,
                         (j + 1) % ny, (j + 2) % ny, a, b, inv_h, dt, visc, fringe_u[i], u_inf)
-        for j in range(2, ny - 2):
+        for k in range(ny - 4):
+            j = k + 2
             _x_momentum(u, v, nold_u, ru, i, im, imm, ip, ipp, j, j - 1, j - 2, j + 1, j + 2,
                         a, b, inv_h, dt, visc, fringe_u[i], u_inf)
     for i in range(nx):
@@ -122,7 +127,8 @@ def _momentum_rhs_box(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe_v,
         for j in (0, 1, ny - 2, ny - 1):
             _y_momentum(u, v, nold_v, rv, i, im, imm, ip, ipp, j, (j - 1) % ny, (j - 2) % ny,
                         (j + 1) % ny, (j + 2) % ny, a, b, inv_h, dt, visc, fringe_v[i], v_inf)
-        for j in range(2, ny - 2):
+        for k in range(ny - 4):
+            j = k + 2
             _y_momentum(u, v, nold_v, rv, i, im, imm, ip, ipp, j, j - 1, j - 2, j + 1, j + 2,
                         a, b, inv_h, dt, visc, fringe_v[i], v_inf)
 

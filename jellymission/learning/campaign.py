@@ -173,15 +173,15 @@ def load(path: str | Path) -> tuple[Campaign, str]:
 def layout(campaign: Campaign, index: int, rng: np.random.Generator) -> tuple[Scene, dict]:
     """The episode's world, start and heading, and a JSON-able description of its world."""
     flow = campaign.solver.flow()
-    box = flow.box
+    lx, ly = flow.lengths
     margin = campaign.start.margin_d0 * D0
-    if margin >= box / 2:
-        raise ConfigError(f"start.margin_d0: {campaign.start.margin_d0:g} d0 leaves no room in a {box:g} box")
+    if margin >= min(lx, ly) / 2:
+        raise ConfigError(f"start.margin_d0: {campaign.start.margin_d0:g} d0 leaves no room in a {lx:g} x {ly:g} box")
     kind = campaign.kind(index)
-    domain = (0.0, 0.0, box, box)
-    inner = shapely_box(2 * flow.grid().h, 2 * flow.grid().h, box - 2 * flow.grid().h, box - 2 * flow.grid().h)
+    domain = (0.0, 0.0, lx, ly)
+    inner = shapely_box(2 * flow.grid().h, 2 * flow.grid().h, lx - 2 * flow.grid().h, ly - 2 * flow.grid().h)
     for _ in range(1000):  # rejection sampling; the draws come from the episode's own generator
-        start = rng.uniform(margin, box - margin, 2)
+        start = rng.uniform((margin, margin), (lx - margin, ly - margin), 2)
         heading = float(rng.uniform(-np.pi, np.pi))
         description: dict = {"kind": kind}
         try:

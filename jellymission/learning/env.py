@@ -35,17 +35,20 @@ class Scene:
     heading: float
 
 
-def open_water(box: float) -> World:
-    return World(domain=(0.0, 0.0, box, box), source="open water")
+def open_water(box) -> World:
+    """Open water filling the box: a side, or (Lx, Ly)."""
+    lx, ly = (box, box) if np.isscalar(box) else box
+    return World(domain=(0.0, 0.0, lx, ly), source="open water")
 
 
 def check_world(world: World | None, flow: FlowParameters) -> World:
-    """The world, which must fit in the solver's periodic box [0, box]^2."""
+    """The world, which must fit in the solver's periodic box [0, Lx] x [0, Ly]."""
     if world is None:
         return open_water(flow.box)
     xmin, ymin, xmax, ymax = world.domain
-    if xmin < 0 or ymin < 0 or xmax > flow.box + 1e-12 or ymax > flow.box + 1e-12:
-        raise ConfigError(f"world: domain {world.domain} does not fit in the solver box [0, {flow.box:g}]^2")
+    lx, ly = flow.lengths
+    if xmin < 0 or ymin < 0 or xmax > lx + 1e-12 or ymax > ly + 1e-12:
+        raise ConfigError(f"world: domain {world.domain} does not fit in the solver box [0, {lx:g}] x [0, {ly:g}]")
     return world
 
 
@@ -70,7 +73,7 @@ class Watch:
         points = np.concatenate([w.points for w in walls]) if walls else np.zeros((0, 2))
         self.tree = cKDTree(points) if len(points) else None
         self.contact = CONTACT_CELLS * flow.grid().h
-        self.box = flow.box
+        self.box = np.array(flow.lengths)  # (Lx, Ly)
         self.margin = BOX_MARGIN_D0 * D0
 
     def gap(self, bell_points: np.ndarray) -> float:
@@ -80,7 +83,7 @@ class Watch:
     def end(self, bell_points: np.ndarray) -> str | None:
         if self.gap(bell_points) <= self.contact:
             return "contact"
-        if bell_points.min() < self.margin or bell_points.max() > self.box - self.margin:
+        if bell_points.min() < self.margin or np.any(bell_points.max(axis=0) > self.box - self.margin):
             return "box"
         return None
 
@@ -121,7 +124,7 @@ class SwimmerEnv(gym.Env):
 
     def _scene(self, options: dict) -> tuple[Scene, np.ndarray]:
         rng = self.np_random
-        box = self.flow.box
+        box = np.array(self.flow.lengths)
         world = check_world(options.get("world"), self.flow)
         start = options.get("start")
         if start is None:

@@ -6,6 +6,7 @@ from __future__ import annotations
 from functools import cached_property
 from pathlib import Path
 
+import numpy as np
 import yaml
 from pydantic import ValidationError
 
@@ -87,7 +88,8 @@ class Mission:
         if scene.target is not None:
             data["target"] = [float(v) for v in scene.target]
         if scene.flow is not None:
-            data["solver"]["box"] = scene.flow.box
+            box = scene.flow.box
+            data["solver"]["box"] = box if np.isscalar(box) else [float(v) for v in box]
         header = (f"# {self.spec.name}: the mission as run, every default filled in and paths made absolute\n"
                   "# (jellymission run on this file repeats the run).\n")
         return header + yaml.safe_dump(data, sort_keys=False, default_flow_style=None)

@@ -180,6 +180,6 @@ def _log_frame(rec, run, file: Path) -> None:
     limit = run._vorticity_limit
     colours = matplotlib.colormaps["RdBu_r"]((np.clip(w / limit, -1, 1) + 1) / 2)[..., :3]
     image = rr.Image((colours * 255).astype(np.uint8), color_model="RGB", draw_order=-10.0).compress(jpeg_quality=85)
-    pixel = run.scene.flow.box / w.shape[0]
+    pixel = run.scene.flow.lengths[1] / w.shape[0]  # rows are y
     rec.log("map/vorticity", image, rr.Transform3D(translation=[*run.scene.origin, 0.0], scale=[pixel, pixel, 1.0]))
 

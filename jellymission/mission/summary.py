@@ -91,7 +91,9 @@ def _solver(run) -> dict | None:
     if flow is None:
         return None
     grid = flow.grid()
-    return {"box": flow.box, "grid": grid.n, "h": grid.h, "resolution": flow.resolution, "reynolds": flow.reynolds,
+    box = flow.box if flow.square else list(flow.box)
+    return {"box": box, "grid": grid.n if grid.square else [grid.nx, grid.ny], "box_rule": run.scene.box_rule,
+            "h": grid.h, "resolution": flow.resolution, "reynolds": flow.reynolds,
             "stepping": flow.stepping, "coupling": flow.coupling_scheme, "dt": flow.step,
             "origin": [float(v) for v in run.scene.origin], "flow": asdict(flow)}
 

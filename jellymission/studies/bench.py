@@ -62,61 +62,65 @@ def _interleaved_medians_ms(fns, repeats: int, block: int = 10) -> list[float]:
     return [float(np.median(t) * 1e3) for t in times]
 
 
-def scene(n: int, threads: int = 1, extra_markers: int = 0) -> Simulation:
-    """The benchmark scene on an n^2 grid; `extra_markers` adds a rigid cloud for marker scaling."""
-    grid = Grid(n, BOX)
+def scene(n: int, threads: int = 1, extra_markers: int = 0, ny: int | None = None) -> Simulation:
+    """The benchmark scene on an n^2 grid (n x ny: the same cells, the box BOX wide and ny h tall, the
+    scene centred in y); `extra_markers` adds a rigid cloud for marker scaling."""
+    grid = Grid(n, BOX, ny)
     h = grid.h
+    mid = grid.ly / 2  # 0.8 in the square box, as it always was
     # stiffness sets only stability, not cost: at dt = 1e-3 explicit coupling holds the
     # authors' bending on d0/16 only, so soften the bell on finer grids (h^5 for bending)
     soften = min(1.0, (h / (D0 / 16)) ** 5)
     defaults = BellParameters()
     params = BellParameters(bending=defaults.bending * soften, stretching=defaults.stretching * min(1.0, soften * 32))
-    bell = Bell(h, (0.8, 0.8), params=params)
+    bell = Bell(h, (0.8, mid), params=params)
     bell.set_forces(*FORCES[Action.FORWARD])
 
     m = int(np.ceil(np.pi * D0 / (h / 2)))
     tc = np.linspace(0, 2 * np.pi, m, endpoint=False)
-    circle = RigidBoundary("circle", np.c_[0.4 + 0.5 * D0 * np.cos(tc), 0.8 + 0.5 * D0 * np.sin(tc)])
-    wy = np.arange(0.0, BOX, h / 2)
+    circle = RigidBoundary("circle", np.c_[0.4 + 0.5 * D0 * np.cos(tc), mid + 0.5 * D0 * np.sin(tc)])
+    wy = np.arange(0.0, grid.ly, h / 2)
     wall = RigidBoundary("wall", np.c_[np.full_like(wy, 1.2), wy])
     rigids = [circle, wall]
     if extra_markers:
         # a rigid cloud kept a bell width clear of the bell: rigid markers inside the kernel of an
         # elastic body hold it in place, which the swimmer's own checks refuse
         rng = np.random.default_rng(0)
-        cloud = rng.uniform(0.05, BOX - 0.05, size=(3 * extra_markers, 2))
+        cloud = rng.uniform(0.05, np.array(grid.lengths) - 0.05, size=(3 * extra_markers, 2))
         cloud = cloud[np.linalg.norm(cloud - bell.centre(), axis=1) > 1.5 * D0][:extra_markers]
         rigids.append(RigidBoundary("cloud", cloud))
     sim = Simulation(grid, Fluid(100.0, 0.005), DT, [bell.body], rigids, threads=threads)
     # a background of eddies at swimming speed, so the upwind branches see mixed signs as in a
     # developed flow rather than the perfectly predictable zeros of fluid at rest
-    x, y = grid.faces(), grid.centres()
     k = 2 * np.pi * 4 / BOX
-    u = 0.05 * np.sin(k * x)[:, None] * np.cos(k * y)[None, :]
-    v = -0.05 * np.cos(k * y)[:, None] * np.sin(k * x)[None, :]
+    u = 0.05 * np.sin(k * grid.faces(0))[:, None] * np.cos(k * grid.centres(1))[None, :]
+    v = -0.05 * np.cos(k * grid.centres(0))[:, None] * np.sin(k * grid.faces(1))[None, :]
     sim.set_velocity(u, v)
     return sim
 
 
-def yardstick(n: int):
-    """One scipy rfft2 + irfft2 pair of an n^2 float64 array, workers=1."""
-    a = np.random.default_rng(0).standard_normal((n, n))
+def yardstick(n: int, ny: int | None = None):
+    """One scipy rfft2 + irfft2 pair of an n^2 (or n x ny) float64 array, workers=1."""
+    a = np.random.default_rng(0).standard_normal((n, n if ny is None else ny))
     return lambda: scipy.fft.irfft2(scipy.fft.rfft2(a, workers=1), s=a.shape, workers=1)
 
 
-def bench(n: int, threads: int = 1, steps: int = 60, warmup: int = 10, extra_markers: int = 0) -> dict:
+def bench(n: int, threads: int = 1, steps: int = 60, warmup: int = 10, extra_markers: int = 0,
+          ny: int | None = None) -> dict:
+    """`grid` in the result is n for a square, [n, ny] for a rectangle."""
     steady_allocator()
-    sim = scene(n, threads, extra_markers)
+    sim = scene(n, threads, extra_markers, ny)
+    ny = sim.grid.ny
     for _ in range(warmup):  # compiles or loads the Numba cache, lets AB2 start
         sim.step()
-    pair = yardstick(n)
+    pair = yardstick(n, ny)
     for _ in range(3):
         pair()
     step_ms, fft_ms = _interleaved_medians_ms([sim.step, pair], steps)
     markers = sum(len(s.points) for s in sim.structures)
     return {
-        "grid": n,
-        "box": BOX,
+        "grid": n if ny == n else [n, ny],
+        "box": BOX if ny == n else [BOX, sim.grid.ly],
         "h": sim.grid.h,
         "d0_over_h": D0 / sim.grid.h,
         "markers": markers,
@@ -126,7 +130,7 @@ def bench(n: int, threads: int = 1, steps: int = 60, warmup: int = 10, extra_mar
         "fft_pair_ms": fft_ms,
         "step_ms": step_ms,
         "ratio_step_to_fft_pair": step_ms / fft_ms,
-        "ns_per_cell_step": step_ms * 1e6 / n**2,
+        "ns_per_cell_step": step_ms * 1e6 / (n * ny),
         "seconds_per_period": step_ms * 1e-3 * PERIOD / DT,
     }
 
@@ -155,6 +159,80 @@ def decision_scene(box: float, stepping: str) -> Swimmer:
         centre = np.asarray(cave.start)
         rigids = [RigidBoundary("cave", world.boundary_points(h / 2))]
     return Swimmer(centre, np.pi / 2, flow, rigids=rigids)
+
+
+def mission_swimmer(path, box=None) -> tuple[Swimmer, object]:
+    """The bell as the mission's run builds it (FluidBody): its scene's fluid box, rigid markers and
+    start; `box` replaces the mission's solver.box (3.2, say, for the box a cave had before tight boxes)."""
+    from ..mission import Mission
+    from ..mission.bodies import FluidBody
+
+    mission = Mission.from_yaml(path)
+    if box is not None:
+        document = mission.spec.model_dump(mode="json")
+        document["solver"]["box"] = box
+        mission = Mission.from_dict(document, base_dir=mission.base_dir)
+    scene = mission.scene
+    if scene.flow is None:
+        raise ConfigError(f"--mission: {path} has dynamics: kinematic; a decision's cost needs the fluid")
+    return FluidBody(scene).swimmer, scene
+
+
+def bench_decision_mission(path, decisions: int = 6, warmup: int = 2, against=None) -> dict:
+    """bench_decision in a mission's own scene (its box, grid and markers). With `against` (a solver.box
+    value) the same mission in that box is timed in the same process, decisions alternating between
+    the two, and `ratio_to_against` is this box's seconds per decision over that one's."""
+    steady_allocator()
+    runs = [mission_swimmer(path)] + ([mission_swimmer(path, against)] if against is not None else [])
+    for swimmer, _ in runs:
+        for _ in range(warmup):
+            swimmer.decide(Action.FORWARD)
+    pairs = [yardstick(*sw.sim.grid.shape) for sw, _ in runs]
+    for pair in pairs:
+        for _ in range(3):
+            pair()
+    seconds = [[] for _ in runs]
+    pair_ms = [[] for _ in runs]
+    for _ in range(decisions):  # alternate, so a slow spell of a shared machine falls on both
+        for k, (swimmer, _) in enumerate(runs):
+            t0 = time.perf_counter()
+            swimmer.decide(Action.FORWARD)
+            seconds[k].append(time.perf_counter() - t0)
+            pair_ms[k] += _interleaved_medians_ms([pairs[k]], 20, block=20)
+    results = []
+    for k, (swimmer, scene) in enumerate(runs):
+        grid, flow = swimmer.sim.grid, swimmer.flow
+        s, fft_ms = float(np.median(seconds[k])), float(np.median(pair_ms[k]))
+        results.append({
+            "mission": str(path), "box": flow.box if flow.square else list(flow.box), "box_rule": scene.box_rule,
+            "grid": [grid.nx, grid.ny], "cells": grid.nx * grid.ny, "d0_over_h": flow.resolution,
+            "stepping": flow.stepping, "coupling": flow.coupling_scheme, "dt": flow.step,
+            "steps_per_decision": swimmer.steps_per_quarter,
+            "markers": len(swimmer.bell.points) + sum(len(w.points) for w in swimmer.sim.rigids),
+            "decisions_timed": decisions, "fft_pair_ms": fft_ms, "seconds_per_decision": s,
+            "decision_in_fft_pairs": s * 1e3 / fft_ms, "step_ms": s * 1e3 / swimmer.steps_per_quarter,
+            "ns_per_cell_step": s * 1e9 / swimmer.steps_per_quarter / (grid.nx * grid.ny),
+            "seconds_per_period": s * PERIOD / QUARTER,
+        })
+    out = results[0]
+    if against is not None:
+        out["against"] = results[1]
+        out["ratio_to_against"] = out["seconds_per_decision"] / results[1]["seconds_per_decision"]
+    return out
+
+
+# CPU-time model of a mission (validate's estimate): seconds = periods x 4 x steps_per_decision x
+# (cells x CELL_NS + markers x MARKER_NS) x 1e-9, with the per-step cost of a cell and of a rigid marker
+# at d0/16 with fast stepping (implicit coupling, dt = 5e-3) fitted to `bench --decision --mission` on
+# a 2-core machine shared with other jobs: the fork cave in its tight box and in the 3.2 box, and the
+# quickstart (see the constants' values for the fit's inputs). A step's FFTs and Numba passes are
+# linear in the cells up to log N; markers cost their kernels' spreading and interpolation.
+CELL_NS = 95.0
+MARKER_NS = 900.0
+
+
+def estimate_cpu_seconds(cells: int, markers: int, steps_per_decision: int, periods: float) -> float:
+    return periods * 4 * steps_per_decision * (cells * CELL_NS + markers * MARKER_NS) * 1e-9
 
 
 def bench_decision(box: float = 1.6, stepping: str = "fast", decisions: int = 6, warmup: int = 2) -> dict:
