@@ -6,7 +6,7 @@ before the wake re-enters. Blockage is D / box. Forces come two ways: the sum of
 markers' Lagrangian forces, and the traction integrated on a circle 3h outside the surface
 (outside the kernel support), which also checks the pressure and stress sampling.
 
-    python tools/cylinder.py [--n 512] [--box 16] [--t-end 120]
+    python tools/cylinder.py [--n 512] [--box 16] [--box-y 8] [--t-end 120]
 """
 
 from __future__ import annotations
@@ -28,11 +28,15 @@ from solvers import (
 from solvers.delta import interpolate
 
 
-def run_cylinder(n: int = 512, box: float = 16.0, t_end: float = 120.0, re: float = 100.0, cfl: float = 0.25) -> dict:
-    grid = Grid(n, box)
+def run_cylinder(n: int = 512, box: float = 16.0, t_end: float = 120.0, re: float = 100.0, cfl: float = 0.25,
+                 box_y: float | None = None) -> dict:
+    """`box_y` (in D, default `box`) makes the box a rectangle box x box_y with the same cells."""
+    ny = n if box_y is None else int(round(n * box_y / box))
+    grid = Grid(n, box, ny)
     h = grid.h
     dt = cfl * h
-    centre = np.array([box / 4, box / 2])
+    box_y = grid.ly
+    centre = np.array([box / 4, box_y / 2])
     m = int(np.ceil(np.pi / (h / 2)))
     th = np.linspace(0, 2 * np.pi, m, endpoint=False)
     ring = np.c_[np.cos(th), np.sin(th)]
@@ -40,8 +44,8 @@ def run_cylinder(n: int = 512, box: float = 16.0, t_end: float = 120.0, re: floa
     fringe = Fringe(box - 2.5, box, (1.0, 0.0), rate=min(4.0, 0.9 / dt))
     sim = Simulation(grid, Fluid(1.0, 1.0 / re), dt, [], [cylinder], fringe)
     # a small antisymmetric kick so shedding starts within a few periods
-    v0 = 0.01 * np.sin(2 * np.pi * grid.centres() / box)[:, None] * np.ones(n)
-    sim.set_velocity(np.ones((n, n)), v0)
+    v0 = 0.01 * np.sin(2 * np.pi * grid.centres(0) / box)[:, None] * np.ones(ny)
+    sim.set_velocity(np.ones((n, ny)), v0)
 
     skin_radius = 0.5 + 3 * h
     skin = centre + skin_radius * ring
@@ -69,7 +73,7 @@ def run_cylinder(n: int = 512, box: float = 16.0, t_end: float = 120.0, re: floa
     slip = np.empty_like(cylinder.points)
     interpolate(sim.u, sim.v, cylinder.points, h, slip)
     return {
-        "n": n, "box_D": box, "blockage": 1.0 / box, "D_over_h": 1.0 / h, "dt": dt, "steps": steps,
+        "n": n if ny == n else [n, ny], "box_D": box if ny == n else [box, box_y], "blockage": 1.0 / box_y, "D_over_h": 1.0 / h, "dt": dt, "steps": steps,
         "strouhal": float(1.0 / np.mean(np.diff(up))) if len(up) > 2 else float("nan"),
         "shedding_periods_averaged": int(max(len(up) - 1, 0)),
         "mean_drag_coefficient": float(drag[late].mean()),
@@ -84,10 +88,11 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--n", type=int, default=512)
     p.add_argument("--box", type=float, default=16.0, help="box side in diameters")
+    p.add_argument("--box-y", type=float, default=None, help="box height in diameters (default: --box)")
     p.add_argument("--t-end", type=float, default=120.0, help="time in D/U; the second half is averaged")
     p.add_argument("--json", action="store_true")
     a = p.parse_args()
-    r = run_cylinder(a.n, a.box, a.t_end)
+    r = run_cylinder(a.n, a.box, a.t_end, box_y=a.box_y)
     if a.json:
         print(json.dumps(r))
     else:
