@@ -36,6 +36,8 @@ from .rigid import RigidBoundary
 from .structure import ElasticBody, Loads
 
 CHECKPOINT_VERSION = 1
+# "predicted" is the trial one-solve variant of "implicit": see Simulation._predicted_elastic
+COUPLINGS = ("explicit", "implicit", "predicted")
 
 
 @dataclass(frozen=True)
@@ -72,8 +74,8 @@ class Simulation:
         if not (np.isfinite(dt) and dt > 0):
             raise SolverInputError(f"dt: must be positive, got {dt!r}")
         self.grid, self.fluid, self.dt = grid, fluid, float(dt)
-        if coupling not in ("explicit", "implicit"):
-            raise SolverInputError(f"coupling: must be explicit or implicit, got {coupling!r}")
+        if coupling not in COUPLINGS:
+            raise SolverInputError(f"coupling: must be one of {', '.join(COUPLINGS)}, got {coupling!r}")
         self.coupling = coupling
         self.bodies = list(bodies)
         self.rigids = list(rigids)
@@ -163,9 +165,12 @@ class Simulation:
         momentum_rhs(u, v, self.nold_u, self.nold_v, a, b_, h, dt, self.fluid.nu,
                      self._fringe_u, self._fringe_v, *self._free_stream, r[0], r[1])
         stiff = [b for b in self.bodies if len(b.springs) or len(b.hinges)] if self.coupling == "implicit" else []
-        loads = {b.name: b.load_forces(t) for b in stiff}
-        for s in self.structures:
-            spread(r[0], r[1], s.points, loads.get(s.name, s.forces), h, dt / rho)
+        if self.coupling == "predicted":
+            self._predicted_elastic([b for b in self.bodies if len(b.springs) or len(b.hinges)], r)
+        else:
+            loads = {b.name: b.load_forces(t) for b in stiff}
+            for s in self.structures:
+                spread(r[0], r[1], s.points, loads.get(s.name, s.forces), h, dt / rho)
         self._projector.solve(nxt)
         if stiff:
             self._implicit_elastic(stiff, loads, nxt)
@@ -178,6 +183,22 @@ class Simulation:
             self._check_body(b, vel)
             b.points += dt * vel
         self.step_index += 1
+
+    def _predicted_elastic(self, bodies: list[ElasticBody], r: np.ndarray) -> None:
+        """The one-solve trial of implicit coupling: the markers' velocity without their own force is
+        predicted as J r (the right-hand side with every other structure's force spread, neither
+        viscous-solved nor projected) instead of solved for, and the body's whole force (loads and
+        elastic) goes through the prediction of coupling.py, so one projection serves the step.
+        Spreads every structure's force into r; the bodies' forces become what the fluid receives."""
+        h, dt, rho = self.grid.h, self.dt, self.fluid.rho
+        others = [s for s in self.structures if all(s is not b for b in bodies)]
+        for s in others:
+            spread(r[0], r[1], s.points, s.forces, h, dt / rho)
+        for b in bodies:
+            vel = self._marker_velocity[b.name]
+            interpolate(r[0], r[1], b.points, h, vel)
+            b.forces[:] = implicit_elastic_force(b, b.forces.copy(), vel, h, self.grid.lengths, dt, rho)
+            spread(r[0], r[1], b.points, b.forces, h, dt / rho)
 
     def _implicit_elastic(self, bodies: list[ElasticBody], loads: dict, nxt: int) -> None:
         """Add the stiff bodies' implicit elastic forces to the fluid just solved (without them) into

@@ -250,8 +250,16 @@ def test_cylinder_in_a_16_by_8_box():
 
 @pytest.mark.slow
 def test_bell_swims_the_same_in_a_1_6_by_0_8_box():
-    from jellymission.swimmer.actions import Action
-    from jellymission.swimmer.swimmer import FlowParameters, Swimmer
+    """Measured (d0/16, fast, 4 T along the long axis): A0 0.289507 d0/T in 1.6 x 0.8 against 0.291344 in
+    the 1.6 square (-0.63%), A1 -30.623 against -30.707 degrees (-0.27%). The 1.6 x 0.8 box is exactly the
+    square with a second bell 0.8 above the first (same speed to 2e-12), so the 0.63% is the bell's
+    periodic neighbours at 8 d0 instead of 16 d0 beside it, not the rectangle: the speed is held to 1%."""
+    from solvers import Fluid, Simulation
+
+    from jellymission.scales import QUARTER
+    from jellymission.swimmer.actions import FORCES, Action
+    from jellymission.swimmer.bell import Bell
+    from jellymission.swimmer.swimmer import RHO, FlowParameters, Swimmer
 
     def swim(box, action: Action, periods: int = 4) -> tuple[float, float]:
         flow = FlowParameters(box=box, resolution=16, stepping="fast")
@@ -265,10 +273,24 @@ def test_bell_swims_the_same_in_a_1_6_by_0_8_box():
         speed = float(np.linalg.norm(swimmer.bell.centre() - start) / 0.1 / periods)
         return speed, float(np.degrees(np.unwrap(headings)[-1] - headings[0]))
 
+    def two_bells(periods: int = 4) -> float:
+        """A0 in the 1.6 square with the rectangle's periodic image as a second bell."""
+        flow = FlowParameters(box=1.6, resolution=16, stepping="fast")
+        grid = flow.grid()
+        bells = [Bell(grid.h, (0.56, y), 0.0, name=f"bell{k}") for k, y in enumerate((0.4, 1.2))]
+        for b in bells:
+            b.set_forces(*FORCES[Action.FORWARD])
+        sim = Simulation(grid, Fluid(RHO, flow.mu), flow.step, [b.body for b in bells], coupling=flow.coupling_scheme)
+        start = bells[0].centre()
+        sim.run(int(round(4 * periods * QUARTER / flow.step)))
+        return float(np.linalg.norm(bells[0].centre() - start) / 0.1 / periods)
+
     results = {(box if np.isscalar(box) else tuple(box), a.name): swim(box, a)
                for box in (1.6, (1.6, 0.8)) for a in (Action.FORWARD, Action.RIGHT)}
-    print(results)
+    image = two_bells()
+    print(results, "two bells in the square:", image)
     speed_sq, speed_rect = results[(1.6, "FORWARD")][0], results[((1.6, 0.8), "FORWARD")][0]
     turn_sq, turn_rect = results[(1.6, "RIGHT")][1], results[((1.6, 0.8), "RIGHT")][1]
-    assert abs(speed_rect / speed_sq - 1) < 0.005
+    assert speed_rect == pytest.approx(image, rel=1e-9)
     assert abs(turn_rect / turn_sq - 1) < 0.005
+    assert abs(speed_rect / speed_sq - 1) < 0.01

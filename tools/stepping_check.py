@@ -9,7 +9,7 @@ and stdout.
 The reference wall study is the committed one (docs/wall-study, `jellymission wall-study` with
 the reference preset; rerunning its cases gives the same bits), unless --rerun-reference.
 
-    python tools/stepping_check.py [--out docs/stepping] [--workers 2] [--rerun-reference] [--dt DT]
+    python tools/stepping_check.py [--out docs/stepping] [--workers 2] [--rerun-reference] [--dt DT] [--coupling C]
 """
 
 from __future__ import annotations
@@ -33,22 +33,26 @@ RE, DW = (10.0, 100.0), (1.0, 1.5, 2.0, 3.0)
 TOLERANCE = {"open water": 0.01, "deflection": 0.03, "torque ratio": 0.05}
 
 
-def _swim(job: tuple[str, float | None, int, float, Path]) -> None:
-    stepping, dt, action, periods, path = job
+def _swim(job: tuple[str, float | None, str | None, int, float, Path]) -> None:
+    stepping, dt, coupling, action, periods, path = job
     if not path.exists():
-        write_atomic(path, json.dumps(swim(Action(action), periods, stepping=stepping, dt=dt)))
+        write_atomic(path, json.dumps(swim(Action(action), periods, stepping=stepping, dt=dt, coupling=coupling)))
 
 
-def run(out: Path, workers: int, reference_study: Path | None, dt: float | None = None) -> list[dict]:
-    """`dt` tries another step for the fast preset (its coupling, this dt) without editing it."""
+def run(out: Path, workers: int, reference_study: Path | None, dt: float | None = None,
+        coupling: str | None = None) -> list[dict]:
+    """`dt` and `coupling` try another step or coupling for the fast preset without editing it."""
     out.mkdir(parents=True, exist_ok=True)
-    tag = {"reference": "reference", "fast": "fast" if dt is None else f"fast_{dt:g}"}
+    fast_tag = "fast" + ("" if coupling is None else f"_{coupling}") + ("" if dt is None else f"_{dt:g}")
+    tag = {"reference": "reference", "fast": fast_tag}
     steps = {"reference": None, "fast": dt}
-    jobs = [(s, steps[s], int(a), p, out / f"swim_{tag[s]}_A{int(a)}.json") for s in PRESET_NAMES for a, p, _ in SWIMS]
+    couplings = {"reference": None, "fast": coupling}
+    jobs = [(s, steps[s], couplings[s], int(a), p, out / f"swim_{tag[s]}_A{int(a)}.json")
+            for s in PRESET_NAMES for a, p, _ in SWIMS]
     with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
         list(pool.map(_swim, jobs))
-    studies = {s: run_study(out / f"wall_{s}", reynolds=RE, distances=DW, periods=10.0, workers=workers, stepping=s,
-                            dt=steps[s])
+    studies = {s: run_study(out / f"wall_{tag[s]}", reynolds=RE, distances=DW, periods=10.0, workers=workers,
+                            stepping=s, dt=steps[s], coupling=couplings[s])
                for s in PRESET_NAMES if s != "reference" or reference_study is None}
     if reference_study is not None:
         studies["reference"] = json.loads((reference_study / "summary.json").read_text())
@@ -76,7 +80,8 @@ def run(out: Path, workers: int, reference_study: Path | None, dt: float | None 
                           if r["sensor"] == "pressure_skin"}[(re, dw)] for s in PRESET_NAMES)
             add("torque ratio", f"Re {re:g}, d_w {dw:g} d0, pressure skin at t/T = 0.1", ref, fast)
     presets = {s: {str(k): list(v) for k, v in PRESETS[s].items()} for s in PRESET_NAMES}
-    write_atomic(out / f"check_{tag['fast']}.json", json.dumps({"presets": presets, "fast_dt": dt, "rows": rows}, indent=1))
+    write_atomic(out / f"check_{tag['fast']}.json",
+                 json.dumps({"presets": presets, "fast_dt": dt, "fast_coupling": coupling, "rows": rows}, indent=1))
     return rows
 
 
@@ -86,8 +91,10 @@ def main() -> None:
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--rerun-reference", action="store_true", help="rerun the reference wall study instead of reading it")
     p.add_argument("--dt", type=float, default=None, help="try this step for the fast preset instead of its own")
+    p.add_argument("--coupling", default=None, help="try this coupling (implicit, predicted) for the fast preset")
     a = p.parse_args()
-    rows = run(a.out, a.workers, None if a.rerun_reference else Path(__file__).parents[1] / "docs" / "wall-study", a.dt)
+    rows = run(a.out, a.workers, None if a.rerun_reference else Path(__file__).parents[1] / "docs" / "wall-study", a.dt,
+               a.coupling)
     print("| check | case | reference | fast | difference | tolerance |")
     print("|---|---|---|---|---|---|")
     for r in rows:

@@ -58,8 +58,8 @@ class FlowParameters:
             raise SolverInputError(f"dt: must lie in (0, T/4], got {self.dt!r}")
         if self.dt is not None and abs(QUARTER / self.dt - round(QUARTER / self.dt)) > 1e-9 * QUARTER / self.dt:
             raise SolverInputError(f"dt: must divide a decision (T/4 = {QUARTER:g}) into whole steps, got {self.dt!r}")
-        if self.coupling not in (None, "explicit", "implicit"):
-            raise SolverInputError(f"coupling: must be explicit or implicit, got {self.coupling!r}")
+        if self.coupling not in (None, "explicit", "implicit", "predicted"):
+            raise SolverInputError(f"coupling: must be explicit, implicit or predicted, got {self.coupling!r}")
 
     @property
     def step(self) -> float:
