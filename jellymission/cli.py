@@ -195,7 +195,7 @@ def _validate(args: argparse.Namespace) -> int:
         markers = len(scene.markers) + len(body_frame_points(grid.h))
         cpu = estimate_cpu_seconds(grid.nx * grid.ny, markers, int(round(QUARTER / flow.step)), mission.spec.limits.periods)
         where = (f", box {box} ({cells} at d0/{flow.resolution}, {scene.box_rule}); "
-                 f"at most {cpu / 60:.3g} CPU minutes for {mission.spec.limits.periods:g} periods")
+                 f"about {cpu / 60:.3g} CPU minutes for {mission.spec.limits.periods:g} periods at most")
     print(f"{args.mission}: valid {mission.spec.kind} mission '{mission.spec.name}' ({mission.spec.dynamics}{where})")
     return 0
 

@@ -222,13 +222,15 @@ def bench_decision_mission(path, decisions: int = 6, warmup: int = 2, against=No
 
 
 # CPU-time model of a mission (validate's estimate): seconds = periods x 4 x steps_per_decision x
-# (cells x CELL_NS + markers x MARKER_NS) x 1e-9, with the per-step cost of a cell and of a rigid marker
-# at d0/16 with fast stepping (implicit coupling, dt = 5e-3) fitted to `bench --decision --mission` on
-# a 2-core machine shared with other jobs: the fork cave in its tight box and in the 3.2 box, and the
-# quickstart (see the constants' values for the fit's inputs). A step's FFTs and Numba passes are
-# linear in the cells up to log N; markers cost their kernels' spreading and interpolation.
-CELL_NS = 95.0
-MARKER_NS = 900.0
+# (cells x CELL_NS + markers x MARKER_NS) x 1e-9: a step's FFTs and Numba passes grow with the cells
+# (up to log N), the spreading, interpolation and feedback of every rigid and bell marker with the
+# markers. Fitted to `bench --decision --mission missions/cave_exploration.yaml --against-box 3.2`
+# (d0/16, fast: implicit, dt = 5e-3, 100 steps a decision; one process, decisions alternating): 2.23 s
+# a decision on 375 x 480 and 3.06 s on 512^2, both with 3242 markers, on 2 cores shared with other
+# jobs (load average 2.3). A core to itself runs about twice as fast (the mission file's 1.31 s for
+# the 3.2 box), so the estimate errs long.
+CELL_NS = 100.0
+MARKER_NS = 1300.0
 
 
 def estimate_cpu_seconds(cells: int, markers: int, steps_per_decision: int, periods: float) -> float:
