@@ -13,6 +13,11 @@ A step from t^n to t^{n+1} = t^n + dt:
 Explicit coupling keeps the step at two FFT pairs and a few Numba passes, but stiff bodies
 limit dt (as h^2.5 for bending); implicit coupling costs two more FFT pairs and one dense
 solve per body, and leaves dt to the fluid. The rigid feedback needs no stiffness either way.
+coupling="predicted" (a trial, no preset uses it) is implicit coupling with one projection: the
+markers' velocity without their own force is predicted from the right-hand side instead of solved
+for, and the body's whole force is spread before the one solve (_predicted_elastic). On d0/16 at
+dt = 5e-3 it reproduced the fast preset's stepping check to within 0.9 points on every row
+(tools/stepping_check.py --coupling predicted) for 0.6 of its step.
 """
 
 from __future__ import annotations
