@@ -116,6 +116,22 @@ def test_checkpoint_resumes_bit_for_bit_on_a_rectangle(coupling, tmp_path):
     assert np.array_equal(resumed.pressure(), reference.pressure())
 
 
+def test_swimmer_resumes_bit_for_bit_in_a_rectangle(tmp_path):
+    from jellymission.swimmer.actions import Action
+    from jellymission.swimmer.swimmer import FlowParameters, Swimmer
+
+    flow = FlowParameters(box=(0.8, 0.4), resolution=8, stepping="fast")
+    swimmer = Swimmer((0.4, 0.2), 0.0, flow)
+    swimmer.decide(Action.FORWARD)
+    swimmer.save(tmp_path / "bell.npz")
+    swimmer.decide(Action.RIGHT)
+    resumed = Swimmer.load(tmp_path / "bell.npz")
+    assert resumed.flow == flow and resumed.sim.grid.shape == (64, 32)
+    resumed.decide(Action.RIGHT)
+    assert np.array_equal(resumed.bell.points, swimmer.bell.points)
+    assert np.array_equal(resumed.sim.u, swimmer.sim.u)
+
+
 def test_marker_leaving_a_rectangle_names_both_sides():
     grid = Grid(64, 1.0, 32)
     with pytest.raises(SolverInputError, match=r"\[0, 1\) x \[0, 0.5\)"):
