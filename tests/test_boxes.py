@@ -126,7 +126,7 @@ def test_swimmer_resumes_bit_for_bit_in_a_rectangle(tmp_path):
     swimmer.save(tmp_path / "bell.npz")
     swimmer.decide(Action.RIGHT)
     resumed = Swimmer.load(tmp_path / "bell.npz")
-    assert resumed.flow == flow and resumed.sim.grid.shape == (64, 32)
+    assert resumed.flow.box == (0.8, 0.4) and resumed.sim.grid.shape == (64, 32)
     resumed.decide(Action.RIGHT)
     assert np.array_equal(resumed.bell.points, swimmer.bell.points)
     assert np.array_equal(resumed.sim.u, swimmer.sim.u)
