@@ -68,7 +68,7 @@ class Grid:
             raise SolverInputError(f"grid.length: must be positive, got {self.length!r}")
 
     @classmethod
-    def box(cls, nx: int, ny: int, h: float) -> "Grid":
+    def box(cls, nx: int, ny: int, h: float) -> Grid:
         """A rectangle of nx x ny square cells of side h."""
         return cls(int(nx), float(nx * h), int(ny))
 

@@ -10,7 +10,16 @@ import yaml
 from conftest import ellipse_ring, ring_body
 from mission_helpers import tiny
 
-from solvers import Fluid, Fringe, Grid, RigidBoundary, Simulation, SolverInputError, divergence, kinetic_energy
+from solvers import (
+    Fluid,
+    Fringe,
+    Grid,
+    RigidBoundary,
+    Simulation,
+    SolverInputError,
+    divergence,
+    kinetic_energy,
+)
 from solvers.grid import fft_friendly, next_fft_friendly
 
 MISSIONS = Path(__file__).resolve().parents[1] / "missions"
@@ -270,12 +279,11 @@ def test_bell_swims_the_same_in_a_1_6_by_0_8_box():
     the 1.6 square (-0.63%), A1 -30.623 against -30.707 degrees (-0.27%). The 1.6 x 0.8 box is exactly the
     square with a second bell 0.8 above the first (same speed to 2e-12), so the 0.63% is the bell's
     periodic neighbours at 8 d0 instead of 16 d0 beside it, not the rectangle: the speed is held to 1%."""
-    from solvers import Fluid, Simulation
-
     from jellymission.scales import QUARTER
     from jellymission.swimmer.actions import FORCES, Action
     from jellymission.swimmer.bell import Bell
     from jellymission.swimmer.swimmer import RHO, FlowParameters, Swimmer
+    from solvers import Fluid, Simulation
 
     def swim(box, action: Action, periods: int = 4) -> tuple[float, float]:
         flow = FlowParameters(box=box, resolution=16, stepping="fast")
