@@ -17,7 +17,17 @@ if sys.argv[1] == "--compare":
     sys.exit(1 if bad else 0)
 sys.path.insert(0, sys.argv[2] + "/tests")
 from conftest import ellipse_ring, ring_body
-from solvers import ElasticBody, Fluid, Fringe, Grid, RigidBoundary, Simulation, traction_force_torque, divergence, vorticity
+
+from solvers import (
+    Fluid,
+    Fringe,
+    Grid,
+    RigidBoundary,
+    Simulation,
+    divergence,
+    traction_force_torque,
+    vorticity,
+)
 
 out = {}
 L = 2 * np.pi
