@@ -122,7 +122,7 @@ class Watch:
         self.tree = cKDTree(markers) if len(markers) else None
         self.contact = CONTACT_CELLS * flow.grid().h
         self.origin = np.asarray(origin, float)
-        self.box = flow.box
+        self.lengths = np.array(flow.lengths)  # (Lx, Ly)
         self.margin = BOX_MARGIN_D0 * D0
         self.ends = ends  # False: measure gaps only (missions run on through contact, as they always have)
 
@@ -136,7 +136,7 @@ class Watch:
         if gap <= self.contact:
             return "contact"
         inside = shape - self.origin
-        if inside.min() < self.margin or inside.max() > self.box - self.margin:
+        if inside.min() < self.margin or np.any(inside.max(axis=0) > self.lengths - self.margin):
             return "box"
         return None
 
@@ -154,8 +154,9 @@ def bell_in(world: World, start: np.ndarray, heading: float, flow: FlowParameter
     from .errors import ConfigError
 
     xmin, ymin, xmax, ymax = world.domain
-    if xmin < 0 or ymin < 0 or xmax > flow.box + 1e-12 or ymax > flow.box + 1e-12:
-        raise ConfigError(f"world: domain {world.domain} does not fit in the solver box [0, {flow.box:g}]^2")
+    lx, ly = flow.lengths
+    if xmin < 0 or ymin < 0 or xmax > lx + 1e-12 or ymax > ly + 1e-12:
+        raise ConfigError(f"world: domain {world.domain} does not fit in the solver box [0, {lx:g}] x [0, {ly:g}]")
     walls = boundary_markers(world, flow)
     body = FluidBody(Swimmer(start, heading, flow, rigids=walls))
     points = np.concatenate([w.points for w in walls]) if walls else np.zeros((0, 2))

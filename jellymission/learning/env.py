@@ -51,8 +51,8 @@ class SwimmerEnv(gym.Env):
 
     def _scene(self, options: dict) -> tuple[World, np.ndarray, float, np.ndarray]:
         rng = self.np_random
-        box = self.flow.box
-        world = options.get("world") or World(domain=(0.0, 0.0, box, box), source="open water")
+        box = np.array(self.flow.lengths)
+        world = options.get("world") or World(domain=(0.0, 0.0, *self.flow.lengths), source="open water")
         start = options.get("start")
         if start is None:
             start = rng.uniform(0.4 * box, 0.6 * box, 2)

@@ -183,5 +183,5 @@ def _log_frame(rec, scene, file: Path, limit: float) -> None:
     w = np.load(file).astype(np.float32)
     colours = matplotlib.colormaps["RdBu_r"]((np.clip(w / limit, -1, 1) + 1) / 2)[..., :3]
     image = rr.Image((colours * 255).astype(np.uint8), color_model="RGB", draw_order=-10.0).compress(jpeg_quality=85)
-    pixel = scene.flow.box / w.shape[0]
+    pixel = scene.flow.lengths[1] / w.shape[0]  # rows are y
     rec.log("map/vorticity", image, rr.Transform3D(translation=[*scene.origin, 0.0], scale=[pixel, pixel, 1.0]))
