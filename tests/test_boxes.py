@@ -238,7 +238,8 @@ def test_box_too_small_for_the_cave_is_one_line():
 
 
 def test_flow_parameters_box_forms():
-    from jellymission.learning.env import Watch, check_world, open_water
+    from jellymission.episode import Watch, bell_in
+    from jellymission.geometry import World
     from jellymission.swimmer.swimmer import FlowParameters
 
     square = FlowParameters(box=1.6)
@@ -248,12 +249,12 @@ def test_flow_parameters_box_forms():
     assert FlowParameters(box=(1.6, 1.6)).box == 1.6
     with pytest.raises(SolverInputError, match="box"):
         FlowParameters(box=(1.6, -1.0))
-    world = check_world(None, rect)
-    assert world.domain == (0.0, 0.0, 1.6, 0.8)
     with pytest.raises(Exception, match="does not fit"):
-        check_world(open_water(1.6), rect)
-    watch = Watch([], rect)
-    assert watch.end(np.array([[1.0, 0.4]])) is None and watch.end(np.array([[0.4, 0.75]])) == "box"
+        bell_in(World(domain=(0.0, 0.0, 1.6, 1.6)), np.array([0.8, 0.4]), 0.0, rect)
+    watch = Watch(np.zeros((0, 2)), rect)
+    for shape, end in (([[1.0, 0.4]], None), ([[0.4, 0.75]], "box"), ([[1.55, 0.4]], "box")):
+        shape = np.array(shape)
+        assert watch.end(shape, watch.gap(shape)) == end
 
 
 @pytest.mark.slow
