@@ -1,10 +1,11 @@
 # cave_exploration: the paper's figure 13 - the real swimmer explores the fork cave
 # (caves/fork.geojson: a narrow entrance, a fork, two dead-end branches) until it has seen the whole
 # closed boundary, then swims home to the start. The cave walls are rigid immersed boundaries.
-# d0/16, fast stepping, the 32 d0 box (512^2). With the heading rule the bell loops along the
-# corridors: in a fresh run of this file it saw the whole boundary at 538.5 T and was home at 724.75 T.
-# That took 111 minutes on 2 cores shared with other jobs (9.2 s a period); with a core to itself a
-# period costs about 5 s (`jellymission bench --decision --box 3.2`: 1.31 s a decision), about an hour.
+# d0/16, fast stepping, in the tight box solver.box: auto gives a closed cave (2.34 x 3.0, 375 x 480;
+# `jellymission validate` prints it with a CPU estimate). With the heading rule the bell loops along the
+# corridors: in the 3.2 box (512^2) it saw the whole boundary at 538.5 T and was home at 724.75 T, in
+# 111 minutes on 2 shared cores; the tight box's decision costs 0.73-0.83 of that box's
+# (`jellymission bench --decision --mission missions/cave_exploration.yaml --against-box 3.2`).
 # Its kinematic twin (cave_exploration_kinematic.yaml) previews the same plan in seconds.
 name: cave_exploration
 kind: explore
