@@ -10,7 +10,8 @@ Each decision k (a quarter period, T/4) is one pass of `Episode.run`:
    from outside instead: the Gymnasium env, a caller stepping by hand);
 4. swim: the body advances one decision, giving row k + 1 and the bell's shape;
 5. record: the log appends what the outputs, the recording and a checkpoint need, and the watch ends
-   the episode when the bell touches a boundary or nears the fluid box's edge (where it asks to).
+   the episode when the bell touches a boundary or nears the fluid box's edge (where it asks to), and
+   always when the bell comes within the kernel width of the box's edge (`left_box`).
 
 The log is one declared dataclass: it saves and restores itself, so that an episode resumed from a
 checkpoint (the body, the navigator, the controller and the log) ends exactly as an unbroken one.
@@ -25,7 +26,7 @@ from typing import Callable
 import numpy as np
 from scipy.spatial import cKDTree
 
-from solvers import BlowUpError, RigidBoundary
+from solvers import BlowUpError, LeftBoxError, RigidBoundary
 
 from .controllers import Controller
 from .files import write_npz
@@ -116,7 +117,10 @@ class Watch:
     """Why a bell cannot swim on: it touches a rigid boundary, or it nears the fluid box's edge.
 
     Distances are taken in the world's frame, between the bell's markers and the boundaries' rigid
-    markers; the box spans [origin, origin + box]."""
+    markers; the box spans [origin, origin + box]. With `ends` the episode ends at contact and within
+    BOX_MARGIN_D0 of the box's edge (evaluations, campaigns, the Gymnasium env); whatever `ends` says
+    it ends, as `left_box`, when a marker comes within the kernel width (2 cells) of the edge, where
+    the periodic box would fold the bell's forcing onto the far side (missions too)."""
 
     def __init__(self, markers: np.ndarray, flow: FlowParameters, origin=(0.0, 0.0), ends: bool = True):
         self.tree = cKDTree(markers) if len(markers) else None
@@ -124,6 +128,7 @@ class Watch:
         self.origin = np.asarray(origin, float)
         self.box = flow.box
         self.margin = BOX_MARGIN_D0 * D0
+        self.edge = CONTACT_CELLS * flow.grid().h
         self.ends = ends  # False: measure gaps only (missions run on through contact, as they always have)
 
     def gap(self, shape: np.ndarray) -> float:
@@ -131,13 +136,14 @@ class Watch:
         return float(self.tree.query(shape)[0].min()) if self.tree is not None else float("inf")
 
     def end(self, shape: np.ndarray, gap: float) -> str | None:
-        if not self.ends:
-            return None
-        if gap <= self.contact:
-            return "contact"
         inside = shape - self.origin
-        if inside.min() < self.margin or inside.max() > self.box - self.margin:
-            return "box"
+        if self.ends:
+            if gap <= self.contact:
+                return "contact"
+            if inside.min() < self.margin or inside.max() > self.box - self.margin:
+                return "box"
+        if inside.min() < self.edge or inside.max() > self.box - self.edge:
+            return "left_box"
         return None
 
 
@@ -235,6 +241,9 @@ class Episode:
         pilot = self.target if decision is None else decision.pilot
         try:
             row = self.body.step(action, pilot)
+        except LeftBoxError as e:  # the solver stops a bell that crossed the edge within one decision
+            self.message = str(e)
+            return "left_box"
         except BlowUpError as e:
             self.message = str(e)
             return "blew_up"

@@ -15,7 +15,7 @@ from .plans import cache_root as _cache_root
 if not _numba_config.CACHE_DIR:
     _numba_config.CACHE_DIR = str(_cache_root() / "numba")
 
-from .errors import BlowUpError, SolverInputError
+from .errors import BlowUpError, LeftBoxError, SolverInputError
 from .flow import Fringe
 from .grid import Grid
 from .metrics import (
@@ -32,7 +32,7 @@ from .simulation import Fluid, Simulation
 from .structure import ElasticBody, Loads
 
 __all__ = [
-    "BlowUpError", "ElasticBody", "Fluid", "Fringe", "Grid", "Loads", "RigidBoundary", "Simulation",
+    "BlowUpError", "ElasticBody", "LeftBoxError", "Fluid", "Fringe", "Grid", "Loads", "RigidBoundary", "Simulation",
     "SolverInputError", "divergence", "kinetic_energy", "lagrangian_force_torque", "momentum",
     "polygon_area", "traction_force_torque", "vorticity",
 ]

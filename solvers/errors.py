@@ -1,4 +1,4 @@
-"""The two ways a solver run can fail: bad input at the door, or a solution that blew up."""
+"""The ways a solver run can fail: bad input at the door, a solution that blew up, or a body that left the box."""
 
 
 class SolverInputError(ValueError):
@@ -15,3 +15,7 @@ class BlowUpError(RuntimeError):
 
     def __reduce__(self):  # so that it crosses a process pool or a Dask cluster intact
         return type(self), (self.args[0], self.step, self.time)
+
+
+class LeftBoxError(BlowUpError):
+    """A body's markers would leave the periodic box: not a numerical failure, but where the run must stop."""

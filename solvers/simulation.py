@@ -28,7 +28,7 @@ import numpy as np
 from . import plans
 from .coupling import implicit_elastic_force
 from .delta import interpolate, spread
-from .errors import BlowUpError, SolverInputError
+from .errors import BlowUpError, LeftBoxError, SolverInputError
 from .flow import Fringe, momentum_rhs
 from .grid import Grid
 from .poisson import Projector
@@ -218,7 +218,7 @@ class Simulation:
                               self.step_index, self.time)
         x = b.points + self.dt * velocity
         if x.min() < 0.0 or x.max() >= self.grid.length:
-            raise BlowUpError(f"body '{b.name}' left the box [0, {self.grid.length:g})^2 at step "
+            raise LeftBoxError(f"body '{b.name}' left the box [0, {self.grid.length:g})^2 at step "
                               f"{self.step_index} (t = {self.time:.6g})", self.step_index, self.time)
 
     def run(self, steps: int, callback: Callable[["Simulation"], None] | None = None, every: int = 1) -> None:

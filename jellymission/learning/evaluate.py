@@ -35,11 +35,11 @@ from ..planning.navigator import Navigator
 from ..rundir import check_out, hold, read_verified, write_verified
 from ..runs import flow_provenance, run_jobs
 from ..scales import D0, PERIOD
+from ..stats import bootstrap, median_cell, paired, paired_cell, table
 from ..swimmer.state import COL
 from ..swimmer.swimmer import FlowParameters
 
 FIRST_SEED = 1000
-BOOTSTRAP = 10_000
 
 
 @dataclass(frozen=True)
@@ -130,14 +130,6 @@ def _read_run(path: Path) -> dict | None:
     return None if data is None else json.loads(data)
 
 
-def _bootstrap(values: np.ndarray, stat=np.median, seed: int = 0) -> tuple[float, float]:
-    if len(values) == 0:
-        return float("nan"), float("nan")
-    rng = np.random.default_rng(seed)
-    draws = stat(values[rng.integers(0, len(values), (BOOTSTRAP, len(values)))], axis=1)
-    return float(np.percentile(draws, 2.5)), float(np.percentile(draws, 97.5))
-
-
 def summarise(out: str | Path, baseline: str = "baseline12") -> dict:
     """Per controller: success, time to target, closest approach, paired difference against the baseline;
     with the action histograms and one trajectory figure per controller."""
@@ -148,7 +140,7 @@ def summarise(out: str | Path, baseline: str = "baseline12") -> dict:
     by_name: dict[str, dict[int, dict]] = {}
     for r in runs:
         by_name.setdefault(r["name"], {})[r["layout"]["seed"]] = r
-    table = {}
+    entries = {}
     for name, rs in sorted(by_name.items()):
         ok = np.array([r["t_over_T"] for r in rs.values() if r["success"]])
         applied = np.zeros(4, int)
@@ -159,7 +151,7 @@ def summarise(out: str | Path, baseline: str = "baseline12") -> dict:
             decided += np.bincount(rows[rows[:, COL["quarter"]] == 0, COL["chosen"]].astype(int), minlength=4)
         entry = {"runs": len(rs), "successes": int(len(ok)), "success_rate": len(ok) / len(rs),
                  "time_median_T": float(np.median(ok)) if len(ok) else None,
-                 "time_ci95_T": _bootstrap(ok) if len(ok) else None,
+                 "time_ci95_T": bootstrap(ok) if len(ok) else None,
                  # one number for success and speed together: a failure costs the whole limit
                  "time_capped_mean_T": float(np.mean([r["t_over_T"] if r["success"] else r["periods_limit"]
                                                       for r in rs.values()])),
@@ -169,20 +161,16 @@ def summarise(out: str | Path, baseline: str = "baseline12") -> dict:
                  "applied_actions": applied.tolist(), "quarter0_choices": decided.tolist()}
         if baseline in by_name and name != baseline:
             both = [s for s in rs if s in by_name[baseline] and rs[s]["success"] and by_name[baseline][s]["success"]]
-            diff = np.array([rs[s]["t_over_T"] - by_name[baseline][s]["t_over_T"] for s in both])
-            entry["paired_vs_" + baseline] = {
-                "layouts": len(both), "mean_diff_T": float(diff.mean()) if len(diff) else None,
-                "ci95_T": _bootstrap(diff, np.mean) if len(diff) else None,
-                "mean_relative": float(np.mean(diff / np.array([by_name[baseline][s]["t_over_T"] for s in both])))
-                if len(diff) else None}
-        table[name] = entry
-    summary = {"controllers": table, "layouts": sorted({r["layout"]["seed"] for r in runs}),
+            entry["paired_vs_" + baseline] = paired({s: rs[s]["t_over_T"] for s in both},
+                                                    {s: by_name[baseline][s]["t_over_T"] for s in both}, both)
+        entries[name] = entry
+    summary = {"controllers": entries, "layouts": sorted({r["layout"]["seed"] for r in runs}),
                "stepping": {k: runs[0][k] for k in ("stepping", "coupling", "dt", "grid")},
                "periods_limit": runs[0]["periods_limit"]}
     write_text(out / "summary.json", json.dumps(summary, indent=1))
     write_text(out / "summary.md", markdown(summary, baseline))
     write_csv(out / "runs.csv", run_table(runs))
-    _figures(out, by_name, table)
+    _figures(out, by_name, entries)
     return summary
 
 
@@ -200,22 +188,14 @@ def run_table(runs: list[dict]) -> dict[str, list]:
 
 def markdown(summary: dict, baseline: str = "baseline12") -> str:
     """The summary as a Markdown table (what the README quotes)."""
-    def ci(v):
-        return "-" if not v else f"{v[0]:.1f}-{v[1]:.1f}"
-
-    lines = [f"| controller | reached | median t/T (95% CI) | mean t/T, failures at the limit | "
-             f"closest approach / d0 (median, min) | t - t({baseline}) / T, paired (95% CI, layouts) | "
-             "quarter-0 choices A0/A1/A2/A3 |",
-             "|---|---|---|---|---|---|---|"]
-    for name, e in summary["controllers"].items():
-        median = "-" if e["time_median_T"] is None else f"{e['time_median_T']:.2f} ({ci(e['time_ci95_T'])})"
-        paired = e.get("paired_vs_" + baseline)
-        diff = "-" if not paired or paired["mean_diff_T"] is None else \
-            f"{paired['mean_diff_T']:+.2f} ({ci(paired['ci95_T'])}, {paired['layouts']})"
-        lines.append(f"| {name} | {e['successes']}/{e['runs']} | {median} | {e['time_capped_mean_T']:.2f} | "
-                     f"{e['closest_median_d0']:.2f}, "
-                     f"{e['closest_min_d0']:.2f} | {diff} | {'/'.join(map(str, e['quarter0_choices']))} |")
-    return "\n".join(lines) + "\n"
+    header = ["controller", "reached", "median t/T (95% CI)", "mean t/T, failures at the limit",
+              "closest approach / d0 (median, min)", f"t - t({baseline}) / T, paired (95% CI, layouts)",
+              "quarter-0 choices A0/A1/A2/A3"]
+    rows = [[name, f"{e['successes']}/{e['runs']}", median_cell(e["time_median_T"], e["time_ci95_T"]),
+             f"{e['time_capped_mean_T']:.2f}", f"{e['closest_median_d0']:.2f}, {e['closest_min_d0']:.2f}",
+             paired_cell(e.get("paired_vs_" + baseline)), "/".join(map(str, e["quarter0_choices"]))]
+            for name, e in summary["controllers"].items()]
+    return table(header, rows)
 
 
 def _figures(out: Path, by_name: dict, table: dict) -> None:

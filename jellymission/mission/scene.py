@@ -15,7 +15,7 @@ import numpy as np
 from shapely.geometry import LineString
 
 from ..errors import ConfigError, GeometryError
-from ..geometry import World, circle, random_obstacles
+from ..geometry import World, circle, random_cave, random_obstacles
 from ..geometry import box as box_shape
 from ..geometry.shapes import as_polygon
 from ..planning.navigator import NavigationConfig
@@ -63,7 +63,7 @@ def build(spec: MissionSpec, base_dir: Path, cave_shape=None) -> Scene:
     cave = cave_path = None
     file_obstacles, file_walls, file_start, file_target, file_domain = [], [], None, None, None
     if cave_shape is not None:
-        if w.cave is not None:
+        if w.cave is not None or w.random_cave is not None:
             raise _fail("world.cave", "give the cave either as a file or as a shape, not both")
         try:
             cave = as_polygon(cave_shape, "cave")
@@ -82,6 +82,10 @@ def build(spec: MissionSpec, base_dir: Path, cave_shape=None) -> Scene:
             raise _fail("world.cave", str(e)) from None
         cave, file_obstacles, file_walls = drawn.cave, list(drawn.obstacles), list(drawn.walls)
         file_start, file_target, file_domain = drawn.start, drawn.target, drawn.domain
+    elif w.random_cave is not None:
+        r = w.random_cave
+        drawn = random_cave(r.seed, size=r.size, corridors=r.corridors, loop=r.loop)
+        cave, file_start, file_domain = drawn.polygon, np.array(drawn.start), drawn.domain
 
     domain = w.domain or file_domain
     if domain is None:

@@ -128,12 +128,23 @@ Obstacle = Annotated[
 ]
 
 
+class RandomCaveSpec(Section):
+    seed: Int = Field(ge=0, le=2**32 - 1, description="seed of the cave (geometry.caves.random_cave), no unit")
+    size: Annotated[FiniteFloat, Field(gt=0, le=20)] = Field(
+        2.4, description="side of the square domain the cave is drawn in, domain units (the world's domain)")
+    corridors: Int = Field(6, ge=1, le=30, description="how many straight corridors, no unit")
+    loop: Bool = Field(False, description="close one loop between two corridors' ends, where one fits")
+
+
 class WorldSpec(Section):
     domain: Bounds | None = Field(
         None, description="[xmin, ymin, xmax, ymax] the swimmer's map covers, domain units; default: the cave "
         "file's bbox (or its shapes' bounds plus 4 d0), else [0, 0, box, box]")
     cave: Annotated[str, Field(strict=True)] | None = Field(None, description="GeoJSON or WKT file of the cave (and optionally obstacles, walls, "
                              "start, target by properties.role), a path relative to the mission file")
+    random_cave: RandomCaveSpec | None = Field(
+        None, description="a seeded random cave instead of a cave file: corridors 2.5-3.2 d0 wide, the start "
+        "at its first node (swimmer.start may be left out), the domain [0, 0, size, size]")
     obstacles: list[Obstacle] = Field([], description="closed obstacles: circle, polygon, box or random")
     walls: list[Annotated[list[Point], Field(min_length=2)]] = Field(
         [], description="walls as polylines [[x, y], ...] in domain units")
@@ -144,6 +155,12 @@ class WorldSpec(Section):
         if v is not None and not (v[2] > v[0] and v[3] > v[1]):
             raise ValueError("needs xmax > xmin and ymax > ymin")
         return v
+
+    @model_validator(mode="after")
+    def _one_cave(self):
+        if self.cave is not None and self.random_cave is not None:
+            raise ValueError("random_cave: give either a cave file or a random cave, not both")
+        return self
 
     @field_validator("cave")
     @classmethod

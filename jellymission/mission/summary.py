@@ -98,7 +98,8 @@ def _solver(run) -> dict | None:
 
 def _bell_gaps(log) -> np.ndarray | None:
     """Least distance from any bell marker to any boundary marker, per state (None without boundaries)."""
-    return np.array(log.gaps) if len(log.gaps) else None
+    gaps = np.array(log.gaps)
+    return gaps if len(gaps) and np.isfinite(gaps).any() else None
 
 
 def transition_rewards(run) -> np.ndarray:

@@ -31,6 +31,10 @@ class NavigationConfig(BaseModel):
     goal_tolerance: float = Field(
         D0, gt=0, description="the target (or home) counts as reached within this distance of the mass centre, "
         "domain units")
+    edge_clearance: float = Field(
+        D0, ge=0, description="maze cells whose centre lies within this distance of the domain's edge (the fluid "
+        "box's, where the two coincide) cost EDGE_PENALTY cell steps more, so that paths and pilots keep inside "
+        "the box; domain units, 0: off")
 
     @classmethod
     def from_keys(cls, planner: dict, sensing: dict) -> NavigationConfig:
@@ -44,7 +48,10 @@ class NavigationConfig(BaseModel):
 # the planner settings a mission file may set, each declared once in the model that owns it
 PLANNER_KEYS = {"cell": MazeConfig, "penalty_weight": CostConfig, "penalty_radius": CostConfig,
                 "sight_clearance": CostConfig, "gain_weight": FrontierConfig, "patience": FrontierConfig,
-                "goal_tolerance": NavigationConfig}
+                "goal_tolerance": NavigationConfig, "edge_clearance": NavigationConfig}
+# extra A* cost of a cell near the domain's edge, in cell steps: a path goes along the edge only where
+# there is no other way (the start or the goal is there)
+EDGE_PENALTY = 30.0
 SENSING_KEYS = {"radius": SensingConfig, "marker_spacing": SensingConfig}
 
 
@@ -87,6 +94,10 @@ class Navigator:
         self.closest = np.inf  # shortest path to the goal so far, in cells
         self.exhausted = False  # exploration ended because no reachable frontier was left
         self.followed: list[int] = []  # the path being followed, its goal cell last
+        xmin, ymin, xmax, ymax = world.domain
+        c = self.maze.centres
+        edge = np.minimum.reduce([c[:, 0] - xmin, c[:, 1] - ymin, xmax - c[:, 0], ymax - c[:, 1]])
+        self.edge_cost = np.where(edge < config.edge_clearance, EDGE_PENALTY, 0.0)
 
     def sense(self, position: np.ndarray) -> None:
         probes = self.maze.within(position, self.config.sensing.radius - self.config.frontier.observe_margin)
@@ -109,7 +120,7 @@ class Navigator:
             self.mode = "home"
         here = int(self.maze.index(position))
         passable = self.maze.passable(unknown_free=self.mode == "target")
-        cell_penalty = penalty(self.maze, self.config.cost)
+        cell_penalty = penalty(self.maze, self.config.cost) + self.edge_cost
 
         if self.mode == "explore":
             path = self._explore(position, here, passable, cell_penalty)
