@@ -128,13 +128,45 @@ def _fit_map(args: argparse.Namespace) -> int:
 
 
 def _evaluate(args: argparse.Namespace) -> int:
+    if args.suite is not None:
+        from .suites.evaluate import evaluate_suite
+
+        summary = evaluate_suite(args.suite, args.split or "test", args.policies, args.out, families=args.families,
+                                 workers=args.workers, cluster=args.cluster, baseline=args.baseline or "heading",
+                                 progress=_progress_bar("evaluate", not args.no_progress, "run"))
+        print(json.dumps({family: {name: {k: e[k] for k in ("successes", "runs", "time_capped_mean_T",
+                                                             "time_median_T", "contact_runs")}
+                                          for name, e in f["controllers"].items()}
+                          for family, f in summary["families"].items()}, indent=1))
+        return 0
+    if args.families or args.split is not None:
+        raise ConfigError("--split and --families: only with --suite")
     from .learning.evaluate import evaluate
 
     summary = evaluate(args.policies, args.out, layouts=args.layouts, periods=args.periods,
                        resolution=args.resolution, first_seed=args.first_seed, workers=args.workers,
-                       cluster=args.cluster, baseline=args.baseline,
+                       cluster=args.cluster, baseline=args.baseline or "baseline12",
                        progress=_progress_bar("evaluate", not args.no_progress, "run"))
     print(json.dumps(summary["controllers"], indent=1))
+    return 0
+
+
+def _suite(args: argparse.Namespace) -> int:
+    import yaml
+
+    from .suites import load_suite
+
+    suite = load_suite(args.suite)
+    if args.family is None:  # the families and their seed ranges
+        for family in suite.families:
+            ranges = ", ".join(f"{split.replace('_', '-')} {r.start}-{r.stop - 1}"
+                               for split in ("tuning", "held_out", "test") for r in [suite.seeds(family, split)])
+            print(f"{family} ({suite.spec.families[family].generator}): {ranges}")
+        return 0
+    document = suite.instance(args.family, args.split, args.index)
+    if args.check:
+        suite.build(document).validate()
+    print(yaml.safe_dump(document, sort_keys=False, default_flow_style=None), end="")
     return 0
 
 
@@ -197,7 +229,7 @@ def _run(args: argparse.Namespace) -> int:
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="jellymission", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
-    for add in (_bench_parser, _swim_parser, _wall_study_parser, _collect_parser, _run_parser, _validate_parser, _schema_parser, _train_parser, _fit_map_parser, _evaluate_parser):
+    for add in (_bench_parser, _swim_parser, _wall_study_parser, _collect_parser, _run_parser, _validate_parser, _schema_parser, _train_parser, _fit_map_parser, _evaluate_parser, _suite_parser):
         add(sub)
     return p
 
@@ -312,7 +344,8 @@ def _fit_map_parser(sub) -> None:
 
 
 def _evaluate_parser(sub) -> None:
-    e = sub.add_parser("evaluate", help="controllers on the single-obstacle task (paper figure 8), seeded layouts")
+    e = sub.add_parser("evaluate", help="controllers on the single-obstacle task (paper figure 8), seeded layouts, "
+                       "or on a suite's families (--suite)")
     e.add_argument("policies", nargs="+", help="policy files (.pt), shipped names (force15, baseline12, ...) or heading")
     e.add_argument("--layouts", type=int, default=10)
     e.add_argument("--out", type=Path, default=Path("out/evaluation"),
@@ -320,12 +353,30 @@ def _evaluate_parser(sub) -> None:
     e.add_argument("--periods", type=float, default=60.0, help="period limit of a run")
     e.add_argument("--resolution", type=int, default=16)
     e.add_argument("--first-seed", type=int, default=1000, help="layout k has seed first_seed + k")
-    e.add_argument("--baseline", default="baseline12", help="controller name the paired differences are against")
+    e.add_argument("--baseline", default=None, help="controller name the paired differences are against "
+                   "(default baseline12; with --suite, heading)")
+    e.add_argument("--suite", type=Path, default=None, help="a suite file (missions/suites/): run its instances as "
+                   "missions instead of the single-obstacle layouts (--layouts, --first-seed, --periods and "
+                   "--resolution do not apply)")
+    e.add_argument("--split", default=None, choices=["tuning", "held-out", "held_out", "test"],
+                   help="with --suite: which seed range (default test)")
+    e.add_argument("--families", nargs="+", default=None, help="with --suite: these families only (default all)")
     where = e.add_mutually_exclusive_group()
     where.add_argument("--workers", type=int, default=None, help="local processes (default 1)")
     where.add_argument("--cluster", default=None, help="address of a Dask scheduler")
     e.add_argument("--no-progress", action="store_true")
     e.set_defaults(func=_evaluate)
+
+
+def _suite_parser(sub) -> None:
+    s = sub.add_parser("suite", help="a suite file's families, or one instance as a mission file")
+    s.add_argument("action", choices=["show"], help="show: list the families, or print one instance's mission")
+    s.add_argument("suite", type=Path, help="the suite YAML file (missions/suites/)")
+    s.add_argument("--family", default=None, help="the family (without it: list the families and their seeds)")
+    s.add_argument("--split", default="test", choices=["tuning", "held-out", "held_out", "test"])
+    s.add_argument("--index", type=int, default=0, help="instance index within the split (its seed: first + index)")
+    s.add_argument("--check", action="store_true", help="also build the instance's world, as run would")
+    s.set_defaults(func=_suite)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -106,3 +106,11 @@ class Mission:
             out.mkdir(parents=True, exist_ok=True)
             cave_file = write_text(out / "cave.wkt", self.scene.world.cave.wkt + "\n").resolve()
         return MissionRun(self.scene, self.controller, out, self.resolved(cave_file), progress).execute(resume)
+
+    def swim(self):
+        """Run the mission in memory, writing nothing: (summary, the MissionRun with its episode and log)."""
+        from .run import MissionRun
+
+        self.validate()
+        run = MissionRun(self.scene, self.controller, None, self.resolved(), progress=False)
+        return run.swim(), run

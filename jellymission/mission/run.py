@@ -62,11 +62,11 @@ def load_body(scene: Scene, path: Path):
 
 
 class MissionRun:
-    def __init__(self, scene: Scene, controller, out: Path, resolved: str, progress: bool = True):
+    def __init__(self, scene: Scene, controller, out: Path | None, resolved: str, progress: bool = True):
         self.scene = scene
         self.spec = scene.spec
         self.controller = controller
-        self.out = Path(out)
+        self.out = Path(out) if out is not None else Path(".")  # swim() writes nothing there
         self.resolved = resolved
         self.hash = mission_hash(resolved)
         self.progress_enabled = progress
@@ -103,6 +103,17 @@ class MissionRun:
                 if bar is not None:
                     bar.close()
             return self._finish(status, self.episode.message)
+
+    def swim(self) -> dict:
+        """The mission from its start to its end through the same episode loop as execute(), in memory:
+        no folder, no checkpoints, no outputs (an evaluation keeps its own record). The summary; the
+        episode and its log stay on self."""
+        from .summary import summarise
+
+        self.segment_start = time.perf_counter()
+        self._fresh()
+        status = self.episode.run()
+        return summarise(self, status, self.episode.message, time.perf_counter() - self.segment_start)
 
     def _fresh(self) -> int:
         self.episode = self._episode(make_body(self.scene)).start()

@@ -1,0 +1,287 @@
+"""`jellymission evaluate --suite FILE --split S CONTROLLER...`: every instance of the chosen families,
+each controller on each, as missions through the one episode loop (Mission.swim: the loop `run` uses,
+without its outputs), then a summary per family and controller.
+
+Each finished (family, seed, controller) run is kept at once in DIR/runs/ with a checksum sidecar
+(rundir.write_verified), so a second call runs only what is missing (or damaged, or whose mission has
+changed). The summary is made from whatever runs are there:
+
+- success rate (navigate: arrived; explore: home with the whole boundary seen);
+- mean time with every failure counted at the family's period limit; the median over successes with
+  a 95% bootstrap interval;
+- the paired difference against the baseline (`heading`): over the instances both reached, and over
+  all instances both ran with failures at the limit, each with its 95% bootstrap interval;
+- contacts: runs in which the bell came within 2 cells of a boundary (the log's gaps) and how many
+  states it spent there; the path length;
+- explore families: T_90 (90% of the boundary seen), T_total (all of it), home time, coverage.
+
+summary.md (one table per family), summary.json, runs.csv (one row per run) and one figure per family
+(every controller's track on the same instance, the family's first seed all have run).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .. import controllers
+from ..episode import CONTACT_CELLS
+from ..errors import ConfigError
+from ..files import write_csv, write_text
+from ..rundir import check_out, hold, read_verified, write_verified
+from ..runs import run_jobs
+from ..scales import PERIOD
+from ..stats import bootstrap, median_cell, paired, paired_cell, table
+from ..swimmer.state import COL
+from .schema import Suite, load_suite
+
+
+def _safe(name: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_.+-]", "_", name)
+
+
+def run_key(family: str, seed: int, controller: str) -> str:
+    return f"{family}__{seed}__{_safe(controller)}"
+
+
+def _plain(document: dict) -> dict:
+    return json.loads(json.dumps(document))
+
+
+def run_instance(job: tuple) -> dict:
+    """One controller on one instance: (controller name, spec, family, split, index, seed, mission dict,
+    suite folder) -> the run's record."""
+    name, spec, family, split, index, seed, document, base_dir = job
+    from ..mission import Mission
+
+    started = time.perf_counter()
+    mission = Mission.from_dict({**document, "policy": spec}, base_dir=base_dir)
+    summary, run = mission.swim()
+    log = run.log
+    rows = np.array(log.rows)
+    times = rows[:, COL["time"]] / PERIOD
+    gaps = np.array(log.gaps, dtype=float)
+    h = mission.scene.flow.grid().h if mission.scene.flow is not None else float("nan")
+    contact = int(np.sum(gaps <= CONTACT_CELLS * h)) if len(gaps) else 0
+    coverages = np.array(log.coverages, dtype=float)
+    seen90 = np.flatnonzero(coverages >= 0.9 - 1e-12)
+    explore = mission.spec.kind == "explore"
+    return {
+        "controller": name, "spec": spec, "family": family, "split": split, "index": index, "seed": seed,
+        "kind": mission.spec.kind, "status": summary["status"], "success": bool(summary["reached"]),
+        "t_over_T": float(summary["t_over_T"]), "periods_limit": float(mission.spec.limits.periods),
+        "path_length_d0": float(summary["path_length_d0"]),
+        "min_bell_wall_gap_d0": summary.get("min_bell_wall_gap_d0"),
+        "contact_states": contact, "contact": contact > 0,
+        "coverage": float(summary["coverage"]),
+        "t90_T": float(times[seen90[0]]) if explore and len(seen90) else None,
+        "explored_at_T": summary["explored_at_T"] if explore else None,
+        "home_T": float(summary["t_over_T"]) if explore and summary["status"] == "home" else None,
+        "message": summary.get("message"),
+        "track": np.round(rows[:, [COL["centre_x"], COL["centre_y"]]], 6).tolist(),
+        "seconds": time.perf_counter() - started, "wall_seconds": summary["wall_seconds"],
+        "solver": {k: summary["solver"][k] for k in ("box", "grid", "resolution", "stepping", "coupling", "dt")}
+        if summary.get("solver") else None,
+        "mission": _plain(document),
+    }
+
+
+def read_run(path: Path) -> dict | None:
+    data = read_verified(path)
+    return None if data is None else json.loads(data)
+
+
+def evaluate_suite(suite_path: str | Path, split: str, specs: list[str], out: str | Path,
+                   families: list[str] | None = None, workers: int | None = None, cluster: str | None = None,
+                   baseline: str = "heading", progress=None) -> dict:
+    """Run every controller on every instance of the split's families (keeping finished runs), then summarise."""
+    suite = load_suite(suite_path)
+    split = split.replace("-", "_")
+    chosen = families or suite.families
+    for family in chosen:
+        suite.seeds(family, split)  # an unknown family or split is refused before any run
+    out = check_out(Path(out))
+    # a policy file named on the command line is relative to here, not to the suite file
+    specs = ["+".join(str(Path(p).resolve()) if p.endswith(".pt") else p for p in spec.split("+")) for spec in specs]
+    names = {spec: controllers.load(spec).name for spec in specs}
+    with hold(out, "jellymission evaluate --suite " + " ".join([str(suite_path), split, *specs])):
+        (out / "runs").mkdir(parents=True, exist_ok=True)
+        jobs, total = [], 0
+        # instance by instance, every controller on each, so that a stopped evaluation holds paired runs
+        for family in chosen:
+            for index, seed in enumerate(suite.seeds(family, split)):
+                document = _plain(suite.mission(family, seed))
+                for spec in specs:
+                    total += 1
+                    kept = read_run(out / "runs" / f"{run_key(family, seed, names[spec])}.json")
+                    if kept is not None and kept["mission"] == document and kept["spec"] == spec:
+                        continue
+                    jobs.append((names[spec], spec, family, split, index, seed, document, str(suite.base_dir)))
+        done = total - len(jobs)
+        if progress:
+            progress(done, total)
+
+        def store(record: dict) -> None:
+            nonlocal done
+            path = out / "runs" / f"{run_key(record['family'], record['seed'], record['controller'])}.json"
+            write_verified(path, json.dumps(record).encode())
+            done += 1
+            if progress:
+                progress(done, total)
+
+        run_jobs(run_instance, jobs, store, workers or 1, cluster)
+        wanted = {(family, seed, names[spec]) for family in chosen for seed in suite.seeds(family, split)
+                  for spec in specs}
+        return summarise(out, suite, baseline, wanted, ran=len(jobs))
+
+
+def _median(values) -> float | None:
+    values = [v for v in values if v is not None]
+    return float(np.median(values)) if values else None
+
+
+def family_entry(runs: dict[int, dict], base: dict[int, dict] | None) -> dict:
+    """The numbers of one controller on one family (runs by seed); `base`: the baseline's runs by seed."""
+    rs = list(runs.values())
+    ok = np.array([r["t_over_T"] for r in rs if r["success"]])
+    capped = {s: (r["t_over_T"] if r["success"] else r["periods_limit"]) for s, r in runs.items()}
+    entry = {
+        "runs": len(rs), "successes": int(len(ok)), "success_rate": len(ok) / len(rs),
+        "time_capped_mean_T": float(np.mean(list(capped.values()))),
+        "time_median_T": float(np.median(ok)) if len(ok) else None,
+        "time_ci95_T": bootstrap(ok) if len(ok) else None,
+        "contact_runs": int(sum(r["contact"] for r in rs)),
+        "contact_states": int(sum(r["contact_states"] for r in rs)),
+        "path_length_median_d0": _median([r["path_length_d0"] for r in rs]),
+        "path_length_median_success_d0": _median([r["path_length_d0"] for r in rs if r["success"]]),
+        "min_gap_d0": min((r["min_bell_wall_gap_d0"] for r in rs if r["min_bell_wall_gap_d0"] is not None),
+                          default=None),
+        "ends": {e: sum(r["status"] == e for r in rs) for e in sorted({r["status"] for r in rs})},
+        "seeds": sorted(runs),
+    }
+    if rs[0]["kind"] == "explore":
+        entry.update({"t90_median_T": _median([r["t90_T"] for r in rs]),
+                      "t_total_median_T": _median([r["explored_at_T"] for r in rs]),
+                      "home_median_T": _median([r["home_T"] for r in rs]),
+                      "coverage_mean": float(np.mean([r["coverage"] for r in rs]))})
+    if base is not None:
+        both = [s for s in runs if s in base and runs[s]["success"] and base[s]["success"]]
+        entry["paired"] = paired({s: runs[s]["t_over_T"] for s in both}, {s: base[s]["t_over_T"] for s in both}, both)
+        common = [s for s in runs if s in base]
+        base_capped = {s: (base[s]["t_over_T"] if base[s]["success"] else base[s]["periods_limit"]) for s in common}
+        entry["paired_capped"] = paired(capped, base_capped, common)
+    return entry
+
+
+def summarise(out: str | Path, suite: Suite | None = None, baseline: str = "heading",
+              wanted: set | None = None, ran: int | None = None) -> dict:
+    """The summary of the runs in DIR/runs (those of `wanted` (family, seed, controller) keys, if given)."""
+    out = Path(out)
+    runs = [r for r in (read_run(p) for p in sorted((out / "runs").glob("*.json"))) if r is not None]
+    if wanted is not None:
+        runs = [r for r in runs if (r["family"], r["seed"], r["controller"]) in wanted]
+    if not runs:
+        raise ConfigError(f"out: no runs in {out / 'runs'}")
+    by: dict[str, dict[str, dict[int, dict]]] = {}
+    for r in runs:
+        by.setdefault(r["family"], {}).setdefault(r["controller"], {})[r["seed"]] = r
+    families = {}
+    for family, controllers_ in by.items():
+        base = controllers_.get(baseline)
+        families[family] = {
+            "kind": next(iter(next(iter(controllers_.values())).values()))["kind"],
+            "periods_limit": max(r["periods_limit"] for rs in controllers_.values() for r in rs.values()),
+            "controllers": {name: family_entry(rs, base if name != baseline else None)
+                            for name, rs in sorted(controllers_.items())}}
+    first = runs[0]
+    summary = {"suite": None if suite is None else suite.spec.name, "split": first["split"], "baseline": baseline,
+               "families": families, "solver": first["solver"], "runs": len(runs), "ran_now": ran}
+    write_text(out / "summary.json", json.dumps(summary, indent=1))
+    write_text(out / "summary.md", markdown(summary))
+    write_csv(out / "runs.csv", run_table(runs))
+    for family in by:
+        figure(out / f"trajectories_{family}.png", family, by[family], suite)
+    return summary
+
+
+def run_table(runs: list[dict]) -> dict[str, list]:
+    runs = sorted(runs, key=lambda r: (r["family"], r["seed"], r["controller"]))
+    keys = ("family", "split", "index", "seed", "controller", "status", "success", "t_over_T", "periods_limit",
+            "path_length_d0", "min_bell_wall_gap_d0", "contact_states", "coverage", "t90_T", "explored_at_T",
+            "home_T", "seconds")
+    return {k: ["" if r.get(k) is None else r.get(k) for r in runs] for k in keys}
+
+
+def markdown(summary: dict) -> str:
+    base = summary["baseline"]
+    parts = [f"# Suite {summary['suite']}, split {summary['split'].replace('_', '-')}\n"]
+    for family, f in summary["families"].items():
+        header = ["controller", "reached", f"mean t/T, failures at {f['periods_limit']:g}", "median t/T (95% CI)",
+                  f"vs {base}, both reached (95% CI, n)", f"vs {base}, failures at the limit (95% CI, n)",
+                  "contacts: runs, states", "path / d0 (median)", "ends"]
+        explore = f["kind"] == "explore"
+        if explore:
+            header[5:5] = ["T_90", "T_total", "home", "coverage"]
+        rows = []
+        for name, e in f["controllers"].items():
+            row = [name, f"{e['successes']}/{e['runs']}", f"{e['time_capped_mean_T']:.2f}",
+                   median_cell(e["time_median_T"], e["time_ci95_T"]), paired_cell(e.get("paired")),
+                   paired_cell(e.get("paired_capped")), f"{e['contact_runs']}, {e['contact_states']}",
+                   "-" if e["path_length_median_d0"] is None else f"{e['path_length_median_d0']:.1f}",
+                   ", ".join(f"{k} {v}" for k, v in e["ends"].items())]
+            if explore:
+                cell = lambda v: "-" if v is None else f"{v:.1f}"  # noqa: E731
+                row[5:5] = [cell(e["t90_median_T"]), cell(e["t_total_median_T"]), cell(e["home_median_T"]),
+                            f"{e['coverage_mean']:.2f}"]
+            rows.append(row)
+        parts.append(f"## {family}\n\n" + table(header, rows))
+    return "\n".join(parts)
+
+
+def figure(path: Path, family: str, controllers_: dict[str, dict[int, dict]], suite: Suite | None) -> None:
+    """Every controller's track on the family's first instance that all of them ran, over its world."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    common = set.intersection(*(set(rs) for rs in controllers_.values()))
+    seed = min(common) if common else min(next(iter(controllers_.values())))
+    some = next(r for rs in controllers_.values() for s, r in rs.items() if s == seed)
+    fig, ax = plt.subplots(figsize=(5, 5))
+    try:
+        from ..mission import Mission
+
+        base_dir = suite.base_dir if suite is not None else "."
+        scene = Mission.from_dict(some["mission"], base_dir=base_dir).scene
+        for line in scene.world.boundary_lines:
+            ax.plot(*np.asarray(line.coords).T, color="0.4", lw=1)
+        xmin, ymin, xmax, ymax = scene.world.domain
+        if scene.flow is not None:
+            ox, oy = scene.origin
+            ax.add_patch(plt.Rectangle((ox, oy), scene.flow.box, scene.flow.box, fill=False, ls=":", color="0.6"))
+        ax.set_xlim(xmin, xmax)
+        ax.set_ylim(ymin, ymax)
+        start, target = scene.start, scene.target
+    except Exception:  # a world that cannot be rebuilt here (a moved cave file): the tracks alone
+        start, target = np.array(some["track"][0]), None
+    for name, rs in sorted(controllers_.items()):
+        r = rs.get(seed)
+        if r is None:
+            continue
+        track = np.array(r["track"])
+        ax.plot(track[:, 0], track[:, 1], "-", lw=1.2,
+                label=f"{name}: {r['status']} at {r['t_over_T']:.1f} T")
+    ax.plot(*start, "ks", ms=5)
+    if target is not None:
+        ax.plot(*target, "k*", ms=10)
+    ax.set_aspect("equal")
+    ax.set_title(f"{family}, seed {seed}", fontsize=9)
+    ax.legend(fontsize=7, loc="best")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -1,0 +1,172 @@
+"""Suites (missions/suites/*.yaml): the file validates, every family makes valid, deterministic missions
+for each split with disjoint seeds, single_obstacle is today's evaluation layouts, a tiny suite
+evaluates end to end through the command line and resumes; and the episode's left_box end."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from jellymission.episode import Watch
+from jellymission.learning.evaluate import layout
+from jellymission.mission import Mission
+from jellymission.mission.mission import MissionError
+from jellymission.suites import SPLITS, load_suite
+from jellymission.suites.schema import Suite
+from jellymission.swimmer.swimmer import FlowParameters
+from mission_helpers import ROOT, cli, tiny
+
+NAVIGATION = ROOT / "missions" / "suites" / "navigation.yaml"
+TINY = ROOT / "tests" / "data" / "suites" / "tiny.yaml"
+FAMILIES = ["single_obstacle", "obstacle_field", "passage", "along_wall", "open_water", "cave_navigate", "explore"]
+
+
+@pytest.fixture(scope="module")
+def suite() -> Suite:
+    return load_suite(NAVIGATION)
+
+
+def test_the_navigation_suite_has_every_family_with_enough_test_instances(suite):
+    assert set(FAMILIES) <= set(suite.families)
+    for family in FAMILIES:
+        least = 20 if family == "single_obstacle" else 5 if family == "explore" else 10
+        assert len(suite.seeds(family, "test")) >= least, family
+    assert {suite.instance("explore", "test", i)["world"].get("cave", "").rsplit("/", 1)[-1] for i in range(2)} \
+        == {"fork.geojson", "loop.geojson"}
+
+
+@pytest.mark.parametrize("family", FAMILIES)
+def test_each_family_makes_valid_deterministic_missions_with_disjoint_splits(suite, family):
+    seen = {}
+    for split in SPLITS:
+        seeds = suite.seeds(family, split)
+        for index, seed in enumerate(seeds):
+            document = suite.instance(family, split, index)
+            assert document == suite.instance(family, split, index)  # the seed alone decides
+            assert document["seed"] == seed and document["name"] == f"{family}-{seed}"
+            mission = Mission.from_dict(yaml.safe_load(yaml.safe_dump(document)), base_dir=suite.base_dir)
+            mission.validate()  # the world, the start, the box, the controller, as `run` checks them
+            assert mission.spec.kind == ("explore" if family == "explore" else "navigate")
+            seen[(split, seed)] = json.dumps(document, sort_keys=True)
+        for other in SPLITS:
+            if other != split:
+                assert set(seeds).isdisjoint(suite.seeds(family, other))
+    # instances differ from seed to seed (not one mission repeated)
+    assert len(set(seen.values())) == len(seen)
+
+
+def test_generated_worlds_follow_the_issue(suite):
+    """Spot checks of what each family promises."""
+    from jellymission.scales import D0
+
+    for i in range(10):
+        m = Mission.from_dict(suite.instance("obstacle_field", "test", i), base_dir=suite.base_dir)
+        assert 5 <= len(m.scene.world.obstacles) <= 8 and m.scene.flow.box == 1.6
+        o = Mission.from_dict(suite.instance("open_water", "test", i), base_dir=suite.base_dir).scene
+        assert o.flow.box == 3.2 and 4 * D0 - 1e-9 <= np.hypot(*(o.target - o.start)) <= 8 * D0 + 1e-9
+        w = Mission.from_dict(suite.instance("along_wall", "test", i), base_dir=suite.base_dir).scene
+        from shapely.geometry import LineString
+
+        line = LineString([w.start, w.target])
+        wall = w.world.walls[0]
+        assert 0.75 * D0 - 1e-6 <= wall.distance(line) and line.hausdorff_distance(wall) > 0
+        assert max(wall.distance(LineString([w.start, w.start])), wall.distance(LineString([w.target] * 2))) \
+            <= 1.5 * D0 + 1e-6
+    # open water: the bearings from the start heading cover the circle, behind included
+    bearings = []
+    for i in range(10):
+        o = Mission.from_dict(suite.instance("open_water", "test", i), base_dir=suite.base_dir).scene
+        bearings.append((np.degrees(np.arctan2(*(o.target - o.start)[::-1]) - o.heading) + 180) % 360 - 180)
+    assert min(bearings) < -150 + 30 and max(bearings) > 90
+
+
+def test_single_obstacle_instances_are_the_evaluation_layouts(suite):
+    for split in SPLITS:
+        for index, seed in enumerate(suite.seeds("single_obstacle", split)):
+            document, lay = suite.instance("single_obstacle", split, index), layout(seed)
+            assert tuple(document["swimmer"]["start"]) == lay.start
+            assert document["swimmer"]["heading"] == lay.heading_deg
+            circle = document["world"]["obstacles"][0]["circle"]
+            assert tuple(circle["centre"]) == lay.centre and circle["radius"] == lay.radius
+            assert tuple(document["target"]) == lay.target and document["solver"]["box"] == 1.6
+    assert list(suite.seeds("single_obstacle", "test")) == list(range(1000, 1020))
+
+
+@pytest.mark.parametrize("change, field", [
+    ({"familes": {}}, "familes: unknown key"),
+    ({"families": {"a": {"generator": "single_obstacle", "jiter": {}}}}, "families.a.jiter: unknown key"),
+    ({"families": {"a": {"generator": "maze"}}}, "families.a.generator:"),
+    ({"families": {"a": {"generator": "passage", "jitter": {"gap": [1, 2]}}}}, "families.a.jitter.gap: unknown key"),
+    ({"families": {"a": {"generator": "passage", "template": {"solver": {"bx": 1}}}}},
+     "families.a.template.solver.bx: unknown key"),
+    ({"families": {"a": {"generator": "passage", "splits": {"test": {"first": 10000, "count": 5}}}}},
+     "families.a.splits: tuning seeds"),
+    ({"families": {"a": {"generator": "explore", "scale": 0.5}}}, "families.a.scale:"),
+])
+def test_a_bad_suite_is_one_line_naming_the_field(tmp_path, change, field):
+    document = {"name": "bad", "splits": {"tuning": {"first": 10000, "count": 1}, "held_out": {"first": 2000, "count": 1},
+                                          "test": {"first": 1000, "count": 1}},
+                "families": {"a": {"generator": "single_obstacle"}}, **change}
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(document))
+    with pytest.raises(MissionError) as e:
+        load_suite(path)
+    assert len(e.value.lines) == 1 and e.value.lines[0].startswith(field), e.value.lines
+    if change.get("familes") is None and "jiter" not in str(change):
+        return  # the command line's answer is checked on two of them (a fresh interpreter costs seconds)
+    result = cli("suite", "show", path)
+    assert result.returncode == 2 and result.stderr.strip().startswith(field) and len(result.stderr.splitlines()) == 1
+    result = cli("evaluate", "--suite", path, "heading", "--out", tmp_path / "out", "--no-progress")
+    assert result.returncode == 2 and len(result.stderr.splitlines()) == 1 and not (tmp_path / "out").exists()
+
+
+def test_suite_show_prints_a_mission_that_validates(tmp_path):
+    result = cli("suite", "show", NAVIGATION, "--family", "passage", "--split", "held-out", "--index", "2")
+    assert result.returncode == 0, result.stderr
+    path = tmp_path / "passage.yaml"
+    path.write_text(result.stdout)
+    assert cli("validate", path).returncode == 0
+
+
+def test_a_tiny_suite_evaluates_through_the_cli_and_resumes(tmp_path):
+    out = tmp_path / "eval"
+    first = cli("evaluate", "--suite", TINY, "--split", "test", "heading", "--out", out, "--no-progress")
+    assert first.returncode == 0, first.stderr
+    for name in ("summary.md", "summary.json", "runs.csv", "trajectories_single_obstacle.png",
+                 "trajectories_passage.png"):
+        assert (out / name).is_file(), name
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["ran_now"] == 2 and set(summary["families"]) == {"single_obstacle", "passage"}
+    entry = summary["families"]["single_obstacle"]["controllers"]["heading"]
+    assert entry["runs"] == 1 and entry["time_capped_mean_T"] == 1.0
+    runs = sorted((out / "runs").glob("*.json"))
+    assert len(runs) == 2
+    stamps = [p.stat().st_mtime_ns for p in runs]
+    assert "| heading |" in (out / "summary.md").read_text()
+    second = cli("evaluate", "--suite", TINY, "--split", "test", "heading", "--out", out, "--no-progress")
+    assert second.returncode == 0, second.stderr
+    assert json.loads((out / "summary.json").read_text())["ran_now"] == 0  # nothing run again
+    assert [p.stat().st_mtime_ns for p in runs] == stamps
+
+
+def test_the_watch_ends_at_the_box_edge_whatever_ends_says():
+    flow = FlowParameters(resolution=8, box=0.8)
+    watch = Watch(np.zeros((0, 2)), flow, ends=False)
+    inside = np.array([[0.4, 0.4], [0.45, 0.5]])
+    assert watch.end(inside, watch.gap(inside)) is None
+    assert watch.end(inside + [0, 0.8 - 0.5 - 0.01], np.inf) == "left_box"  # within 2 cells of the top
+    assert watch.end(inside - [0.4 - 0.01, 0], np.inf) == "left_box"
+
+
+def test_a_mission_heading_out_of_the_box_ends_left_box(tmp_path):
+    # the bell's top 0.04 below the kernel width of the top edge, swimming up; the target far behind it
+    mission = tiny(swimmer={"start": [0.4, 0.72], "heading": 90, "sensor": "pressure_skin"},
+                   world={}, target=[0.15, 0.3], limits={"periods": 4}, output={"record": False})
+    summary = Mission.from_dict(mission).run(tmp_path / "out")
+    assert summary["status"] == "left_box", summary["status"]
+    assert summary["t_over_T"] < 4
+    assert summary["min_bell_wall_gap_d0"] is None  # open water: no boundary to measure against
