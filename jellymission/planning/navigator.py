@@ -33,7 +33,7 @@ class NavigationConfig(BaseModel):
         "domain units")
     edge_clearance: float = Field(
         D0, ge=0, description="maze cells whose centre lies within this distance of the domain's edge (the fluid "
-        "box's, where the two coincide) cost EDGE_PENALTY cell steps more, so that paths and pilots keep inside "
+        "box's, where the two coincide) cost 30 cell steps more, so that paths and pilots keep inside "
         "the box; domain units, 0: off")
 
     @classmethod

@@ -189,6 +189,8 @@ def summarise(out: str | Path, suite: Suite | None = None, baseline: str = "head
     by: dict[str, dict[str, dict[int, dict]]] = {}
     for r in runs:
         by.setdefault(r["family"], {}).setdefault(r["controller"], {})[r["seed"]] = r
+    order = suite.families if suite is not None else []
+    by = dict(sorted(by.items(), key=lambda kv: (order.index(kv[0]) if kv[0] in order else len(order), kv[0])))
     families = {}
     for family, controllers_ in by.items():
         base = controllers_.get(baseline)

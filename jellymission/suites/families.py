@@ -226,6 +226,9 @@ def cave_navigate(seed: int, p: CaveNavigate, s: float) -> dict:
             "target": _pt(far_end(cave.polygon, cave.start))}
 
 
+EXPLORE_CAVES = 1_000_000  # explore's random cave of seed s is random_cave(EXPLORE_CAVES + s)
+
+
 def explore(seed: int, p: Explore, s: float) -> dict:
     if seed in p.caves:
         return {"kind": "explore", "world": {"cave": p.caves[seed]}}
@@ -233,8 +236,10 @@ def explore(seed: int, p: Explore, s: float) -> dict:
     corridors = int(rng.integers(p.corridors[0], p.corridors[1] + 1))
     loop = bool(rng.uniform() < p.loop)
     heading = rng.uniform(0.0, 360.0)
+    # its own cave seed, so that explore and cave_navigate do not draw the same caves from the same seeds
     return {"kind": "explore", "swimmer": {"heading": round(float(heading), 4)},
-            "world": {"random_cave": {"seed": seed, "size": p.size, "corridors": corridors, "loop": loop}}}
+            "world": {"random_cave": {"seed": EXPLORE_CAVES + seed, "size": p.size, "corridors": corridors,
+                                      "loop": loop}}}
 
 
 # generator name -> (its parameters, the function, whether it scales)
