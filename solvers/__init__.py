@@ -32,7 +32,21 @@ from .simulation import Fluid, Simulation
 from .structure import ElasticBody, Loads
 
 __all__ = [
-    "BlowUpError", "ElasticBody", "LeftBoxError", "Fluid", "Fringe", "Grid", "Loads", "RigidBoundary", "Simulation",
-    "SolverInputError", "divergence", "kinetic_energy", "lagrangian_force_torque", "momentum",
-    "polygon_area", "traction_force_torque", "vorticity",
+    "BlowUpError",
+    "ElasticBody",
+    "Fluid",
+    "Fringe",
+    "Grid",
+    "LeftBoxError",
+    "Loads",
+    "RigidBoundary",
+    "Simulation",
+    "SolverInputError",
+    "divergence",
+    "kinetic_energy",
+    "lagrangian_force_torque",
+    "momentum",
+    "polygon_area",
+    "traction_force_torque",
+    "vorticity",
 ]

@@ -5,11 +5,11 @@ evaluates end to end through the command line and resumes; and the episode's lef
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
+from mission_helpers import ROOT, cli, tiny
 
 from jellymission.episode import Watch
 from jellymission.learning.evaluate import layout
@@ -18,7 +18,6 @@ from jellymission.mission.mission import MissionError
 from jellymission.suites import SPLITS, load_suite
 from jellymission.suites.schema import Suite
 from jellymission.swimmer.swimmer import FlowParameters
-from mission_helpers import ROOT, cli, tiny
 
 NAVIGATION = ROOT / "missions" / "suites" / "navigation.yaml"
 TINY = ROOT / "tests" / "data" / "suites" / "tiny.yaml"

@@ -150,7 +150,7 @@ def family_entry(runs: dict[int, dict], base: dict[int, dict] | None) -> dict:
     ok = np.array([r["t_over_T"] for r in rs if r["success"]])
     capped = {s: (r["t_over_T"] if r["success"] else r["periods_limit"]) for s, r in runs.items()}
     entry = {
-        "runs": len(rs), "successes": int(len(ok)), "success_rate": len(ok) / len(rs),
+        "runs": len(rs), "successes": len(ok), "success_rate": len(ok) / len(rs),
         "time_capped_mean_T": float(np.mean(list(capped.values()))),
         "time_median_T": float(np.median(ok)) if len(ok) else None,
         "time_ci95_T": bootstrap(ok) if len(ok) else None,
@@ -236,7 +236,7 @@ def markdown(summary: dict) -> str:
                    "-" if e["path_length_median_d0"] is None else f"{e['path_length_median_d0']:.1f}",
                    ", ".join(f"{k} {v}" for k, v in e["ends"].items())]
             if explore:
-                cell = lambda v: "-" if v is None else f"{v:.1f}"  # noqa: E731
+                def cell(v): return "-" if v is None else f"{v:.1f}"
                 row[5:5] = [cell(e["t90_median_T"]), cell(e["t_total_median_T"]), cell(e["home_median_T"]),
                             f"{e['coverage_mean']:.2f}"]
             rows.append(row)
@@ -269,7 +269,7 @@ def figure(path: Path, family: str, controllers_: dict[str, dict[int, dict]], su
         ax.set_xlim(xmin, xmax)
         ax.set_ylim(ymin, ymax)
         start, target = scene.start, scene.target
-    except Exception:  # a world that cannot be rebuilt here (a moved cave file): the tracks alone
+    except (ConfigError, OSError, ValueError):  # a world that cannot be rebuilt here (a moved cave file): the tracks alone
         start, target = np.array(some["track"][0]), None
     for name, rs in sorted(controllers_.items()):
         r = rs.get(seed)

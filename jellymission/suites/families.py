@@ -8,7 +8,8 @@ fits a smaller box for tests; the cave families do not scale (their corridors ar
 
 from __future__ import annotations
 
-from typing import Annotated, Callable
+from collections.abc import Callable
+from typing import Annotated
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
