@@ -169,3 +169,35 @@ def test_a_mission_heading_out_of_the_box_ends_left_box(tmp_path):
     assert summary["status"] == "left_box", summary["status"]
     assert summary["t_over_T"] < 4
     assert summary["min_bell_wall_gap_d0"] is None  # open water: no boundary to measure against
+
+
+def test_the_summary_pairs_against_heading_and_reports_exploration(tmp_path):
+    """From run records alone (no fluid): capped means, paired differences, contacts, explore's times."""
+    from jellymission.rundir import write_verified
+    from jellymission.suites.evaluate import run_key, summarise
+
+    (tmp_path / "runs").mkdir()
+
+    def record(controller, seed, t, success, contact=0):
+        r = {"controller": controller, "spec": controller, "family": "explore", "split": "test", "index": seed - 1000,
+             "seed": seed, "kind": "explore", "status": "home" if success else "period_limit", "success": success,
+             "t_over_T": t, "periods_limit": 100.0, "path_length_d0": 10.0 + seed - 1000,
+             "min_bell_wall_gap_d0": 0.5, "contact_states": contact, "contact": contact > 0, "coverage": 1.0,
+             "t90_T": t / 2, "explored_at_T": t * 0.8, "home_T": t if success else None, "message": None,
+             "track": [[0.5, 0.5], [0.6, 0.5]], "seconds": 1.0, "wall_seconds": 1.0, "solver": None,
+             "mission": {"name": f"explore-{seed}", "kind": "explore", "dynamics": "kinematic",
+                         "swimmer": {"start": [0.5, 0.5]}, "world": {"domain": [0, 0, 1, 1]}}}
+        write_verified(tmp_path / "runs" / f"{run_key('explore', seed, controller)}.json", json.dumps(r).encode())
+
+    for seed, (a, b) in zip((1000, 1001, 1002), ((50, 40), (60, 45), (70, 90))):
+        record("heading", seed, a, True)
+        record("mpc", seed, b, seed != 1002, contact=2 if seed == 1001 else 0)
+    summary = summarise(tmp_path)
+    e = summary["families"]["explore"]["controllers"]["mpc"]
+    assert e["successes"] == 2 and e["time_capped_mean_T"] == pytest.approx((40 + 45 + 100) / 3)
+    assert e["paired"]["layouts"] == 2 and e["paired"]["mean_diff_T"] == pytest.approx(-12.5)
+    assert e["paired_capped"]["layouts"] == 3 and e["paired_capped"]["mean_diff_T"] == pytest.approx((-10 - 15 + 30) / 3)
+    assert e["contact_runs"] == 1 and e["contact_states"] == 2 and e["t90_median_T"] == pytest.approx(22.5)
+    text = (tmp_path / "summary.md").read_text()
+    assert "## explore" in text and "T_90" in text and "| mpc | 2/3 |" in text
+    assert (tmp_path / "trajectories_explore.png").is_file()
