@@ -33,7 +33,7 @@ import numpy as np
 from . import plans
 from .coupling import implicit_elastic_force
 from .delta import interpolate, spread
-from .errors import BlowUpError, SolverInputError
+from .errors import BlowUpError, LeftBoxError, SolverInputError
 from .flow import Fringe, momentum_rhs
 from .grid import Grid
 from .poisson import Projector
@@ -247,7 +247,7 @@ class Simulation:
         g = self.grid
         if x.min() < 0.0 or x[:, 0].max() >= g.lx or x[:, 1].max() >= g.ly:
             where = f"[0, {g.lx:g})^2" if g.square else f"[0, {g.lx:g}) x [0, {g.ly:g})"
-            raise BlowUpError(f"body '{b.name}' left the box {where} at step "
+            raise LeftBoxError(f"body '{b.name}' left the box {where} at step "
                               f"{self.step_index} (t = {self.time:.6g})", self.step_index, self.time)
 
     def run(self, steps: int, callback: Callable[["Simulation"], None] | None = None, every: int = 1) -> None:

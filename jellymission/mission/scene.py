@@ -18,7 +18,7 @@ from shapely.geometry import LineString
 from solvers.grid import fft_friendly, next_fft_friendly
 
 from ..errors import ConfigError, GeometryError
-from ..geometry import World, circle, random_obstacles
+from ..geometry import World, circle, random_cave, random_obstacles
 from ..geometry import box as box_shape
 from ..geometry.shapes import as_polygon
 from ..planning.navigator import NavigationConfig
@@ -132,7 +132,7 @@ class _Drawn:
 def _drawn(spec: MissionSpec, base_dir: Path, cave_shape) -> tuple[_Drawn, Path | None]:
     w = spec.world
     if cave_shape is not None:
-        if w.cave is not None:
+        if w.cave is not None or w.random_cave is not None:
             raise _fail("world.cave", "give the cave either as a file or as a shape, not both")
         with _field("world.cave"):
             cave = as_polygon(cave_shape, "cave")
@@ -141,6 +141,10 @@ def _drawn(spec: MissionSpec, base_dir: Path, cave_shape) -> tuple[_Drawn, Path 
             xmin, ymin, xmax, ymax = cave.bounds
             domain = (xmin - 4 * D0, ymin - 4 * D0, xmax + 4 * D0, ymax + 4 * D0)
         return _Drawn(cave=cave, domain=domain), None
+    if w.random_cave is not None:
+        r = w.random_cave
+        drawn = random_cave(r.seed, size=r.size, corridors=r.corridors, loop=r.loop)
+        return _Drawn(cave=drawn.polygon, start=np.array(drawn.start), domain=drawn.domain), None
     if w.cave is None:
         return _Drawn(), None
     cave_path = (base_dir / w.cave).resolve()
