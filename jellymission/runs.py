@@ -10,9 +10,20 @@ from typing import Any, Callable, Sequence
 
 
 def run_jobs(job: Callable[[Any], Any], todo: Sequence[Any], store: Callable[[Any], None],
-             workers: int | None = None, cluster: str | None = None) -> None:
+             workers: int | None = None, cluster: str | None = None,
+             progress: Callable[[int, int], None] | None = None, done: int = 0) -> None:
     """Call job(item) for every item, in worker processes or on a Dask scheduler, and store(result)
-    in this process as each finishes (in completion order)."""
+    in this process as each finishes (in completion order); progress(finished, total) after each,
+    counting `done` items finished before."""
+    if progress is not None:
+        total, inner = done + len(todo), store
+        progress(done, total)
+
+        def store(result: Any) -> None:
+            nonlocal done
+            inner(result)
+            done += 1
+            progress(done, total)
     if not todo:
         return
     if cluster:

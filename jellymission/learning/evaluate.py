@@ -108,19 +108,11 @@ def evaluate(specs: list[str], out: str | Path, layouts: int = 10, periods: floa
         # layout by layout, every controller on each, so an evaluation stopped half way holds paired runs
         jobs = [(names[s], s, asdict(l), asdict(flow), float(periods)) for l in lays for s in specs
                 if _read_run(out / "runs" / f"{_key(names[s], l.seed)}.json") is None]
-        done = len(specs) * len(lays) - len(jobs)
-        if progress:
-            progress(done, len(specs) * len(lays))
-
         def store(result: dict) -> None:
-            nonlocal done
             path = out / "runs" / f"{_key(result['name'], result['layout']['seed'])}.json"
             write_verified(path, json.dumps(result).encode())
-            done += 1
-            if progress:
-                progress(done, len(specs) * len(lays))
 
-        run_jobs(run_one, jobs, store, workers or 1, cluster)
+        run_jobs(run_one, jobs, store, workers or 1, cluster, progress, done=len(specs) * len(lays) - len(jobs))
         return summarise(out, baseline)
 
 

@@ -121,19 +121,11 @@ def evaluate_suite(suite_path: str | Path, split: str, specs: list[str], out: st
                     if kept is not None and kept["mission"] == document and kept["spec"] == spec:
                         continue
                     jobs.append((names[spec], spec, family, split, index, seed, document, str(suite.base_dir)))
-        done = total - len(jobs)
-        if progress:
-            progress(done, total)
-
         def store(record: dict) -> None:
-            nonlocal done
             path = out / "runs" / f"{run_key(record['family'], record['seed'], record['controller'])}.json"
             write_verified(path, json.dumps(record).encode())
-            done += 1
-            if progress:
-                progress(done, total)
 
-        run_jobs(run_instance, jobs, store, workers or 1, cluster)
+        run_jobs(run_instance, jobs, store, workers or 1, cluster, progress, done=total - len(jobs))
         wanted = {(family, seed, names[spec]) for family in chosen for seed in suite.seeds(family, split)
                   for spec in specs}
         return summarise(out, suite, baseline, wanted, ran=len(jobs))
