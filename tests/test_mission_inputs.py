@@ -173,3 +173,22 @@ def test_random_bytes_never_end_in_a_traceback(raw, tmp_path_factory, capsys):
     code = main(["validate", str(path)])
     assert code in (0, 2)
     assert "Traceback" not in capsys.readouterr().err
+
+
+def test_a_refused_mission_prints_only_our_line(tmp_path):
+    """A NaN in a cave file and a policy file of another pickle protocol: one line from us, no library
+    warning before it (shapely's RuntimeWarning, torch's UserWarning)."""
+    import torch
+
+    (tmp_path / "cave.geojson").write_text(
+        '{"type": "Feature", "properties": {"role": "cave"}, "geometry": {"type": "Polygon", '
+        '"coordinates": [[[0, 0], [1, 0], [1, NaN], [0, 1], [0, 0]]]}}')
+    torch.save({"format": "something else"}, tmp_path / "old.pt", _use_new_zipfile_serialization=False)
+    cave = write(tmp_path / "cave.yaml", tiny(kind="explore", target=None, world={"cave": "cave.geojson"},
+                                              swimmer={"start": [0.5, 0.5]}))
+    policy = write(tmp_path / "policy.yaml", tiny(policy="old.pt"))
+    for path, field in ((cave, "world.cave"), (policy, "policy")):
+        p = cli("validate", path)
+        assert p.returncode == 2
+        (line,) = p.stderr.strip().splitlines()
+        assert line.startswith(f"{field}:"), p.stderr
