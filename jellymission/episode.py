@@ -28,7 +28,9 @@ from scipy.spatial import cKDTree
 
 from solvers import BlowUpError, LeftBoxError, RigidBoundary
 
+from .bodies import FluidBody
 from .controllers import Controller
+from .errors import ConfigError
 from .files import write_npz
 from .geometry import World
 from .geometry.markers import sample
@@ -155,10 +157,7 @@ def boundary_markers(world: World, flow: FlowParameters) -> list[RigidBoundary]:
 
 def bell_in(world: World, start: np.ndarray, heading: float, flow: FlowParameters):
     """A Swimmer at `start` (heading in radians) among the world's rigid boundaries, in a box whose frame is
-    the world's, and the watch that ends its episode. The world must fit in [0, box]^2."""
-    from .bodies import FluidBody
-    from .errors import ConfigError
-
+    the world's, and the watch that ends its episode. The world must fit in the box [0, Lx] x [0, Ly]."""
     xmin, ymin, xmax, ymax = world.domain
     lx, ly = flow.lengths
     if xmin < 0 or ymin < 0 or xmax > lx + 1e-12 or ymax > ly + 1e-12:

@@ -169,8 +169,10 @@ def summarise(out: str | Path, baseline: str = "baseline12") -> dict:
 def run_table(runs: list[dict]) -> dict[str, list]:
     """One row per run, no trajectories: what a results page keeps of an evaluation."""
     runs = sorted(runs, key=lambda r: (r["name"], r["layout"]["seed"]))
-    chosen = [np.bincount(np.array(r["rows"])[1:][np.array(r["rows"])[1:, COL["quarter"]] == 0, COL["chosen"]]
-                          .astype(int), minlength=4) for r in runs]
+    def quarter0(rows: np.ndarray) -> np.ndarray:
+        return np.bincount(rows[rows[:, COL["quarter"]] == 0, COL["chosen"]].astype(int), minlength=4)
+
+    chosen = [quarter0(np.array(r["rows"])[1:]) for r in runs]
     return {"controller": [r["name"] for r in runs], "layout": [r["layout"]["seed"] for r in runs],
             "end": [r["end"] for r in runs], "success": [r["success"] for r in runs],
             "t_over_T": [r["t_over_T"] for r in runs], "closest_d0": [r["closest_d0"] for r in runs],

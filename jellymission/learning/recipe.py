@@ -16,7 +16,7 @@ Command-line flags (--sac.gamma, ...) override what the recipe says.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import yaml
@@ -83,11 +83,10 @@ def load(path: str | Path, kind: str) -> Recipe:
         raise ConfigError(f"{path}: must be a mapping of recipe fields")
     if data.get("kind") != kind:
         raise ConfigError(f"{path}: kind: this command takes a {kind} recipe, got {data.get('kind')!r}")
-    known = {"kind", "datasets", "state", "sensor", "seed", *SECTIONS[kind]}
-    unknown = sorted(set(data) - known - ({"state", "sensor"} if kind == "map" else set()))
-    if unknown or (kind == "map" and ({"state", "sensor"} & set(data))):
-        bad = (unknown or sorted({"state", "sensor"} & set(data)))[0]
-        raise ConfigError(f"{path}: {bad}: unknown key (known: {', '.join(sorted(known - {'kind'}))})")
+    known = {"datasets", "seed", *SECTIONS[kind], *(("state", "sensor") if kind == "policy" else ())}
+    unknown = sorted(set(data) - known - {"kind"})
+    if unknown:
+        raise ConfigError(f"{path}: {unknown[0]}: unknown key (known: {', '.join(sorted(known))})")
     datasets = data.get("datasets") or []
     if not isinstance(datasets, list) or not all(isinstance(d, str) for d in datasets):
         raise ConfigError(f"{path}: datasets: must be a list of file paths")
@@ -108,5 +107,5 @@ def override(recipe: Recipe, values: dict[str, dict], datasets: list[Path] | Non
         if "seed" in current and seed != recipe.seed and "seed" not in values.get(name, {}):
             current["seed"] = seed
         merged[name] = {**current, **values.get(name, {})}
-    return replace(make(recipe.kind, datasets or recipe.datasets, merged, state or recipe.state,
-                        sensor or recipe.sensor, seed, recipe.source))
+    return make(recipe.kind, datasets or recipe.datasets, merged, state or recipe.state, sensor or recipe.sensor, seed,
+                recipe.source)
