@@ -4,7 +4,8 @@ A step from t^n to t^{n+1} = t^n + dt:
   1. elastic bodies compute their spring, hinge and load forces at X^n;
   2. rigid boundaries compute their feedback forces from u^n at their markers;
   3. one fused pass builds r = u^n + dt (-AB2 advection + nu/2 L u^n + fringe);
-  4. all Lagrangian forces are spread into r (times dt/rho);
+  4. all Lagrangian forces are spread into r (times dt/rho); with coupling="predicted" the elastic
+     bodies' force is first made implicit with the markers' velocity predicted as J r;
   5. the FFT solve applies the implicit viscous half and projects: u^{n+1};
   6. with coupling="implicit", the elastic bodies' linearised force change over the step is
      solved for with the markers' new velocity (coupling.py) and given to the fluid by a
@@ -13,11 +14,11 @@ A step from t^n to t^{n+1} = t^n + dt:
 Explicit coupling keeps the step at two FFT pairs and a few Numba passes, but stiff bodies
 limit dt (as h^2.5 for bending); implicit coupling costs two more FFT pairs and one dense
 solve per body, and leaves dt to the fluid. The rigid feedback needs no stiffness either way.
-coupling="predicted" (a trial, no preset uses it) is implicit coupling with one projection: the
+coupling="predicted" is implicit coupling with one projection, what the `fast` preset uses: the
 markers' velocity without their own force is predicted from the right-hand side instead of solved
 for, and the body's whole force is spread before the one solve (_predicted_elastic). On d0/16 at
-dt = 5e-3 it reproduced the fast preset's stepping check to within 0.9 points on every row
-(tools/stepping_check.py --coupling predicted) for 0.6 of its step.
+dt = 5e-3 it passes the stepping check as the two-solve scheme does, each row within 0.9 points of
+it (tools/stepping_check.py), for 0.6 of its step.
 """
 
 from __future__ import annotations
@@ -41,7 +42,7 @@ from .rigid import RigidBoundary
 from .structure import ElasticBody, Loads
 
 CHECKPOINT_VERSION = 1
-# "predicted" is the trial one-solve variant of "implicit": see Simulation._predicted_elastic
+# "predicted" is the one-solve variant of "implicit": see Simulation._predicted_elastic
 COUPLINGS = ("explicit", "implicit", "predicted")
 
 
@@ -190,7 +191,7 @@ class Simulation:
         self.step_index += 1
 
     def _predicted_elastic(self, bodies: list[ElasticBody], r: np.ndarray) -> None:
-        """The one-solve trial of implicit coupling: the markers' velocity without their own force is
+        """The one-solve implicit coupling: the markers' velocity without their own force is
         predicted as J r (the right-hand side with every other structure's force spread, neither
         viscous-solved nor projected) instead of solved for, and the body's whole force (loads and
         elastic) goes through the prediction of coupling.py, so one projection serves the step.

@@ -110,7 +110,7 @@ def test_divergence_at_round_off_on_a_rectangle():
     assert np.abs(div).max() < 1e-10 * np.abs(sim.u).max() / sim.grid.h
 
 
-@pytest.mark.parametrize("coupling", ["explicit", "implicit"])
+@pytest.mark.parametrize("coupling", ["explicit", "implicit", "predicted"])
 def test_checkpoint_resumes_bit_for_bit_on_a_rectangle(coupling, tmp_path):
     reference = rect_scene(coupling)
     reference.run(20)
@@ -319,3 +319,36 @@ def test_bell_swims_the_same_in_a_1_6_by_0_8_box():
     assert speed_rect == pytest.approx(image, rel=1e-9)
     assert abs(turn_rect / turn_sq - 1) < 0.005
     assert abs(speed_rect / speed_sq - 1) < 0.01
+
+
+@pytest.mark.slow
+def test_cave_mission_swims_the_same_in_its_tight_box():
+    """The fork cave mission's first 10 T in its tight box (375 x 480) against the 3.2 box (512^2): the same
+    decisions, the track within 1% of the distance swum and the heading within 1 degree at every decision.
+    The box keeps 0.5 d0 of water and 3 cells beyond the cave's walls (tools/box_margin.py: one period
+    of A0 moved the centre by 2e-7 d0 and the skin force by 0.37%), so the only differences left are
+    the far periodic images and the flow the walls leak; 1% and 1 degree are the issue's margins, some
+    ten times what the margin study's one period leaves after ten."""
+    from jellymission.mission import Mission
+    from jellymission.swimmer.state import COL, axis_angle
+
+    root = Path(__file__).parents[1] / "missions"
+    document = yaml.safe_load((root / "cave_exploration.yaml").read_text())
+    document["limits"] = {"periods": 10}
+    document["output"] = {"record": False}
+    tracks = {}
+    for box in ("auto", 3.2):
+        document["solver"]["box"] = box
+        mission = Mission.from_dict(document, base_dir=root)
+        summary, run = mission.swim()
+        rows = np.array(run.episode.log.rows)
+        tracks[box] = (mission.scene.flow.grid().shape, rows)
+    (tight_shape, tight), (_, square) = tracks["auto"], tracks[3.2]
+    assert tight_shape != (512, 512) and len(tight) == len(square) == 41
+    assert np.array_equal(tight[:, COL["action"]], square[:, COL["action"]])
+    xy = [COL["centre_x"], COL["centre_y"]]
+    swum = np.sum(np.hypot(*np.diff(square[:, xy], axis=0).T))
+    apart = np.hypot(*(tight[:, xy] - square[:, xy]).T).max()
+    turn = np.degrees(np.abs(np.unwrap(axis_angle(tight)) - np.unwrap(axis_angle(square)))).max()
+    print(f"swum {swum / 0.1:.3f} d0, apart at most {apart / swum:.2e} of it, heading {turn:.3g} degrees")
+    assert apart < 0.01 * swum and turn < 1.0

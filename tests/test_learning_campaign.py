@@ -50,7 +50,7 @@ def test_dataset_holds_rows_and_provenance(unbroken):
     assert [e.world["kind"] for e in data.episodes] == ["open", "wall", "cylinder", "open"]
     assert all(e.rows.shape == (4, 18) and e.rows.dtype == np.float64 for e in data.episodes)
     a = data.attrs
-    assert a["stepping"] == "fast" and a["coupling"] == "implicit" and a["dt"] == 1e-2 and a["grid"] == 64
+    assert a["stepping"] == "fast" and a["coupling"] == "predicted" and a["dt"] == 1e-2 and a["grid"] == 64
     assert "seed: 7" in a["campaign_yaml"] and a["seed"] == 7 and "h5py" in a["versions"]
     # actions are held for the whole period: the chosen action of quarters 1-3 is quarter 0's
     for e in data.episodes:
@@ -147,11 +147,15 @@ def test_bad_campaign_file_is_one_line_exit_2_nothing_written(tmp_path, capsys, 
 @pytest.mark.parametrize("name", ["shipped", "steered", "cruise"])
 def test_committed_datasets_were_made_from_their_campaign_files(name):
     """Each committed dataset records the campaign text and identity it was collected with: the file
-    beside it must still describe it, or `collect --resume` would refuse to grow it."""
+    beside it must still describe it under the stepping it recorded. Under today's `fast` (one-solve
+    coupling since these were collected with two) `collect --resume` refuses to grow it."""
     root = Path(__file__).resolve().parents[1] / "missions" / "campaigns"
     campaign, text = campaigns.load(root / f"{name}.yaml")
     with h5py.File(root / f"{name}.h5", "r") as f:
-        assert f.attrs["campaign_identity"] == campaign.identity()
+        recorded = (str(f.attrs["coupling"]), float(f.attrs["dt"]))
+        assert f.attrs["campaign_identity"] == campaign.identity(recorded)
+        assert (recorded == (campaign.solver.flow().coupling_scheme, campaign.solver.flow().step)) == (
+            f.attrs["campaign_identity"] == campaign.identity())
         assert f.attrs["episodes"] == campaign.episodes and len(f["episodes"]) == campaign.episodes
 
 

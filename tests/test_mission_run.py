@@ -48,7 +48,7 @@ def test_outputs_are_written_and_consistent(finished):
     assert on_disk == json.loads(json.dumps(summary))
     assert SUMMARY_KEYS <= set(on_disk)
     assert on_disk["solver"]["stepping"] == "fast" and on_disk["solver"]["grid"] == 64
-    assert on_disk["solver"]["coupling"] == "implicit" and on_disk["solver"]["dt"] == pytest.approx(1e-2)
+    assert on_disk["solver"]["coupling"] == "predicted" and on_disk["solver"]["dt"] == pytest.approx(1e-2)
     assert on_disk["t_over_T"] == pytest.approx(3.0)  # the period limit: 3 T do not reach this target
     with open(out / "trajectory.csv") as fh:
         rows = list(csv.DictReader(fh))

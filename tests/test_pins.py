@@ -1,10 +1,12 @@
 """Results pinned bit for bit: a refactor of the loop, the controllers or the outputs must not move them.
 
-The references in tests/data/pins/ were made before the episode loop was shared (commit eac5baa):
-the quickstart's trajectory and summary, the first 8 periods of `jellymission evaluate mpc --layouts 1
---first-seed 1004 --periods 50` (23.25 T in full), and two episodes of a small steered campaign. The
-fast tests run the first periods of each; the slow ones run them whole. Float columns are compared
-exactly: the same machine and the same code path must give the same bits.
+The references in tests/data/pins/: the quickstart's trajectory and summary, the first 8 periods of
+`jellymission evaluate mpc --layouts 1 --first-seed 1004 --periods 50` and when it arrived, and two
+episodes of a small steered campaign. The fast tests run the first periods of each; the slow ones run
+them whole. Float columns are compared exactly: the same machine and the same code path must give the
+same bits. They were first made before the episode loop was shared (commit eac5baa), and remade
+(`python tests/test_pins.py`) only for changes meant to move them: the one-solve `fast` coupling and
+mpc's taut route.
 """
 
 import csv
@@ -72,13 +74,40 @@ def test_evaluation_first_periods_are_the_pinned_ones():
 @pytest.mark.slow
 def test_evaluation_arrives_when_pinned():
     run = _evaluation(50.0)
-    assert run["end"] == "arrived" and run["t_over_T"] == 23.25
+    arrival = json.loads((PINS / "evaluate_mpc_1004_end.json").read_text())
+    assert {"end": run["end"], "t_over_T": run["t_over_T"]} == arrival
     assert np.array_equal(np.array(run["rows"])[:33], np.load(PINS / "evaluate_mpc_1004_rows.npy"))
+
+
+def _campaign_rows(index: int) -> np.ndarray:
+    campaign = Campaign(name="pin", seed=7, episodes=3, decisions=12, mix={"open": 1, "wall": 1, "cylinder": 1},
+                        actions={"weights": [2, 1, 1, 1], "hold_periods": [1, 2], "steered": 0.5})
+    return run_episode((campaign.model_dump(mode="json"), index))["rows"]
 
 
 @pytest.mark.parametrize("index", [0, 2])
 def test_campaign_episodes_are_the_pinned_ones(index):
-    campaign = Campaign(name="pin", seed=7, episodes=3, decisions=12, mix={"open": 1, "wall": 1, "cylinder": 1},
-                        actions={"weights": [2, 1, 1, 1], "hold_periods": [1, 2], "steered": 0.5})
-    result = run_episode((campaign.model_dump(mode="json"), index))
-    assert np.array_equal(result["rows"], np.load(PINS / f"campaign_pin_{index}.npy"))
+    assert np.array_equal(_campaign_rows(index), np.load(PINS / f"campaign_pin_{index}.npy"))
+
+
+def remake_pins() -> None:
+    """Write every reference anew from the code as it is (a change meant to move them; say so in its commit)."""
+    import shutil
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        summary, _ = _quickstart(Path(tmp))
+        shutil.copy(Path(tmp) / "out" / "trajectory.csv", PINS / "quickstart_trajectory.csv")
+    keep = json.loads((PINS / "quickstart_summary.json").read_text())
+    (PINS / "quickstart_summary.json").write_text(json.dumps({k: summary[k] for k in keep}, indent=1))
+    run = _evaluation(50.0)
+    np.save(PINS / "evaluate_mpc_1004_rows.npy", np.array(run["rows"])[:33])
+    (PINS / "evaluate_mpc_1004_end.json").write_text(json.dumps({"end": run["end"], "t_over_T": run["t_over_T"]}))
+    for index in (0, 2):
+        np.save(PINS / f"campaign_pin_{index}.npy", _campaign_rows(index))
+    print(f"quickstart {summary['status']} at {summary['t_over_T']} T; evaluate mpc 1004 {run['end']} at "
+          f"{run['t_over_T']} T")
+
+
+if __name__ == "__main__":
+    remake_pins()

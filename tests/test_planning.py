@@ -12,6 +12,7 @@ from jellymission.planning import (
     penalty,
     pilot,
 )
+from jellymission.planning.pilot import line_of_sight, taut
 from jellymission.planning.frontier import frontier_cells
 from jellymission.planning.kinematic import KinematicSwimmer
 from jellymission.planning.trip import kinematic_trip
@@ -134,3 +135,34 @@ def test_paths_round_an_obstacle_are_on_one_side_or_the_other():
     right = path((0.8, 0.45), (1.05, 0.72), (0.8, 1.25))
     assert navigator._same_side(left, left_staircase)
     assert not navigator._same_side(left, right) and not navigator._same_side(right, left_staircase)
+
+
+def test_taut_route_cuts_the_staircase_and_keeps_off_what_is_seen():
+    maze = blank(32)
+    no_walls = np.zeros((0, 2, 2))
+    # an open maze: A*'s staircase (along x, then diagonal) pulls taut to one straight leg
+    passable = maze.passable(unknown_free=True)
+    stairs = maze.centres[[cell(maze, 2, c) for c in range(2, 12)] + [cell(maze, 2 + k, 12 + k) for k in range(1, 15)]]
+    route = taut(maze, passable, stairs, no_walls)
+    assert np.array_equal(route, stairs[[0, -1]])
+    # a block in the way: the route bends at the path's corner, and each leg is in sight and clear
+    maze.blocked[[cell(maze, r, c) for r in range(3, 8) for c in range(11, 13)]] = True
+    maze._clearance = None
+    passable = maze.passable(unknown_free=True)
+    path = maze.centres[astar(maze, cell(maze, 5, 2), cell(maze, 5, 28), passable, penalty(maze, CostConfig()))]
+    route = taut(maze, passable, path, no_walls, clearance=0.05)
+    assert 2 < len(route) < len(path) and np.array_equal(route[[0, -1]], path[[0, -1]])
+    clear = passable & (maze.clearance() >= 0.05)
+    for a, b in zip(route[:-1], route[1:]):
+        assert line_of_sight(maze, clear, a, b[None], no_walls)[0]
+
+
+def test_navigator_clearance_counts_the_domain_edge():
+    world = World(domain=(0.0, 0.0, 1.6, 1.6), obstacles=[circle((0.8, 0.8), 0.1)])
+    navigator = Navigator(world, (0.5, 0.5), (1.3, 1.3))
+    decision = navigator.decide(np.array([0.5, 0.5]))
+    gaps = decision.clearance(np.array([[0.05, 0.8], [0.8, 0.6], [0.3, 0.3]]))
+    assert gaps[0] == pytest.approx(0.05)  # the box edge, nearer than anything seen
+    assert gaps[1] < 0.16  # the obstacle's blocked cells (0.1 from the point, to a cell), seen from the start
+    assert gaps[2] == pytest.approx(0.3)
+    assert np.array_equal(decision.route[0], [0.5, 0.5]) and np.array_equal(decision.route[-1], [1.3, 1.3])

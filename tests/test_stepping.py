@@ -1,5 +1,6 @@
 """Stepping presets (jellymission/swimmer/stepping.py): named in every output, `fast` tracks `reference`."""
 
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -26,7 +27,7 @@ def _beside_wall(stepping: str, periods: int = 1):
 
 
 def test_fast_beside_a_wall_tracks_reference_over_one_period():
-    # measured on d0/8 (implicit 1e-2 against explicit 1e-3): distance 0.25% apart, heading
+    # measured on d0/8 (two-solve implicit 1e-2 against explicit 1e-3; the one-solve coupling passes too): distance 0.25% apart, heading
     # change 0.062 and 0.090 degrees, quarter-averaged skin force within 5% of its peak and the
     # first quarter's skin torque within 3%; the bounds leave about a factor two of margin
     ref, turn_ref, start = _beside_wall("reference")
@@ -42,7 +43,7 @@ def test_fast_beside_a_wall_tracks_reference_over_one_period():
 
 def test_presets_are_named_and_resolved():
     fast = FlowParameters(resolution=16, stepping="fast")
-    assert (fast.coupling_scheme, fast.step) == ("implicit", 5e-3)
+    assert (fast.coupling_scheme, fast.step) == ("predicted", 5e-3)
     assert (FlowParameters(resolution=16).coupling_scheme, FlowParameters(resolution=16).step) == ("explicit", 1e-3)
     # explicit overrides win over the preset
     assert FlowParameters(resolution=16, stepping="fast", dt=1e-2).step == 1e-2
@@ -63,9 +64,21 @@ def test_wall_study_keys_keep_reference_cases_and_separate_fast_ones():
 
 def test_decision_bench_reports_the_contract_fields(capsys):
     result = bench_decision(1.6, "fast", decisions=1, warmup=1)
-    assert (result["stepping"], result["coupling"], result["dt"], result["grid"]) == ("fast", "implicit", 5e-3, 256)
+    assert (result["stepping"], result["coupling"], result["dt"], result["grid"]) == ("fast", "predicted", 5e-3, 256)
     assert result["steps_per_decision"] == 100
     assert result["markers"] == result["bell_markers"] + 512  # the wall at h/2 across the 1.6 box
     assert result["decision_in_fft_pairs"] == pytest.approx(result["seconds_per_decision"] * 1e3 / result["fft_pair_ms"])
     assert main(["bench", "--decision", "--box", "2.4", "--json"]) == 2
     assert "box" in capsys.readouterr().err
+
+
+def test_decision_bench_in_a_missions_scene(tmp_path, capsys):
+    """bench --decision --mission builds the bell as the mission's run does: its box, grid and markers."""
+    from jellymission.studies.bench import bench_decision_mission
+
+    root = Path(__file__).resolve().parents[1] / "missions"
+    result = bench_decision_mission(root / "external_flow.yaml", decisions=1, warmup=1)
+    assert result["grid"] == [256, 256] and result["coupling"] == "predicted" and result["markers"] > 160
+    assert result["seconds_per_decision"] > 0 and "against" not in result
+    assert main(["bench", "--decision", "--mission", str(root / "cave_exploration_kinematic.yaml")]) == 2
+    assert "kinematic" in capsys.readouterr().err

@@ -17,7 +17,8 @@ class Controller:
     resumed from its rows acts as an unbroken one. One that must (a sampling policy's random generator)
     overrides `state()` and `restore()`, which the episode's checkpoint saves and restores. One that
     follows the planner's whole path, not only its pilot, sets `follows_path = True` and is called as
-    `act(rows, pilot, path, clearance)`, clearance giving the distance from points to what has been seen.
+    `act(rows, pilot, route, clearance)`: the navigator's path pulled taut, and the distance from points
+    to what the swimmer must keep off (what it has seen, the domain's edge).
     """
 
     name: str = "controller"
@@ -39,5 +40,6 @@ class Controller:
     def steer(self, rows, decision) -> int:
         """The action for a navigator decision: from the pilot, and the path where the controller follows it."""
         if self.follows_path:
-            return int(self.act(history(rows), decision.pilot, decision.path, decision.clearance))
+            route = decision.path if decision.route is None else decision.route
+            return int(self.act(history(rows), decision.pilot, route, decision.clearance))
         return int(self.act(history(rows), decision.pilot))

@@ -157,6 +157,7 @@ class MPCController(Controller):
                 first = action.copy()
             step = self.model.predict(features(motion, np.column_stack([past, action])))
             c, s = np.cos(angle), np.sin(angle)
+            before = position
             position = position + step[:, 1:2] * np.column_stack([c, s]) + step[:, 2:3] * np.column_stack([-s, c])
             angle = angle + step[:, 0]
             motion = np.concatenate([motion[:, 1:], step[:, None]], axis=1)
@@ -166,13 +167,23 @@ class MPCController(Controller):
             travel = np.hypot(step[:, 1], step[:, 2])
             ahead, off = route.project(position, along - D0, along + travel)
             along = np.minimum(ahead, along + travel)
-            # within reach of the path's end is arrival (the navigator's goal tolerance): full marks
-            arrived |= np.hypot(*(route.points[-1] - position).T) <= search.reach
+            # passing within reach of the path's end during the period is arrival (the navigator checks every
+            # decision, four a period): full marks from then on, and where the plan would swim after it
+            # (past the target, out to the box edge) is not priced
+            pricing = ~arrived
+            arrived |= _gap(route.points[-1], before, position) <= search.reach
             cost -= np.where(arrived, route.start[-1], along - search.corridor * off)
             if clearance is not None:
-                cost += search.shy * np.maximum(search.berth - clearance(position), 0.0)
+                cost += np.where(pricing, search.shy * np.maximum(search.berth - clearance(position), 0.0), 0.0)
             goal = route.at(along + search.pilot_radius)
         return cost, first
+
+
+def _gap(point: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance from `point` to each segment a -> b ((n, 2) each)."""
+    ab = b - a
+    t = np.clip(np.sum((point - a) * ab, axis=1) / np.maximum(np.sum(ab**2, axis=1), 1e-24), 0.0, 1.0)
+    return np.hypot(*(a + t[:, None] * ab - point).T)
 
 
 def load_mpc(path: str | Path, name: str | None = None) -> MPCController:

@@ -108,11 +108,12 @@ def mirror_periods(table: np.ndarray) -> np.ndarray:
     return out
 
 
-def _mirror_inputs(x: torch.Tensor) -> torch.Tensor:
+def _mirror_inputs(x: np.ndarray) -> np.ndarray:
+    """Features of the mirror image: motion's dpsi and sideways negated, left and right strokes swapped."""
     length = (x.shape[-1] - N_ACTIONS) // (3 + N_ACTIONS)
-    motion = x[..., :3 * length] * torch.as_tensor(np.tile(_MIRROR_MOTION, length), dtype=x.dtype)
+    motion = x[..., :3 * length] * np.tile(_MIRROR_MOTION, length)
     onehot = x[..., 3 * length:].reshape(*x.shape[:-1], length + 1, N_ACTIONS)[..., MIRROR]
-    return torch.cat([motion, onehot.reshape(*x.shape[:-1], -1)], dim=-1)
+    return np.concatenate([motion, onehot.reshape(*x.shape[:-1], -1)], axis=-1)
 
 
 def _net(inputs: int, hidden: int) -> torch.nn.Module:
@@ -132,18 +133,24 @@ class PeriodMap:
     config: MapConfig = MapConfig()
     card: dict = field(default_factory=dict)
 
+    def __post_init__(self) -> None:
+        # the members' layers stacked for numpy: a rollout predicts 24 times a decision for a few rows, where
+        # torch's per-call overhead on 5 members x 2 mirrors x 3 layers cost ten times the arithmetic. The
+        # nets are fixed once the map exists (fitting builds a new one).
+        layers = [[(net[k].weight.detach().double().numpy().T, net[k].bias.detach().double().numpy())
+                   for k in (0, 2, 4)] for net in self.nets]
+        self._layers = [(np.stack([m[k][0] for m in layers]), np.stack([m[k][1] for m in layers])[:, None])
+                        for k in range(3)]
+
     def predict(self, x: np.ndarray) -> np.ndarray:
-        x = torch.as_tensor(np.asarray(x, dtype=np.float32))
-        flip = torch.as_tensor(_MIRROR_MOTION, dtype=torch.float32)
-        mean, std = (torch.as_tensor(a, dtype=torch.float32) for a in (self.x_mean, self.x_std))
-        ym, ys = (torch.as_tensor(a, dtype=torch.float32) for a in (self.y_mean, self.y_std))
-        with torch.no_grad():
-            out = 0.0
-            for net in self.nets:
-                direct = net((x - mean) / std) * ys + ym
-                mirrored = (net((_mirror_inputs(x) - mean) / std) * ys + ym) * flip
-                out = out + 0.5 * (direct + mirrored)
-        return (out / len(self.nets)).double().numpy()
+        """The ensemble's mean, each member averaged with its mirror image (left-right symmetry), per row."""
+        x = np.asarray(x, dtype=float)
+        n = len(x)
+        z = (np.concatenate([x, _mirror_inputs(x)]) - self.x_mean) / self.x_std
+        (w1, b1), (w2, b2), (w3, b3) = self._layers
+        out = np.tanh(np.tanh(z @ w1 + b1) @ w2 + b2) @ w3 + b3  # (members, 2n, 3)
+        out = out * self.y_std + self.y_mean
+        return 0.5 * (out[:, :n] + out[:, n:] * _MIRROR_MOTION).mean(axis=0)
 
     def save(self, path: str | Path, search: dict | None = None) -> Path:
         """A map file (torch.save of tensors and plain containers, loadable with weights_only=True);

@@ -137,16 +137,18 @@ class Campaign(_Strict):
         cycle = [k for k in ("open", "wall", "cylinder") for _ in range(self.mix.get(k, 0))]
         return cycle[index % len(cycle)]
 
-    def identity(self) -> str:
+    def identity(self, resolved: tuple[str, float] | None = None) -> str:
         """A hash of everything that shapes an episode: the episode count is left out, so a campaign
-        can grow (resume with more episodes) without invalidating what is done."""
+        can grow (resume with more episodes) without invalidating what is done. `resolved` (coupling, dt)
+        stands in for what the stepping preset resolves to now: the identity a dataset collected under an
+        earlier preset recorded."""
         fields = self.model_dump(mode="json", exclude={"episodes"})
         if self.actions.steered == 0:  # fields added later, at their defaults, keep older datasets' identity
             for key in ("steered", "goal_d0"):
                 fields["actions"].pop(key)
         # the preset's resolved step too: a preset whose dt changes must not grow an old dataset
         flow = self.solver.flow()
-        fields["resolved_stepping"] = [flow.coupling_scheme, flow.step]
+        fields["resolved_stepping"] = list(resolved or (flow.coupling_scheme, flow.step))
         return hashlib.sha256(json.dumps(fields, sort_keys=True).encode()).hexdigest()[:16]
 
 

@@ -16,7 +16,7 @@ from . import frontier as frontiers
 from .astar import CostConfig, astar, path_cost, penalty
 from .frontier import FrontierConfig
 from .maze import Maze, MazeConfig
-from .pilot import pilot
+from .pilot import pilot, taut
 
 Mode = Literal["target", "explore", "home", "arrived", "unreachable"]
 
@@ -66,6 +66,8 @@ class Decision:
     # distance from points (n, 2) to the nearest cell blocked by what has been seen (inf where nothing is);
     # for controllers that plan their own way along the path
     clearance: Callable[[np.ndarray], np.ndarray] | None = None
+    # the path pulled taut (pilot.taut), start first; None: the path itself
+    route: np.ndarray | None = None
 
 
 class Navigator:
@@ -143,12 +145,18 @@ class Navigator:
             goal = points[-1]
         radius = self.config.sensing.radius
         walls = self.seen.walls_near(position, radius + self.config.sensing.marker_spacing)
-        aim = pilot(self.maze, passable, position, points, radius, walls, goal, self.config.cost.sight_clearance)
-        return Decision(self.mode, aim, goal, points, self.seen.coverage, self.clearance_at)
+        sight = self.config.cost.sight_clearance
+        aim = pilot(self.maze, passable, position, points, radius, walls, goal, sight)
+        route = taut(self.maze, passable, np.vstack([position, points[1:]]), walls, sight)
+        return Decision(self.mode, aim, goal, points, self.seen.coverage, self.clearance_at, route)
 
     def clearance_at(self, xy: np.ndarray) -> np.ndarray:
-        """Distance from each point to the nearest blocked cell (cell centres, world units)."""
-        return self.maze.clearance()[self.maze.index(np.asarray(xy, dtype=float))]
+        """Distance from each point to what the swimmer must keep off: the nearest blocked cell (cell
+        centres) or the domain's edge, which bounds the fluid box and holds no wall (world units)."""
+        xy = np.asarray(xy, dtype=float)
+        xmin, ymin, xmax, ymax = self.world.domain
+        edge = np.minimum.reduce([xy[..., 0] - xmin, xy[..., 1] - ymin, xmax - xy[..., 0], ymax - xy[..., 1]])
+        return np.minimum(self.maze.clearance()[self.maze.index(xy)], edge)
 
     def _keep(self, fresh: list[int], here: int, passable: np.ndarray, cell_penalty: np.ndarray) -> list[int]:
         """The path to follow: `fresh` (this decision's A* path) when it passes every seen obstacle on the

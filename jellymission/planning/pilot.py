@@ -1,4 +1,5 @@
-"""The pilot: the point on the path, in line of sight, nearest to distance R; the target itself when close."""
+"""The pilot: the point on the path, in line of sight, nearest to distance R; the target itself when close.
+And the route: the path pulled taut, for controllers that follow the whole path."""
 
 from __future__ import annotations
 
@@ -63,3 +64,26 @@ def pilot(
         return fallback
     gap = np.abs(distance[visible] - radius)
     return path[visible[::-1][np.argmin(gap[::-1])]]
+
+
+def taut(
+    maze: Maze, passable: np.ndarray, path: np.ndarray, walls: np.ndarray, clearance: float = 0.0
+) -> np.ndarray:
+    """The path pulled taut: from its start, the furthest later point in line of sight (through cells at
+    least `clearance` from blocked ones, as for the pilot), from there the next, to the end.
+
+    A* on the 8-connected maze returns staircases at 45-degree steps; a controller that scores progress
+    along the path reads the first stair as the way to go. Right after an obstacle is seen, the stair
+    can point away from the pilot (external_flow, docs/suites.md). Where no later point is in sight (a
+    passage narrower than twice the clearance), the route keeps the path's own next point.
+    """
+    if len(path) < 3:
+        return np.asarray(path, dtype=float)
+    passable = passable & (maze.clearance() >= clearance)
+    corners, a = [0], 0
+    while a < len(path) - 1:
+        later = np.arange(a + 1, len(path))
+        seen = later[line_of_sight(maze, passable, path[a], path[later], walls)]
+        a = int(seen[-1]) if len(seen) else a + 1
+        corners.append(a)
+    return np.asarray(path, dtype=float)[corners]

@@ -165,7 +165,7 @@ def mission_swimmer(path, box=None) -> tuple[Swimmer, object]:
     """The bell as the mission's run builds it (FluidBody): its scene's fluid box, rigid markers and
     start; `box` replaces the mission's solver.box (3.2, say, for the box a cave had before tight boxes)."""
     from ..mission import Mission
-    from ..mission.bodies import FluidBody
+    from ..mission.run import make_body
 
     mission = Mission.from_yaml(path)
     if box is not None:
@@ -175,7 +175,7 @@ def mission_swimmer(path, box=None) -> tuple[Swimmer, object]:
     scene = mission.scene
     if scene.flow is None:
         raise ConfigError(f"--mission: {path} has dynamics: kinematic; a decision's cost needs the fluid")
-    return FluidBody(scene).swimmer, scene
+    return make_body(scene).swimmer, scene
 
 
 def bench_decision_mission(path, decisions: int = 6, warmup: int = 2, against=None) -> dict:

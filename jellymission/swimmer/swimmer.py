@@ -37,7 +37,7 @@ class FlowParameters:
     box: float | tuple[float, float] = 1.6
     stepping: str = "reference"  # a preset of stepping.py: "reference" or "fast"
     dt: float | None = None  # None: the preset's for this resolution
-    coupling: str | None = None  # "explicit" or "implicit"; None: the preset's for this resolution
+    coupling: str | None = None  # "explicit", "implicit" or "predicted"; None: the preset's for this resolution
 
     def __post_init__(self) -> None:
         box = self.box
