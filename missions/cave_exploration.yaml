@@ -19,6 +19,6 @@ world:
 # 20 T, suits the kinematic preview; with 20 T the fluid swimmer, looping in the corridors, dropped
 # the left branch at the fork and came home at 83% coverage)
 planner: {patience: 240}
-policy: heading
+policy: mpc
 limits: {periods: 800}
 output: {record: true, vorticity_every: 8, checkpoint_every: 5}

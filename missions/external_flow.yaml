@@ -16,6 +16,6 @@ world:
     - random: {count: 8, radius: [0.07, 0.13], min_gap: 0.3, clearance: 0.3, region: [0.15, 0.15, 1.45, 1.45]}
 target: [1.3, 1.35]
 planner: {penalty_radius: 0.3, penalty_weight: 12}
-policy: heading
+policy: mpc
 limits: {periods: 120}
 output: {record: true, vorticity_every: 4, checkpoint_every: 5}

@@ -14,6 +14,6 @@ world:
   obstacles:
     - {circle: {centre: [0.76, 0.66], radius: 0.08}}
 target: [0.9, 1.1]
-policy: heading
+policy: mpc
 limits: {periods: 40}
 output: {record: true, vorticity_every: 4, checkpoint_every: 5}

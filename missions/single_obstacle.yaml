@@ -13,6 +13,6 @@ world:
   obstacles:
     - {circle: {centre: [0.8, 0.72], radius: 0.15}}
 target: [0.8, 1.25]
-policy: heading
+policy: mpc
 limits: {periods: 90}
 output: {record: true, vorticity_every: 4, checkpoint_every: 5}

@@ -51,7 +51,9 @@ def outputs(out: Path) -> tuple[dict, str]:
 @pytest.fixture(scope="module")
 def mission_file(tmp_path_factory):
     folder = tmp_path_factory.mktemp("faults")
-    return write(folder / "m.yaml", tiny(limits={"periods": 3}, output={"checkpoint_every": 0.5, "record": False}))
+    # the rule, as StopsAfter steers: the run it interrupts must be the one its resume continues
+    return write(folder / "m.yaml", tiny(limits={"periods": 3}, output={"checkpoint_every": 0.5, "record": False},
+                                       policy="heading"))
 
 
 @pytest.fixture(scope="module")

@@ -231,10 +231,10 @@ class MissionSpec(Section):
                                  "cave file's target point")
     sensing: SensingSpec = Field(SensingSpec(), description="what the swimmer sees of the boundary")  # type: ignore[valid-type]
     planner: PlannerSpec = Field(PlannerSpec(), description="maze, A*, pilot and frontier settings")  # type: ignore[valid-type]
-    policy: Annotated[str, Field(strict=True)] = Field("heading", min_length=1, description="the controller, no unit: 'heading' (the rule "
-                        "controller), 'mpc' (the rule improved by rollout through the learned period map, "
-                        "along the planned path), a shipped learned policy's name, or a path to a .pt file "
-                        "(a policy or a period map)")
+    policy: Annotated[str, Field(strict=True)] = Field("mpc", min_length=1, description="the controller, no unit: 'mpc' (the "
+                        "default: the heading rule improved by rollout through the learned period map, along the "
+                        "planned path pulled taut), 'heading' (the rule alone, the transparent baseline), a "
+                        "shipped learned policy's name, or a path to a .pt file (a policy or a period map)")
     limits: Limits = Field(Limits(), description="when the run gives up")
     output: Output = Field(Output(), description="what the run writes")
 

@@ -24,6 +24,11 @@ class CostConfig(BaseModel):
     sight_clearance: float = Field(
         D0, ge=0, description="the line to the pilot keeps to cells at least this far from blocked ones, domain units"
     )
+    route_clearance: float = Field(
+        0.15, ge=0, description="the route pulled taut for path-following controllers keeps its legs to cells "
+        "at least this far from blocked ones, domain units (1.5 d0: on the tuning split's single obstacles 1 d0 "
+        "was 2 T slower)"
+    )
     switch_margin: float = Field(
         0.3, ge=0, description="a new path replaces the one being followed only when it is this fraction cheaper"
     )

@@ -47,7 +47,7 @@ class NavigationConfig(BaseModel):
 
 # the planner settings a mission file may set, each declared once in the model that owns it
 PLANNER_KEYS = {"cell": MazeConfig, "penalty_weight": CostConfig, "penalty_radius": CostConfig,
-                "sight_clearance": CostConfig, "gain_weight": FrontierConfig, "patience": FrontierConfig,
+                "sight_clearance": CostConfig, "route_clearance": CostConfig, "gain_weight": FrontierConfig, "patience": FrontierConfig,
                 "goal_tolerance": NavigationConfig, "edge_clearance": NavigationConfig}
 # extra A* cost of a cell near the domain's edge, in cell steps: a path goes along the edge only where
 # there is no other way (the start or the goal is there)
@@ -147,7 +147,7 @@ class Navigator:
         walls = self.seen.walls_near(position, radius + self.config.sensing.marker_spacing)
         sight = self.config.cost.sight_clearance
         aim = pilot(self.maze, passable, position, points, radius, walls, goal, sight)
-        route = taut(self.maze, passable, np.vstack([position, points[1:]]), walls, sight)
+        route = taut(self.maze, passable, np.vstack([position, points[1:]]), walls, self.config.cost.route_clearance)
         return Decision(self.mode, aim, goal, points, self.seen.coverage, self.clearance_at, route)
 
     def clearance_at(self, xy: np.ndarray) -> np.ndarray:

@@ -224,13 +224,13 @@ def bench_decision_mission(path, decisions: int = 6, warmup: int = 2, against=No
 # CPU-time model of a mission (validate's estimate): seconds = periods x 4 x steps_per_decision x
 # (cells x CELL_NS + markers x MARKER_NS) x 1e-9: a step's FFTs and Numba passes grow with the cells
 # (up to log N), the spreading, interpolation and feedback of every rigid and bell marker with the
-# markers. Fitted to `bench --decision --mission missions/cave_exploration.yaml --against-box 3.2`
-# (d0/16, fast: implicit, dt = 5e-3, 100 steps a decision; one process, decisions alternating): 2.23 s
-# a decision on 375 x 480 and 3.06 s on 512^2, both with 3242 markers, on 2 cores shared with other
-# jobs (load average 2.3). A core to itself runs about twice as fast (the mission file's 1.31 s for
-# the 3.2 box), so the estimate errs long.
-CELL_NS = 100.0
-MARKER_NS = 1300.0
+# markers. Fitted to `python tools/coupling_cost.py` (the fork cave's scene, d0/16, fast: the one-solve
+# coupling, dt = 5e-3, 100 steps a decision; one process, decisions alternating): 1.45 s a decision on
+# 375 x 480 and 1.93 s on 512^2, both with 3242 wall markers and the bell's 162, on 2 cores shared with
+# two other jobs. Planning and the controller are left out; docs/solver.md gives the estimate's error on
+# the shipped missions.
+CELL_NS = 60.0
+MARKER_NS = 1150.0
 
 
 def estimate_cpu_seconds(cells: int, markers: int, steps_per_decision: int, periods: float) -> float:
