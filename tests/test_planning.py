@@ -12,9 +12,9 @@ from jellymission.planning import (
     penalty,
     pilot,
 )
-from jellymission.planning.pilot import line_of_sight, taut
 from jellymission.planning.frontier import frontier_cells
 from jellymission.planning.kinematic import KinematicSwimmer
+from jellymission.planning.pilot import line_of_sight, taut
 from jellymission.planning.trip import kinematic_trip
 
 D0 = 0.1
