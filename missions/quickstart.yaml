@@ -1,8 +1,9 @@
 # quickstart: the real swimmer (immersed-boundary fluid, d0/16, fast stepping) navigates past one
 # obstacle to a target it cannot see at the start. The planner maps the obstacle as it comes into
-# view (R = 4 d0) and the heading rule steers along the A* path.
-# Takes about a minute on 2 cores at the fast step (51 s beside one other job; 102 s in a loaded CI
-# run, kernel compilation and FFTW planning included). Outputs in out/quickstart/: summary.json, trajectory.csv, recording.rrd
+# view (R = 4 d0) and mpc, the default controller, steers along the A* path pulled taut: it arrives
+# at 19.0 T along 8.1 d0 (the heading rule: 33.5 T along 12.8 d0).
+# About 50 s of CPU on 2 cores (107 s of wall time beside four other jobs), kernel loading and FFTW
+# planning included. Outputs in out/quickstart/: summary.json, trajectory.csv, recording.rrd
 # (open it with `rerun out/quickstart/recording.rrd`), map.png.
 name: quickstart
 kind: navigate

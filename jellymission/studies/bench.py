@@ -227,14 +227,18 @@ def bench_decision_mission(path, decisions: int = 6, warmup: int = 2, against=No
 # markers. Fitted to `python tools/coupling_cost.py` (the fork cave's scene, d0/16, fast: the one-solve
 # coupling, dt = 5e-3, 100 steps a decision; one process, decisions alternating): 1.45 s a decision on
 # 375 x 480 and 1.93 s on 512^2, both with 3242 wall markers and the bell's 162, on 2 cores shared with
-# two other jobs. Planning and the controller are left out; docs/solver.md gives the estimate's error on
-# the shipped missions.
+# two other jobs. On top: START_S of start-up (imports, loading the compiled kernels, FFTW plans) and
+# DECISION_S a decision for sensing, planning and the controller, fitted to the CPU time of the three
+# shipped navigate missions under the same load (docs/solver.md: the estimate's error).
 CELL_NS = 60.0
 MARKER_NS = 1150.0
+START_S = 10.0
+DECISION_S = 0.1
 
 
 def estimate_cpu_seconds(cells: int, markers: int, steps_per_decision: int, periods: float) -> float:
-    return periods * 4 * steps_per_decision * (cells * CELL_NS + markers * MARKER_NS) * 1e-9
+    fluid = steps_per_decision * (cells * CELL_NS + markers * MARKER_NS) * 1e-9
+    return START_S + periods * 4 * (fluid + DECISION_S)
 
 
 def bench_decision(box: float = 1.6, stepping: str = "fast", decisions: int = 6, warmup: int = 2) -> dict:
