@@ -15,10 +15,6 @@ solver: {resolution: 16, reynolds: 100, stepping: fast}
 swimmer: {heading: 90, sensor: pressure_skin}   # the start is the cave file's start point
 world:
   cave: caves/fork.geojson
-# a frontier the bell has chased for 60 T without getting closer is dropped (the planner's default,
-# 20 T, suits the kinematic preview; with 20 T the fluid swimmer, looping in the corridors, dropped
-# the left branch at the fork and came home at 83% coverage)
-planner: {patience: 240}
 policy: mpc
 limits: {periods: 800}
 output: {record: true, vorticity_every: 8, checkpoint_every: 5}

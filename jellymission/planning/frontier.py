@@ -32,7 +32,10 @@ class FrontierConfig(BaseModel):
         "observed before the wall points beside it are within R",
     )
     patience: int = Field(
-        80, gt=0, description="decisions (T/4 each; 80 are 20 periods, two U-turns) a frontier goal may be chased without getting closer before it is dropped"
+        240, gt=0, description="decisions (T/4 each; 240 are 60 periods) a frontier goal may be chased without "
+        "getting closer before it is dropped: the fluid bell needs some 24 T for a U-turn, and with 80 it dropped "
+        "a branch of the fork cave; the kinematic previews of the fork, loop and 20 random caves are the same "
+        "with 80 and 240"
     )
 
 

@@ -57,7 +57,7 @@ families:
       caves: {1000: ../caves/fork.geojson, 1001: ../caves/loop.geojson}
       corridors: [5, 7]
       loop: 0.5
-    template: {swimmer: {heading: 90}, planner: {patience: 240}, limits: {periods: 800}}
+    template: {swimmer: {heading: 90}, limits: {periods: 800}}
     splits:
       tuning: {first: 10000, count: 2}
       held_out: {first: 2000, count: 3}
