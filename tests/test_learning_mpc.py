@@ -190,3 +190,21 @@ def test_aiming_at_the_path_is_the_rule_on_the_path_point_ahead(fitted, episodes
             assert mpc.act(rows[: k + 1], np.array([9.0, 9.0]), path) == rule.act(rows[: k + 1], centre + [0.1, 0.2])
     with pytest.raises(ConfigError, match="aim"):
         Search(aim="sideways")
+
+
+def test_what_lies_beyond_the_target_is_not_priced_once_a_plan_arrives():
+    """A target straight ahead with a priced band (a box edge, say) just beyond it: the plans swim through
+    the target before they reach the band, so the choice stays A0; the arrival is on a period's chord,
+    not only at its end."""
+    from jellymission.controllers.mpc import _gap
+
+    assert _gap(np.array([0.0, 0.05]), np.array([[-1.0, 0.0]]), np.array([[1.0, 0.0]]))[0] == pytest.approx(0.05)
+    assert _gap(np.array([2.0, 0.0]), np.array([[-1.0, 0.0]]), np.array([[1.0, 0.0]]))[0] == pytest.approx(1.0)
+    mpc = load_controller("mpc")
+    h = mpc.model.config.history
+    motion, past = np.tile([0.0, 0.045, 0.0], (h, 1)), np.zeros(h, int)
+    centre, target = np.array([0.8, 0.4]), np.array([0.8, 0.5])
+    # priced for ever after (as before), the swim through turned aside at once (A1) to keep off the band
+    for edge in (0.62, 0.65, 0.7):
+        band = lambda xy, edge=edge: np.where(np.atleast_2d(xy)[:, 1] > edge, 0.0, 1.0)  # noqa: E731
+        assert mpc.choose(motion, past, np.pi / 2, centre, target, np.array([centre, target]), band) == 0
