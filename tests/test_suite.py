@@ -152,6 +152,20 @@ def test_a_tiny_suite_evaluates_through_the_cli_and_resumes(tmp_path):
     assert [p.stat().st_mtime_ns for p in runs] == stamps
 
 
+def test_a_suite_on_a_dask_cluster_gives_the_runs_of_one_worker(tmp_path):
+    from dask.distributed import LocalCluster
+
+    from jellymission.suites.evaluate import evaluate_suite
+
+    here = evaluate_suite(TINY, "test", ["heading"], tmp_path / "here", workers=1)
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
+        there = evaluate_suite(TINY, "test", ["heading"], tmp_path / "there", cluster=cluster.scheduler_address)
+    assert there["ran_now"] == here["ran_now"] == 2
+    for path in sorted((tmp_path / "here" / "runs").glob("*.json")):
+        a, b = (json.loads(p.read_text()) for p in (path, tmp_path / "there" / "runs" / path.name))
+        assert a["track"] == b["track"] and a["status"] == b["status"], path.name
+
+
 def test_the_watch_ends_at_the_box_edge_whatever_ends_says():
     flow = FlowParameters(resolution=8, box=0.8)
     watch = Watch(np.zeros((0, 2)), flow, ends=False)
