@@ -12,14 +12,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import time
-
-import numpy as np
 
 from jellymission.mission import Mission
 from jellymission.mission.run import make_body
-from jellymission.studies.bench import decision_scene
-from jellymission.swimmer.actions import Action
+from jellymission.studies.bench import alternating_medians, decision_scene
 
 
 def main() -> None:
@@ -34,16 +30,7 @@ def main() -> None:
                                  "world": {"random_cave": {"seed": a.seed, "size": a.size, "corridors": a.corridors}}})
     scene = mission.scene
     runs = {"cave": make_body(scene).swimmer, "1.6 box": decision_scene(1.6, "fast")}
-    for s in runs.values():
-        for _ in range(2):
-            s.decide(Action.FORWARD)
-    seconds = {k: [] for k in runs}
-    for _ in range(a.decisions):
-        for k, s in runs.items():
-            t0 = time.perf_counter()
-            s.decide(Action.FORWARD)
-            seconds[k].append(time.perf_counter() - t0)
-    median = {k: float(np.median(v)) for k, v in seconds.items()}
+    median = alternating_medians(runs, a.decisions)
     xmin, ymin, xmax, ymax = scene.world.cave.bounds
     print(json.dumps({"cave_extent": [round(xmax - xmin, 3), round(ymax - ymin, 3)],
                       **{f"{k} grid": list(s.sim.grid.shape) for k, s in runs.items()},

@@ -14,12 +14,8 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import time
 
-import numpy as np
-
-from jellymission.studies.bench import mission_swimmer
-from jellymission.swimmer.actions import Action
+from jellymission.studies.bench import alternating_medians, mission_swimmer
 from jellymission.swimmer.swimmer import Swimmer
 from solvers import RigidBoundary
 
@@ -38,16 +34,7 @@ def main() -> None:
     a = p.parse_args()
     runs = {(box, c): swimmer(a.mission, None if box == "own" else a.against_box, c)
             for box in ("own", a.against_box) for c in ("implicit", "predicted")}
-    for s in runs.values():
-        for _ in range(2):
-            s.decide(Action.FORWARD)
-    seconds = {k: [] for k in runs}
-    for _ in range(a.decisions):
-        for k, s in runs.items():
-            t0 = time.perf_counter()
-            s.decide(Action.FORWARD)
-            seconds[k].append(time.perf_counter() - t0)
-    median = {k: float(np.median(v)) for k, v in seconds.items()}
+    median = alternating_medians(runs, a.decisions)
     base = median[(a.against_box, "implicit")]
     for (box, coupling), s in median.items():
         grid = runs[(box, coupling)].sim.grid.shape

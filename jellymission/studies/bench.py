@@ -178,6 +178,21 @@ def mission_swimmer(path, box=None) -> tuple[Swimmer, object]:
     return make_body(scene).swimmer, scene
 
 
+def alternating_medians(swimmers: dict, decisions: int = 6, warmup: int = 2) -> dict:
+    """Median seconds of an A0 decision of each swimmer, decisions alternating between them so that a slow
+    spell of a shared machine falls on all: the ratios survive it where the seconds do not."""
+    for swimmer in swimmers.values():
+        for _ in range(warmup):
+            swimmer.decide(Action.FORWARD)
+    seconds = {k: [] for k in swimmers}
+    for _ in range(decisions):
+        for k, swimmer in swimmers.items():
+            t0 = time.perf_counter()
+            swimmer.decide(Action.FORWARD)
+            seconds[k].append(time.perf_counter() - t0)
+    return {k: float(np.median(v)) for k, v in seconds.items()}
+
+
 def bench_decision_mission(path, decisions: int = 6, warmup: int = 2, against=None) -> dict:
     """bench_decision in a mission's own scene (its box, grid and markers). With `against` (a solver.box
     value) the same mission in that box is timed in the same process, decisions alternating between
