@@ -2,10 +2,9 @@
 # (caves/fork.geojson: a narrow entrance, a fork, two dead-end branches) until it has seen the whole
 # closed boundary, then swims home to the start. The cave walls are rigid immersed boundaries.
 # d0/16, fast stepping, in the tight box solver.box: auto gives a closed cave (2.34 x 3.0, 375 x 480;
-# `jellymission validate` prints it with a CPU estimate), mpc and the planner's defaults. With the
-# route at 1 d0 (planner.route_clearance: 0.1) it saw the whole boundary at 303.0 T and was home at
-# 422.75 T, in 44 CPU minutes (70 minutes of wall time on 2 shared cores); the heading rule looped
-# along the corridors and was home at 724.75 T.
+# `jellymission validate` prints it with a CPU estimate), mpc and the planner's defaults: it saw the
+# whole boundary at 335.75 T and was home at 435.75 T, in 39 CPU minutes (40 minutes of wall time
+# beside one other job); the heading rule looped along the corridors and was home at 724.75 T.
 # Its kinematic twin (cave_exploration_kinematic.yaml) previews the same plan in seconds.
 name: cave_exploration
 kind: explore
