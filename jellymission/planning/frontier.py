@@ -31,6 +31,18 @@ class FrontierConfig(BaseModel):
         description="free cells count as observed only within R minus this, so that a cell is not "
         "observed before the wall points beside it are within R",
     )
+    goal_clearance: float = Field(
+        2 * D0, ge=0,
+        description="a cluster's goal is its cheapest cell among those farthest from a blocked cell, "
+        "distances capped at this: in a corridor the centreline, not the side nearest the swimmer, so that "
+        "a path-following swimmer is not drawn from wall to wall as the goal hops (the fork cave); domain units",
+    )
+    lead: float = Field(
+        8 * D0, ge=0,
+        description="the route given to path-following controllers runs on this far past the frontier goal, "
+        "straight along its last leg: a frontier recedes as it is approached and is no place to arrive at; "
+        "domain units",
+    )
     patience: int = Field(
         240, gt=0, description="decisions (T/4 each; 240 are 60 periods) a frontier goal may be chased without "
         "getting closer before it is dropped: the fluid bell needs some 24 T for a U-turn, and with 80 it dropped "
@@ -42,7 +54,7 @@ class FrontierConfig(BaseModel):
 @dataclass(frozen=True)
 class Frontier:
     cells: np.ndarray  # flat indices of the cluster's cells
-    goal: int  # the cluster's cell cheapest to reach
+    goal: int  # the cluster's cheapest cell of those with the most clearance (FrontierConfig.goal_clearance)
     cost: float  # path cost to the goal, in cell steps
 
     @property
@@ -86,15 +98,22 @@ def path_costs(maze: Maze, source: int, passable: np.ndarray, cell_penalty: np.n
     return csgraph.dijkstra(graph, directed=True, indices=source)
 
 
-def frontiers(maze: Maze, costs: np.ndarray, excluded: np.ndarray) -> list[Frontier]:
-    """Clusters (8-connected) of frontier cells not excluded, each with its cheapest cell as goal."""
+def frontiers(maze: Maze, costs: np.ndarray, excluded: np.ndarray, goal_clearance: float = 0.0) -> list[Frontier]:
+    """Clusters (8-connected) of frontier cells not excluded, each with its goal: the cheapest of its
+    reachable cells whose clearance, capped at `goal_clearance`, is the cluster's largest."""
     mask = frontier_cells(maze) & ~excluded
     labels, count = ndimage.label(mask.reshape(maze.ny, maze.nx), structure=EIGHT)
     labels = labels.ravel()
+    room = np.minimum(maze.clearance(), goal_clearance)
     found = []
     for label in range(1, count + 1):
         cells = np.flatnonzero(labels == label)
-        goal = int(cells[np.argmin(costs[cells])])
+        reachable = np.isfinite(costs[cells])
+        if reachable.any():
+            open_ = cells[reachable & (room[cells] >= room[cells[reachable]].max() - 1e-9)]
+            goal = int(open_[np.argmin(costs[open_])])
+        else:
+            goal = int(cells[0])
         found.append(Frontier(cells, goal, float(costs[goal])))
     return found
 

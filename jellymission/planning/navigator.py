@@ -48,6 +48,7 @@ class NavigationConfig(BaseModel):
 # the planner settings a mission file may set, each declared once in the model that owns it
 PLANNER_KEYS = {"cell": MazeConfig, "penalty_weight": CostConfig, "penalty_radius": CostConfig,
                 "sight_clearance": CostConfig, "route_clearance": CostConfig, "gain_weight": FrontierConfig, "patience": FrontierConfig,
+                "goal_clearance": FrontierConfig, "lead": FrontierConfig,
                 "goal_tolerance": NavigationConfig, "edge_clearance": NavigationConfig}
 # extra A* cost of a cell near the domain's edge, in cell steps: a path goes along the edge only where
 # there is no other way (the start or the goal is there)
@@ -148,6 +149,8 @@ class Navigator:
         sight = self.config.cost.sight_clearance
         aim = pilot(self.maze, passable, position, points, radius, walls, goal, sight)
         route = taut(self.maze, passable, np.vstack([position, points[1:]]), walls, self.config.cost.route_clearance)
+        if self.mode == "explore":
+            route = lead_on(route, self.config.frontier.lead)
         return Decision(self.mode, aim, goal, points, self.seen.coverage, self.clearance_at, route)
 
     def clearance_at(self, xy: np.ndarray) -> np.ndarray:
@@ -217,7 +220,7 @@ class Navigator:
             if goal is None:
                 if costs is None:
                     costs = frontiers.path_costs(self.maze, here, passable, cell_penalty)
-                found = frontiers.frontiers(self.maze, costs, self.excluded)
+                found = frontiers.frontiers(self.maze, costs, self.excluded, config.goal_clearance)
                 for unreachable in (f for f in found if not np.isfinite(f.cost)):
                     self.excluded[unreachable.cells] = True
                 choice = frontiers.best(found, config)
@@ -268,3 +271,14 @@ class Navigator:
         self.exhausted = bool(state["exhausted"])
         self.mode = str(state["mode"])
         self.followed = [int(c) for c in state.get("followed", ())]
+
+
+def lead_on(route: np.ndarray, lead: float) -> np.ndarray:
+    """The route with a point `lead` past its end, straight along its last leg (unchanged with one point)."""
+    if lead <= 0 or len(route) < 2:
+        return route
+    leg = route[-1] - route[-2]
+    length = np.hypot(*leg)
+    if length == 0:
+        return route
+    return np.vstack([route, route[-1] + lead * leg / length])
