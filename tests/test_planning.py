@@ -166,3 +166,25 @@ def test_navigator_clearance_counts_the_domain_edge():
     assert gaps[1] < 0.16  # the obstacle's blocked cells (0.1 from the point, to a cell), seen from the start
     assert gaps[2] == pytest.approx(0.3)
     assert np.array_equal(decision.route[0], [0.5, 0.5]) and np.array_equal(decision.route[-1], [1.3, 1.3])
+
+
+def test_frontier_goal_is_on_the_corridor_centreline_and_the_explore_route_leads_past_it():
+    from jellymission.planning.frontier import frontiers, path_costs
+    from jellymission.planning.navigator import lead_on
+
+    maze = blank(32)
+    # a corridor along x between walls in rows 4 and 10 (centreline row 7), seen up to column 20
+    maze.blocked[[cell(maze, r, c) for r in (4, 10) for c in range(32)]] = True
+    maze.observed[[cell(maze, r, c) for r in range(4, 11) for c in range(21)]] = True
+    maze._clearance = None
+    here = cell(maze, 5, 2)  # the swimmer by one wall
+    passable = maze.passable(unknown_free=False)
+    costs = path_costs(maze, here, passable, np.zeros(maze.size))  # no wall penalty: geometry alone
+    (nearest,) = frontiers(maze, costs, np.zeros(maze.size, bool))
+    assert nearest.goal // maze.nx == 5  # without a clearance the cheapest cell: the swimmer's side
+    (centred,) = frontiers(maze, costs, np.zeros(maze.size, bool), goal_clearance=0.2)
+    assert centred.goal == cell(maze, 7, 20) and np.array_equal(centred.cells, nearest.cells)
+    route = np.array([[0.1, 0.1], [0.4, 0.5], [0.7, 0.9]])
+    led = lead_on(route, 0.5)
+    assert np.array_equal(led[:3], route) and np.allclose(led[3], [1.0, 1.3])
+    assert np.array_equal(lead_on(route[:1], 0.5), route[:1])
