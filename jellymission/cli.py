@@ -104,19 +104,48 @@ def _recipe(args: argparse.Namespace, kind: str):
     given = {name: config.given(args, name) for name in sections}
     if args.recipe is not None:
         base = recipes.load(args.recipe, kind)
-        return recipes.override(base, given, args.dataset or None, getattr(args, "state", None),
-                                getattr(args, "sensor", None), args.seed)
+        recipe = recipes.override(base, given, args.dataset or None, getattr(args, "state", None),
+                                  getattr(args, "sensor", None), args.seed)
+        if kind == "route" and (args.map or args.suite):
+            recipe = recipes.make("route", recipe.datasets, {k: vars(v) for k, v in recipe.sections.items()},
+                                  seed=recipe.seed, source=recipe.source, map=args.map or recipe.map,
+                                  suite=args.suite or recipe.suite, families=args.families or recipe.families)
+        return recipe
     if not args.dataset:
         raise ConfigError("dataset: name a dataset file, or give --recipe")
     state = getattr(args, "state", None)
     if kind == "policy" and state is None:
-        raise ConfigError("--state: required without --recipe (force15 or baseline12)")
+        raise ConfigError("--state: required without --recipe (force15, baseline12 or route)")
+    if kind == "route":
+        return recipes.make("route", args.dataset, given, seed=0 if args.seed is None else args.seed,
+                            map=args.map, suite=args.suite, families=args.families)
     return recipes.make(kind, args.dataset, given, state, getattr(args, "sensor", None) or "pressure_skin",
                         0 if args.seed is None else args.seed)
 
 
+def _route_kind(args: argparse.Namespace) -> bool:
+    """Whether `train` trains a route policy: --state route, or a route recipe."""
+    if getattr(args, "state", None) == "route":
+        return True
+    if args.recipe is None:
+        return False
+    from .learning import recipe as recipes
+
+    try:
+        return recipes.kind_of(args.recipe) == "route"
+    except ConfigError:
+        return False  # recipes.load names the problem
+
+
 def _train(args: argparse.Namespace) -> int:
-    from .learning.training import train_policy
+    from .learning.training import train_policy, train_route
+
+    if _route_kind(args):
+        card = train_route(_recipe(args, "route"), args.out,
+                           progress=_progress_bar("train", not args.no_progress, "period"))
+        print(json.dumps({k: card[k] for k in ("state", "real_decisions", "simulated_periods", "gradient_steps",
+                                               "train_seconds")}))
+        return 0
 
     card = train_policy(_recipe(args, "policy"), args.out, progress=_progress_bar("train", not args.no_progress, "step"))
     print(json.dumps({k: card[k] for k in ("state", "sensor", "transitions", "gradient_steps", "train_seconds")}))
@@ -354,13 +383,18 @@ def _learning_parser(sub, command: str, kind: str, help: str, out_help: str) -> 
     t.add_argument("dataset", type=Path, nargs="*", help="dataset files (their episodes together); default: the recipe's")
     t.add_argument("--recipe", type=Path, default=None, help=f"a {kind} recipe file (missions/recipes/*.yaml)")
     if kind == "policy":
-        t.add_argument("--state", default=None, choices=["force15", "baseline12"], help="the policy's state")
+        t.add_argument("--state", default=None, choices=["force15", "baseline12", "route"],
+                       help="the policy's state; route: trained in the period map's world (--map, --suite)")
+        t.add_argument("--map", type=Path, default=None, help="route: the period map file (default the shipped mpc's)")
+        t.add_argument("--suite", type=Path, default=None, help="route: the suite whose families give the courses")
+        t.add_argument("--families", nargs="+", default=None, help="route: the suite's families (default all navigate ones)")
         t.add_argument("--sensor", default=None, choices=["lagrangian", "pressure_skin"],
                        help="the force sensor a force15 state reads (default pressure_skin)")
     t.add_argument("--out", type=Path, required=True, help=out_help)
     t.add_argument("--seed", type=int, default=None, help="seed of every section that has one (default 0)")
     t.add_argument("--no-progress", action="store_true")
-    for section, cls in SECTIONS[kind].items():
+    extra = {k: v for k, v in SECTIONS["route"].items() if k not in SECTIONS[kind]} if kind == "policy" else {}
+    for section, cls in {**SECTIONS[kind], **extra}.items():
         config.add_flags(t, cls, section, skip=("seed",))
     t.set_defaults(func=_train if kind == "policy" else _fit_map)
 

@@ -12,7 +12,7 @@ from jellymission.controllers.heading import HeadingController
 from jellymission.controllers.mpc import (
     MPCController,
     Search,
-    _Path,
+    Polyline,
     load_mpc,
     save_mpc,
 )
@@ -112,7 +112,7 @@ def test_a_straight_target_is_swum_at_and_a_side_target_turned_to(fitted, episod
 
 
 def test_path_projection():
-    route = _Path(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 2.0]]))
+    route = Polyline(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 2.0]]))
     along, off = route.project(np.array([[0.5, 0.2], [1.3, 1.0], [-1.0, 0.0], [2.0, 3.0]]))
     assert np.allclose(along, [0.5, 2.0, 0.0, 3.0]) and np.allclose(off, [0.2, 0.3, 1.0, np.sqrt(2)])
     assert np.allclose(route.at(np.array([0.25, 1.5, 9.0])), [[0.25, 0], [1, 0.5], [1, 2]])

@@ -11,6 +11,8 @@ from .heading import HeadingController
 from .mpc import load_mpc
 from .period_map import FORMAT as MAP_FORMAT
 from .policy import EnsembleController, PolicyController, load_policy
+from .route import FORMAT as ROUTE_FORMAT
+from .route import load_route_policy
 
 SHIPPED_DIR = Path(__file__).parent / "shipped"
 # shipped names -> files in SHIPPED_DIR. `force15` is the force15 policy of the sensor that feels walls:
@@ -24,7 +26,7 @@ NAMES = ("heading", *SHIPPED)
 
 def load(spec: str, base_dir: Path | None = None, sensor: str | None = None) -> Controller:
     """The controller `spec` names: "heading", a shipped name (mpc, force15, baseline12, ...), a .pt file
-    (a policy or a period map, relative to base_dir when given), or several policies joined by "+" (an
+    (a policy, a route policy or a period map, relative to base_dir when given), or several policies joined by "+" (an
     ensemble). A spec that names none, or a force15 policy trained on another sensor than `sensor`, is
     one ConfigError "policy: ..."."""
     try:
@@ -53,8 +55,11 @@ def _load(spec: str, base_dir: Path | None, sensor: str | None) -> Controller:
         path = Path(base_dir) / path
     if path.suffix != ".pt":
         raise ConfigError(f"{spec!r} is neither heading, a shipped controller ({', '.join(SHIPPED)}) nor a .pt file")
-    if _format(path) == MAP_FORMAT:
+    kind = _format(path)
+    if kind == MAP_FORMAT:
         return load_mpc(path)
+    if kind == ROUTE_FORMAT:
+        return load_route_policy(path)
     return load_policy(path, sensor)
 
 

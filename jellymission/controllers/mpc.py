@@ -68,7 +68,7 @@ class Search:
             raise ConfigError(f"aim: must be pilot or path, got {self.aim!r}")
 
 
-class _Path:
+class Polyline:
     """A polyline with arc length: projection of points onto it and the point at an arc length."""
 
     def __init__(self, points: np.ndarray):
@@ -141,7 +141,7 @@ class MPCController(Controller):
         goal = np.repeat(target[None], n, axis=0)
         cost = np.zeros(n)
         arrived = np.zeros(n, dtype=bool)
-        route = _Path(path)
+        route = Polyline(path)
         along = np.full(n, route.project(centre[None], high=2 * D0)[0][0])
         if search.aim == "path":
             goal = route.at(along + search.pilot_radius)

@@ -11,6 +11,10 @@ settings that differ from the defaults, section by section:
     reward: {done_distance: 0.1}      # swimmer.state.RewardConstants
     sac: {gamma: 0.95}                # learning.sac.SACConfig
 
+A route recipe (kind: route) trains the route-state policy in the period map's world (learning/dyna.py):
+its datasets give the real histories, `map` the period map (a map file), `suite` and `families` the
+courses, and its sections are `dyna` (DynaConfig), `rewards` (model_world.Rewards) and `sac`.
+
 Command-line flags (--sac.gamma, ...) override what the recipe says.
 """
 
@@ -28,10 +32,16 @@ from ..errors import ConfigError
 from ..swimmer.sensors import SENSORS
 from ..swimmer.state import STATE_KINDS, RewardConstants
 from .augment import Augmentation
+from .dyna import DynaConfig
+from .model_world import Rewards
 from .sac import SACConfig
 
 SECTIONS = {"policy": {"augmentation": Augmentation, "reward": RewardConstants, "sac": SACConfig},
-            "map": {"map": MapConfig, "search": Search}}
+            "map": {"map": MapConfig, "search": Search},
+            "route": {"dyna": DynaConfig, "rewards": Rewards, "sac": SACConfig}}
+# the SAC settings a route recipe starts from: gamma per period (some 30 periods ahead), a faster rate
+ROUTE_SAC = {"gamma": 0.97, "lr": 3e-4}
+NAVIGATE_FAMILIES = ["single_obstacle", "obstacle_field", "passage", "along_wall", "open_water", "cave_navigate"]
 
 
 @dataclass
@@ -43,16 +53,27 @@ class Recipe:
     seed: int = 0
     sections: dict = field(default_factory=dict)
     source: str | None = None  # the file's text, for the card
+    map: Path | None = None  # route: the period map
+    suite: Path | None = None  # route: the suite of the courses
+    families: list[str] = field(default_factory=list)  # route: the suite's families the courses come from
 
     def card(self) -> dict:
+        extra = {"map": None if self.map is None else self.map.name, "suite": self.suite.name,
+                 "families": self.families} if self.kind == "route" else {}
         return {"kind": self.kind, "datasets": [p.name for p in self.datasets], "state": self.state,
-                "sensor": self.sensor, "seed": self.seed, **{k: asdict(v) for k, v in self.sections.items()},
-                "file": self.source}
+                "sensor": self.sensor, "seed": self.seed, **extra,
+                **{k: asdict(v) for k, v in self.sections.items()}, "file": self.source}
 
 
 def make(kind: str, datasets: list[Path], values: dict, state: str | None = None, sensor: str = "pressure_skin",
-         seed: int = 0, source: str | None = None) -> Recipe:
+         seed: int = 0, source: str | None = None, map: Path | None = None, suite: Path | None = None,
+         families: list[str] | None = None) -> Recipe:
     """A recipe from its parts; `values` maps each section to the settings it changes."""
+    if kind == "route":
+        if suite is None:
+            raise ConfigError("suite: a route policy's courses come from a suite file (--suite)")
+        values = {**values, "sac": {**ROUTE_SAC, **(values.get("sac") or {})}}
+        state, families = "route", list(families or NAVIGATE_FAMILIES)
     if kind == "policy":
         if state not in STATE_KINDS:
             raise ConfigError(f"state: must be one of {', '.join(STATE_KINDS)}, got {state!r}")
@@ -66,7 +87,17 @@ def make(kind: str, datasets: list[Path], values: dict, state: str | None = None
         if "seed" in {f for f in cls.__dataclass_fields__} and "seed" not in settings:
             settings["seed"] = seed  # one seed for the whole recipe, unless a section sets its own
         sections[name] = build(cls, settings, name)
-    return Recipe(kind, [Path(p) for p in datasets], state, sensor, seed, sections, source)
+    return Recipe(kind, [Path(p) for p in datasets], state, sensor, seed, sections, source,
+                  None if map is None else Path(map), None if suite is None else Path(suite), list(families or []))
+
+
+def kind_of(path: str | Path) -> str | None:
+    """The `kind:` a recipe file declares."""
+    try:
+        data = yaml.safe_load(Path(path).read_text())
+    except (OSError, yaml.YAMLError):
+        raise ConfigError(f"{path}: cannot read it as YAML") from None
+    return data.get("kind") if isinstance(data, dict) else None
 
 
 def load(path: str | Path, kind: str) -> Recipe:
@@ -83,16 +114,19 @@ def load(path: str | Path, kind: str) -> Recipe:
         raise ConfigError(f"{path}: must be a mapping of recipe fields")
     if data.get("kind") != kind:
         raise ConfigError(f"{path}: kind: this command takes a {kind} recipe, got {data.get('kind')!r}")
-    known = {"datasets", "seed", *SECTIONS[kind], *(("state", "sensor") if kind == "policy" else ())}
+    known = {"datasets", "seed", *SECTIONS[kind], *(("state", "sensor") if kind == "policy" else ()),
+             *(("map", "suite", "families") if kind == "route" else ())}
     unknown = sorted(set(data) - known - {"kind"})
     if unknown:
         raise ConfigError(f"{path}: {unknown[0]}: unknown key (known: {', '.join(sorted(known))})")
     datasets = data.get("datasets") or []
     if not isinstance(datasets, list) or not all(isinstance(d, str) for d in datasets):
         raise ConfigError(f"{path}: datasets: must be a list of file paths")
+    files = {k: (path.parent / data[k]).resolve() for k in ("map", "suite") if isinstance(data.get(k), str)}
     try:
         return make(kind, [(path.parent / d).resolve() for d in datasets], {k: data.get(k) for k in SECTIONS[kind]},
-                    data.get("state"), data.get("sensor", "pressure_skin"), int(data.get("seed", 0)), text)
+                    data.get("state"), data.get("sensor", "pressure_skin"), int(data.get("seed", 0)), text,
+                    files.get("map"), files.get("suite"), data.get("families"))
     except ConfigError as e:
         raise ConfigError(f"{path}: {e}") from None
 
@@ -108,4 +142,4 @@ def override(recipe: Recipe, values: dict[str, dict], datasets: list[Path] | Non
             current["seed"] = seed
         merged[name] = {**current, **values.get(name, {})}
     return make(recipe.kind, datasets or recipe.datasets, merged, state or recipe.state, sensor or recipe.sensor, seed,
-                recipe.source)
+                recipe.source, recipe.map, recipe.suite, recipe.families)

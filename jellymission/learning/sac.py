@@ -154,6 +154,71 @@ def _networks(config: SACConfig, dim: int, norm: Normaliser) -> tuple[nn.Module,
     return policy, critic, target
 
 
+class Learner:
+    """The networks, their optimisers and the temperature, and one gradient step of all of them on a batch.
+
+    `train` below feeds it batches of a fixed offline dataset; learning/dyna.py feeds it batches of a
+    buffer that grows with the period map's rollouts."""
+
+    names = ("q1_loss", "q2_loss", "mean_q", "entropy", "alpha", "policy_loss")
+
+    def __init__(self, config: SACConfig, dim: int, norm: Normaliser, with_prior: bool = False):
+        self.config, self.with_prior = config, with_prior
+        self.policy, self.critic, self.target = _networks(config, dim, norm)
+        self.log_alpha = torch.tensor(math.log(config.prior_alpha if with_prior else config.alpha_init),
+                                      requires_grad=not with_prior)
+        self.opt_pi = torch.optim.AdamW(self.policy.parameters(), lr=config.lr, weight_decay=config.weight_decay,
+                                        fused=True)
+        self.opt_q = torch.optim.AdamW(self.critic.parameters(), lr=config.lr, weight_decay=config.weight_decay,
+                                       fused=True)
+        self.opt_alpha = torch.optim.Adam([self.log_alpha], lr=config.alpha_lr)
+        self.target_entropy = config.target_entropy_ratio * math.log(N_ACTIONS)
+        self.target_params, self.online_params = list(self.target.parameters()), list(self.critic.parameters())
+
+    def update(self, sb, ab, rb, s2b, disc, lp0=0.0, lp02=0.0) -> torch.Tensor:
+        """One step on normalised states sb -> s2b, actions ab, rewards rb and discounts disc (gamma^k, 0 at
+        the end); lp0 and lp02 the prior's log pi0 at both states (0: SAC's own entropy). Returns the
+        batch's `names` as a tensor."""
+        config = self.config
+        alpha = self.log_alpha.exp().detach()
+
+        # the policy's log pi relative to pi0: log pi itself for SAC's entropy (uniform pi0, a constant)
+        logp = F.log_softmax(self.policy(sb) + lp0, -1)
+        p = logp.exp()
+        with torch.no_grad():  # the next state's policy enters the target only: no gradient through it
+            logp2 = F.log_softmax(self.policy(s2b) + lp02, -1)
+            p2 = logp2.exp()
+        with torch.no_grad():
+            v2 = (p2 * self.target(s2b)).sum(-1).min(0).values
+            y = rb + disc * (v2 - alpha * (p2 * (logp2 - lp02)).sum(-1))
+        q_all = self.critic(sb)
+        pred = q_all.gather(2, ab[None, :, None].expand(2, -1, 1))[..., 0]
+        losses = 0.5 * (pred - y).pow(2).mean(1)
+        q_loss = losses.sum()
+        if config.cql > 0:
+            q_loss = q_loss + config.cql * (torch.logsumexp(q_all, -1) - pred).mean(1).sum()
+        self.opt_q.zero_grad(set_to_none=True)
+        q_loss.backward()
+        self.opt_q.step()
+
+        q_min = q_all.detach().min(0).values  # the critics as they were for this batch
+        pi_loss = (p * (alpha * (logp - lp0) - q_min)).sum(-1).mean()
+        self.opt_pi.zero_grad(set_to_none=True)
+        pi_loss.backward()
+        self.opt_pi.step()
+
+        entropy = -(p * logp).sum(-1).detach().mean()
+        if not self.with_prior:
+            alpha_loss = self.log_alpha * (entropy - self.target_entropy)
+            self.opt_alpha.zero_grad(set_to_none=True)
+            alpha_loss.backward()
+            self.opt_alpha.step()
+
+        with torch.no_grad():
+            torch._foreach_lerp_(self.target_params, self.online_params, config.tau)
+            return torch.stack([losses[0], losses[1], pred[0].mean(), entropy, alpha, pi_loss.detach()])
+
+
 def train(data: Transitions, config: SACConfig = SACConfig(), progress=None) -> Trained:
     """Train on the transitions; same data, config and machine give the same weights, bit for bit."""
     gen = _deterministic(config)
@@ -170,64 +235,18 @@ def train(data: Transitions, config: SACConfig = SACConfig(), progress=None) -> 
     if with_prior:
         log_prior, log_prior2 = prior_logits(data.prior, config.prior_epsilon), prior_logits(data.prior2, config.prior_epsilon)
 
-    policy, critic, target = _networks(config, dim, norm)
-    log_alpha = torch.tensor(math.log(config.prior_alpha if with_prior else config.alpha_init),
-                             requires_grad=not with_prior)
-    opt_pi = torch.optim.AdamW(policy.parameters(), lr=config.lr, weight_decay=config.weight_decay, fused=True)
-    opt_q = torch.optim.AdamW(critic.parameters(), lr=config.lr, weight_decay=config.weight_decay, fused=True)
-    opt_alpha = torch.optim.Adam([log_alpha], lr=config.alpha_lr)
-    target_entropy = config.target_entropy_ratio * math.log(N_ACTIONS)
-    target_params, online_params = list(target.parameters()), list(critic.parameters())
-    names = ("q1_loss", "q2_loss", "mean_q", "entropy", "alpha", "policy_loss")
-    sums = torch.zeros(len(names))
+    learner = Learner(config, dim, norm, with_prior)
+    sums = torch.zeros(len(Learner.names))
     curves, count = [], 0
     started, cpu_started = time.perf_counter(), time.process_time()
     for step in range(1, config.steps + 1):
         idx = torch.randint(0, n, (config.batch,), generator=gen)
-        sb, s2b, rb, disc = s[idx], s2[idx], r[idx], discount[idx]
         ab = torch.where(free[idx], torch.randint(0, N_ACTIONS, (config.batch,), generator=gen), a[idx])
-        alpha = log_alpha.exp().detach()
-
-        # the policy's log pi relative to pi0: log pi itself for SAC's entropy (uniform pi0, a constant)
-        lp0 = log_prior[idx] if with_prior else 0.0
-        logp = F.log_softmax(policy(sb) + lp0, -1)
-        p = logp.exp()
-        with torch.no_grad():  # the next state's policy enters the target only: no gradient through it
-            lp02 = log_prior2[idx] if with_prior else 0.0
-            logp2 = F.log_softmax(policy(s2b) + lp02, -1)
-            p2 = logp2.exp()
-        with torch.no_grad():
-            v2 = (p2 * target(s2b)).sum(-1).min(0).values
-            y = rb + disc * (v2 - alpha * (p2 * (logp2 - lp02)).sum(-1))
-        q_all = critic(sb)
-        pred = q_all.gather(2, ab[None, :, None].expand(2, -1, 1))[..., 0]
-        losses = 0.5 * (pred - y).pow(2).mean(1)
-        q_loss = losses.sum()
-        if config.cql > 0:
-            q_loss = q_loss + config.cql * (torch.logsumexp(q_all, -1) - pred).mean(1).sum()
-        opt_q.zero_grad(set_to_none=True)
-        q_loss.backward()
-        opt_q.step()
-
-        q_min = q_all.detach().min(0).values  # the critics as they were for this batch
-        pi_loss = (p * (alpha * (logp - lp0) - q_min)).sum(-1).mean()
-        opt_pi.zero_grad(set_to_none=True)
-        pi_loss.backward()
-        opt_pi.step()
-
-        entropy = -(p * logp).sum(-1).detach().mean()
-        if not with_prior:
-            alpha_loss = log_alpha * (entropy - target_entropy)
-            opt_alpha.zero_grad(set_to_none=True)
-            alpha_loss.backward()
-            opt_alpha.step()
-
-        with torch.no_grad():
-            torch._foreach_lerp_(target_params, online_params, config.tau)
-            sums += torch.stack([losses[0], losses[1], pred[0].mean(), entropy, alpha, pi_loss.detach()])
+        lp0, lp02 = (log_prior[idx], log_prior2[idx]) if with_prior else (0.0, 0.0)
+        sums += learner.update(s[idx], ab, r[idx], s2[idx], discount[idx], lp0, lp02)
         count += 1
         if step % config.log_every == 0 or step == config.steps:
-            curves.append({"step": step, **dict(zip(names, (sums / count).tolist())),
+            curves.append({"step": step, **dict(zip(Learner.names, (sums / count).tolist())),
                            "seconds": time.perf_counter() - started,
                            # CPU time of this process: on a shared machine it is what an idle core would take
                            "cpu_seconds": time.process_time() - cpu_started})
@@ -235,7 +254,7 @@ def train(data: Transitions, config: SACConfig = SACConfig(), progress=None) -> 
             count = 0
             if progress:
                 progress(step, config.steps)
-    return Trained(policy, norm, curves, time.perf_counter() - started, config, critic,
+    return Trained(learner.policy, norm, curves, time.perf_counter() - started, config, learner.critic,
                    config.prior_epsilon if with_prior else None)
 
 

@@ -1,5 +1,5 @@
 """From dataset files to a saved controller: SAC policies (relabel and mirror the raw rows, train, write curves
-and a card), and the period map of the mpc controller."""
+and a card), the period map of the mpc controller, and route policies trained in that map (dyna.py)."""
 
 from __future__ import annotations
 
@@ -108,3 +108,80 @@ def fit_period_map(recipe: Recipe, out: str | Path) -> dict:
     save_mpc(out, model, search)
     write_text(out.with_suffix(".json"), json.dumps(model.card, indent=1))
     return model.card
+
+
+def train_route(recipe: Recipe, out: str | Path, progress=None) -> dict:
+    """Train a route policy in the period map's world by the recipe; writes OUT (.pt, a controller), OUT.json
+    (its card) and OUT.curves.csv/png (the learning curve in the map), and returns the card."""
+    from ..controllers import SHIPPED_DIR
+    from ..controllers.period_map import load as load_map
+    from ..controllers.route import save_route_policy
+    from ..files import versions
+    from ..suites.schema import load_suite
+    from . import dyna
+    from .model_world import suite_courses
+
+    out = Path(out)
+    if out.suffix != ".pt":
+        raise ConfigError(f"out: a policy file ends in .pt, got {out}")
+    config, rewards, sac = (recipe.sections[k] for k in ("dyna", "rewards", "sac"))
+    map_path = recipe.map or SHIPPED_DIR / "mpc.pt"
+    model, _ = load_map(map_path)
+    _, episodes, held = load_data(recipe.datasets)
+    courses = suite_courses(load_suite(recipe.suite), recipe.families, config.courses_first, config.courses_per_family)
+    if not courses:
+        raise ConfigError(f"families: {recipe.suite} gives no navigate course from {', '.join(recipe.families)}")
+    trained = dyna.train(model, courses, episodes, config, sac, rewards, progress=progress)
+    # the real CFD decisions behind the policy: its histories' datasets and the map's, each file once
+    consumed = {h["file"]: h["decisions"] for h in model.card.get("datasets", [])}
+    consumed.update({h["file"]: h["decisions"] for h in held})
+    card = {
+        "state": "route", "recipe": recipe.card(), "map": {"file": Path(map_path).name, "datasets": model.card.get("datasets")},
+        "datasets": held, "real_decisions": int(sum(consumed.values())), "real_transitions": trained["real_transitions"],
+        "real_windows": trained["real_windows"], "simulated_periods": trained["simulated"],
+        "gradient_steps": trained["gradient_steps"], "courses": trained["courses"],
+        "train_seconds": round(trained["seconds"], 1), "train_cpu_seconds": round(trained["cpu_seconds"], 1),
+        "final": trained["curves"][-1], "dyna": asdict(config), "rewards": asdict(rewards), "sac": asdict(sac),
+        "versions": versions(),
+    }
+    out.parent.mkdir(parents=True, exist_ok=True)
+    save_route_policy(out, trained["policy"], trained["normaliser"].mean, trained["normaliser"].std, sac.hidden,
+                      model.config.history, {"card": json.dumps(card)}, trained["prior_epsilon"])
+    write_route_curves(trained["curves"], out.with_suffix(""))
+    write_text(out.with_suffix(".json"), json.dumps(card, indent=1))
+    return card
+
+
+def write_route_curves(curves: list[dict], stem: Path) -> None:
+    """STEM.curves.csv and STEM.curves.png: success in the map, critic loss and entropy against simulated periods."""
+    import csv
+    import io
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    text = io.StringIO()
+    writer = csv.DictWriter(text, fieldnames=list(curves[0]))
+    writer.writeheader()
+    writer.writerows(curves)
+    write_text(Path(f"{stem}.curves.csv"), text.getvalue())
+    x = [c["simulated"] for c in curves]
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.3))
+    axes[0].plot(x, [c["arrived"] for c in curves], label="arrived")
+    axes[0].plot(x, [c["touched"] for c in curves], label="touched")
+    axes[0].set_title("greedy policy on the courses, in the map")
+    axes[0].legend()
+    axes[1].semilogy(x, [c["q1_loss"] for c in curves])
+    axes[1].set_title("critic loss")
+    axes[2].plot(x, [c["entropy"] for c in curves])
+    axes[2].set_title("policy entropy")
+    for ax in axes:
+        ax.set_xlabel("simulated periods")
+    fig.tight_layout()
+    png = Path(f"{stem}.curves.png")
+    tmp = png.with_suffix(".tmp.png")
+    fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+    tmp.replace(png)

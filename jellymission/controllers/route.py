@@ -1,0 +1,148 @@
+"""The `route` state and the policy that acts on it: one stroke a period, from the bell's recent periods
+and the planner's route ahead, both in the bell's own frame.
+
+What it sees is what `mpc` reads, laid out for a network: the last `history` periods of motion (turn,
+forward and sideways travel) and strokes, as the period map reads them; six points of the route ahead
+of the bell's projection on it (0.5 to 6 d0 along), the length left to the route's end; and the
+clearance (distance to what has been seen, or the box edge) at the centre and at six probes 1 and 2 d0
+ahead, ahead-left and ahead-right. Lengths are in d0, clearances capped at 3 d0 and the length left at
+8 d0, so that a state means the same in any box. It decides at quarter 0 and holds the stroke for the
+rest of the period, as mpc does (only the choice at quarter 0 moves the bell).
+
+The prior. The state holds what the heading rule needs to follow the route as mpc's rollouts do: the
+route point 4 d0 ahead (its angle theta off the axis) and the last period's turn (Omega per decision
+is a quarter of it), so `rule` reads the rule's stroke from the state itself. A policy trained with
+the prior (sac.py, "Prior") acts on log pi0(rule) + net(s): it starts as that rule and leaves it
+where its critics rank another stroke higher.
+
+learning/dyna.py trains it in the period map's world; a file of this format is a controller.
+"""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from ..errors import ConfigError
+from ..files import read_torch, write_bytes
+from ..scales import D0
+from ..swimmer.actions import N_ACTIONS
+from ..swimmer.state import COL, axis_angle
+from .base import Controller
+from .heading import LOOKAHEAD, THRESHOLD_DEG, WINDOW, turn
+from .mpc import Polyline
+from .networks import mlp, prior_logits
+from .period_map import history, periods
+
+FORMAT = "jellymission-route-policy/1"
+AHEAD = np.array([0.5, 1.0, 2.0, 3.0, 4.0, 6.0]) * D0  # route points, arc length past the projection
+PROBES = np.array([(r * np.cos(a), r * np.sin(a)) for r in (D0, 2 * D0) for a in np.radians([0.0, 60.0, -60.0])])
+CLEARANCE_CAP, LEFT_CAP = 3 * D0, 8 * D0
+
+
+def state_size(length: int) -> int:
+    return 3 * length + N_ACTIONS * length + 2 * len(AHEAD) + 1 + 1 + len(PROBES)
+
+
+def history_length(size: int) -> int:
+    """The `history` of a state of `size` (the inverse of state_size)."""
+    return (size - state_size(0)) // (3 + N_ACTIONS)
+
+
+def route_states(motion: np.ndarray, past: np.ndarray, psi: np.ndarray, centre: np.ndarray, along: np.ndarray,
+                 route: Polyline, clearance) -> np.ndarray:
+    """(n, state_size) states: motion (n, H, 3) and past strokes (n, H) as period_map.history gives them,
+    axis angles (n,), centres (n, 2), their arc lengths on `route`, and `clearance` (points (m, 2) ->
+    distances (m,), None: nothing near)."""
+    n = len(centre)
+    c, s = np.cos(psi), np.sin(psi)
+
+    def body(v):  # world vectors (n, k, 2) into the bell's frame, in d0
+        return np.stack([v[..., 0] * c[:, None] + v[..., 1] * s[:, None],
+                         -v[..., 0] * s[:, None] + v[..., 1] * c[:, None]], axis=-1) / D0
+
+    ahead = route.at((along[:, None] + AHEAD[None]).ravel()).reshape(n, len(AHEAD), 2)
+    points = body(ahead - centre[:, None]).reshape(n, -1)
+    left = np.minimum(route.start[-1] - along, LEFT_CAP)[:, None] / D0
+    probes = centre[:, None] + np.stack([PROBES[:, 0] * c[:, None] - PROBES[:, 1] * s[:, None],
+                                         PROBES[:, 0] * s[:, None] + PROBES[:, 1] * c[:, None]], axis=-1)
+    where = np.concatenate([centre[:, None], probes], axis=1).reshape(-1, 2)
+    room = np.full(len(where), np.inf) if clearance is None else np.asarray(clearance(where), dtype=float)
+    room = np.minimum(room, CLEARANCE_CAP).reshape(n, -1) / D0
+    scaled = motion * np.array([1.0, 1.0 / D0, 1.0 / D0])
+    strokes = np.eye(N_ACTIONS)[np.asarray(past, dtype=int)].reshape(n, -1)
+    return np.concatenate([scaled.reshape(n, -1), strokes, points, left, room], axis=1)
+
+
+def rule(states: np.ndarray, length: int) -> np.ndarray:
+    """The heading rule's stroke at each route state (n, state_size(length)): steer at the route point 4 d0
+    ahead, damped by the last period's turn."""
+    states = np.atleast_2d(states)
+    x, y = (states[:, 3 * length + N_ACTIONS * length + 2 * 4 + k] for k in (0, 1))  # AHEAD[4] is 4 d0
+    omega = states[:, 3 * (length - 1)] / WINDOW  # the last period's dpsi, per decision
+    return turn(np.arctan2(y, x) - LOOKAHEAD * omega, THRESHOLD_DEG)
+
+
+class RoutePolicy(Controller):
+    """A trained route-state network as a controller: its greedy stroke at quarter 0, held until the next."""
+
+    follows_path = True
+
+    def __init__(self, payload: dict, name: str):
+        self.name, self.meta = name, payload
+        self.length = int(payload["history"])
+        self.network = mlp(state_size(self.length), N_ACTIONS, int(payload["hidden"]))
+        self.network.load_state_dict(payload["state_dict"])
+        self.network.eval()
+        self.mean, self.std = payload["mean"].numpy(), payload["std"].numpy()
+        self.prior = payload.get("prior_epsilon")  # None: no prior
+
+    def state_at(self, rows: np.ndarray, target: np.ndarray, path: np.ndarray | None, clearance) -> np.ndarray:
+        table = periods(rows)
+        motion, past = history(table, len(table), self.length)
+        centre = rows[-1, [COL["centre_x"], COL["centre_y"]]]
+        route = Polyline(path if path is not None and len(path) >= 2 else np.array([centre, target]))
+        along = route.project(centre[None], high=2 * D0)[0]
+        return route_states(motion[None], past[None], axis_angle(rows[-1:]), centre[None], along, route, clearance)[0]
+
+    def act(self, rows: np.ndarray, target: np.ndarray, path: np.ndarray | None = None, clearance=None) -> int:
+        rows = np.asarray(rows, dtype=float)
+        quarter = int(rows[-1, COL["quarter"]] + 1) % 4  # of the decision to make
+        if quarter != 0:
+            return int(rows[-quarter, COL["action"]])
+        state = self.state_at(rows, np.asarray(target, float), path, clearance)
+        with torch.no_grad():
+            logits = self.network(torch.as_tensor((state - self.mean) / self.std, dtype=torch.float32)[None])[0]
+        if self.prior is not None:
+            logits = logits + prior_logits(rule(state, self.length), self.prior)[0]
+        return int(torch.argmax(logits))
+
+
+def save_route_policy(path: str | Path, network: torch.nn.Module, mean: np.ndarray, std: np.ndarray, hidden: int,
+                      length: int, card: dict, prior_epsilon: float | None = None) -> Path:
+    payload = {"format": FORMAT, "history": int(length), "hidden": int(hidden), "prior_epsilon": prior_epsilon,
+               "mean": torch.as_tensor(np.asarray(mean), dtype=torch.float64),
+               "std": torch.as_tensor(np.asarray(std), dtype=torch.float64),
+               "state_dict": {k: v.detach().clone() for k, v in network.state_dict().items()}, "card": dict(card)}
+    buffer = io.BytesIO()
+    torch.save(payload, buffer)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_bytes(path, buffer.getvalue())
+    return path
+
+
+def load_route_policy(path: str | Path, name: str | None = None) -> RoutePolicy:
+    path = Path(path)
+    try:
+        payload = read_torch(path)
+    except FileNotFoundError:
+        raise ConfigError(f"policy: {path}: no such file") from None
+    except Exception as e:
+        raise ConfigError(f"policy: {path}: not a route-policy file ({type(e).__name__})") from None
+    if not isinstance(payload, dict) or payload.get("format") != FORMAT:
+        raise ConfigError(f"policy: {path}: not a {FORMAT} file")
+    return RoutePolicy(payload, name or path.stem)

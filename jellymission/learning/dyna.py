@@ -1,0 +1,217 @@
+"""Model-based discrete SAC (Dyna, in the manner of MBPO): the SAC of sac.py trained on short rollouts of the
+period map, branched from real states, with the map's disagreement priced.
+
+Why. Offline SAC on the campaigns' 17k real decisions never beat the heading rule (docs/learning-results.md):
+about one decision in four is a choice, and the data hold some 4k of them, few for a critic. The period
+map fitted to the same data predicts a period's turn with R^2 0.98, so it can make as many periods as
+the policy needs. Its errors grow with distance from the data, and a policy trained in it learns to
+seek them; MBPO's answers are kept: rollouts are short and start from real histories, each step moves
+by one ensemble member drawn at random, and the members' spread is a price (MOPO).
+
+The loop, top to bottom:
+  1. courses: suite instances with their routes and clearances (model_world.course), from seeds that
+     belong to none of the suite's splits;
+  2. real histories: every period of the datasets (and its mirror image) with the three before it;
+  3. each round, `bells` rollouts start from real histories placed on courses. Their first period is the
+     real one that followed the history, with its logged stroke (a real transition); then `rollout`
+     periods of the policy's sampled strokes through the map (model transitions);
+  4. after each period, gradient steps on batches that mix `real_share` real transitions with model ones,
+     `updates` per thousand simulated periods;
+  5. every `eval_every` rounds, the greedy policy swims each course from its start in the map (success
+     and periods), the learning curve.
+
+The policy reads the route state (controllers/route.py) and acts once a period; gamma is per period.
+With `prior` it is learned on top of the heading rule on the route (route.rule, read from the state):
+its logits are log pi0 + net(s) and SAC's entropy bonus becomes -alpha KL(pi || pi0) (sac.py, "Prior").
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import torch
+from torch.nn import functional as F
+
+from ..config import check, setting
+from ..controllers.networks import prior_logits
+from ..controllers.period_map import PeriodMap, history, mirror_periods, periods
+from ..controllers.route import history_length, rule
+from ..swimmer.actions import N_ACTIONS
+from .model_world import Course, ModelWorld, Rewards
+from .sac import Learner, Normaliser, SACConfig, _deterministic
+
+
+@dataclass(frozen=True)
+class DynaConfig:
+    simulated: int = setting(1_000_000, "periods swum through the map in all (model transitions)", ge=1)
+    bells: int = setting(2048, "rollouts swum at once", ge=1)
+    rollout: int = setting(12, "map periods of each branched rollout after its real first period", ge=1)
+    updates: float = setting(100.0, "gradient steps per thousand simulated periods", gt=0)
+    real_share: float = setting(0.05, "share of each batch drawn from the real transitions", ge=0, le=1)
+    disagreement_price: float = setting(2.0, "price per unit of the members' spread (in output scatters)", ge=0)
+    at_start: float = setting(0.25, "share of rollouts that start at a course's start and heading", ge=0, le=1)
+    buffer: int = setting(400_000, "model transitions kept (the newest)", ge=1)
+    eval_every: int = setting(10, "rounds between greedy evaluations of the policy in the map", ge=1)
+    eval_periods: int = setting(120, "period limit of those evaluations", ge=1)
+    courses_first: int = setting(30000, "first seed of the training courses: none of the suite's splits uses "
+                                 "seeds from 30000 on", ge=0)
+    courses_per_family: int = setting(12, "training courses drawn from each family", ge=1)
+    prior: bool = setting(True, "learn on top of the heading rule on the route (sac.prior_epsilon, prior_alpha)")
+    seed: int = setting(0, "seed of placement, rollouts and the networks", ge=0)
+
+    def __post_init__(self) -> None:
+        check(self)
+
+
+def real_windows(episodes: list[np.ndarray], length: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Every period of every episode and its mirror image with the `length` before it: motion (n, H, 3),
+    strokes (n, H), the period's stroke (n,) and its motion (n, 3)."""
+    motion, past, action, outcome = [], [], [], []
+    for table in (periods(rows) for rows in episodes):
+        for image in (table, mirror_periods(table)) if len(table) else ():
+            for j in range(len(image)):
+                m, p = history(image, j, length)
+                motion.append(m)
+                past.append(p)
+                action.append(int(image[j, 3]))
+                outcome.append(image[j, :3])
+    return np.array(motion), np.array(past, dtype=int), np.array(action, dtype=int), np.array(outcome)
+
+
+class Buffer:
+    """A ring of transitions: normalised state, action, reward, next state, ended, and the rule's stroke at
+    both states (the prior's)."""
+
+    fields = ("s", "a", "r", "s2", "d", "p", "p2")
+
+    def __init__(self, size: int, dim: int):
+        self.s, self.s2 = np.zeros((size, dim), np.float32), np.zeros((size, dim), np.float32)
+        self.a, self.r, self.d = np.zeros(size, np.int64), np.zeros(size, np.float32), np.zeros(size, bool)
+        self.p, self.p2 = np.zeros(size, np.int64), np.zeros(size, np.int64)
+        self.size, self.n, self.head = size, 0, 0
+
+    def add(self, *values) -> None:
+        m = min(len(values[0]), self.size)
+        at = (self.head + np.arange(m)) % self.size
+        for name, v in zip(self.fields, values):
+            getattr(self, name)[at] = v[-m:]
+        self.head, self.n = (self.head + m) % self.size, min(self.n + m, self.size)
+
+    def sample(self, rng: np.random.Generator, count: int) -> list[np.ndarray]:
+        idx = rng.integers(0, self.n, count)
+        return [getattr(self, name)[idx] for name in self.fields]
+
+
+def _logits(policy, norm: Normaliser, s: np.ndarray, epsilon: float | None) -> torch.Tensor:
+    with torch.no_grad():
+        logits = policy(torch.as_tensor(norm(s), dtype=torch.float32))
+    if epsilon is not None:
+        logits = logits + prior_logits(rule(s, history_length(s.shape[1])), epsilon)
+    return logits
+
+
+def _act(policy, norm: Normaliser, s: np.ndarray, rng: np.random.Generator | None, epsilon: float | None = None):
+    """Strokes sampled from the policy (greedy when rng is None); epsilon: the prior's, None without one."""
+    logits = _logits(policy, norm, s, epsilon)
+    if rng is None:
+        return logits.argmax(-1).numpy()
+    p = F.softmax(logits, -1).double().numpy()
+    return (p.cumsum(1) > rng.random((len(s), 1))).argmax(1)
+
+
+def evaluate_in_map(world: ModelWorld, policy, norm: Normaliser, rng: np.random.Generator, periods_: int,
+                    start_motion: np.ndarray, start_past: np.ndarray, epsilon: float | None = None) -> dict:
+    """The greedy policy from each course's start (the bell at rest, as a mission starts): share arrived,
+    share touched, mean periods of those arrived."""
+    n = len(world.courses)
+    w = world.place(rng, np.repeat(start_motion[None], n, 0), np.repeat(start_past[None], n, 0), at_start=1.0)
+    w["course"] = np.arange(n)
+    for k, c in enumerate(world.courses):
+        w["centre"][k], w["psi"][k], w["along"][k] = c.start, c.heading, 0.0
+    ended, arrived_at = np.zeros(n, int), np.full(n, np.nan)
+    for t in range(periods_):
+        live = np.flatnonzero(ended == 0)
+        if not len(live):
+            break
+        sub = {k: v[live] for k, v in w.items()}
+        nxt, _, _, _, why = world.step(sub, _act(policy, norm, world.states(sub), None, epsilon), rng)
+        for k, v in nxt.items():
+            w[k][live] = v
+        ended[live] = why
+        arrived_at[live[why == 1]] = t + 1
+    return {"arrived": float(np.mean(ended == 1)), "touched": float(np.mean(ended == 2)),
+            "periods_arrived_mean": float(np.nanmean(arrived_at)) if (ended == 1).any() else None}
+
+
+def train(model: PeriodMap, courses: list[Course], episodes: list[np.ndarray], config: DynaConfig = DynaConfig(),
+          sac: SACConfig = SACConfig(gamma=0.97, hidden=128, lr=3e-4), rewards: Rewards = Rewards(),
+          progress=None) -> dict:
+    """Train a route policy; returns its network, normaliser, learning curve and counts."""
+    started, cpu_started = time.perf_counter(), time.process_time()
+    gen = _deterministic(sac)
+    rng = np.random.default_rng(config.seed)
+    world = ModelWorld(model, courses, rewards)
+    motion, past, action, outcome = real_windows(episodes, model.config.history)
+    rest_motion, rest_past = history(np.zeros((0, 4)), 0, model.config.history)
+
+    # the normaliser from states of bells placed on the courses (no policy involved)
+    probe = world.place(rng, *(v[rng.integers(0, len(motion), 4096)] for v in (motion, past)), config.at_start)
+    norm = Normaliser.fit(world.states(probe))
+    dim = len(norm.mean)
+    epsilon = sac.prior_epsilon if config.prior else None
+    learner = Learner(sac, dim, norm, with_prior=config.prior)
+    length = model.config.history
+    real, simulated = Buffer(config.buffer, dim), Buffer(config.buffer, dim)
+    n_real = int(round(sac.batch * config.real_share))
+    curves, made, steps, rounds, owed = [], 0, 0, 0, 0.0
+    sums, count = torch.zeros(len(Learner.names)), 0
+    while made < config.simulated:
+        # a round: real first periods, then the policy through the map
+        pick = rng.integers(0, len(motion), config.bells)
+        w = world.place(rng, motion[pick], past[pick], config.at_start)
+        s = world.states(w)
+        w2, r, done, _, _ = world.step(w, action[pick], rng, outcome=outcome[pick])
+        s2 = world.states(w2)
+        real.add(norm(s), action[pick], r, norm(s2), done, rule(s, length), rule(s2, length))
+        w, s = {k: v[~done] for k, v in w2.items()}, s2[~done]
+        for _ in range(config.rollout):
+            if not len(s):
+                break
+            a = _act(learner.policy, norm, s, rng, epsilon)
+            w2, r, done, spread, _ = world.step(w, a, rng)
+            s2 = world.states(w2)
+            simulated.add(norm(s), a, r - config.disagreement_price * spread, norm(s2), done, rule(s, length),
+                          rule(s2, length))
+            made += len(s)
+            owed += config.updates * len(s) / 1000
+            while owed >= 1:
+                owed -= 1
+                batch = simulated.sample(rng, sac.batch - n_real)
+                if n_real and real.n:
+                    batch = [np.concatenate([x, y]) for x, y in zip(batch, real.sample(rng, n_real))]
+                t = dict(zip(Buffer.fields, (torch.as_tensor(v) for v in batch)))
+                disc = sac.gamma * (~t["d"]).float()
+                lp0, lp02 = ((prior_logits(t["p"], epsilon), prior_logits(t["p2"], epsilon)) if config.prior
+                             else (0.0, 0.0))
+                sums += learner.update(t["s"], t["a"], t["r"], t["s2"], disc, lp0, lp02)
+                count += 1
+                steps += 1
+            keep = ~done
+            w, s = {k: v[keep] for k, v in w2.items()}, s2[keep]
+        rounds += 1
+        if rounds % config.eval_every == 0 or made >= config.simulated:
+            measured = evaluate_in_map(world, learner.policy, norm, np.random.default_rng(config.seed + 1),
+                                       config.eval_periods, rest_motion, rest_past, epsilon)
+            curves.append({"simulated": made, "gradient_steps": steps, **measured,
+                           **dict(zip(Learner.names, (sums / max(count, 1)).tolist())),
+                           "seconds": time.perf_counter() - started, "cpu_seconds": time.process_time() - cpu_started})
+            sums.zero_()
+            count = 0
+        if progress:
+            progress(min(made, config.simulated), config.simulated)
+    return {"policy": learner.policy, "normaliser": norm, "curves": curves, "simulated": made, "gradient_steps": steps,
+            "real_transitions": real.n, "real_windows": len(motion), "courses": [c.name for c in courses],
+            "seconds": time.perf_counter() - started, "cpu_seconds": time.process_time() - cpu_started,
+            "config": asdict(config), "sac": asdict(sac), "rewards": asdict(rewards), "prior_epsilon": epsilon}

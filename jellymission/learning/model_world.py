@@ -1,0 +1,172 @@
+"""The period map's world: many bells swum at once through the learned map of one period, each along the
+route of a course drawn from a suite's families (learning/dyna.py trains in it).
+
+A course is a suite instance as the planner sees it with everything already seen: its route (the path
+pulled taut, start to target) and its clearance (distance to the walls' cells and the box edge). The
+route does not change while a bell swims it, where a mission's planner replans every decision from
+what it has seen; the route state (controllers/route.py) is read the same way in both.
+
+One step is one period. Each bell's stroke moves it by the prediction of one member of the map's
+ensemble, drawn afresh every step (MBPO's way of letting the model's uncertainty show), and the
+members' spread, in units of the map's output scatter, is the step's `disagreement`: dyna.py prices
+it so that the policy is not drawn to where the map guesses. The map sees no walls; a bell whose
+centre comes within `contact` of a wall or the box edge has touched it and its rollout ends there.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..config import check, setting
+from ..controllers.mpc import Polyline, _gap
+from ..controllers.period_map import PeriodMap, _mirror_inputs, features
+from ..controllers.route import route_states
+from ..planning import Navigator
+from ..scales import D0
+
+
+@dataclass
+class Course:
+    name: str
+    route: Polyline
+    clearance: object  # points (m, 2) -> distances (m,)
+    start: np.ndarray
+    heading: float  # radians
+
+
+def course(mission) -> Course | None:
+    """The course of a navigate mission (suites.schema.Suite.build); None when its target cannot be reached."""
+    scene = mission.scene
+    navigator = Navigator(scene.world, scene.start, scene.target, scene.navigation)
+    navigator.maze.block(navigator.sensor.markers.points)  # everything seen: the route the planner ends with
+    navigator.maze.observed[:] = True
+    decision = navigator.plan(scene.start)
+    if decision.route is None or len(decision.route) < 2:
+        return None
+    return Course(mission.spec.name, Polyline(decision.route), decision.clearance, scene.start.copy(), scene.heading)
+
+
+def suite_courses(suite, families: list[str], first: int, count: int, progress=None) -> list[Course]:
+    """The courses of `count` seeds from `first` of each navigate family of a suite (suites.schema.Suite)."""
+    out = []
+    for family in families:
+        for seed in range(first, first + count):
+            document = suite.mission(family, seed)
+            if document.get("kind", "navigate") != "navigate":
+                break
+            made = course(suite.build(document))
+            if made is not None:
+                out.append(made)
+            if progress:
+                progress(len(out))
+    return out
+
+
+def member_predictions(model: PeriodMap, x: np.ndarray) -> np.ndarray:
+    """(members, n, 3): each member's prediction, averaged with its mirror image as PeriodMap.predict does."""
+    n = len(x)
+    z = (np.concatenate([x, _mirror_inputs(x)]) - model.x_mean) / model.x_std
+    (w1, b1), (w2, b2), (w3, b3) = model._layers
+    out = (np.tanh(np.tanh(z @ w1 + b1) @ w2 + b2) @ w3 + b3) * model.y_std + model.y_mean
+    return 0.5 * (out[:, :n] + out[:, n:] * np.array([-1.0, 1.0, -1.0]))
+
+
+@dataclass(frozen=True)
+class Rewards:
+    """The per-period reward: progress along the route, less the distance from it, the berth's shortfall
+    and the period's time; contact ends the rollout at a price, arrival ends it."""
+
+    progress: float = setting(1.0, "reward per d0 of route made good", ge=0)
+    off: float = setting(0.5, "price per d0 of distance from the route, each period", ge=0)
+    berth: float = setting(D0, "a centre closer than this to a wall or the box edge is priced, domain units", ge=0)
+    shy: float = setting(10.0, "price per d0 of shortfall from the berth, each period", ge=0)
+    time: float = setting(0.2, "price of each period", ge=0)
+    contact: float = setting(0.6 * D0, "a centre this close to a wall has touched it (its surface some 2 cells "
+                             "off), domain units", gt=0)
+    contact_price: float = setting(20.0, "price of touching, which ends the rollout", ge=0)
+    reach: float = setting(D0, "passing within this of the route's end is arrival, domain units", gt=0)
+
+    def __post_init__(self) -> None:
+        check(self)
+
+
+class ModelWorld:
+    """Bells on courses, stepped a period at a time through the map. State per bell: its course, the last
+    `history` periods of motion and strokes, axis angle, centre and arc length on its route."""
+
+    def __init__(self, model: PeriodMap, courses: list[Course], rewards: Rewards = Rewards()):
+        self.model, self.courses, self.rewards = model, courses, rewards
+        self.length = model.config.history
+
+    def place(self, rng: np.random.Generator, motion: np.ndarray, past: np.ndarray, at_start: float = 0.25):
+        """Put len(motion) bells (motion (n, H, 3), past (n, H), real histories) on random courses: a share
+        `at_start` at the course's start and heading, the rest at a random point of the route, up to a d0
+        off it, heading within 90 degrees of the route's direction. Returns the world's arrays."""
+        n = len(motion)
+        which = rng.integers(0, len(self.courses), n)
+        centre, psi, along = np.zeros((n, 2)), np.zeros(n), np.zeros(n)
+        for k in np.unique(which):
+            c, idx = self.courses[k], np.flatnonzero(which == k)
+            s = rng.uniform(0, max(c.route.start[-1] - 2 * D0, 0.0), len(idx))
+            s[rng.random(len(idx)) < at_start] = 0.0
+            tangent = c.route.at(s + 1e-3) - c.route.at(np.maximum(s - 1e-3, 0.0))
+            angle = np.arctan2(tangent[:, 1], tangent[:, 0])
+            normal = np.column_stack([-np.sin(angle), np.cos(angle)])
+            offset = rng.uniform(-D0, D0, len(idx))
+            xy = c.route.at(s) + offset[:, None] * normal
+            room = c.clearance(xy)
+            bad = room < 2 * self.rewards.contact  # too near a wall to start: on the route itself
+            xy[bad] = c.route.at(s[bad])
+            heading = angle + rng.uniform(-np.pi / 2, np.pi / 2, len(idx))
+            first = s == 0.0
+            xy[first], heading[first] = c.start, c.heading
+            centre[idx], psi[idx], along[idx] = xy, heading, c.route.project(xy, s - D0, s + D0)[0]
+        return {"course": which, "motion": motion.copy(), "past": past.astype(int).copy(), "psi": psi,
+                "centre": centre, "along": along}
+
+    def states(self, w: dict) -> np.ndarray:
+        parts = []
+        for k in np.unique(w["course"]):
+            idx = np.flatnonzero(w["course"] == k)
+            c = self.courses[k]
+            parts.append((idx, route_states(w["motion"][idx], w["past"][idx], w["psi"][idx], w["centre"][idx],
+                                            w["along"][idx], c.route, c.clearance)))
+        out = np.zeros((len(w["course"]), parts[0][1].shape[1]))
+        for idx, s in parts:
+            out[idx] = s
+        return out
+
+    def step(self, w: dict, action: np.ndarray, rng: np.random.Generator, outcome: np.ndarray | None = None):
+        """Swim one period with `action` (n,): the next world, reward, done (arrived or touched), the members'
+        disagreement and why each ended (0 on, 1 arrived, 2 contact). `outcome` (n, 3), when given, is the
+        period's motion instead of the map's (a real period, from the data)."""
+        x = features(w["motion"], np.column_stack([w["past"], action]))
+        members = member_predictions(self.model, x)
+        disagreement = (members.std(axis=0) / self.model.y_std).mean(axis=1)
+        step = members[rng.integers(0, len(members), len(x)), np.arange(len(x))] if outcome is None else outcome
+        c, s = np.cos(w["psi"]), np.sin(w["psi"])
+        before = w["centre"]
+        centre = before + step[:, 1:2] * np.column_stack([c, s]) + step[:, 2:3] * np.column_stack([-s, c])
+        r = self.rewards
+        reward, ended = np.zeros(len(x)), np.zeros(len(x), dtype=int)
+        along = w["along"].copy()
+        for k in np.unique(w["course"]):
+            idx = np.flatnonzero(w["course"] == k)
+            route = self.courses[k].route
+            travel = np.hypot(step[idx, 1], step[idx, 2])
+            ahead, off = route.project(centre[idx], along[idx] - D0, along[idx] + travel)
+            new = np.minimum(ahead, along[idx] + travel)
+            arrived = _gap(route.points[-1], before[idx], centre[idx]) <= r.reach
+            new[arrived] = route.start[-1]
+            room = self.courses[k].clearance(centre[idx])
+            touched = (room < r.contact) & ~arrived
+            reward[idx] = (r.progress * (new - along[idx]) - r.off * off - r.shy * np.maximum(r.berth - room, 0.0)) / D0
+            reward[idx] -= r.time + r.contact_price * touched
+            ended[idx] = np.where(arrived, 1, np.where(touched, 2, 0))
+            along[idx] = new
+        nxt = {"course": w["course"], "motion": np.concatenate([w["motion"][:, 1:], step[:, None]], axis=1),
+               "past": np.column_stack([w["past"][:, 1:], action]), "psi": w["psi"] + step[:, 0],
+               "centre": centre, "along": along}
+        return nxt, reward, ended > 0, disagreement, ended

@@ -1,0 +1,111 @@
+"""The route state (controllers/route.py), the period map's world (learning/model_world.py) and model-based
+SAC in it (learning/dyna.py), on the shipped map and the campaign sample."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from jellymission.cli import main
+from jellymission.controllers import SHIPPED_DIR
+from jellymission.controllers import load as load_controller
+from jellymission.controllers.mpc import Polyline
+from jellymission.controllers.period_map import history, load
+from jellymission.controllers.route import AHEAD, RoutePolicy, route_states, rule, state_size
+from jellymission.learning import dyna
+from jellymission.learning.dataset import load as load_dataset
+from jellymission.learning.model_world import Course, ModelWorld, Rewards
+from jellymission.scales import D0
+from jellymission.swimmer.actions import Action
+from jellymission.swimmer.state import COL
+
+ROOT = Path(__file__).resolve().parents[1]
+SAMPLE = Path(__file__).parent / "data" / "campaign_sample.h5"
+SUITE = ROOT / "missions" / "suites" / "navigation.yaml"
+REST = history(np.zeros((0, 4)), 0, 3)  # three periods at rest under A3, as a mission starts
+
+
+@pytest.fixture(scope="module")
+def model():
+    return load(SHIPPED_DIR / "mpc.pt")[0]
+
+
+def straight(length=1.0, wall_y=None):
+    """A course along +x from the origin; with wall_y, a wall along y = wall_y (and nothing else)."""
+    def clearance(xy):
+        return np.full(len(xy), np.inf) if wall_y is None else np.abs(np.asarray(xy)[:, 1] - wall_y)
+    return Course("straight", Polyline(np.array([[0.0, 0.0], [length, 0.0]])), clearance, np.zeros(2), 0.0)
+
+
+def test_route_state_reads_the_route_in_the_bells_frame():
+    course = straight()
+    motion, past = REST
+    one = lambda centre, psi: route_states(motion[None], past[None], np.array([psi]), np.array([centre], float),
+                                           course.route.project(np.array([centre], float))[0], course.route, None)[0]
+    s = one([0.0, 0.1], 0.0)  # one d0 left of the route, along it
+    assert len(s) == state_size(3) == 41
+    points = s[21:33].reshape(-1, 2)
+    assert np.allclose(points[:, 0], AHEAD / D0) and np.allclose(points[:, 1], -1.0)
+    assert s[33] == pytest.approx(8.0) and np.allclose(s[34:], 3.0)  # length left and clearances at their caps
+    assert rule(s, 3)[0] == Action.RIGHT  # 14 degrees off at 4 d0: the rule turns to the route
+    assert rule(one([0.0, 0.02], 0.0), 3)[0] == Action.FORWARD
+    across = one([0.0, 0.0], np.pi / 2)  # pointing across the route: its points lie to the right
+    assert np.all(across[21:33].reshape(-1, 2)[:, 1] < 0) and rule(across, 3)[0] == Action.RIGHT
+
+
+def test_a_period_moves_the_bell_rewards_progress_and_ends_at_arrival_or_contact(model):
+    world = ModelWorld(model, [straight(0.3), straight(1.0, wall_y=-0.15)], Rewards(time=0.2))
+    rng = np.random.default_rng(0)
+    w = world.place(rng, np.repeat(REST[0][None], 3, 0), np.repeat(REST[1][None], 3, 0), at_start=1.0)
+    w["course"] = np.array([0, 1, 1])
+    w["centre"] = np.array([[0.25, 0.0], [0.2, 0.0], [0.2, 0.0]])
+    w["psi"] = np.array([0.0, 0.0, -np.pi / 2])
+    w["along"] = np.array([0.25, 0.2, 0.2])
+    forward = np.array([[0.0, 0.04, 0.0]] * 2 + [[0.0, 0.1, 0.0]])  # real periods: 0.4 and 1 d0 along the axis
+    nxt, r, done, spread, why = world.step(w, np.zeros(3, int), rng, outcome=forward)
+    assert np.allclose(nxt["centre"], [[0.29, 0.0], [0.24, 0.0], [0.2, -0.1]])
+    assert list(why) == [1, 0, 2] and list(done) == [True, False, True]  # arrived, on, touched the wall
+    assert r[1] == pytest.approx(0.4 - 0.2) and r[0] == pytest.approx(0.5 - 0.2)  # arrival: the rest of the route
+    assert r[2] < -20  # the contact's price
+    # the map's own period from rest under A0: forward along the axis, the members nearly agreeing
+    nxt, r, done, spread, why = world.step(w, np.zeros(3, int), rng)
+    travel = nxt["centre"] - w["centre"]
+    assert travel[1, 0] > 0.01 and abs(travel[1, 1]) < 0.3 * travel[1, 0] and np.all(spread < 0.2)
+
+
+def test_route_policy_trains_the_same_from_the_same_seed_and_runs_as_a_controller(tmp_path, capsys):
+    out = tmp_path / "route.pt"
+    args = ["train", str(SAMPLE), "--state", "route", "--suite", str(SUITE), "--families", "open_water", "passage",
+            "--dyna.simulated", "3000", "--dyna.bells", "256", "--dyna.courses-per-family", "1", "--dyna.rollout", "4",
+            "--dyna.eval-every", "2", "--sac.hidden", "16", "--no-progress"]
+    assert main([*args, "--out", str(out)]) == 0
+    printed = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    card = json.loads(out.with_suffix(".json").read_text())
+    assert printed["state"] == card["state"] == "route" and card["simulated_periods"] >= 3000
+    # the real decisions behind it: the map's three campaigns and the sample
+    assert card["real_decisions"] == sum(d["decisions"] for d in card["map"]["datasets"]) + card["datasets"][0]["decisions"]
+    assert card["courses"] == ["open_water-30000", "passage-30000"]
+    assert (tmp_path / "route.curves.png").stat().st_size > 0
+    again = tmp_path / "again.pt"
+    assert main([*args, "--out", str(again)]) == 0
+    a, b = (torch.load(p, weights_only=True)["state_dict"] for p in (out, again))
+    assert all(torch.equal(a[k], b[k]) for k in a)
+
+    controller = load_controller(str(out))
+    assert isinstance(controller, RoutePolicy) and controller.follows_path and controller.prior == 0.1
+    rows = [e.rows for e in load_dataset(SAMPLE).episodes][1]
+    path = np.array([rows[0, [COL["centre_x"], COL["centre_y"]]], [1.2, 1.2]])
+    for k in range(4, len(rows) - 1):
+        action = controller.act(rows[: k + 1], path[-1], path, None)
+        quarter = int(rows[k, COL["quarter"]] + 1) % 4
+        assert action in range(4)
+        if quarter:
+            assert action == rows[k + 1 - quarter, COL["action"]]
+
+
+def test_route_recipe_needs_a_suite(tmp_path, capsys):
+    assert main(["train", str(SAMPLE), "--state", "route", "--out", str(tmp_path / "x.pt"), "--no-progress"]) == 2
+    assert capsys.readouterr().err.strip().startswith("error: suite:")
+    assert not (tmp_path / "x.pt").exists()
