@@ -14,7 +14,6 @@ from jellymission.controllers import load as load_controller
 from jellymission.controllers.mpc import Polyline
 from jellymission.controllers.period_map import history, load
 from jellymission.controllers.route import AHEAD, RoutePolicy, route_states, rule, state_size
-from jellymission.learning import dyna
 from jellymission.learning.dataset import load as load_dataset
 from jellymission.learning.model_world import Course, ModelWorld, Rewards
 from jellymission.scales import D0

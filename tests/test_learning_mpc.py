@@ -11,8 +11,8 @@ from jellymission.controllers import period_map as pm
 from jellymission.controllers.heading import HeadingController
 from jellymission.controllers.mpc import (
     MPCController,
-    Search,
     Polyline,
+    Search,
     load_mpc,
     save_mpc,
 )

@@ -38,7 +38,6 @@ from ..config import check, setting
 from ..controllers.networks import prior_logits
 from ..controllers.period_map import PeriodMap, history, mirror_periods, periods
 from ..controllers.route import history_length, rule
-from ..swimmer.actions import N_ACTIONS
 from .model_world import Course, ModelWorld, Rewards
 from .sac import Learner, Normaliser, SACConfig, _deterministic
 
@@ -150,7 +149,7 @@ def train(model: PeriodMap, courses: list[Course], episodes: list[np.ndarray], c
           progress=None) -> dict:
     """Train a route policy; returns its network, normaliser, learning curve and counts."""
     started, cpu_started = time.perf_counter(), time.process_time()
-    gen = _deterministic(sac)
+    _deterministic(sac)  # torch seeded, single-threaded and deterministic; numpy draws the batches
     rng = np.random.default_rng(config.seed)
     world = ModelWorld(model, courses, rewards)
     motion, past, action, outcome = real_windows(episodes, model.config.history)
