@@ -104,6 +104,9 @@ class Buffer:
 
 
 def _logits(policy, norm: Normaliser, s: np.ndarray, epsilon: float | None) -> torch.Tensor:
+    """The policy's logits, with log pi0 of the rule's stroke added under a prior; policy None: the rule alone."""
+    if policy is None:
+        return prior_logits(rule(s, history_length(s.shape[1])), 0.1)
     with torch.no_grad():
         logits = policy(torch.as_tensor(norm(s), dtype=torch.float32))
     if epsilon is not None:
@@ -122,8 +125,8 @@ def _act(policy, norm: Normaliser, s: np.ndarray, rng: np.random.Generator | Non
 
 def evaluate_in_map(world: ModelWorld, policy, norm: Normaliser, rng: np.random.Generator, periods_: int,
                     start_motion: np.ndarray, start_past: np.ndarray, epsilon: float | None = None) -> dict:
-    """The greedy policy from each course's start (the bell at rest, as a mission starts): share arrived,
-    share touched, mean periods of those arrived."""
+    """The greedy policy (None: the heading rule on the route) from each course's start, the bell at rest as a
+    mission starts: share arrived, share touched, mean periods of those arrived."""
     n = len(world.courses)
     w = world.place(rng, np.repeat(start_motion[None], n, 0), np.repeat(start_past[None], n, 0), at_start=1.0)
     w["course"] = np.arange(n)
@@ -145,7 +148,7 @@ def evaluate_in_map(world: ModelWorld, policy, norm: Normaliser, rng: np.random.
 
 
 def train(model: PeriodMap, courses: list[Course], episodes: list[np.ndarray], config: DynaConfig = DynaConfig(),
-          sac: SACConfig = SACConfig(gamma=0.97, hidden=128, lr=3e-4), rewards: Rewards = Rewards(),
+          sac: SACConfig = SACConfig(gamma=0.97, lr=3e-4, prior_alpha=0.5), rewards: Rewards = Rewards(),
           progress=None) -> dict:
     """Train a route policy; returns its network, normaliser, learning curve and counts."""
     started, cpu_started = time.perf_counter(), time.process_time()
@@ -162,6 +165,8 @@ def train(model: PeriodMap, courses: list[Course], episodes: list[np.ndarray], c
     epsilon = sac.prior_epsilon if config.prior else None
     learner = Learner(sac, dim, norm, with_prior=config.prior)
     length = model.config.history
+    baseline = evaluate_in_map(world, None, norm, np.random.default_rng(config.seed + 1), config.eval_periods,
+                               rest_motion, rest_past)
     real, simulated = Buffer(config.buffer, dim), Buffer(config.buffer, dim)
     n_real = int(round(sac.batch * config.real_share))
     curves, made, steps, rounds, owed = [], 0, 0, 0, 0.0
@@ -213,4 +218,5 @@ def train(model: PeriodMap, courses: list[Course], episodes: list[np.ndarray], c
     return {"policy": learner.policy, "normaliser": norm, "curves": curves, "simulated": made, "gradient_steps": steps,
             "real_transitions": real.n, "real_windows": len(motion), "courses": [c.name for c in courses],
             "seconds": time.perf_counter() - started, "cpu_seconds": time.process_time() - cpu_started,
-            "config": asdict(config), "sac": asdict(sac), "rewards": asdict(rewards), "prior_epsilon": epsilon}
+            "config": asdict(config), "sac": asdict(sac), "rewards": asdict(rewards), "prior_epsilon": epsilon,
+            "rule_in_map": baseline}

@@ -39,8 +39,10 @@ from .sac import SACConfig
 SECTIONS = {"policy": {"augmentation": Augmentation, "reward": RewardConstants, "sac": SACConfig},
             "map": {"map": MapConfig, "search": Search},
             "route": {"dyna": DynaConfig, "rewards": Rewards, "sac": SACConfig}}
-# the SAC settings a route recipe starts from: gamma per period (some 30 periods ahead), a faster rate
-ROUTE_SAC = {"gamma": 0.97, "lr": 3e-4}
+# the SAC settings a route recipe starts from: gamma per period (some 30 periods ahead), a faster rate, and
+# a prior weight of 0.5: at 0.1 the first critics, still noise, pulled the policy off the rule (6% of the
+# courses reached in the map after 60k periods, against 65% at 0.5)
+ROUTE_SAC = {"gamma": 0.97, "lr": 3e-4, "prior_alpha": 0.5}
 NAVIGATE_FAMILIES = ["single_obstacle", "obstacle_field", "passage", "along_wall", "open_water", "cave_navigate"]
 
 

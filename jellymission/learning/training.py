@@ -141,7 +141,7 @@ def train_route(recipe: Recipe, out: str | Path, progress=None) -> dict:
         "real_windows": trained["real_windows"], "simulated_periods": trained["simulated"],
         "gradient_steps": trained["gradient_steps"], "courses": trained["courses"],
         "train_seconds": round(trained["seconds"], 1), "train_cpu_seconds": round(trained["cpu_seconds"], 1),
-        "final": trained["curves"][-1], "dyna": asdict(config), "rewards": asdict(rewards), "sac": asdict(sac),
+        "final": trained["curves"][-1], "rule_in_map": trained["rule_in_map"], "dyna": asdict(config), "rewards": asdict(rewards), "sac": asdict(sac),
         "versions": versions(),
     }
     out.parent.mkdir(parents=True, exist_ok=True)
