@@ -122,8 +122,10 @@ class RoutePolicy(Controller):
 
 
 def save_route_policy(path: str | Path, network: torch.nn.Module, mean: np.ndarray, std: np.ndarray, hidden: int,
-                      length: int, card: dict, prior_epsilon: float | None = None) -> Path:
+                      length: int, card: dict, prior_epsilon: float | None = None, critics: dict | None = None) -> Path:
+    """`critics` ({"critic": state_dict, "target": state_dict}) go along so that `finetune` can go on training."""
     payload = {"format": FORMAT, "history": int(length), "hidden": int(hidden), "prior_epsilon": prior_epsilon,
+               **{k: {n: v.detach().clone() for n, v in d.items()} for k, d in (critics or {}).items()},
                "mean": torch.as_tensor(np.asarray(mean), dtype=torch.float64),
                "std": torch.as_tensor(np.asarray(std), dtype=torch.float64),
                "state_dict": {k: v.detach().clone() for k, v in network.state_dict().items()}, "card": dict(card)}

@@ -147,76 +147,104 @@ def evaluate_in_map(world: ModelWorld, policy, norm: Normaliser, rng: np.random.
             "periods_arrived_mean": float(np.nanmean(arrived_at)) if (ended == 1).any() else None}
 
 
+class Dyna:
+    """The loop above as an object, so that it can go on: `run(periods)` swims that many more simulated periods,
+    training as it goes; `extra` (a Buffer, with its share of each batch) mixes in transitions from elsewhere
+    (the fluid's, when fine-tuning). A learner given is trained on, with its normaliser."""
+
+    def __init__(self, model: PeriodMap, courses: list[Course], episodes: list[np.ndarray],
+                 config: DynaConfig = DynaConfig(), sac: SACConfig = SACConfig(gamma=0.97, lr=3e-4, prior_alpha=0.5),
+                 rewards: Rewards = Rewards(), learner: Learner | None = None, norm: Normaliser | None = None):
+        self.config, self.sac, self.rewards = config, sac, rewards
+        _deterministic(sac)  # torch seeded, single-threaded and deterministic; numpy draws the batches
+        self.rng = np.random.default_rng(config.seed)
+        self.world = ModelWorld(model, courses, rewards)
+        self.motion, self.past, self.action, self.outcome = real_windows(episodes, model.config.history)
+        self.rest = history(np.zeros((0, 4)), 0, model.config.history)
+        self.length = model.config.history
+        if norm is None:  # from states of bells placed on the courses (no policy involved)
+            probe = self.world.place(self.rng, *(v[self.rng.integers(0, len(self.motion), 4096)]
+                                                 for v in (self.motion, self.past)), config.at_start)
+            norm = Normaliser.fit(self.world.states(probe))
+        self.norm, dim = norm, len(norm.mean)
+        self.epsilon = sac.prior_epsilon if config.prior else None
+        self.learner = learner or Learner(sac, dim, norm, with_prior=config.prior)
+        self.real, self.simulated = Buffer(config.buffer, dim), Buffer(config.buffer, dim)
+        self.curves, self.made, self.steps, self.rounds, self.owed = [], 0, 0, 0, 0.0
+        self.sums, self.count = torch.zeros(len(Learner.names)), 0
+
+    def evaluate(self, policy="own") -> dict:
+        policy = self.learner.policy if policy == "own" else policy
+        return evaluate_in_map(self.world, policy, self.norm, np.random.default_rng(self.config.seed + 1),
+                               self.config.eval_periods, *self.rest, None if policy is None else self.epsilon)
+
+    def _update(self, extra: Buffer | None, extra_share: float) -> None:
+        sac, config = self.sac, self.config
+        n_real = int(round(sac.batch * config.real_share)) if self.real.n else 0
+        n_extra = int(round(sac.batch * extra_share)) if extra is not None and extra.n else 0
+        batch = self.simulated.sample(self.rng, sac.batch - n_real - n_extra)
+        for source, n in ((self.real, n_real), (extra, n_extra)):
+            if n:
+                batch = [np.concatenate([x, y]) for x, y in zip(batch, source.sample(self.rng, n))]
+        t = dict(zip(Buffer.fields, (torch.as_tensor(v) for v in batch)))
+        disc = sac.gamma * (~t["d"]).float()
+        lp0, lp02 = ((prior_logits(t["p"], self.epsilon), prior_logits(t["p2"], self.epsilon)) if config.prior
+                     else (0.0, 0.0))
+        self.sums += self.learner.update(t["s"], t["a"], t["r"], t["s2"], disc, lp0, lp02)
+        self.count += 1
+        self.steps += 1
+
+    def run(self, periods: int, extra: Buffer | None = None, extra_share: float = 0.0, progress=None) -> None:
+        config, world, rng, norm, length = self.config, self.world, self.rng, self.norm, self.length
+        goal = self.made + periods
+        started, cpu_started = time.perf_counter(), time.process_time()
+        while self.made < goal:
+            # a round: real first periods, then the policy through the map
+            pick = rng.integers(0, len(self.motion), config.bells)
+            w = world.place(rng, self.motion[pick], self.past[pick], config.at_start)
+            s = world.states(w)
+            w2, r, done, _, _ = world.step(w, self.action[pick], rng, outcome=self.outcome[pick])
+            s2 = world.states(w2)
+            self.real.add(norm(s), self.action[pick], r, norm(s2), done, rule(s, length), rule(s2, length))
+            w, s = {k: v[~done] for k, v in w2.items()}, s2[~done]
+            for _ in range(config.rollout):
+                if not len(s):
+                    break
+                a = _act(self.learner.policy, norm, s, rng, self.epsilon)
+                w2, r, done, spread, _ = world.step(w, a, rng)
+                s2 = world.states(w2)
+                self.simulated.add(norm(s), a, r - config.disagreement_price * spread, norm(s2), done,
+                                   rule(s, length), rule(s2, length))
+                self.made += len(s)
+                self.owed += config.updates * len(s) / 1000
+                while self.owed >= 1:
+                    self.owed -= 1
+                    self._update(extra, extra_share)
+                keep = ~done
+                w, s = {k: v[keep] for k, v in w2.items()}, s2[keep]
+            self.rounds += 1
+            if self.rounds % config.eval_every == 0 or self.made >= goal:
+                self.curves.append({"simulated": self.made, "gradient_steps": self.steps, **self.evaluate(),
+                                    **dict(zip(Learner.names, (self.sums / max(self.count, 1)).tolist())),
+                                    "seconds": time.perf_counter() - started,
+                                    "cpu_seconds": time.process_time() - cpu_started})
+                self.sums.zero_()
+                self.count = 0
+            if progress:
+                progress(min(self.made, goal), goal)
+
+
 def train(model: PeriodMap, courses: list[Course], episodes: list[np.ndarray], config: DynaConfig = DynaConfig(),
           sac: SACConfig = SACConfig(gamma=0.97, lr=3e-4, prior_alpha=0.5), rewards: Rewards = Rewards(),
           progress=None) -> dict:
-    """Train a route policy; returns its network, normaliser, learning curve and counts."""
+    """Train a route policy; returns its network, critics, normaliser, learning curve and counts."""
     started, cpu_started = time.perf_counter(), time.process_time()
-    _deterministic(sac)  # torch seeded, single-threaded and deterministic; numpy draws the batches
-    rng = np.random.default_rng(config.seed)
-    world = ModelWorld(model, courses, rewards)
-    motion, past, action, outcome = real_windows(episodes, model.config.history)
-    rest_motion, rest_past = history(np.zeros((0, 4)), 0, model.config.history)
-
-    # the normaliser from states of bells placed on the courses (no policy involved)
-    probe = world.place(rng, *(v[rng.integers(0, len(motion), 4096)] for v in (motion, past)), config.at_start)
-    norm = Normaliser.fit(world.states(probe))
-    dim = len(norm.mean)
-    epsilon = sac.prior_epsilon if config.prior else None
-    learner = Learner(sac, dim, norm, with_prior=config.prior)
-    length = model.config.history
-    baseline = evaluate_in_map(world, None, norm, np.random.default_rng(config.seed + 1), config.eval_periods,
-                               rest_motion, rest_past)
-    real, simulated = Buffer(config.buffer, dim), Buffer(config.buffer, dim)
-    n_real = int(round(sac.batch * config.real_share))
-    curves, made, steps, rounds, owed = [], 0, 0, 0, 0.0
-    sums, count = torch.zeros(len(Learner.names)), 0
-    while made < config.simulated:
-        # a round: real first periods, then the policy through the map
-        pick = rng.integers(0, len(motion), config.bells)
-        w = world.place(rng, motion[pick], past[pick], config.at_start)
-        s = world.states(w)
-        w2, r, done, _, _ = world.step(w, action[pick], rng, outcome=outcome[pick])
-        s2 = world.states(w2)
-        real.add(norm(s), action[pick], r, norm(s2), done, rule(s, length), rule(s2, length))
-        w, s = {k: v[~done] for k, v in w2.items()}, s2[~done]
-        for _ in range(config.rollout):
-            if not len(s):
-                break
-            a = _act(learner.policy, norm, s, rng, epsilon)
-            w2, r, done, spread, _ = world.step(w, a, rng)
-            s2 = world.states(w2)
-            simulated.add(norm(s), a, r - config.disagreement_price * spread, norm(s2), done, rule(s, length),
-                          rule(s2, length))
-            made += len(s)
-            owed += config.updates * len(s) / 1000
-            while owed >= 1:
-                owed -= 1
-                batch = simulated.sample(rng, sac.batch - n_real)
-                if n_real and real.n:
-                    batch = [np.concatenate([x, y]) for x, y in zip(batch, real.sample(rng, n_real))]
-                t = dict(zip(Buffer.fields, (torch.as_tensor(v) for v in batch)))
-                disc = sac.gamma * (~t["d"]).float()
-                lp0, lp02 = ((prior_logits(t["p"], epsilon), prior_logits(t["p2"], epsilon)) if config.prior
-                             else (0.0, 0.0))
-                sums += learner.update(t["s"], t["a"], t["r"], t["s2"], disc, lp0, lp02)
-                count += 1
-                steps += 1
-            keep = ~done
-            w, s = {k: v[keep] for k, v in w2.items()}, s2[keep]
-        rounds += 1
-        if rounds % config.eval_every == 0 or made >= config.simulated:
-            measured = evaluate_in_map(world, learner.policy, norm, np.random.default_rng(config.seed + 1),
-                                       config.eval_periods, rest_motion, rest_past, epsilon)
-            curves.append({"simulated": made, "gradient_steps": steps, **measured,
-                           **dict(zip(Learner.names, (sums / max(count, 1)).tolist())),
-                           "seconds": time.perf_counter() - started, "cpu_seconds": time.process_time() - cpu_started})
-            sums.zero_()
-            count = 0
-        if progress:
-            progress(min(made, config.simulated), config.simulated)
-    return {"policy": learner.policy, "normaliser": norm, "curves": curves, "simulated": made, "gradient_steps": steps,
-            "real_transitions": real.n, "real_windows": len(motion), "courses": [c.name for c in courses],
+    dyna = Dyna(model, courses, episodes, config, sac, rewards)
+    baseline = dyna.evaluate(None)
+    dyna.run(config.simulated, progress=progress)
+    return {"policy": dyna.learner.policy, "learner": dyna.learner, "normaliser": dyna.norm, "curves": dyna.curves,
+            "simulated": dyna.made, "gradient_steps": dyna.steps, "real_transitions": dyna.real.n,
+            "real_windows": len(dyna.motion), "courses": [c.name for c in courses],
             "seconds": time.perf_counter() - started, "cpu_seconds": time.process_time() - cpu_started,
-            "config": asdict(config), "sac": asdict(sac), "rewards": asdict(rewards), "prior_epsilon": epsilon,
+            "config": asdict(config), "sac": asdict(sac), "rewards": asdict(rewards), "prior_epsilon": dyna.epsilon,
             "rule_in_map": baseline}

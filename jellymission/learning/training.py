@@ -146,7 +146,8 @@ def train_route(recipe: Recipe, out: str | Path, progress=None) -> dict:
     }
     out.parent.mkdir(parents=True, exist_ok=True)
     save_route_policy(out, trained["policy"], trained["normaliser"].mean, trained["normaliser"].std, sac.hidden,
-                      model.config.history, {"card": json.dumps(card)}, trained["prior_epsilon"])
+                      model.config.history, {"card": json.dumps(card)}, trained["prior_epsilon"],
+                      {"critic": trained["learner"].critic.state_dict(), "target": trained["learner"].target.state_dict()})
     write_route_curves(trained["curves"], out.with_suffix(""))
     write_text(out.with_suffix(".json"), json.dumps(card, indent=1))
     return card

@@ -1,0 +1,76 @@
+"""The learning curves of docs/learning-results.md: success against real CFD decisions consumed, offline SAC
+against model-based SAC (the route policy), and the route policy's curve in the period map's world.
+
+    python tools/learning_curves.py [--suite-runs docs/suite-runs/test-route] [--out docs/learning-curves.png]
+
+Left: each shipped learned controller's success on the single-obstacle test layouts 1000-1019, against the
+real decisions behind it (its card): the offline SAC policies from their cards' evaluation, the route
+policy and mpc from the suite's test split (`--suite-runs`), heading as a line. Right: the route policy's
+greedy success from the courses' starts in the map, against simulated periods (its curves file), with
+the rule on the route in the map as a line.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+SHIPPED = ROOT / "jellymission" / "controllers" / "shipped"
+
+
+def suite_success(folder: Path, controller: str, family: str = "single_obstacle") -> tuple[int, int] | None:
+    runs = [json.loads(p.read_text()) for p in sorted((folder / "runs").glob(f"{family}__*__{controller}.json"))]
+    return (sum(r["success"] for r in runs), len(runs)) if runs else None
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--suite-runs", type=Path, default=ROOT / "docs" / "suite-runs" / "test-route")
+    parser.add_argument("--out", type=Path, default=ROOT / "docs" / "learning-curves.png")
+    args = parser.parse_args()
+
+    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4))
+    points = []
+    for name in ("baseline12", "force15-pressure_skin", "force15-lagrangian"):
+        card = json.loads((SHIPPED / f"{name}.json").read_text())
+        e = card["evaluation"]
+        points.append((f"{name} (offline SAC)", card["decisions"], e["successes"], e["runs"], "o"))
+    route = json.loads((SHIPPED / "route.json").read_text())
+    for name, marker, label in (("route", "s", "route (SAC in the map)"), ("mpc", "^", "mpc (rollouts in the map)")):
+        got = suite_success(args.suite_runs, name)
+        if got is not None:
+            points.append((label, route["real_decisions"], got[0], got[1], marker))
+    heading = suite_success(args.suite_runs, "heading")
+    for label, decisions, successes, runs, marker in points:
+        left.scatter([decisions], [successes / runs], marker=marker, s=60, label=f"{label}: {successes}/{runs}")
+    if heading is not None:
+        left.axhline(heading[0] / heading[1], color="grey", ls=":", label=f"heading: {heading[0]}/{heading[1]}")
+    left.set_xlabel("real CFD decisions consumed")
+    left.set_ylabel("success, single-obstacle test layouts 1000-1019")
+    left.set_ylim(0.5, 1.02)
+    left.legend(fontsize=7, loc="lower right")
+    left.set_title("success in the fluid")
+
+    rows = list(csv.DictReader((SHIPPED / "route.curves.csv").open()))
+    right.plot([float(r["simulated"]) for r in rows], [float(r["arrived"]) for r in rows], "s-", label="route, arrived")
+    right.axhline(route["rule_in_map"]["arrived"], color="grey", ls=":", label="the rule on the route")
+    right.set_xlabel("simulated periods (model transitions)")
+    right.set_ylabel("share of the 72 courses reached in the map")
+    right.set_ylim(0.5, 1.0)
+    right.legend(fontsize=8)
+    right.set_title("the route policy in the period map")
+    fig.tight_layout()
+    fig.savefig(args.out, dpi=110)
+    print(args.out)
+
+
+if __name__ == "__main__":
+    main()
