@@ -152,6 +152,20 @@ def _train(args: argparse.Namespace) -> int:
     return 0
 
 
+def _finetune(args: argparse.Namespace) -> int:
+    from .learning.finetune import FinetuneConfig, finetune
+
+    settings = config.given(args, "finetune")
+    if args.decisions is not None:
+        settings["decisions"] = args.decisions
+    result = finetune(args.policy, args.suite, args.out, config.build(FinetuneConfig, settings, "finetune"),
+                      args.families, args.workers, args.cluster, args.resume,
+                      progress=_progress_bar("finetune", not args.no_progress, "decision"))
+    print(json.dumps({k: result[k] for k in ("fluid_episodes", "fluid_decisions", "arrived", "real_decisions",
+                                             "gradient_steps_more", "seconds", "decisions_per_minute")}))
+    return 0
+
+
 def _fit_map(args: argparse.Namespace) -> int:
     from .learning.training import fit_period_map
 
@@ -285,7 +299,7 @@ def _box_value(text: str):
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="jellymission", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
-    for add in (_bench_parser, _swim_parser, _wall_study_parser, _collect_parser, _run_parser, _validate_parser, _schema_parser, _train_parser, _fit_map_parser, _evaluate_parser, _suite_parser):
+    for add in (_bench_parser, _swim_parser, _wall_study_parser, _collect_parser, _run_parser, _validate_parser, _schema_parser, _train_parser, _fit_map_parser, _finetune_parser, _evaluate_parser, _suite_parser):
         add(sub)
     return p
 
@@ -402,6 +416,25 @@ def _learning_parser(sub, command: str, kind: str, help: str, out_help: str) -> 
 def _train_parser(sub) -> None:
     _learning_parser(sub, "train", "policy", "train an offline discrete SAC policy on campaign datasets",
                      "policy file (.pt); curves and card go beside it")
+
+
+def _finetune_parser(sub) -> None:
+    from .learning.finetune import FinetuneConfig
+
+    f = sub.add_parser("finetune", help="fine-tune a route policy in the real fluid on a suite's missions",
+                       description="fine-tune a route policy in the real fluid: suite missions swum by the policy, "
+                       "their transitions in OUT.fluid.h5, SAC going on in the period map with them mixed in")
+    f.add_argument("policy", type=Path, help="the route policy file (.pt), e.g. jellymission/controllers/shipped/route.pt")
+    f.add_argument("--suite", type=Path, required=True, help="the suite whose navigate families give the missions")
+    f.add_argument("--families", nargs="+", default=None, help="the suite's families (default the policy's)")
+    f.add_argument("--decisions", type=int, default=None, help="real solver decisions to collect (finetune.decisions)")
+    f.add_argument("--out", type=Path, required=True, help="the fine-tuned policy file (.pt)")
+    f.add_argument("--workers", type=int, default=None, help="worker processes (default finetune.episodes)")
+    f.add_argument("--cluster", default=None, help="a Dask scheduler address instead of local workers")
+    f.add_argument("--resume", action="store_true", help="go on from OUT.fluid.h5 and OUT.state.pt")
+    f.add_argument("--no-progress", action="store_true")
+    config.add_flags(f, FinetuneConfig, "finetune", skip=("decisions",))
+    f.set_defaults(func=_finetune)
 
 
 def _fit_map_parser(sub) -> None:

@@ -108,3 +108,30 @@ def test_route_recipe_needs_a_suite(tmp_path, capsys):
     assert main(["train", str(SAMPLE), "--state", "route", "--out", str(tmp_path / "x.pt"), "--no-progress"]) == 2
     assert capsys.readouterr().err.strip().startswith("error: suite:")
     assert not (tmp_path / "x.pt").exists()
+
+
+def test_finetune_collects_fluid_episodes_appends_them_and_resumes(tmp_path, capsys):
+    from jellymission.learning.finetune import read_episodes
+
+    base = tmp_path / "base.pt"
+    assert main(["train", str(SAMPLE), "--state", "route", "--suite", str(SUITE), "--families", "single_obstacle",
+                 "--dyna.simulated", "2000", "--dyna.bells", "256", "--dyna.courses-per-family", "1",
+                 "--dyna.rollout", "4", "--sac.hidden", "16", "--out", str(base), "--no-progress"]) == 0
+    out = tmp_path / "tuned.pt"
+    args = ["finetune", str(base), "--suite", str(SUITE), "--families", "single_obstacle", "--finetune.periods", "3",
+            "--finetune.episodes", "1", "--finetune.updates", "1", "--out", str(out), "--no-progress"]
+    capsys.readouterr()
+    assert main([*args, "--decisions", "10"]) == 0
+    first = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    episodes = read_episodes(out.with_suffix(".fluid.h5"))
+    assert first["fluid_episodes"] == len(episodes) == 1 and episodes[0]["name"] == "single_obstacle-40000"
+    assert episodes[0]["decisions"] == first["fluid_decisions"] == 12  # three periods
+    assert len(episodes[0]["s"]) == 2 and episodes[0]["s"].shape[1] == state_size(3)  # 3 choices, the last cut
+    card = json.loads(out.with_suffix(".json").read_text())
+    assert card["real_decisions"] == json.loads(base.with_suffix(".json").read_text())["real_decisions"] + 12
+    assert isinstance(load_controller(str(out)), RoutePolicy)
+    assert main([*args, "--decisions", "10"]) == 2  # an earlier fine-tuning in the way
+    assert "--resume" in capsys.readouterr().err
+    assert main([*args, "--decisions", "20", "--resume"]) == 0
+    assert [e["name"] for e in read_episodes(out.with_suffix(".fluid.h5"))] == ["single_obstacle-40000",
+                                                                                "single_obstacle-40001"]

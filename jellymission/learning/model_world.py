@@ -92,6 +92,26 @@ class Rewards:
         check(self)
 
 
+def period_reward(route: Polyline, along: np.ndarray, before: np.ndarray, after: np.ndarray, room: np.ndarray,
+                  r: Rewards, touched: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One period's reward for bells that swam from `before` to `after` (n, 2) along `route` from arc length
+    `along`, with `room` the clearance at `after`: the reward, the new arc length and how each ended (0 on,
+    1 arrived, 2 touched). `touched` (bool per bell) replaces the centre's clearance test where the bell's
+    own surface is known (in the fluid)."""
+    travel = np.hypot(*(after - before).T)
+    # the projection moves on by no more than the bell swam: off the route, the nearest point of a window
+    # ahead is no progress (as in mpc's rollouts)
+    ahead, off = route.project(after, along - D0, along + travel)
+    new = np.minimum(ahead, along + travel)
+    arrived = _gap(route.points[-1], before, after) <= r.reach
+    new[arrived] = route.start[-1]
+    touched = (room < r.contact) if touched is None else np.asarray(touched, bool)
+    touched = touched & ~arrived
+    reward = (r.progress * (new - along) - r.off * off - r.shy * np.maximum(r.berth - room, 0.0)) / D0
+    reward -= r.time + r.contact_price * touched
+    return reward, new, np.where(arrived, 1, np.where(touched, 2, 0))
+
+
 class ModelWorld:
     """Bells on courses, stepped a period at a time through the map. State per bell: its course, the last
     `history` periods of motion and strokes, axis angle, centre and arc length on its route."""
@@ -154,18 +174,9 @@ class ModelWorld:
         along = w["along"].copy()
         for k in np.unique(w["course"]):
             idx = np.flatnonzero(w["course"] == k)
-            route = self.courses[k].route
-            travel = np.hypot(step[idx, 1], step[idx, 2])
-            ahead, off = route.project(centre[idx], along[idx] - D0, along[idx] + travel)
-            new = np.minimum(ahead, along[idx] + travel)
-            arrived = _gap(route.points[-1], before[idx], centre[idx]) <= r.reach
-            new[arrived] = route.start[-1]
             room = self.courses[k].clearance(centre[idx])
-            touched = (room < r.contact) & ~arrived
-            reward[idx] = (r.progress * (new - along[idx]) - r.off * off - r.shy * np.maximum(r.berth - room, 0.0)) / D0
-            reward[idx] -= r.time + r.contact_price * touched
-            ended[idx] = np.where(arrived, 1, np.where(touched, 2, 0))
-            along[idx] = new
+            reward[idx], along[idx], ended[idx] = period_reward(self.courses[k].route, along[idx], before[idx],
+                                                                centre[idx], room, r)
         nxt = {"course": w["course"], "motion": np.concatenate([w["motion"][:, 1:], step[:, None]], axis=1),
                "past": np.column_stack([w["past"][:, 1:], action]), "psi": w["psi"] + step[:, 0],
                "centre": centre, "along": along}

@@ -136,7 +136,9 @@ def train_route(recipe: Recipe, out: str | Path, progress=None) -> dict:
     consumed = {h["file"]: h["decisions"] for h in model.card.get("datasets", [])}
     consumed.update({h["file"]: h["decisions"] for h in held})
     card = {
-        "state": "route", "recipe": recipe.card(), "map": {"file": Path(map_path).name, "datasets": model.card.get("datasets")},
+        "state": "route", "recipe": recipe.card(),
+        "map": {"file": Path(map_path).name, "path": str(Path(map_path).resolve()), "datasets": model.card.get("datasets")},
+        "dataset_paths": [str(Path(p).resolve()) for p in recipe.datasets],
         "datasets": held, "real_decisions": int(sum(consumed.values())), "real_transitions": trained["real_transitions"],
         "real_windows": trained["real_windows"], "simulated_periods": trained["simulated"],
         "gradient_steps": trained["gradient_steps"], "courses": trained["courses"],
