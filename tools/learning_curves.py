@@ -1,7 +1,7 @@
 """The learning curves of docs/learning-results.md: success against real CFD decisions consumed, offline SAC
 against model-based SAC (the route policy), and the route policy's curve in the period map's world.
 
-    python tools/learning_curves.py [--suite-runs docs/suite-runs/test-route] [--out docs/learning-curves.png]
+    python tools/learning_curves.py [--suite-runs docs/suite-runs/test-1] [--out docs/learning-curves.png]
 
 Left: each shipped learned controller's success on the single-obstacle test layouts 1000-1019, against the
 real decisions behind it (its card): the offline SAC policies from their cards' evaluation, the route
@@ -33,7 +33,7 @@ def suite_success(folder: Path, controller: str, family: str = "single_obstacle"
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--suite-runs", type=Path, default=ROOT / "docs" / "suite-runs" / "test-route")
+    parser.add_argument("--suite-runs", type=Path, default=ROOT / "docs" / "suite-runs" / "test-1")
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "learning-curves.png")
     args = parser.parse_args()
 
