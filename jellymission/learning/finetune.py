@@ -182,16 +182,17 @@ def finetune(policy_path: Path, suite_path: Path, out: Path, config: FinetuneCon
         for name in ("policy", "critic", "target", "opt_pi", "opt_q"):
             getattr(learner, name).load_state_dict(saved[name])
     # the map and the campaigns the policy was trained with: where they were, else the shipped map and the
-    # repository's campaigns of the same names
-    def found(path: str | None, fallback: Path) -> Path:
-        return Path(path) if path and Path(path).exists() else fallback
-    map_path = found(card["map"].get("path"), SHIPPED_DIR / card["map"]["file"])
-    campaigns = SHIPPED_DIR.parents[2] / "missions" / "campaigns"
+    # campaigns of the same names in missions/campaigns/ of this folder (a clone's root) or of the sources
+    def found(path: str | None, name: str, places: list[Path]) -> Path:
+        for candidate in ([Path(path)] if path else []) + [p / name for p in places]:
+            if candidate.exists():
+                return candidate
+        raise ConfigError(f"policy: {policy_path} was trained with {name}, found in none of "
+                          f"{', '.join(str(p) for p in places)}: run from the repository's root")
+    map_path = found(card["map"].get("path"), card["map"]["file"], [SHIPPED_DIR])
+    places = [Path.cwd() / "missions" / "campaigns", SHIPPED_DIR.parents[2] / "missions" / "campaigns"]
     paths = card.get("dataset_paths") or [None] * len(recipe["datasets"])
-    data = [found(p, campaigns / d) for p, d in zip(paths, recipe["datasets"])]
-    missing = [p for p in [map_path, *data] if not p.exists()]
-    if missing:
-        raise ConfigError(f"policy: {policy_path} was trained with {missing[0].name}, which is not at {missing[0]}")
+    data = [found(p, d, places) for p, d in zip(paths, recipe["datasets"])]
     model, _ = load_map(map_path)
     _, histories, _ = load_data(data)
     courses = suite_courses(suite, families, dyna_config.courses_first, dyna_config.courses_per_family)
