@@ -95,6 +95,21 @@ def versions(packages: Iterable[str] = PACKAGES) -> dict[str, str | None]:
     return found
 
 
+def read_format(path: Path, format: str, what: str) -> dict:
+    """A torch file of our `format` (its "format" key), or one ConfigError "policy: PATH: ..." saying why not."""
+    from .errors import ConfigError
+
+    try:
+        payload = read_torch(path)
+    except FileNotFoundError:
+        raise ConfigError(f"policy: {path}: no such file") from None
+    except Exception as e:  # torch reports a bad or unsafe pickle in many ways; all mean "not such a file"
+        raise ConfigError(f"policy: {path}: not a {what} file ({type(e).__name__})") from None
+    if not isinstance(payload, dict) or payload.get("format") != format:
+        raise ConfigError(f"policy: {path}: not a {format} file")
+    return payload
+
+
 def read_torch(path: Path):
     """A torch file's payload, tensors and plain containers only (weights_only=True). Torch's own warnings
     (a file written with another pickle protocol, say) are silenced: the caller turns any failure into one

@@ -32,8 +32,7 @@ import numpy as np
 import torch
 
 from ..config import check, setting
-from ..errors import ConfigError
-from ..files import read_torch, write_bytes
+from ..files import read_format, write_bytes
 from ..swimmer.actions import MIRROR, N_ACTIONS, Action
 from ..swimmer.state import COL, axis_angle
 
@@ -170,15 +169,7 @@ class PeriodMap:
 
 def load(path: str | Path) -> tuple[PeriodMap, dict]:
     """A map file's map and its search settings; a file that is not one is a ConfigError naming it."""
-    path = Path(path)
-    try:
-        payload = read_torch(path)
-    except FileNotFoundError:
-        raise ConfigError(f"policy: {path}: no such file") from None
-    except Exception as e:
-        raise ConfigError(f"policy: {path}: not a period-map file ({type(e).__name__})") from None
-    if not isinstance(payload, dict) or payload.get("format") != FORMAT:
-        raise ConfigError(f"policy: {path}: not a {FORMAT} file")
+    payload = read_format(Path(path), FORMAT, "period-map")
     config = MapConfig(**payload["config"])
     inputs = len(payload["x_mean"])
     nets = []

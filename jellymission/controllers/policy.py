@@ -11,7 +11,7 @@ import numpy as np
 import torch
 
 from ..errors import ConfigError
-from ..files import read_torch, write_bytes
+from ..files import read_format, write_bytes
 from ..swimmer.actions import N_ACTIONS
 from ..swimmer.sensors import SENSORS
 from ..swimmer.state import STATE_KINDS, history, states
@@ -133,14 +133,7 @@ def load_policy(path: str | Path, sensor: str | None = None, state: str | None =
     """A policy file as a controller; a file that is not one, or whose state or sensor differs from what
     the caller runs, is a ConfigError of one line naming the file."""
     path = Path(path)
-    try:
-        payload = read_torch(path)
-    except FileNotFoundError:
-        raise ConfigError(f"policy: {path}: no such file") from None
-    except Exception as e:  # torch reports a bad or unsafe pickle in many ways; all mean "not a policy file"
-        raise ConfigError(f"policy: {path}: not a policy file ({type(e).__name__})") from None
-    if not isinstance(payload, dict) or payload.get("format") != FORMAT:
-        raise ConfigError(f"policy: {path}: not a {FORMAT} file")
+    payload = read_format(path, FORMAT, "policy")
     kind, obs_size = payload.get("state"), payload.get("obs_size")
     if kind not in STATE_KINDS or payload.get("sensor") not in SENSORS:
         raise ConfigError(f"policy: {path}: unknown state {kind!r} or sensor {payload.get('sensor')!r}")

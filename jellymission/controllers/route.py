@@ -26,8 +26,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from ..errors import ConfigError
-from ..files import read_torch, write_bytes
+from ..files import read_format, write_bytes
 from ..scales import D0
 from ..swimmer.actions import N_ACTIONS
 from ..swimmer.state import COL, axis_angle
@@ -139,12 +138,4 @@ def save_route_policy(path: str | Path, network: torch.nn.Module, mean: np.ndarr
 
 def load_route_policy(path: str | Path, name: str | None = None) -> RoutePolicy:
     path = Path(path)
-    try:
-        payload = read_torch(path)
-    except FileNotFoundError:
-        raise ConfigError(f"policy: {path}: no such file") from None
-    except Exception as e:
-        raise ConfigError(f"policy: {path}: not a route-policy file ({type(e).__name__})") from None
-    if not isinstance(payload, dict) or payload.get("format") != FORMAT:
-        raise ConfigError(f"policy: {path}: not a {FORMAT} file")
-    return RoutePolicy(payload, name or path.stem)
+    return RoutePolicy(read_format(path, FORMAT, "route-policy"), name or path.stem)

@@ -157,19 +157,14 @@ def train_route(recipe: Recipe, out: str | Path, progress=None) -> dict:
 
 def write_route_curves(curves: list[dict], stem: Path) -> None:
     """STEM.curves.csv and STEM.curves.png: success in the map, critic loss and entropy against simulated periods."""
-    import csv
-    import io
-
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    text = io.StringIO()
-    writer = csv.DictWriter(text, fieldnames=list(curves[0]))
-    writer.writeheader()
-    writer.writerows(curves)
-    write_text(Path(f"{stem}.curves.csv"), text.getvalue())
+    from ..files import write_csv
+
+    write_csv(Path(f"{stem}.curves.csv"), {k: [c[k] for c in curves] for k in curves[0]})
     x = [c["simulated"] for c in curves]
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.3))
     axes[0].plot(x, [c["arrived"] for c in curves], label="arrived")
