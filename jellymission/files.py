@@ -49,6 +49,22 @@ def write_bytes(path: Path, data: bytes) -> Path:
     return write_with(path, lambda fh: fh.write(data))
 
 
+def torch_bytes(payload) -> bytes:
+    """A payload of tensors and plain containers as torch.save writes it (loadable with weights_only=True)."""
+    import torch
+
+    buffer = io.BytesIO()
+    torch.save(payload, buffer)
+    return buffer.getvalue()
+
+
+def write_torch(path: Path, payload) -> Path:
+    """torch_bytes(payload) written atomically to `path`, its folder made if need be."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return write_bytes(path, torch_bytes(payload))
+
+
 def write_text(path: Path, text: str) -> Path:
     return write_bytes(path, text.encode("utf-8"))
 

@@ -23,7 +23,6 @@ f(x) and mirror(f(mirror(x))). So A1 and A2 turn by exactly opposite amounts fro
 
 from __future__ import annotations
 
-import io
 import json
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -32,7 +31,7 @@ import numpy as np
 import torch
 
 from ..config import check, setting
-from ..files import read_format, write_bytes
+from ..files import read_format, write_torch
 from ..swimmer.actions import MIRROR, N_ACTIONS, Action
 from ..swimmer.state import COL, axis_angle
 
@@ -141,15 +140,20 @@ class PeriodMap:
         self._layers = [(np.stack([m[k][0] for m in layers]), np.stack([m[k][1] for m in layers])[:, None])
                         for k in range(3)]
 
-    def predict(self, x: np.ndarray) -> np.ndarray:
-        """The ensemble's mean, each member averaged with its mirror image (left-right symmetry), per row."""
+    def members(self, x: np.ndarray) -> np.ndarray:
+        """(members, n, 3): each member's prediction per row, averaged with its mirror image (left-right
+        symmetry)."""
         x = np.asarray(x, dtype=float)
         n = len(x)
         z = (np.concatenate([x, _mirror_inputs(x)]) - self.x_mean) / self.x_std
         (w1, b1), (w2, b2), (w3, b3) = self._layers
         out = np.tanh(np.tanh(z @ w1 + b1) @ w2 + b2) @ w3 + b3  # (members, 2n, 3)
         out = out * self.y_std + self.y_mean
-        return 0.5 * (out[:, :n] + out[:, n:] * _MIRROR_MOTION).mean(axis=0)
+        return 0.5 * (out[:, :n] + out[:, n:] * _MIRROR_MOTION)
+
+    def predict(self, x: np.ndarray) -> np.ndarray:
+        """The ensemble's mean per row."""
+        return self.members(x).mean(axis=0)
 
     def save(self, path: str | Path, search: dict | None = None) -> Path:
         """A map file (torch.save of tensors and plain containers, loadable with weights_only=True);
@@ -159,12 +163,7 @@ class PeriodMap:
                    "x_mean": torch.as_tensor(self.x_mean), "x_std": torch.as_tensor(self.x_std),
                    "y_mean": torch.as_tensor(self.y_mean), "y_std": torch.as_tensor(self.y_std),
                    "config": asdict(self.config), "card": json.dumps(self.card), "search": dict(search or {})}
-        buffer = io.BytesIO()
-        torch.save(payload, buffer)
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        write_bytes(path, buffer.getvalue())
-        return path
+        return write_torch(path, payload)
 
 
 def load(path: str | Path) -> tuple[PeriodMap, dict]:

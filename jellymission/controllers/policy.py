@@ -3,7 +3,6 @@ and as controllers: one policy, or several of one state kind as an ensemble."""
 
 from __future__ import annotations
 
-import io
 import json
 from pathlib import Path
 
@@ -11,7 +10,7 @@ import numpy as np
 import torch
 
 from ..errors import ConfigError
-from ..files import read_format, write_bytes
+from ..files import read_format, write_torch
 from ..swimmer.actions import N_ACTIONS
 from ..swimmer.sensors import SENSORS
 from ..swimmer.state import STATE_KINDS, history, states
@@ -38,11 +37,7 @@ def save_network(path: str | Path, state_dict: dict, state: str, sensor: str, me
         payload["prior"] = dict(prior)
     if symmetric:  # the network is the inner net of sac.Mirrored, rebuilt from state, mean and std on loading
         payload["symmetric"] = True
-    buffer = io.BytesIO()
-    torch.save(payload, buffer)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    write_bytes(path, buffer.getvalue())
-    return path
+    return write_torch(path, payload)
 
 
 def save_policy(path: str | Path, trained, state: str, sensor: str, extra: dict | None = None) -> Path:

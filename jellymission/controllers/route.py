@@ -20,13 +20,12 @@ learning/dyna.py trains it in the period map's world; a file of this format is a
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
 import numpy as np
 import torch
 
-from ..files import read_format, write_bytes
+from ..files import read_format, write_torch
 from ..scales import D0
 from ..swimmer.actions import N_ACTIONS
 from ..swimmer.state import COL, axis_angle
@@ -112,12 +111,15 @@ class RoutePolicy(Controller):
         quarter = int(rows[-1, COL["quarter"]] + 1) % 4  # of the decision to make
         if quarter != 0:
             return int(rows[-quarter, COL["action"]])
-        state = self.state_at(rows, np.asarray(target, float), path, clearance)
+        return int(torch.argmax(self.logits_at(self.state_at(rows, np.asarray(target, float), path, clearance))))
+
+    def logits_at(self, state: np.ndarray) -> torch.Tensor:
+        """The network's logits at a raw route state, with log pi0 of the rule's stroke under a prior."""
         with torch.no_grad():
             logits = self.network(torch.as_tensor((state - self.mean) / self.std, dtype=torch.float32)[None])[0]
         if self.prior is not None:
             logits = logits + prior_logits(rule(state, self.length), self.prior)[0]
-        return int(torch.argmax(logits))
+        return logits
 
 
 def save_route_policy(path: str | Path, network: torch.nn.Module, mean: np.ndarray, std: np.ndarray, hidden: int,
@@ -128,12 +130,7 @@ def save_route_policy(path: str | Path, network: torch.nn.Module, mean: np.ndarr
                "mean": torch.as_tensor(np.asarray(mean), dtype=torch.float64),
                "std": torch.as_tensor(np.asarray(std), dtype=torch.float64),
                "state_dict": {k: v.detach().clone() for k, v in network.state_dict().items()}, "card": dict(card)}
-    buffer = io.BytesIO()
-    torch.save(payload, buffer)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    write_bytes(path, buffer.getvalue())
-    return path
+    return write_torch(path, payload)
 
 
 def load_route_policy(path: str | Path, name: str | None = None) -> RoutePolicy:

@@ -33,11 +33,13 @@ from ..controllers.mpc import Polyline
 from ..controllers.route import RoutePolicy, rule
 from ..episode import CONTACT_CELLS
 from ..errors import ConfigError
-from ..files import read_torch, write_bytes, write_text
+from ..files import read_torch, torch_bytes, write_text, write_torch
 from ..scales import D0
 from ..swimmer.state import COL
 from .dyna import Buffer
 from .model_world import Rewards, period_reward
+
+LEARNER_STATE = ("policy", "critic", "target", "opt_pi", "opt_q")  # what OUT.state.pt holds to resume from
 
 
 @dataclass(frozen=True)
@@ -70,12 +72,7 @@ class SamplingRoute(RoutePolicy):
         centre = rows[-1, [COL["centre_x"], COL["centre_y"]]]
         route = np.asarray(path if path is not None and len(path) >= 2 else [centre, target], dtype=float)
         state = self.state_at(rows, np.asarray(target, float), route, clearance)
-        with torch.no_grad():
-            logits = self.network(torch.as_tensor((state - self.mean) / self.std, dtype=torch.float32)[None])[0]
-        if self.prior is not None:
-            from ..controllers.networks import prior_logits
-            logits = logits + prior_logits(rule(state, self.length), self.prior)[0]
-        p = torch.softmax(logits.double(), -1).numpy()
+        p = torch.softmax(self.logits_at(state).double(), -1).numpy()
         action = int(np.searchsorted(np.cumsum(p), self.rng.random() * p.sum()))
         self.choices.append({"decision": len(rows) - 1, "state": state, "action": action, "route": route,
                              "centre": centre})
@@ -179,7 +176,7 @@ def finetune(policy_path: Path, suite_path: Path, out: Path, config: FinetuneCon
     learner.target.load_state_dict(base.meta["target"])
     if resume and state_file.exists():
         saved = read_torch(state_file)
-        for name in ("policy", "critic", "target", "opt_pi", "opt_q"):
+        for name in LEARNER_STATE:
             getattr(learner, name).load_state_dict(saved[name])
     # the map and the campaigns the policy was trained with: where they were, else the shipped map and the
     # campaigns of the same names in missions/campaigns/ of this folder (a clone's root) or of the sources
@@ -199,35 +196,36 @@ def finetune(policy_path: Path, suite_path: Path, out: Path, config: FinetuneCon
     loop = dyna.Dyna(model, courses, histories, dyna_config, sac, rewards, learner=learner, norm=norm)
     fluid = Buffer(200_000, len(base.mean))
     episodes = read_episodes(fluid_file)
+    def keep(e: dict) -> None:
+        fluid.add(norm(e["s"]), e["a"], e["r"], norm(e["s2"]), e["d"], rule(e["s"], base.length),
+                  rule(e["s2"], base.length))
     for e in episodes:
-        fluid.add(norm(e["s"]), e["a"], e["r"], norm(e["s2"]), e["d"], rule(e["s"], base.length), rule(e["s2"], base.length))
+        keep(e)
     decisions = sum(int(e["decisions"]) for e in episodes)
     started = time.perf_counter()
     names = [f for f in families if suite.mission(f, config.first_seed).get("kind", "navigate") == "navigate"]
     while decisions < config.decisions:
-        buffer = io.BytesIO()
-        torch.save({**base.meta, "state_dict": learner.policy.state_dict()}, buffer)
+        policy_bytes = torch_bytes({**base.meta, "state_dict": learner.policy.state_dict()})
         jobs = []
         for k in range(len(episodes), len(episodes) + config.episodes):
             family, seed = names[k % len(names)], config.first_seed + k // len(names)
             document = suite.mission(family, seed)
             document["limits"] = {**document.get("limits", {}), "periods": config.periods}
             document["output"] = {"record": False, "map": False}
-            jobs.append((document, str(suite.base_dir), buffer.getvalue(), config.seed * 100_000 + k, asdict(rewards)))
+            jobs.append((document, str(suite.base_dir), policy_bytes, config.seed * 100_000 + k, asdict(rewards)))
         finished = []
         run_jobs(fluid_episode, jobs, finished.append, workers or config.episodes, cluster)
         collected = 0
         for e in sorted(finished, key=lambda e: e["name"]):
             append_episode(fluid_file, e)
             episodes.append(e)
-            fluid.add(norm(e["s"]), e["a"], e["r"], norm(e["s2"]), e["d"], rule(e["s"], base.length),
-                      rule(e["s2"], base.length))
+            keep(e)
             collected += e["decisions"]
         decisions += collected
         # the map's rollouts go on with the fluid's transitions in every batch: as many gradient steps as asked
         periods = int(np.ceil(config.updates * collected * 1000 / dyna_config.updates))
         loop.run(periods, extra=fluid, extra_share=config.fluid_share)
-        write_bytes(state_file, _state_bytes(learner))
+        write_torch(state_file, {name: getattr(learner, name).state_dict() for name in LEARNER_STATE})
         if progress:
             progress(min(decisions, config.decisions), config.decisions)
     seconds = time.perf_counter() - started
@@ -248,9 +246,3 @@ def finetune(policy_path: Path, suite_path: Path, out: Path, config: FinetuneCon
     write_text(out.with_suffix(".json"), json.dumps(result, indent=1))
     return result
 
-
-def _state_bytes(learner) -> bytes:
-    buffer = io.BytesIO()
-    torch.save({name: getattr(learner, name).state_dict() for name in ("policy", "critic", "target", "opt_pi", "opt_q")},
-               buffer)
-    return buffer.getvalue()

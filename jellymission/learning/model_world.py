@@ -21,7 +21,7 @@ import numpy as np
 
 from ..config import check, setting
 from ..controllers.mpc import Polyline, _gap
-from ..controllers.period_map import PeriodMap, _mirror_inputs, features
+from ..controllers.period_map import PeriodMap, features
 from ..controllers.route import route_states
 from ..planning import Navigator
 from ..scales import D0
@@ -62,15 +62,6 @@ def suite_courses(suite, families: list[str], first: int, count: int, progress=N
             if progress:
                 progress(len(out))
     return out
-
-
-def member_predictions(model: PeriodMap, x: np.ndarray) -> np.ndarray:
-    """(members, n, 3): each member's prediction, averaged with its mirror image as PeriodMap.predict does."""
-    n = len(x)
-    z = (np.concatenate([x, _mirror_inputs(x)]) - model.x_mean) / model.x_std
-    (w1, b1), (w2, b2), (w3, b3) = model._layers
-    out = (np.tanh(np.tanh(z @ w1 + b1) @ w2 + b2) @ w3 + b3) * model.y_std + model.y_mean
-    return 0.5 * (out[:, :n] + out[:, n:] * np.array([-1.0, 1.0, -1.0]))
 
 
 @dataclass(frozen=True)
@@ -163,7 +154,7 @@ class ModelWorld:
         disagreement and why each ended (0 on, 1 arrived, 2 contact). `outcome` (n, 3), when given, is the
         period's motion instead of the map's (a real period, from the data)."""
         x = features(w["motion"], np.column_stack([w["past"], action]))
-        members = member_predictions(self.model, x)
+        members = self.model.members(x)
         disagreement = (members.std(axis=0) / self.model.y_std).mean(axis=1)
         step = members[rng.integers(0, len(members), len(x)), np.arange(len(x))] if outcome is None else outcome
         c, s = np.cos(w["psi"]), np.sin(w["psi"])
