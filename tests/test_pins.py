@@ -7,22 +7,40 @@ them whole. Float columns are compared exactly: the same machine and the same co
 same bits. They were first made before the episode loop was shared (commit eac5baa), and remade
 (`python tests/test_pins.py`) only for changes meant to move them: the one-solve `fast` coupling and
 mpc's taut route.
+
+The bits also depend on the FFT plans: FFTW_MEASURE may pick other algorithms on another machine, or
+on this one once its wisdom cache is gone, and they round differently. So these tests plan from the
+wisdom the pins were made with (tests/data/pins/fftw-wisdom.npz), never from the machine's cache.
 """
 
 import csv
 import json
+import shutil
 from pathlib import Path
 
 import numpy as np
+import pyfftw
 import pytest
 
 from jellymission.learning.campaign import Campaign, run_episode
 from jellymission.learning.evaluate import layout, run_one
 from jellymission.mission import Mission
 from jellymission.swimmer.swimmer import FlowParameters
+from solvers import plans
 
 PINS = Path(__file__).parent / "data" / "pins"
 ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(autouse=True)
+def pinned_wisdom(tmp_path, monkeypatch):
+    """Plan from the pins' wisdom alone; what planning adds is written to a copy, not to tests/data."""
+    (tmp_path / "cache").mkdir()
+    shutil.copy(PINS / "fftw-wisdom.npz", tmp_path / "cache" / "fftw-wisdom.npz")
+    monkeypatch.setattr(plans, "cache_root", lambda: tmp_path / "cache")
+    pyfftw.forget_wisdom()
+    yield
+    pyfftw.forget_wisdom()
 
 
 def _trajectory(path: Path) -> list[dict]:
@@ -92,7 +110,6 @@ def test_campaign_episodes_are_the_pinned_ones(index):
 
 def remake_pins() -> None:
     """Write every reference anew from the code as it is (a change meant to move them; say so in its commit)."""
-    import shutil
     import tempfile
 
     with tempfile.TemporaryDirectory() as tmp:
@@ -105,6 +122,7 @@ def remake_pins() -> None:
     (PINS / "evaluate_mpc_1004_end.json").write_text(json.dumps({"end": run["end"], "t_over_T": run["t_over_T"]}))
     for index in (0, 2):
         np.save(PINS / f"campaign_pin_{index}.npy", _campaign_rows(index))
+    shutil.copy(plans.cache_file(), PINS / "fftw-wisdom.npz")  # the plans the new pins were made with
     print(f"quickstart {summary['status']} at {summary['t_over_T']} T; evaluate mpc 1004 {run['end']} at "
           f"{run['t_over_T']} T")
 
