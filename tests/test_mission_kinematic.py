@@ -54,3 +54,19 @@ def test_a_mission_built_in_python_around_a_shapely_polygon(tmp_path):
     # the cave is kept beside the outputs, and the resolved mission reruns from the files alone
     assert (tmp_path / "out" / "cave.wkt").is_file()
     assert main(["validate", str(tmp_path / "out" / "mission.resolved.yaml")]) == 0
+
+
+def test_with_short_sight_the_swimmer_feels_its_way_round_the_cylinder(tmp_path):
+    """Sight of 0.5 d0, shorter than the bell's reach: the cylinder is found by touch only, and the path
+    goes round what was felt. Before `touch` the preview stopped 0.5 d0 short of the cylinder for ever."""
+    from jellymission.mission import Mission
+
+    mission = Mission.from_dict({
+        "name": "short_sight", "kind": "navigate", "dynamics": "kinematic",
+        "swimmer": {"start": [0.8, 0.25], "heading": 90}, "sensing": {"radius": 0.05},
+        "world": {"obstacles": [{"circle": {"centre": [0.8, 0.72], "radius": 0.15}}]},
+        "target": [0.8, 1.25], "limits": {"periods": 90}, "output": {"record": False, "map": False}})
+    summary = mission.run(out=tmp_path / "out")
+    assert summary["status"] == "arrived" and summary["t_over_T"] < 60
+    assert 0.05 < summary["coverage"] < 0.5  # only the side it touched
+    assert summary["min_wall_distance_d0"] >= 0.5 - 1e-6

@@ -58,6 +58,21 @@ def test_range_limits_sight():
     assert near.coverage > 0.3
 
 
+def test_with_short_sight_the_body_still_feels_a_wall_it_touches():
+    """Sight of 0.5 d0 stops short of a wall the bell touches (its centre some 0.6 d0 away): the wall
+    within `touch` is felt and mapped, its free water is not (probes go by sight alone)."""
+    world = World(domain=DOMAIN, walls=[wall((0.56, 0.6), (0.56, 1.0))])
+    probe = np.array([[0.53, 0.8]])  # 0.03 from the eye, inside the 0.05 sight
+    near = np.array([[0.545, 0.8]])  # 0.045 from the eye
+    blind = Sensor(world, SensingConfig(radius=0.05, touch=0.0))
+    assert len(blind.look(EYE).markers) == 0
+    body = Sensor(world, SensingConfig(radius=0.05))
+    felt = body.look(EYE, np.vstack([probe, near, [[0.555, 0.8]]]))
+    gap = np.abs(body.markers.points[felt.markers, 0] - EYE[0])
+    assert len(felt.markers) > 0 and np.all(np.hypot(gap, body.markers.points[felt.markers, 1] - EYE[1]) <= 0.075)
+    assert felt.probes.tolist() == [True, True, False]
+
+
 def test_running_map_accumulates_and_completes():
     world = World(domain=DOMAIN, obstacles=[circle((0.8, 0.8), 0.1)])
     sensor = Sensor(world)

@@ -16,6 +16,11 @@ class SensingConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     radius: float = Field(4 * D0, gt=0, description="sensing range R around the mass centre, domain units (4 d0)")
+    # With short sight the wall must still be found somehow: the bell's centre is some 0.6 d0 from a wall
+    # it touches, so a sight radius of 0.5 d0 alone would never see the wall it is pressed against.
+    touch: float = Field(
+        0.075, ge=0, description="boundary this close to the mass centre is felt by the body and mapped, "
+        "whatever R (it matters only when R is shorter); domain units (0.75 d0)")
     marker_spacing: float = Field(
         D0 / 20, gt=0,
         description="spacing of the boundary points the swimmer can see, domain units; a tenth of a maze cell, so that "
@@ -42,15 +47,16 @@ class Sensor:
     def look(self, eye: np.ndarray, probes: np.ndarray | None = None) -> Sighting:
         eye = np.asarray(eye, dtype=float)
         radius = self.config.radius
+        reach = max(radius, self.config.touch)  # of boundary; free water is known by sight alone
         points = self.markers.points
-        candidates = np.flatnonzero(np.sum((points - eye) ** 2, axis=1) <= radius * radius)
+        candidates = np.flatnonzero(np.sum((points - eye) ** 2, axis=1) <= reach * reach)
         # Occluders are the exact outline pieces (few) rather than the marker polyline (many); only
         # pieces that come within R of the eye can cut a sight line.
         relative = eye - self._start
         length2 = np.maximum(np.sum(self._direction**2, axis=1), 1e-300)
         t = np.clip(np.sum(relative * self._direction, axis=1) / length2, 0.0, 1.0)
         gap2 = np.sum((relative - t[:, None] * self._direction) ** 2, axis=1)
-        chosen = np.flatnonzero(gap2 <= radius * radius)
+        chosen = np.flatnonzero(gap2 <= reach * reach)
         local = np.full(len(self.markers.outline) + 1, -1, dtype=np.int64)  # slot -1 keeps "none" as -1
         local[chosen] = np.arange(len(chosen))
         occluders = self.markers.outline[chosen]

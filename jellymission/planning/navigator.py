@@ -31,6 +31,10 @@ class NavigationConfig(BaseModel):
     goal_tolerance: float = Field(
         D0, gt=0, description="the target (or home) counts as reached within this distance of the mass centre, "
         "domain units")
+    pilot_radius: float = Field(
+        0.0, ge=0, description="the pilot's distance R along the path, domain units; 0: the sensing radius "
+        "or 4 d0, whichever is longer. Within the sensing radius the line to the pilot is one the sensor has "
+        "checked; with shorter sight (0.5 d0, say) a pilot that near is the swimmer's own cell, and it stops")
     edge_clearance: float = Field(
         D0, ge=0, description="maze cells whose centre lies within this distance of the domain's edge (the fluid "
         "box's, where the two coincide) cost 30 cell steps more, so that paths and pilots keep inside "
@@ -49,11 +53,12 @@ class NavigationConfig(BaseModel):
 PLANNER_KEYS = {"cell": MazeConfig, "penalty_weight": CostConfig, "penalty_radius": CostConfig,
                 "sight_clearance": CostConfig, "route_clearance": CostConfig, "gain_weight": FrontierConfig, "patience": FrontierConfig,
                 "goal_clearance": FrontierConfig, "lead": FrontierConfig,
-                "goal_tolerance": NavigationConfig, "edge_clearance": NavigationConfig}
+                "goal_tolerance": NavigationConfig, "edge_clearance": NavigationConfig,
+                "pilot_radius": NavigationConfig}
 # extra A* cost of a cell near the domain's edge, in cell steps: a path goes along the edge only where
 # there is no other way (the start or the goal is there)
 EDGE_PENALTY = 30.0
-SENSING_KEYS = {"radius": SensingConfig, "marker_spacing": SensingConfig}
+SENSING_KEYS = {"radius": SensingConfig, "marker_spacing": SensingConfig, "touch": SensingConfig}
 
 
 
@@ -144,7 +149,7 @@ class Navigator:
             path = self._keep(path, here, passable, cell_penalty)
             points = self.maze.centres[path]
             goal = points[-1]
-        radius = self.config.sensing.radius
+        radius = self.config.pilot_radius or max(self.config.sensing.radius, 4 * D0)
         walls = self.seen.walls_near(position, radius + self.config.sensing.marker_spacing)
         sight = self.config.cost.sight_clearance
         aim = pilot(self.maze, passable, position, points, radius, walls, goal, sight)

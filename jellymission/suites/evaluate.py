@@ -107,15 +107,20 @@ def evaluate_suite(suite_path: str | Path, split: str, specs: list[str], out: st
     out = check_out(Path(out))
     # a policy file named on the command line is relative to here, not to the suite file
     specs = ["+".join(str(Path(p).resolve()) if p.endswith(".pt") else p for p in spec.split("+")) for spec in specs]
-    names = {spec: controllers.load(spec).name for spec in specs}
+    loaded = {spec: controllers.load(spec) for spec in specs}
+    names = {spec: c.name for spec, c in loaded.items()}
+    # a force15 policy feels through the sensor it was trained on: its missions measure that one
+    sensors = {spec: c.sensor if getattr(c, "state", None) == "force15" else None for spec, c in loaded.items()}
     with hold(out, "jellymission evaluate --suite " + " ".join([str(suite_path), split, *specs])):
         (out / "runs").mkdir(parents=True, exist_ok=True)
         jobs, total = [], 0
         # instance by instance, every controller on each, so that a stopped evaluation holds paired runs
         for family in chosen:
             for index, seed in enumerate(suite.seeds(family, split)):
-                document = _plain(suite.mission(family, seed))
+                plain = _plain(suite.mission(family, seed))
                 for spec in specs:
+                    document = plain if sensors[spec] is None else {
+                        **plain, "swimmer": {**plain.get("swimmer", {}), "sensor": sensors[spec]}}
                     total += 1
                     kept = read_run(out / "runs" / f"{run_key(family, seed, names[spec])}.json")
                     if kept is not None and kept["mission"] == document and kept["spec"] == spec:
