@@ -28,11 +28,13 @@ families:
     generator: obstacle_field
     jitter: {count: [5, 8], radius: [0.05, 0.1], min_gap: 0.25, clearance: 0.25}
     template: {planner: {penalty_radius: 0.3, penalty_weight: 12}, limits: {periods: 90}}
+    splits: {tuning: {first: 10000, count: 12}}   # 12: the contact faults are rarer than 1 in 4
   passage:
     description: a gap 2.5-4 d0 wide between two obstacles or two wall ends, the target beyond it
     generator: passage
     jitter: {gap_d0: [2.5, 4.0]}
     template: {limits: {periods: 80}}
+    splits: {tuning: {first: 10000, count: 12}}
   along_wall:
     description: a target along a straight wall, the straight line 0.75-1.5 d0 from it
     generator: along_wall
