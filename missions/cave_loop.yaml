@@ -1,0 +1,17 @@
+# cave_loop: the loop cave (caves/loop.geojson: a square corridor round a pillar, three dead-end
+# branches off its corners), explored until the whole closed boundary is seen, then home. A loop is
+# where a frontier planner can go round in circles: both ways round lead to the same unseen water.
+# d0/16, fast stepping, the tight box solver.box: auto gives for a closed cave (2.7 x 2.76, 432 x 441);
+# mpc and the planner's defaults, as in cave_exploration.yaml. The kinematic preview sees it all and
+# is home at 270.75 T; `jellymission validate` estimates some 94 CPU minutes for 800 periods.
+name: cave_loop
+kind: explore
+seed: 0
+dynamics: fluid
+solver: {resolution: 16, reynolds: 100, stepping: fast}
+swimmer: {heading: 90, sensor: pressure_skin}   # the start is the cave file's start point
+world:
+  cave: caves/loop.geojson
+policy: mpc
+limits: {periods: 800}
+output: {record: false, checkpoint_every: 5}
