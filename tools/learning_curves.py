@@ -1,13 +1,16 @@
 """The learning curves of docs/learning-results.md: success against real CFD decisions consumed, offline SAC
 against model-based SAC (the route policy), and the route policy's curve in the period map's world.
 
-    python tools/learning_curves.py [--suite-runs docs/suite-runs/test-1] [--out docs/learning-curves.png]
+    python tools/learning_curves.py [--suite-runs docs/suite-runs/test-1] [--finetuned docs/finetune-1/route-ft.json ...]
+                                    [--finetuned-runs docs/suite-runs/test-ft] [--out docs/learning-curves.png]
 
-Left: each shipped learned controller's success on the single-obstacle test layouts 1000-1019, against the
-real decisions behind it (its card): the offline SAC policies from their cards' evaluation, the route
-policy and mpc from the suite's test split (`--suite-runs`), heading as a line. Right: the route policy's
-greedy success from the courses' starts in the map, against simulated periods (its curves file), with
-the rule on the route in the map as a line.
+Left: each shipped learned controller's success on the single-obstacle test layouts 1000-1019 (its mean
+time, failures at the 50 T limit, in the legend), against the real decisions behind it (its card): the
+offline SAC policies from their cards' evaluation, the route policy and mpc from the suite's test split
+(`--suite-runs`), heading as a line; the route policy fine-tuned in the fluid (`--finetuned`, their cards;
+their runs in `--finetuned-runs`) at the real decisions each consumed, joined to the route policy they came
+from. Right: the route policy's greedy success from the courses' starts in the map, against simulated
+periods (its curves file), with the rule on the route in the map as a line.
 """
 
 from __future__ import annotations
@@ -26,14 +29,20 @@ ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = ROOT / "jellymission" / "controllers" / "shipped"
 
 
-def suite_success(folder: Path, controller: str, family: str = "single_obstacle") -> tuple[int, int] | None:
+def suite_success(folder: Path, controller: str, family: str = "single_obstacle") -> tuple[int, int, float] | None:
+    """Successes, runs and the mean time with failures at the limit."""
     runs = [json.loads(p.read_text()) for p in sorted((folder / "runs").glob(f"{family}__*__{controller}.json"))]
-    return (sum(r["success"] for r in runs), len(runs)) if runs else None
+    if not runs:
+        return None
+    mean = sum(r["t_over_T"] if r["success"] else r["periods_limit"] for r in runs) / len(runs)
+    return sum(r["success"] for r in runs), len(runs), mean
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--suite-runs", type=Path, default=ROOT / "docs" / "suite-runs" / "test-1")
+    parser.add_argument("--finetuned", type=Path, nargs="*", default=[ROOT / "docs" / "finetune-1" / "route-ft.json"])
+    parser.add_argument("--finetuned-runs", type=Path, default=ROOT / "docs" / "suite-runs" / "test-ft")
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "learning-curves.png")
     args = parser.parse_args()
 
@@ -42,17 +51,28 @@ def main() -> None:
     for name in ("baseline12", "force15-pressure_skin", "force15-lagrangian"):
         card = json.loads((SHIPPED / f"{name}.json").read_text())
         e = card["evaluation"]
-        points.append((f"{name} (offline SAC)", card["decisions"], e["successes"], e["runs"], "o"))
+        points.append((f"{name} (offline SAC)", card["decisions"], e["successes"], e["runs"], e["time_capped_mean_T"], "o"))
     route = json.loads((SHIPPED / "route.json").read_text())
     for name, marker, label in (("route", "s", "route (SAC in the map)"), ("mpc", "^", "mpc (rollouts in the map)")):
         got = suite_success(args.suite_runs, name)
         if got is not None:
-            points.append((label, route["real_decisions"], got[0], got[1], marker))
+            points.append((label, route["real_decisions"], *got, marker))
+    curve = [(route["real_decisions"], suite_success(args.suite_runs, "route"))]
+    for card in args.finetuned:
+        got = suite_success(args.finetuned_runs, card.stem) if card.exists() else None
+        if got is not None:
+            decisions = json.loads(card.read_text())["real_decisions"]
+            points.append((f"{card.stem} (route fine-tuned in the fluid)", decisions, *got, "D"))
+            curve.append((decisions, got))
+    if len(curve) > 1 and curve[0][1] is not None:
+        left.plot([d for d, _ in curve], [g[0] / g[1] for _, g in curve], color="grey", lw=0.8)
     heading = suite_success(args.suite_runs, "heading")
-    for label, decisions, successes, runs, marker in points:
-        left.scatter([decisions], [successes / runs], marker=marker, s=60, label=f"{label}: {successes}/{runs}")
+    for label, decisions, successes, runs, mean, marker in points:
+        left.scatter([decisions], [successes / runs], marker=marker, s=60,
+                     label=f"{label}: {successes}/{runs}, {mean:.2f} T")
     if heading is not None:
-        left.axhline(heading[0] / heading[1], color="grey", ls=":", label=f"heading: {heading[0]}/{heading[1]}")
+        left.axhline(heading[0] / heading[1], color="grey", ls=":",
+                     label=f"heading: {heading[0]}/{heading[1]}, {heading[2]:.2f} T")
     left.set_xlabel("real CFD decisions consumed")
     left.set_ylabel("success, single-obstacle test layouts 1000-1019")
     left.set_ylim(0.5, 1.02)
