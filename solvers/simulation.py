@@ -1,7 +1,8 @@
 """The simulation: fluid state, immersed structures, and the one time-step function.
 
 A step from t^n to t^{n+1} = t^n + dt:
-  1. elastic bodies compute their spring, hinge and load forces at X^n;
+  1. elastic bodies compute their spring, hinge and load forces at X^n, and, with contact on, the
+     rigid boundaries' short-range repulsion on markers within a few cells of them (contact.py);
   2. rigid boundaries compute their feedback forces from u^n at their markers;
   3. one fused pass builds r = u^n + dt (-AB2 advection + nu/2 L u^n + fringe);
   4. all Lagrangian forces are spread into r (times dt/rho); with coupling="predicted" the elastic
@@ -32,6 +33,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from . import plans
+from .contact import Contact
 from .coupling import implicit_elastic_force
 from .delta import interpolate, spread
 from .errors import BlowUpError, LeftBoxError, SolverInputError
@@ -75,6 +77,7 @@ class Simulation:
         cfl_limit: float = 1.0,
         fft_effort: str = "measure",
         coupling: str = "explicit",
+        contact: float = 0.0,
         _wisdom: tuple[bytes, ...] | None = None,
     ) -> None:
         if not (np.isfinite(dt) and dt > 0):
@@ -123,6 +126,11 @@ class Simulation:
             for w in self.rigids:
                 w.prepare(unit_u, unit_v, grid.h)
         self._marker_velocity = {b.name: np.zeros_like(b.points) for b in self.bodies}
+        if not (np.isfinite(contact) and contact >= 0):
+            raise SolverInputError(f"contact: must be >= 0 (0: off), got {contact!r}")
+        self.contact = float(contact)
+        self._contact = (Contact(np.vstack([w.points for w in self.rigids]), grid.h, self.contact)
+                         if self.contact > 0 and self.rigids and self.bodies else None)
 
     # --- state -----------------------------------------------------------------------------
     @property
@@ -159,6 +167,8 @@ class Simulation:
         u, v = self.u, self.v
         for b in self.bodies:
             b.compute_forces(t)
+            if self._contact is not None:
+                self._contact.add(b.points, b.forces)
         for w in self.rigids:
             w.feedback(u, v, h, dt, rho)
 
@@ -269,6 +279,7 @@ class Simulation:
             "fluid": np.array([self.fluid.rho, self.fluid.mu]),
             "dt": np.array(self.dt), "threads": np.array(self.threads), "cfl_limit": np.array(self.cfl_limit),
             "fft_effort": np.array(self.fft_effort), "coupling": np.array(self.coupling), "fftw_wisdom": plans.pack(self._projector.wisdom),
+            "contact": np.array(self.contact),
             "step_index": np.array(self.step_index),
             "u": self.u, "v": self.v, "nold_u": self.nold_u, "nold_v": self.nold_v,
         }
@@ -328,7 +339,7 @@ class Simulation:
             k += 1
         sim = cls(grid, fluid, float(z["dt"]), bodies, rigids, fringe, threads=int(z["threads"]),
                   cfl_limit=float(z["cfl_limit"]), fft_effort=str(z["fft_effort"]),
-                  coupling=str(z.get("coupling", "explicit")),
+                  coupling=str(z.get("coupling", "explicit")), contact=float(z.get("contact", 0.0)),
                   _wisdom=plans.unpack(z["fftw_wisdom"]))
         sim.set_velocity(z["u"], z["v"], project=False)
         sim.nold_u[:] = z["nold_u"]

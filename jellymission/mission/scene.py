@@ -279,7 +279,8 @@ def _flow(spec: MissionSpec, domain, world: World) -> tuple[FlowParameters, np.n
                 else f"the world's domain {_fmt(domain)}")
         raise _fail("solver.box", f"{_fmt(sides) if not np.isscalar(box) else f'{box:g}'} cannot hold {what}; "
                     f"leave solver.box out (auto) to size the box to the world")
-    flow = FlowParameters(reynolds=s.reynolds, resolution=s.resolution, box=box, stepping=s.stepping)
+    flow = FlowParameters(reynolds=s.reynolds, resolution=s.resolution, box=box, stepping=s.stepping,
+                          contact=s.contact)
     return flow, origin, rule
 
 

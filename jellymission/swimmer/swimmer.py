@@ -38,6 +38,7 @@ class FlowParameters:
     stepping: str = "reference"  # a preset of stepping.py: "reference" or "fast"
     dt: float | None = None  # None: the preset's for this resolution
     coupling: str | None = None  # "explicit", "implicit" or "predicted"; None: the preset's for this resolution
+    contact: float = 0.0  # strength of the walls' short-range repulsion on the bell (solvers/contact.py); 0: off
 
     def __post_init__(self) -> None:
         box = self.box
@@ -60,6 +61,8 @@ class FlowParameters:
             raise SolverInputError(f"dt: must divide a decision (T/4 = {QUARTER:g}) into whole steps, got {self.dt!r}")
         if self.coupling not in (None, "explicit", "implicit", "predicted"):
             raise SolverInputError(f"coupling: must be explicit, implicit or predicted, got {self.coupling!r}")
+        if not (np.isfinite(self.contact) and self.contact >= 0):
+            raise SolverInputError(f"contact: must be >= 0 (0: off), got {self.contact!r}")
 
     @property
     def step(self) -> float:
@@ -138,7 +141,7 @@ class Swimmer:
                 raise ConfigError(f"swimmer: the bell is {gap / D0:.3g} d0 from rigid '{wall.name}', "
                                   f"closer than the kernel width 2h = {2 * grid.h / D0:.3g} d0")
         self.sim = Simulation(grid, Fluid(RHO, flow.mu), flow.step, [self.bell.body], list(rigids), threads=threads,
-                              coupling=flow.coupling_scheme)
+                              coupling=flow.coupling_scheme, contact=flow.contact)
         self.regulation = regulation
         self.steps_per_quarter = int(round(QUARTER / flow.step))
         # the pressure-skin average and the trace sample every so many periods, whatever dt is
