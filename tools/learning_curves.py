@@ -1,7 +1,7 @@
 """The learning curves of docs/learning-results.md: success against real CFD decisions consumed, offline SAC
 against model-based SAC (the route policy), and the route policy's curve in the period map's world.
 
-    python tools/learning_curves.py [--suite-runs docs/suite-runs/test-1] [--finetuned docs/finetune-1/route-ft.json ...]
+    python tools/learning_curves.py [--suite-runs docs/suite-runs/test-1] [--finetuned CARD.json ...]
                                     [--finetuned-runs docs/suite-runs/test-ft] [--out docs/learning-curves.png]
 
 Left: each shipped learned controller's success on the single-obstacle test layouts 1000-1019 (its mean
@@ -41,7 +41,8 @@ def suite_success(folder: Path, controller: str, family: str = "single_obstacle"
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--suite-runs", type=Path, default=ROOT / "docs" / "suite-runs" / "test-1")
-    parser.add_argument("--finetuned", type=Path, nargs="*", default=[ROOT / "docs" / "finetune-1" / "route-ft.json"])
+    parser.add_argument("--finetuned", type=Path, nargs="*", default=[ROOT / "docs" / "finetune-1" / "route-ft.json",
+                                                                      ROOT / "docs" / "finetune-2" / "route-ft2.json"])
     parser.add_argument("--finetuned-runs", type=Path, default=ROOT / "docs" / "suite-runs" / "test-ft")
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "learning-curves.png")
     args = parser.parse_args()
