@@ -57,7 +57,7 @@ class CampaignSolver(schema.Solver):
 
     def flow(self) -> FlowParameters:
         return FlowParameters(reynolds=self.reynolds, resolution=self.resolution, box=self.box, stepping=self.stepping,
-                              dt=self.dt)
+                              dt=self.dt, contact=self.contact)
 
 
 def _range(lo_min: float = 0.0):
@@ -146,6 +146,8 @@ class Campaign(_Strict):
         if self.actions.steered == 0:  # fields added later, at their defaults, keep older datasets' identity
             for key in ("steered", "goal_d0"):
                 fields["actions"].pop(key)
+        if self.solver.contact == 0:
+            fields["solver"].pop("contact")
         # the preset's resolved step too: a preset whose dt changes must not grow an old dataset
         flow = self.solver.flow()
         fields["resolved_stepping"] = list(resolved or (flow.coupling_scheme, flow.step))
