@@ -23,8 +23,9 @@ from pathlib import Path
 import numpy as np
 import shapely
 
-from jellymission.controllers.period_map import features, history, load, periods
+from jellymission.controllers.period_map import load, period_ends, periods
 from jellymission.learning.dataset import load as load_dataset
+from jellymission.learning.fit_map import samples
 from jellymission.scales import D0
 from jellymission.swimmer.state import COL, axis_angle
 
@@ -48,16 +49,13 @@ def episode_periods(rows: np.ndarray, world: dict, model) -> dict[str, np.ndarra
     table = periods(rows)
     if len(table) < 2:
         return None
-    ends = np.flatnonzero(rows[:, COL["quarter"]] == 3)
-    ends = ends[np.concatenate([np.diff(rows[ends, COL["time"]]) > 0, [True]])]
-    breaks = np.flatnonzero(np.diff(ends) != 4)
-    ends = ends[breaks[-1] + 1:] if len(breaks) else ends
+    ends = period_ends(rows)
     # period j runs from row ends[j] to ends[j + 1]; its reading is the mean over the four rows before ends[j]
     usable = [j for j in range(len(table)) if ends[j] >= 4]
     if not usable:
         return None
-    h = model.config.history
-    x = np.array([features(*(lambda m, a: (m, np.append(a, table[j, 3])))(*history(table, j, h))) for j in usable])
+    x, _, _ = samples([table], model.config.history, mirror=False)
+    x = x[usable]
     residual = table[usable, :3] - model.predict(x)
     psi = axis_angle(rows[ends[usable]])
     c, s = np.cos(psi), np.sin(psi)

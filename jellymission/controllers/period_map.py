@@ -64,12 +64,9 @@ def periods(rows: np.ndarray) -> np.ndarray:
     controller's rows (whose first row may be repeated, controller_rows) give the periods since the start.
     """
     rows = np.asarray(rows, dtype=float)
-    ends = np.flatnonzero(rows[:, COL["quarter"]] == 3)
-    ends = ends[np.concatenate([np.diff(rows[ends, COL["time"]]) > 0, [True]])]  # a repeated row counts once
+    ends = period_ends(rows)
     if len(ends) < 2:
         return np.zeros((0, 4))
-    breaks = np.flatnonzero(np.diff(ends) != 4)
-    ends = ends[breaks[-1] + 1:] if len(breaks) else ends
     psi = np.unwrap(axis_angle(rows[ends]))
     centre = rows[ends][:, [COL["centre_x"], COL["centre_y"]]]
     step = np.diff(centre, axis=0)
@@ -78,6 +75,17 @@ def periods(rows: np.ndarray) -> np.ndarray:
     sideways = -step[:, 0] * s + step[:, 1] * c
     action = rows[ends[:-1] + 1, COL["action"]]
     return np.column_stack([np.diff(psi), forward, sideways, action])
+
+
+def period_ends(rows: np.ndarray) -> np.ndarray:
+    """Indices of the rows that end the periods periods() takes: quarter-3 rows, a repeated row once, from
+    the last run of ends four rows apart."""
+    ends = np.flatnonzero(rows[:, COL["quarter"]] == 3)
+    ends = ends[np.concatenate([np.diff(rows[ends, COL["time"]]) > 0, [True]])]  # a repeated row counts once
+    if len(ends) < 2:
+        return ends
+    breaks = np.flatnonzero(np.diff(ends) != 4)
+    return ends[breaks[-1] + 1:] if len(breaks) else ends
 
 
 def features(motion: np.ndarray, actions: np.ndarray) -> np.ndarray:
