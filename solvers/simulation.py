@@ -129,6 +129,7 @@ class Simulation:
         if not (np.isfinite(contact) and contact >= 0):
             raise SolverInputError(f"contact: must be >= 0 (0: off), got {contact!r}")
         self.contact = float(contact)
+        self.contact_steps = 0  # steps in which the repulsion pushed a marker: 0 means it changed no bit
         self._contact = (Contact(np.vstack([w.points for w in self.rigids]), grid.h, self.contact)
                          if self.contact > 0 and self.rigids and self.bodies else None)
 
@@ -165,10 +166,12 @@ class Simulation:
         h, dt, rho = self.grid.h, self.dt, self.fluid.rho
         t = self.time
         u, v = self.u, self.v
+        pushed = 0
         for b in self.bodies:
             b.compute_forces(t)
             if self._contact is not None:
-                self._contact.add(b.points, b.forces)
+                pushed += self._contact.add(b.points, b.forces)
+        self.contact_steps += pushed > 0
         for w in self.rigids:
             w.feedback(u, v, h, dt, rho)
 
@@ -279,7 +282,7 @@ class Simulation:
             "fluid": np.array([self.fluid.rho, self.fluid.mu]),
             "dt": np.array(self.dt), "threads": np.array(self.threads), "cfl_limit": np.array(self.cfl_limit),
             "fft_effort": np.array(self.fft_effort), "coupling": np.array(self.coupling), "fftw_wisdom": plans.pack(self._projector.wisdom),
-            "contact": np.array(self.contact),
+            "contact": np.array(self.contact), "contact_steps": np.array(self.contact_steps),
             "step_index": np.array(self.step_index),
             "u": self.u, "v": self.v, "nold_u": self.nold_u, "nold_v": self.nold_v,
         }
@@ -345,4 +348,5 @@ class Simulation:
         sim.nold_u[:] = z["nold_u"]
         sim.nold_v[:] = z["nold_v"]
         sim.step_index = int(z["step_index"])
+        sim.contact_steps = int(z.get("contact_steps", 0))
         return sim

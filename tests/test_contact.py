@@ -38,8 +38,22 @@ def test_far_from_every_wall_contact_changes_no_bit_and_a_checkpoint_keeps_it(tm
         runs.append(swimmer)
     assert np.array_equal(runs[0].sim.u, runs[1].sim.u)
     assert np.array_equal(runs[0].bell.points, runs[1].bell.points)
+    assert runs[1].sim.contact_steps == 0  # what a run's summary reports: it changed nothing
     resumed = Simulation.load(runs[1].sim.save(tmp_path / "c.npz"))
     assert resumed.contact == 1.0 and runs[0].sim.contact == 0.0
+
+
+def test_a_bell_two_cells_off_a_wall_is_pushed_and_the_count_is_checkpointed(tmp_path):
+    flow = FlowParameters(resolution=8, contact=1.0)
+    h = flow.grid().h
+    probe = Swimmer(centre=(0.6, 0.6), flow=flow)
+    y = np.arange(0.0, 1.6, 0.005)
+    wall = RigidBoundary("wall", np.c_[np.full_like(y, probe.bell.points[:, 0].max() + 2 * h), y])
+    swimmer = Swimmer(centre=(0.6, 0.6), flow=flow, rigids=[wall])
+    swimmer.decide(Action.FORWARD)
+    steps = swimmer.sim.contact_steps
+    assert 0 < steps <= swimmer.sim.step_index
+    assert Simulation.load(swimmer.sim.save(tmp_path / "c.npz")).contact_steps == steps
 
 
 @pytest.mark.slow

@@ -54,6 +54,10 @@ class CampaignSolver(schema.Solver):
     box: Annotated[float, Field(gt=0)] = Field(1.6, description="side of the periodic fluid box, domain units")
     dt: Annotated[float, Field(gt=0)] | None = Field(
         None, description="time step overriding the preset's (time units); none: the preset's")
+    # off, unlike a mission's: a campaign's episode ends at contact (2 cells), and its datasets were
+    # collected without the repulsion
+    contact: Annotated[float, Field(ge=0)] = Field(
+        0.0, description="strength of the walls' short-range repulsion (as a mission's solver.contact); 0: off")
 
     def flow(self) -> FlowParameters:
         return FlowParameters(reynolds=self.reynolds, resolution=self.resolution, box=self.box, stepping=self.stepping,

@@ -70,7 +70,7 @@ class Solver(Section):
         "fast", description="time-stepping preset, no unit: 'fast' (missions, campaigns) or 'reference' "
         "(validation); the resolved coupling and dt are written to summary.json")
     contact: Annotated[FiniteFloat, Field(ge=0)] = Field(
-        0.0, description="strength of the walls' short-range repulsion on the bell's markers within 3 cells "
+        1.0, description="strength of the walls' short-range repulsion on the bell's markers within 3 cells "
         "of a rigid boundary, in units of the bell's largest marker force (0: off); without it a bell whose "
         "kernels overlap a wall's is held by the wall")
 

@@ -76,7 +76,7 @@ def run_instance(job: tuple) -> dict:
         "t_over_T": float(summary["t_over_T"]), "periods_limit": float(mission.spec.limits.periods),
         "path_length_d0": float(summary["path_length_d0"]),
         "min_bell_wall_gap_d0": summary.get("min_bell_wall_gap_d0"),
-        "contact_states": contact, "contact": contact > 0,
+        "contact_states": contact, "contact": contact > 0, "contact_steps": summary.get("contact_steps"),
         "coverage": float(summary["coverage"]),
         "t90_T": float(times[seen90[0]]) if explore and len(seen90) else None,
         "explored_at_T": summary["explored_at_T"] if explore else None,
@@ -85,6 +85,7 @@ def run_instance(job: tuple) -> dict:
         "track": np.round(rows[:, [COL["centre_x"], COL["centre_y"]]], 6).tolist(),
         "seconds": time.perf_counter() - started, "wall_seconds": summary["wall_seconds"],
         "solver": {k: summary["solver"][k] for k in ("box", "grid", "resolution", "stepping", "coupling", "dt")}
+        | {"contact": summary["solver"]["flow"]["contact"]}
         if summary.get("solver") else None,
         "mission": _plain(document),
     }

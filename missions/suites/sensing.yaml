@@ -8,8 +8,9 @@
 #       force15-pressure_skin force15-lagrangian baseline12 --out DIR
 name: sensing
 description: passage, along_wall and cave_navigate with 0.5 d0 of sight and with 4 d0
-# contact on: here walls are found by touching them, and without the repulsion a bell that touches a
-# wall is held by the solver's overlapping kernels (docs/solver.md, "Contact")
+# contact on (the missions' default, written out because the first records were made before it was):
+# here walls are found by touching them, and without the repulsion a bell that touches a wall is held
+# by the solver's overlapping kernels (docs/solver.md, "Contact")
 defaults:
   solver: {resolution: 16, reynolds: 100, stepping: fast, contact: 1.0}
   swimmer: {sensor: pressure_skin}
