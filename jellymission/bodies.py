@@ -49,6 +49,11 @@ class FluidBody:
     def time(self) -> float:
         return self.swimmer.sim.time
 
+    @property
+    def contact_steps(self) -> int:
+        """Time steps in which the walls' repulsion pushed the bell (solver.contact); 0: it changed nothing."""
+        return self.swimmer.sim.contact_steps
+
     def shape(self) -> np.ndarray:
         return self.swimmer.bell.points + self.origin
 

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from jellymission.bodies import FluidBody
 from jellymission.swimmer import FlowParameters, Swimmer
 from jellymission.swimmer.actions import Action
 from solvers import Fluid, Grid, RigidBoundary, Simulation, SolverInputError
@@ -51,7 +52,7 @@ def test_a_bell_two_cells_off_a_wall_is_pushed_and_the_count_is_checkpointed(tmp
     wall = RigidBoundary("wall", np.c_[np.full_like(y, probe.bell.points[:, 0].max() + 2 * h), y])
     swimmer = Swimmer(centre=(0.6, 0.6), flow=flow, rigids=[wall])
     swimmer.decide(Action.FORWARD)
-    steps = swimmer.sim.contact_steps
+    steps = FluidBody(swimmer).contact_steps  # what a mission's summary reports
     assert 0 < steps <= swimmer.sim.step_index
     assert Simulation.load(swimmer.sim.save(tmp_path / "c.npz")).contact_steps == steps
 

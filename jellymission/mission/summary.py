@@ -64,8 +64,7 @@ def summarise(run, status: str, message: str | None, wall_seconds: float) -> dic
     if run.fluid:
         gaps = _bell_gaps(log)
         summary["min_bell_wall_gap_d0"] = None if gaps is None else float(gaps.min()) / D0
-        # time steps in which the walls' repulsion pushed the bell (solver.contact); 0: it changed nothing
-        summary["contact_steps"] = int(getattr(getattr(run.episode.body, "sim", None), "contact_steps", 0))
+        summary["contact_steps"] = int(run.episode.body.contact_steps)
     else:
         summary["note"] = PREVIEW_NOTE
         summary["crossings"] = int(run.episode.body.swimmer.crossings)
