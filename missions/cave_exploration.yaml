@@ -3,8 +3,8 @@
 # closed boundary, then swims home to the start. The cave walls are rigid immersed boundaries.
 # d0/16, fast stepping, in the tight box solver.box: auto gives a closed cave (2.34 x 3.0, 375 x 480;
 # `jellymission validate` prints it with a CPU estimate), mpc and the planner's defaults: it saw the
-# whole boundary at 316.5 T and was home at 427.0 T, in 51 minutes of wall time beside two other
-# jobs; the heading rule looped along the corridors and was home at 724.75 T.
+# whole boundary at 226.0 T and was home at 347.75 T, in 22 minutes of wall time beside one other
+# job; the heading rule looped along the corridors and was home at 724.75 T.
 # Its kinematic twin (cave_exploration_kinematic.yaml) previews the same plan in seconds.
 name: cave_exploration
 kind: explore
