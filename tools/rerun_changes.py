@@ -12,13 +12,21 @@ Then, per family and controller, the count of runs that changed their end or tim
 from __future__ import annotations
 
 import argparse
-import json
 from collections import Counter
 from pathlib import Path
 
+from jellymission.suites.evaluate import read_run
+
 
 def records(folder: Path) -> dict[str, dict]:
-    return {p.stem: json.loads(p.read_text()) for p in sorted((folder / "runs").glob("*.json"))}
+    """The folder's run records by key, read as `evaluate` reads them (a damaged one is left out)."""
+    runs = {p.stem: read_run(p) for p in sorted((folder / "runs").glob("*.json"))}
+    return {k: r for k, r in runs.items() if r is not None}
+
+
+def gap(record: dict) -> str:
+    g = record["min_bell_wall_gap_d0"]
+    return "-" if g is None else f"{g:.3f}"
 
 
 def main() -> None:
@@ -40,9 +48,6 @@ def main() -> None:
         k = (n["family"], n["controller"])
         rerun[k] += 1
         changed[k] += (o["status"], o["t_over_T"]) != (n["status"], n["t_over_T"])
-
-        def gap(r):
-            return "-" if r["min_bell_wall_gap_d0"] is None else f"{r['min_bell_wall_gap_d0']:.3f}"
         rows.append(f"| {n['family']} | {n['seed']} | {n['controller']} | {o['status']} {o['t_over_T']:g} | "
                     f"{n['status']} {n['t_over_T']:g} | {gap(o)} | {gap(n)} | {o['contact_states']} | "
                     f"{n['contact_states']} | {n.get('contact_steps', '-')} | {'yes' if same else 'no'} |")
