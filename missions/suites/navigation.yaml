@@ -34,7 +34,9 @@ families:
     generator: passage
     jitter: {gap_d0: [2.5, 4.0]}
     template: {limits: {periods: 80}}
-    splits: {tuning: {first: 10000, count: 12}}
+    # 32 tuning instances: the fault of the test split (a wall end bumped at the gap's mouth) showed in
+    # 2 of the first 22 tuning and held-out runs
+    splits: {tuning: {first: 10000, count: 32}}
   along_wall:
     description: a target along a straight wall, the straight line 0.75-1.5 d0 from it
     generator: along_wall
