@@ -152,6 +152,45 @@ def test_a_tiny_suite_evaluates_through_the_cli_and_resumes(tmp_path):
     assert [p.stat().st_mtime_ns for p in runs] == stamps
 
 
+def test_a_stopped_evaluation_continues_a_run_from_its_checkpoint(tmp_path, monkeypatch):
+    from jellymission.mission.run import MissionRun
+    from jellymission.suites.evaluate import evaluate_suite
+
+    document = yaml.safe_load(TINY.read_text())
+    document["defaults"]["output"]["checkpoint_every"] = 0.25  # every decision of the one period
+    path = tmp_path / "tiny.yaml"
+    path.write_text(yaml.safe_dump(document))
+    unbroken = evaluate_suite(path, "test", ["heading"], tmp_path / "a", families=["single_obstacle"])
+    assert unbroken["ran_now"] == 1 and not (tmp_path / "a" / "unfinished").exists()
+
+    original, written = MissionRun._checkpoint, []
+
+    def stop_after_two(self, episode):
+        original(self, episode)
+        written.append(self.saved_at)
+        if len(set(written)) > 2:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(MissionRun, "_checkpoint", stop_after_two)
+    with pytest.raises(KeyboardInterrupt):
+        evaluate_suite(path, "test", ["heading"], tmp_path / "b", families=["single_obstacle"])
+    unfinished = tmp_path / "b" / "unfinished"
+    assert [p.name for p in unfinished.iterdir()] == ["single_obstacle__1000__heading"]
+    assert not list((tmp_path / "b" / "runs").glob("*.json"))
+    monkeypatch.setattr(MissionRun, "_checkpoint", original)
+    original_load, resumed = MissionRun._load, []
+
+    def load(self):
+        resumed.append(original_load(self))  # the decision it continues from
+        return resumed[-1]
+
+    monkeypatch.setattr(MissionRun, "_load", load)
+    assert evaluate_suite(path, "test", ["heading"], tmp_path / "b", families=["single_obstacle"])["ran_now"] == 1
+    assert resumed == [max(written)] and resumed[0] > 0 and not unfinished.exists()
+    a, b = (json.loads(next((tmp_path / d / "runs").glob("*.json")).read_text()) for d in ("a", "b"))
+    assert a["track"] == b["track"] and a["t_over_T"] == b["t_over_T"] and a["status"] == b["status"]
+
+
 def test_a_suite_on_a_dask_cluster_gives_the_runs_of_one_worker(tmp_path):
     from dask.distributed import LocalCluster
 

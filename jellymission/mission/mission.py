@@ -109,10 +109,12 @@ class Mission:
             cave_file = write_text(out / "cave.wkt", self.scene.world.cave.wkt + "\n").resolve()
         return MissionRun(self.scene, self.controller, out, self.resolved(cave_file), progress).execute(resume)
 
-    def swim(self):
-        """Run the mission in memory, writing nothing: (summary, the MissionRun with its episode and log)."""
+    def swim(self, checkpoints: str | Path | None = None):
+        """Run the mission in memory, writing nothing: (summary, the MissionRun with its episode and log).
+        With `checkpoints`, a folder: checkpointed there, continued from there when a stopped swim of the
+        same mission left one, and the folder removed at the end (MissionRun.swim_kept)."""
         from .run import MissionRun
 
         self.validate()
-        run = MissionRun(self.scene, self.controller, None, self.resolved(), progress=False)
-        return run.swim(), run
+        run = MissionRun(self.scene, self.controller, checkpoints, self.resolved(), progress=False)
+        return (run.swim() if checkpoints is None else run.swim_kept()), run

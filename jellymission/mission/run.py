@@ -115,6 +115,25 @@ class MissionRun:
         status = self.episode.run()
         return summarise(self, status, self.episode.message, time.perf_counter() - self.segment_start)
 
+    def swim_kept(self) -> dict:
+        """swim(), checkpointed in self.out as execute() checkpoints: continued from the checkpoint there when
+        it is this mission's, begun afresh when there is none (or another mission's, or a damaged one).
+        Nothing else is written, and the folder is removed at the end. What an evaluation runs, so that
+        a stopped one loses at most `output.checkpoint_every` periods of a long run."""
+        from .summary import summarise
+
+        self.segment_start = time.perf_counter()
+        try:
+            self.saved_at = self._load()
+        except RunError:
+            shutil.rmtree(self.out, ignore_errors=True)
+            self.saved_at = self._fresh()
+        status = self.episode.run(before=self._checkpoint)
+        wall = self.wall_before + time.perf_counter() - self.segment_start
+        summary = summarise(self, status, self.episode.message, wall)
+        shutil.rmtree(self.out, ignore_errors=True)
+        return summary
+
     def _fresh(self) -> int:
         self.episode = self._episode(make_body(self.scene)).start()
         self.wall_before = 0.0

@@ -4,7 +4,11 @@ without its outputs), then a summary per family and controller.
 
 Each finished (family, seed, controller) run is kept at once in DIR/runs/ with a checksum sidecar
 (rundir.write_verified), so a second call runs only what is missing (or damaged, or whose mission has
-changed). The summary is made from whatever runs are there:
+changed). A run under way checkpoints in DIR/unfinished/KEY/ every `output.checkpoint_every` periods (5),
+as `run` does, and a second call continues it from there: a stopped evaluation loses minutes of an
+hour-long exploration, not the hour. (On a Dask cluster the folder is the worker's: shared storage
+makes the checkpoints follow the run, and without it a run moved to another worker begins afresh.)
+The summary is made from whatever runs are there:
 
 - success rate (navigate: arrived; explore: home with the whole boundary seen);
 - mean time with every failure counted at the family's period limit; the median over successes with
@@ -54,13 +58,13 @@ def _plain(document: dict) -> dict:
 
 def run_instance(job: tuple) -> dict:
     """One controller on one instance: (controller name, spec, family, split, index, seed, mission dict,
-    suite folder) -> the run's record."""
-    name, spec, family, split, index, seed, document, base_dir = job
+    suite folder, checkpoint folder or None) -> the run's record."""
+    name, spec, family, split, index, seed, document, base_dir, checkpoints = job
     from ..mission import Mission
 
     started = time.perf_counter()
     mission = Mission.from_dict({**document, "policy": spec}, base_dir=base_dir)
-    summary, run = mission.swim()
+    summary, run = mission.swim(checkpoints)
     log = run.log
     rows = np.array(log.rows)
     times = rows[:, COL["time"]] / PERIOD
@@ -126,12 +130,18 @@ def evaluate_suite(suite_path: str | Path, split: str, specs: list[str], out: st
                     kept = read_run(out / "runs" / f"{run_key(family, seed, names[spec])}.json")
                     if kept is not None and kept["mission"] == document and kept["spec"] == spec:
                         continue
-                    jobs.append((names[spec], spec, family, split, index, seed, document, str(suite.base_dir)))
+                    key = run_key(family, seed, names[spec])
+                    jobs.append((names[spec], spec, family, split, index, seed, document, str(suite.base_dir),
+                                 str(out / "unfinished" / key)))
         def store(record: dict) -> None:
             path = out / "runs" / f"{run_key(record['family'], record['seed'], record['controller'])}.json"
             write_verified(path, json.dumps(record).encode())
 
         run_jobs(run_instance, jobs, store, workers or 1, cluster, progress, done=total - len(jobs))
+        try:
+            (out / "unfinished").rmdir()  # every run finished and took its checkpoints away
+        except OSError:
+            pass
         wanted = {(family, seed, names[spec]) for family in chosen for seed in suite.seeds(family, split)
                   for spec in specs}
         return summarise(out, suite, baseline, wanted, ran=len(jobs))
