@@ -186,7 +186,7 @@ def test_heading_and_shipped_names_resolve():
     assert heading.name == "heading"
     for name, state in (("force15", "force15"), ("baseline12", "baseline12"), ("force15-lagrangian", "force15")):
         shipped = load_controller(name)
-        assert shipped.name == name and shipped.state == state
+        assert shipped.name == name and shipped.state_kind == state
     with pytest.raises(ConfigError, match="shipped|neither"):
         load_controller("force15-nonexistent")
 

@@ -211,7 +211,9 @@ def test_a_learned_policy_file_drives_a_mission_and_its_sensor_must_match(tmp_pa
     network = sac.mlp(15, 4, 16)
     trained = sac.Trained(network, sac.Normaliser(np.zeros(15), np.ones(15)), [], 0.0, sac.SACConfig(hidden=16))
     save_policy(tmp_path / "policy.pt", trained, "force15", "pressure_skin")
-    mission = tiny(limits={"periods": 1}, output={"record": False, "map": False}, policy="policy.pt")
+    # checkpoints at every decision: a policy's checkpoint holds its (empty) controller state
+    mission = tiny(limits={"periods": 1}, output={"record": False, "map": False, "checkpoint_every": 0.25},
+                   policy="policy.pt")
     path = write(tmp_path / "m.yaml", mission)
     assert main(["run", str(path), "--out", str(tmp_path / "out"), "--no-progress"]) == 0
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())

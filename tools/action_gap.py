@@ -71,7 +71,7 @@ def main() -> None:
     for path in a.policies:
         pol = load_policy(path)
         # the same transitions, in the policy's own state kind and sensor
-        ps, _, _ = facing(data, a.theta, pol.state, pol.sensor)
+        ps, _, _ = facing(data, a.theta, pol.state_kind, pol.sensor)
         with torch.no_grad():
             greedy = pol.network(torch.as_tensor((ps - pol.mean) / pol.std, dtype=torch.float32)).argmax(1).numpy()
         shares = {name: np.bincount(greedy[g], minlength=4) for name, g in groups.items()}

@@ -62,7 +62,7 @@ class PolicyController(Controller):
 
     def __init__(self, payload: dict, name: str):
         self.name = name
-        self.state, self.sensor = payload["state"], payload["sensor"]
+        self.state_kind, self.sensor = payload["state"], payload["sensor"]
         self.meta = payload
         if payload.get("norm_after_activation", False):
             raise ConfigError(f"policy: {name}: a network with LayerNorm after ReLU is no longer supported")
@@ -70,7 +70,7 @@ class PolicyController(Controller):
         self.network.load_state_dict(payload["state_dict"])
         self.mean, self.std = payload["mean"].numpy(), payload["std"].numpy()
         if payload.get("symmetric", False):
-            self.network = Mirrored(self.network, self.state, self.mean, self.std)
+            self.network = Mirrored(self.network, self.state_kind, self.mean, self.std)
         self.network.eval()
         self.prior = payload.get("prior")
         self.rule = None
@@ -79,7 +79,7 @@ class PolicyController(Controller):
 
     def probabilities(self, rows: np.ndarray, target: np.ndarray) -> np.ndarray:
         rule = None if self.rule is None else self.rule.act(history(rows), target)
-        return self.probabilities_at(observation(rows, target, self.state, self.sensor), rule)
+        return self.probabilities_at(observation(rows, target, self.state_kind, self.sensor), rule)
 
     def probabilities_at(self, state: np.ndarray, rule_action: int | None = None) -> np.ndarray:
         """Action probabilities at a raw (unnormalised) state; a policy with a prior needs the rule's action."""
@@ -103,20 +103,20 @@ class EnsembleController(Controller):
     (docs/learning-results.md); the mean of their probabilities is a way to use that spread without choosing a seed."""
 
     def __init__(self, members: list[PolicyController], name: str):
-        kinds = {(m.state, m.sensor if m.state == "force15" else None, json.dumps(m.prior, sort_keys=True))
+        kinds = {(m.state_kind, m.sensor if m.state_kind == "force15" else None, json.dumps(m.prior, sort_keys=True))
                  for m in members}
         if len(kinds) != 1:
             raise ConfigError(f"policy: {name}: an ensemble's members must share state, sensor and prior, got "
-                              + ", ".join(f"{m.name} ({m.state}, {m.sensor}, prior {m.prior})" for m in members))
+                              + ", ".join(f"{m.name} ({m.state_kind}, {m.sensor}, prior {m.prior})" for m in members))
         self.members, self.name = members, name
-        self.state, self.sensor, self.rule = members[0].state, members[0].sensor, members[0].rule
+        self.state_kind, self.sensor, self.rule = members[0].state_kind, members[0].sensor, members[0].rule
 
     def reset(self) -> None:
         for m in self.members:
             m.reset()
 
     def probabilities(self, rows: np.ndarray, target: np.ndarray) -> np.ndarray:
-        state = observation(rows, target, self.state, self.sensor)  # the members share it
+        state = observation(rows, target, self.state_kind, self.sensor)  # the members share it
         rule = None if self.rule is None else self.rule.act(history(rows), target)
         return np.mean([m.probabilities_at(state, rule) for m in self.members], axis=0)
 

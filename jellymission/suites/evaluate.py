@@ -115,7 +115,7 @@ def evaluate_suite(suite_path: str | Path, split: str, specs: list[str], out: st
     loaded = {spec: controllers.load(spec) for spec in specs}
     names = {spec: c.name for spec, c in loaded.items()}
     # a force15 policy feels through the sensor it was trained on: its missions measure that one
-    sensors = {spec: c.sensor if getattr(c, "state", None) == "force15" else None for spec, c in loaded.items()}
+    sensors = {spec: c.sensor if getattr(c, "state_kind", None) == "force15" else None for spec, c in loaded.items()}
     with hold(out, "jellymission evaluate --suite " + " ".join([str(suite_path), split, *specs])):
         (out / "runs").mkdir(parents=True, exist_ok=True)
         jobs, total = [], 0
