@@ -16,7 +16,9 @@ import pytest
 from mission_helpers import ROOT, cli, tiny, write
 
 from jellymission.cli import main
+from jellymission import controllers
 from jellymission.controllers import Controller
+from jellymission.controllers.load import NAMES
 from jellymission.mission import Mission
 from jellymission.mission.recording import APPLICATION
 from jellymission.mission.run import MissionRun
@@ -264,3 +266,11 @@ def test_mpc_drives_a_mission_with_the_path(tmp_path, monkeypatch):
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert summary["policy"]["name"] == "mpc" and summary["decisions"] == 8
     assert len(seen) == 2 and all(n >= 2 and c > 0 for n, c in seen)  # one choice a period
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_every_shipped_controller_saves_and_restores_its_checkpoint_state(name):
+    controller = controllers.load(name)
+    state = controller.state()
+    assert isinstance(state, dict)
+    controller.restore(state)
