@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 from mission_helpers import ROOT, cli, tiny, write
 
-from jellymission.cli import main
 from jellymission import controllers
+from jellymission.cli import main
 from jellymission.controllers import Controller
 from jellymission.controllers.load import NAMES
 from jellymission.mission import Mission
