@@ -191,6 +191,30 @@ def test_a_stopped_evaluation_continues_a_run_from_its_checkpoint(tmp_path, monk
     assert a["track"] == b["track"] and a["t_over_T"] == b["t_over_T"] and a["status"] == b["status"]
 
 
+def test_an_explore_record_stays_valid_when_the_suite_moves(tmp_path):
+    """Records hold a cave file as the suite names it, so a clone elsewhere (or a worktree) keeps them."""
+    import shutil
+
+    from jellymission.suites.evaluate import evaluate_suite
+
+    document = {"name": "caves", "defaults": {"dynamics": "kinematic", "limits": {"periods": 2},
+                                              "output": {"record": False, "map": False}},
+                "splits": {"tuning": {"first": 10000, "count": 1}, "held_out": {"first": 2000, "count": 1},
+                           "test": {"first": 1000, "count": 1}},
+                "families": {"explore": {"generator": "explore", "jitter": {"caves": {1000: "fork.geojson"}}}}}
+    here = tmp_path / "here"
+    here.mkdir()
+    (here / "caves.yaml").write_text(yaml.safe_dump(document))
+    shutil.copy(ROOT / "missions" / "caves" / "fork.geojson", here / "fork.geojson")
+    out = tmp_path / "eval"
+    assert evaluate_suite(here / "caves.yaml", "test", ["heading"], out)["ran_now"] == 1
+    (record,) = (json.loads(p.read_text()) for p in (out / "runs").glob("*.json"))
+    assert record["mission"]["world"]["cave"] == "fork.geojson"
+    there = shutil.copytree(here, tmp_path / "there")
+    shutil.rmtree(here)
+    assert evaluate_suite(there / "caves.yaml", "test", ["heading"], out)["ran_now"] == 0
+
+
 def test_a_suite_on_a_dask_cluster_gives_the_runs_of_one_worker(tmp_path):
     from dask.distributed import LocalCluster
 

@@ -122,7 +122,8 @@ def evaluate_suite(suite_path: str | Path, split: str, specs: list[str], out: st
         # instance by instance, every controller on each, so that a stopped evaluation holds paired runs
         for family in chosen:
             for index, seed in enumerate(suite.seeds(family, split)):
-                plain = _plain(suite.mission(family, seed))
+                # a cave file as the suite names it, relative to the suite: records stay valid in another checkout
+                plain = _plain(suite.mission(family, seed, relative=True))
                 for spec in specs:
                     document = plain if sensors[spec] is None else {
                         **plain, "swimmer": {**plain.get("swimmer", {}), "sensor": sensors[spec]}}

@@ -172,7 +172,10 @@ class Suite:
             raise MissionError([f"--index: {index} is outside 0-{len(seeds) - 1} ({family}, {split})"])
         return self.mission(family, seeds[index])
 
-    def mission(self, family: str, seed: int) -> dict:
+    def mission(self, family: str, seed: int, relative: bool = False) -> dict:
+        """The mission of `seed`. A cave file is made absolute so that the mission runs anywhere, or with
+        `relative` kept as the suite file names it (relative to base_dir): what an evaluation's records
+        hold, so that they stay valid in another checkout."""
         f = self.spec.families[family]
         _, generate, _ = GENERATORS[f.generator]
         drawn = generate(seed, self.params[family], f.scale)
@@ -181,7 +184,7 @@ class Suite:
         first = {"name": f"{family}-{seed}", "kind": document.pop("kind", "navigate"), "seed": seed}
         document = {**first, **{k: v for k, v in document.items() if k != "seed"}}
         cave = document.get("world", {}).get("cave")
-        if isinstance(cave, str):  # relative to the suite file, made absolute so the mission runs anywhere
+        if isinstance(cave, str) and not relative:
             document["world"]["cave"] = str((self.base_dir / cave).resolve())
         return _clean(document)
 
