@@ -128,10 +128,10 @@ def evaluate_suite(suite_path: str | Path, split: str, specs: list[str], out: st
                     document = plain if sensors[spec] is None else {
                         **plain, "swimmer": {**plain.get("swimmer", {}), "sensor": sensors[spec]}}
                     total += 1
-                    kept = read_run(out / "runs" / f"{run_key(family, seed, names[spec])}.json")
+                    key = run_key(family, seed, names[spec])
+                    kept = read_run(out / "runs" / f"{key}.json")
                     if kept is not None and kept["mission"] == document and kept["spec"] == spec:
                         continue
-                    key = run_key(family, seed, names[spec])
                     jobs.append((names[spec], spec, family, split, index, seed, document, str(suite.base_dir),
                                  str(out / "unfinished" / key)))
         def store(record: dict) -> None:
