@@ -6,6 +6,10 @@
 # are the heading rule's towards goals in any direction, so that many press on a wall.
 #
 #   jellymission collect missions/campaigns/contact.yaml --out missions/campaigns/contact.h5 --workers 2
+#
+# Collected: 60 episodes, 3791 decisions (56 to the decision limit, 4 to the box margin, none at contact);
+# the mass centre within 1 d0 of the wall or cylinder in 1480 decisions (39%; shipped.h5: 1278 of 8823,
+# and 44 of its 200 episodes ended at contact), closest 0.555 d0.
 name: contact
 seed: 20261217
 episodes: 60
