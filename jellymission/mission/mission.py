@@ -112,9 +112,9 @@ class Mission:
     def swim(self, checkpoints: str | Path | None = None):
         """Run the mission in memory, writing nothing: (summary, the MissionRun with its episode and log).
         With `checkpoints`, a folder: checkpointed there, continued from there when a stopped swim of the
-        same mission left one, and the folder removed at the end (MissionRun.swim_kept)."""
+        same mission left one, and the folder removed at the end (MissionRun.swim)."""
         from .run import MissionRun
 
         self.validate()
         run = MissionRun(self.scene, self.controller, checkpoints, self.resolved(), progress=False)
-        return (run.swim() if checkpoints is None else run.swim_kept()), run
+        return run.swim(kept=checkpoints is not None), run

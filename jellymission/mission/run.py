@@ -104,35 +104,31 @@ class MissionRun:
                     bar.close()
             return self._finish(status, self.episode.message)
 
-    def swim(self) -> dict:
-        """The mission from its start to its end through the same episode loop as execute(), in memory:
-        no folder, no checkpoints, no outputs (an evaluation keeps its own record). The summary; the
-        episode and its log stay on self."""
+    def swim(self, kept: bool = False) -> dict:
+        """The mission from its start to its end through the same episode loop as execute(), in memory: no
+        outputs (an evaluation keeps its own record). The summary; the episode and its log stay on self.
+        With `kept`, checkpointed in self.out as execute() checkpoints, continued from the checkpoint there
+        when it is this mission's (begun afresh when there is none, another mission's or a damaged one),
+        and the folder removed at the end: a stopped evaluation loses at most `output.checkpoint_every`
+        periods of a long run."""
         from .summary import summarise
 
         self.segment_start = time.perf_counter()
-        self._fresh()
-        status = self.episode.run()
-        return summarise(self, status, self.episode.message, time.perf_counter() - self.segment_start)
+        self.saved_at = self._continue() if kept else self._fresh()
+        status = self.episode.run(before=self._checkpoint if kept else None)
+        summary = summarise(self, status, self.episode.message,
+                            self.wall_before + time.perf_counter() - self.segment_start)
+        if kept:
+            shutil.rmtree(self.out, ignore_errors=True)
+        return summary
 
-    def swim_kept(self) -> dict:
-        """swim(), checkpointed in self.out as execute() checkpoints: continued from the checkpoint there when
-        it is this mission's, begun afresh when there is none (or another mission's, or a damaged one).
-        Nothing else is written, and the folder is removed at the end. What an evaluation runs, so that
-        a stopped one loses at most `output.checkpoint_every` periods of a long run."""
-        from .summary import summarise
-
-        self.segment_start = time.perf_counter()
+    def _continue(self) -> int:
+        """The checkpoint in self.out if it is this mission's, else a fresh start in an emptied folder."""
         try:
-            self.saved_at = self._load()
+            return self._load()
         except RunError:
             shutil.rmtree(self.out, ignore_errors=True)
-            self.saved_at = self._fresh()
-        status = self.episode.run(before=self._checkpoint)
-        wall = self.wall_before + time.perf_counter() - self.segment_start
-        summary = summarise(self, status, self.episode.message, wall)
-        shutil.rmtree(self.out, ignore_errors=True)
-        return summary
+            return self._fresh()
 
     def _fresh(self) -> int:
         self.episode = self._episode(make_body(self.scene)).start()
