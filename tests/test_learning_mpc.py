@@ -19,7 +19,9 @@ from jellymission.controllers.mpc import (
 from jellymission.errors import ConfigError
 from jellymission.learning import fit_map
 from jellymission.learning.augment import mirror_rows
+from jellymission.learning.campaign import nearest_boundary
 from jellymission.learning.dataset import load
+from jellymission.scales import D0
 from jellymission.swimmer.state import COL, axis_angle
 
 SAMPLE = Path(__file__).parent / "data" / "campaign_sample.h5"
@@ -208,3 +210,70 @@ def test_what_lies_beyond_the_target_is_not_priced_once_a_plan_arrives():
     for edge in (0.62, 0.65, 0.7):
         band = lambda xy, edge=edge: np.where(np.atleast_2d(xy)[:, 1] > edge, 0.0, 1.0)  # noqa: E731
         assert mpc.choose(motion, past, np.pi / 2, centre, target, np.array([centre, target]), band) == 0
+
+
+@pytest.fixture(scope="module")
+def walled(episodes):
+    """A map with walls fitted on the sample's episodes and their worlds."""
+    torch.set_num_threads(1)
+    worlds = [e.world for e in load(SAMPLE).episodes]
+    config = pm.MapConfig(members=2, steps=600, hidden=32, holdout=0.34, seed=3, walls=True)
+    return fit_map.fit(episodes, config, nearest=[nearest_boundary(w) for w in worlds]), worlds
+
+
+def test_the_wall_inputs_point_at_the_wall_in_the_bells_frame(episodes):
+    """Beside a straight wall the nearest boundary point lies along the wall's normal from the bell; turned
+    into the bell's frame and back, the wall inputs give that normal and the bell's distance to the line."""
+    for rows, world in zip(episodes, [e.world for e in load(SAMPLE).episodes]):
+        inputs = pm.wall_periods(rows, nearest_boundary(world) or (lambda xy: np.full(np.shape(xy), np.nan)))
+        ends = pm.period_ends(rows)[:-1]
+        if world["kind"] != "wall":
+            assert world["kind"] == "cylinder" or not inputs.any()
+            continue
+        a, b = np.array(world["wall"])
+        normal = np.array([-(b - a)[1], (b - a)[0]]) / np.hypot(*(b - a))
+        centre = rows[ends][:, [COL["centre_x"], COL["centre_y"]]]
+        signed = (centre - a) @ normal
+        distance = -D0 * np.log(inputs[:, 0])
+        assert np.allclose(distance, np.abs(signed), rtol=1e-9)  # the wall runs past every period start
+        psi = axis_angle(rows[ends])
+        bearing = np.arctan2(inputs[:, 2], inputs[:, 1]) + psi
+        towards = -np.sign(signed)[:, None] * normal
+        assert np.allclose(np.column_stack([np.cos(bearing), np.sin(bearing)]), towards, atol=1e-9)
+
+
+def test_a_map_with_walls_is_exactly_symmetric_and_reads_them(walled, episodes):
+    model, worlds = walled
+    tables = fit_map.tables_of(episodes, model.config, [nearest_boundary(w) for w in worlds])
+    x, y, _ = fit_map.samples(tables, model.config.history, mirror=False)
+    assert x.shape[1] == 3 * 3 + 4 * 4 + 3
+    xm, _, _ = fit_map.samples([pm.mirror_periods(t) for t in tables], model.config.history, mirror=False)
+    assert np.allclose(model.predict(xm), model.predict(x) * [-1, 1, -1], atol=1e-6)
+    assert model.card["held_out"]["within_1_d0"]["periods"] >= 0
+    # a wall beside the bell changes what the map predicts; none at all is open water
+    moved = x.copy()
+    moved[:, -3:] = [np.exp(-0.6), 0.0, np.exp(-0.6)]
+    assert not np.allclose(model.predict(moved), model.predict(x))
+    with pytest.raises(ConfigError, match="walls"):
+        fit_map.fit(episodes, model.config)
+
+
+def test_mpc_on_a_map_with_walls_asks_where_the_seen_wall_is(walled):
+    """The rollouts read the nearest seen boundary point wherever the plan's bell is; told of a wall
+    0.6 d0 to the left, the plans cost otherwise than in open water."""
+    model, _ = walled
+    mpc = MPCController(model, Search(free=2))
+    motion = np.tile([0.0, 0.045, 0.0], (model.config.history, 1))
+    past = np.zeros(model.config.history, int)
+    centre, target = np.array([0.8, 0.4]), np.array([0.8, 1.0])
+    plans = np.vstack([np.full((1, 2), -1), mpc.plans])
+    asked = []
+
+    def wall(xy):
+        asked.append(len(xy))
+        return np.column_stack([np.full(len(xy), centre[0] - 0.06), xy[:, 1]])
+
+    open_cost, _ = mpc.rollout(motion, past, np.pi / 2, centre, target, plans, np.array([centre, target]))
+    cost, _ = mpc.rollout(motion, past, np.pi / 2, centre, target, plans, np.array([centre, target]), nearest=wall)
+    assert asked == [len(plans)] * mpc.search.horizon
+    assert not np.allclose(cost, open_cost)

@@ -248,16 +248,16 @@ def test_a_run_resumed_with_a_later_period_limit_equals_an_unbroken_one(tmp_path
 
 
 def test_mpc_drives_a_mission_with_the_path(tmp_path, monkeypatch):
-    """`policy: mpc` gets the planner's path and the seen-obstacle clearance at each choice (the wiring of
-    Controller.steer in the episode loop) and swims."""
+    """`policy: mpc` gets the planner's path, the seen-obstacle clearance and the nearest seen boundary
+    point at each choice (the wiring of Controller.steer in the episode loop) and swims."""
     from jellymission.controllers import mpc as mpc_module
 
     seen = []
     choose = mpc_module.MPCController.choose
 
-    def spy(self, motion, past, psi, centre, target, path=None, clearance=None):
-        seen.append((len(path), clearance(np.atleast_2d(centre))[0]))
-        return choose(self, motion, past, psi, centre, target, path, clearance)
+    def spy(self, motion, past, psi, centre, target, path=None, clearance=None, nearest=None):
+        seen.append((len(path), clearance(np.atleast_2d(centre))[0], nearest(np.atleast_2d(centre))[0]))
+        return choose(self, motion, past, psi, centre, target, path, clearance, nearest)
 
     monkeypatch.setattr(mpc_module.MPCController, "choose", spy)
     mission = tiny(limits={"periods": 2}, output={"record": False, "map": False}, policy="mpc")
@@ -265,7 +265,9 @@ def test_mpc_drives_a_mission_with_the_path(tmp_path, monkeypatch):
     assert main(["run", str(path), "--out", str(tmp_path / "out"), "--no-progress"]) == 0
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert summary["policy"]["name"] == "mpc" and summary["decisions"] == 8
-    assert len(seen) == 2 and all(n >= 2 and c > 0 for n, c in seen)  # one choice a period
+    assert len(seen) == 2 and all(n >= 2 and c > 0 for n, c, _ in seen)  # one choice a period
+    # the one obstacle, a circle of radius 0.06 at (0.4, 0.45), is in sight from the start
+    assert all(np.hypot(*(near - [0.4, 0.45])) == pytest.approx(0.06, abs=1e-3) for *_, near in seen)
 
 
 @pytest.mark.parametrize("name", NAMES)

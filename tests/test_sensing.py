@@ -91,3 +91,16 @@ def test_hidden_kernel_on_a_crossing():
     assert hidden(np.zeros(2), targets, segments).tolist() == [True, False, False]
     # A target on the segment itself is not hidden by it.
     assert hidden(np.zeros(2), np.array([[1.0, 0.0]]), segments).tolist() == [False]
+
+
+def test_the_nearest_seen_point_is_on_the_seen_boundary_only():
+    """Beside a seen wall the nearest seen marker is the foot of the perpendicular to within half a
+    marker spacing; the hidden far side of a circle is not offered, and where nothing is near, NaN."""
+    world = World(domain=DOMAIN, walls=[wall((0.7, 0.2), (0.7, 1.4))], obstacles=[circle((1.2, 0.8), 0.1)])
+    sensor, seen = seen_of(world)
+    nearest = seen.nearest_within(EYE, 0.6)
+    probes = np.array([[0.6, 0.5], [0.65, 1.0]])
+    assert np.allclose(nearest(probes), [[0.7, 0.5], [0.7, 1.0]], atol=sensor.config.marker_spacing / 2)
+    # behind the wall (hidden from the eye) nothing of the circle is seen, and it is beyond 0.6 anyway
+    assert np.all(nearest(np.array([[1.35, 0.8]]))[:, 0] == pytest.approx(0.7, abs=1e-12))
+    assert np.isnan(seen.nearest_within(np.array([0.1, 0.1]), 0.05)(probes)).all()

@@ -17,8 +17,9 @@ class Controller:
     resumed from its rows acts as an unbroken one. One that must (a sampling policy's random generator)
     overrides `state()` and `restore()`, which the episode's checkpoint saves and restores. One that
     follows the planner's whole path, not only its pilot, sets `follows_path = True` and is called as
-    `act(rows, pilot, route, clearance)`: the navigator's path pulled taut, and the distance from points
-    to what the swimmer must keep off (what it has seen, the domain's edge).
+    `act(rows, pilot, route, clearance, nearest)`: the navigator's path pulled taut, the distance from
+    points to what the swimmer must keep off (what it has seen, the domain's edge), and the nearest
+    seen boundary point to points.
     """
 
     name: str = "controller"
@@ -27,7 +28,8 @@ class Controller:
     def reset(self) -> None:
         """Forget the last episode (most controllers read everything from the rows and keep nothing)."""
 
-    def act(self, rows: np.ndarray, target: np.ndarray, path: np.ndarray | None = None, clearance=None) -> int:
+    def act(self, rows: np.ndarray, target: np.ndarray, path: np.ndarray | None = None, clearance=None,
+            nearest=None) -> int:
         raise NotImplementedError
 
     def state(self) -> dict[str, np.ndarray]:
@@ -41,5 +43,5 @@ class Controller:
         """The action for a navigator decision: from the pilot, and the path where the controller follows it."""
         if self.follows_path:
             route = decision.path if decision.route is None else decision.route
-            return int(self.act(history(rows), decision.pilot, route, decision.clearance))
+            return int(self.act(history(rows), decision.pilot, route, decision.clearance, decision.nearest))
         return int(self.act(history(rows), decision.pilot))

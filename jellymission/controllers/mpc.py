@@ -35,7 +35,7 @@ from ..scales import D0
 from ..swimmer.state import COL, _wrap, axis_angle
 from .base import Controller
 from .heading import LOOKAHEAD, THRESHOLD_DEG, WINDOW, turn
-from .period_map import PeriodMap, features, history, load, periods
+from .period_map import PeriodMap, features, history, load, periods, wall_inputs
 
 
 @dataclass(frozen=True)
@@ -107,7 +107,8 @@ class MPCController(Controller):
         self.plans = np.array(list(itertools.product(range(4), repeat=search.free)), dtype=int).reshape(
             4 ** search.free, search.free)
 
-    def act(self, rows: np.ndarray, target: np.ndarray, path: np.ndarray | None = None, clearance=None) -> int:
+    def act(self, rows: np.ndarray, target: np.ndarray, path: np.ndarray | None = None, clearance=None,
+            nearest=None) -> int:
         rows = np.asarray(rows, dtype=float)
         quarter = int(rows[-1, COL["quarter"]] + 1) % 4  # of the decision to make
         if quarter != 0:
@@ -116,20 +117,22 @@ class MPCController(Controller):
         motion, past = history(table, len(table), self.model.config.history)
         centre = rows[-1, [COL["centre_x"], COL["centre_y"]]]
         return self.choose(motion, past, float(axis_angle(rows[-1:])[0]), centre, np.asarray(target, float), path,
-                           clearance)
+                           clearance, nearest)
 
     def choose(self, motion: np.ndarray, past: np.ndarray, psi: float, centre: np.ndarray, target: np.ndarray,
-               path: np.ndarray | None = None, clearance=None) -> int:
+               path: np.ndarray | None = None, clearance=None, nearest=None) -> int:
         """The first stroke of the best plan from a period end: past motion and strokes (history()), the axis
-        angle, the centre, the pilot, the planner's path and the distance to what has been seen (a function
-        of points, or None)."""
+        angle, the centre, the pilot, the planner's path, the distance to what has been seen and the
+        nearest seen boundary point (functions of points, or None)."""
         plans = np.vstack([np.full((1, self.search.free), -1), self.plans])  # row 0: the rule throughout
-        cost, first = self.rollout(motion, past, psi, centre, target, plans, path, clearance)
+        cost, first = self.rollout(motion, past, psi, centre, target, plans, path, clearance, nearest)
         best = int(np.argmin(cost[1:])) + 1
         return int(first[best] if cost[best] < cost[0] - self.search.margin else first[0])
 
-    def rollout(self, motion, past, psi, centre, target, plans, path=None, clearance=None) -> tuple[np.ndarray, np.ndarray]:
-        """Cost and first stroke of each plan; -1 in a plan means the rule's stroke."""
+    def rollout(self, motion, past, psi, centre, target, plans, path=None, clearance=None,
+                nearest=None) -> tuple[np.ndarray, np.ndarray]:
+        """Cost and first stroke of each plan; -1 in a plan means the rule's stroke. A map with walls is
+        told the nearest seen boundary point at each period's start (none: open water)."""
         search = self.search
         if path is None or len(path) < 2:
             path = np.array([centre, target])  # no path (a caller that gives only the pilot, or one cell): the line to it
@@ -155,7 +158,11 @@ class MPCController(Controller):
                 action = np.where(plans[:, k] >= 0, plans[:, k], action)
             if first is None:
                 first = action.copy()
-            step = self.model.predict(features(motion, np.column_stack([past, action])))
+            wall = None
+            if self.model.walls:
+                near = np.full(position.shape, np.nan) if nearest is None else nearest(position)
+                wall = wall_inputs(position, angle, near)
+            step = self.model.predict(features(motion, np.column_stack([past, action]), wall))
             c, s = np.cos(angle), np.sin(angle)
             before = position
             position = position + step[:, 1:2] * np.column_stack([c, s]) + step[:, 2:3] * np.column_stack([-s, c])

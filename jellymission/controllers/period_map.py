@@ -6,7 +6,7 @@ Why a map of periods. With the pull stroke only the choice at quarter 0 moves th
 turn goes on for several periods in the fluid it set turning, which is what makes the rule `heading`
 need its lookahead and what the offline critics never learned to use. In the bell's own frame the
 period's motion does not depend on where the bell is or which way it points (physics is translation
-and rotation invariant; only walls break that, and the map does not see them), so one small function
+and rotation invariant; only walls break that), so one small function
 of the last few periods describes all of it. On the campaigns' held-out episodes it explains 97%
 of the variance of a period's turn and 99% of its travel (the card has the numbers); a linear map
 explains 95% and 98%.
@@ -19,6 +19,14 @@ campaign's and a mission's first row is the bell at rest, its action A3).
 The map is an ensemble of MLPs (the mean of their predictions), trained on the episodes and their
 mirror images and made exactly left-right symmetric as sac.Mirrored makes the critics: the mean of
 f(x) and mirror(f(mirror(x))). So A1 and A2 turn by exactly opposite amounts from mirrored histories.
+
+A map fitted with `walls` also reads where the nearest boundary point is at the period's start, in the
+bell's frame: exp(-d / d0) and that times the cosine and sine of its bearing (zeros in open water).
+Within 1 d0 of a wall the wall-blind map is three to five times worse (docs/learning-results.md, "What
+the sensors could tell the period map"), and there the bell is held, pushed off or slowed; the decay
+length is the wall effect's range, inside which the wall study saw the deflection. A mission's map
+gives the nearest point of what the swimmer has seen, a campaign's the true boundary: within 2 d0 the
+two agree, since sight reaches 4 d0.
 """
 
 from __future__ import annotations
@@ -32,11 +40,14 @@ import torch
 
 from ..config import check, setting
 from ..files import read_format, write_torch
+from ..scales import D0
 from ..swimmer.actions import MIRROR, N_ACTIONS, Action
 from ..swimmer.state import COL, axis_angle
 
 FORMAT = "jellymission-period-map/1"
 _MIRROR_MOTION = np.array([-1.0, 1.0, -1.0])  # dpsi and sideways change sign
+_MIRROR_WALL = np.array([1.0, 1.0, -1.0])  # the wall's sideways bearing changes sign
+WALL_INPUTS = 3
 
 
 @dataclass(frozen=True)
@@ -52,6 +63,11 @@ class MapConfig:
                           "(1: a one-step fit)", ge=1)
     holdout: float = setting(0.2, "share of episodes held out to measure the fit (then refitted on all)", gt=0, lt=1)
     seed: int = setting(0, "seed of the fit", ge=0)
+    walls: bool = setting(False, "read the nearest boundary point, in the bell's frame, at each period's start")
+
+    @property
+    def wall_inputs(self) -> int:
+        return WALL_INPUTS if self.walls else 0
 
     def __post_init__(self) -> None:
         check(self)
@@ -88,12 +104,37 @@ def period_ends(rows: np.ndarray) -> np.ndarray:
     return ends[breaks[-1] + 1:] if len(breaks) else ends
 
 
-def features(motion: np.ndarray, actions: np.ndarray) -> np.ndarray:
-    """Map inputs from (..., H, 3) past motion (oldest first) and (..., H + 1) actions (the
-    past ones, then this period's): the motion, then one-hot actions."""
+def wall_inputs(centre: np.ndarray, psi: np.ndarray, near: np.ndarray) -> np.ndarray:
+    """(n, 3) wall inputs of bells at `centre` (n, 2) with axis angles `psi` (n,) whose nearest boundary
+    points are `near` (n, 2), NaN where there is none: exp(-d / d0) times (1, cos, sin) of the bearing."""
+    d = np.nan_to_num(np.asarray(near, dtype=float) - centre, nan=np.inf)
+    distance = np.hypot(d[:, 0], d[:, 1])
+    bearing = np.arctan2(d[:, 1], d[:, 0]) - psi
+    reach = np.exp(-distance / D0)
+    found = np.isfinite(distance)
+    return np.column_stack([reach, np.where(found, reach * np.cos(bearing), 0.0),
+                            np.where(found, reach * np.sin(bearing), 0.0)]).reshape(-1, WALL_INPUTS)
+
+
+def wall_periods(rows: np.ndarray, nearest) -> np.ndarray:
+    """(P, 3) wall inputs at the start of each period of periods(rows); `nearest` maps points (n, 2) to
+    their nearest boundary points (NaN where there is none)."""
+    rows = np.asarray(rows, dtype=float)
+    ends = period_ends(rows)[:-1]
+    centre = rows[ends][:, [COL["centre_x"], COL["centre_y"]]]
+    return wall_inputs(centre, axis_angle(rows[ends]), nearest(centre))
+
+
+def features(motion: np.ndarray, actions: np.ndarray, wall: np.ndarray | None = None) -> np.ndarray:
+    """Map inputs from (..., H, 3) past motion (oldest first), (..., H + 1) actions (the past ones, then
+    this period's) and, for a map with walls, (..., 3) wall inputs at the period's start: the motion,
+    the one-hot actions, the wall."""
     onehot = np.eye(N_ACTIONS)[np.asarray(actions, dtype=int)]
     lead = motion.shape[:-2]
-    return np.concatenate([motion.reshape(*lead, -1), onehot.reshape(*lead, -1)], axis=-1)
+    parts = [motion.reshape(*lead, -1), onehot.reshape(*lead, -1)]
+    if wall is not None and np.shape(wall)[-1]:
+        parts.append(np.asarray(wall, dtype=float).reshape(*lead, -1))
+    return np.concatenate(parts, axis=-1)
 
 
 def history(table: np.ndarray, j: int, length: int) -> tuple[np.ndarray, np.ndarray]:
@@ -108,18 +149,23 @@ def history(table: np.ndarray, j: int, length: int) -> tuple[np.ndarray, np.ndar
 
 
 def mirror_periods(table: np.ndarray) -> np.ndarray:
+    """The mirror image of a periods() table, and of its wall inputs where it carries them (columns 4-6)."""
     out = table.copy()
     out[:, :3] *= _MIRROR_MOTION
     out[:, 3] = MIRROR[table[:, 3].astype(int)]
+    if table.shape[1] > 4:
+        out[:, 4:] *= _MIRROR_WALL
     return out
 
 
-def _mirror_inputs(x: np.ndarray) -> np.ndarray:
-    """Features of the mirror image: motion's dpsi and sideways negated, left and right strokes swapped."""
-    length = (x.shape[-1] - N_ACTIONS) // (3 + N_ACTIONS)
+def _mirror_inputs(x: np.ndarray, walls: int = 0) -> np.ndarray:
+    """Features of the mirror image: motion's dpsi and sideways negated, left and right strokes swapped,
+    the wall's sideways bearing negated."""
+    length = (x.shape[-1] - walls - N_ACTIONS) // (3 + N_ACTIONS)
     motion = x[..., :3 * length] * np.tile(_MIRROR_MOTION, length)
-    onehot = x[..., 3 * length:].reshape(*x.shape[:-1], length + 1, N_ACTIONS)[..., MIRROR]
-    return np.concatenate([motion, onehot.reshape(*x.shape[:-1], -1)], axis=-1)
+    end = x.shape[-1] - walls
+    onehot = x[..., 3 * length:end].reshape(*x.shape[:-1], length + 1, N_ACTIONS)[..., MIRROR]
+    return np.concatenate([motion, onehot.reshape(*x.shape[:-1], -1), x[..., end:] * _MIRROR_WALL[:walls]], axis=-1)
 
 
 def _net(inputs: int, hidden: int) -> torch.nn.Module:
@@ -153,11 +199,15 @@ class PeriodMap:
         symmetry)."""
         x = np.asarray(x, dtype=float)
         n = len(x)
-        z = (np.concatenate([x, _mirror_inputs(x)]) - self.x_mean) / self.x_std
+        z = (np.concatenate([x, _mirror_inputs(x, self.config.wall_inputs)]) - self.x_mean) / self.x_std
         (w1, b1), (w2, b2), (w3, b3) = self._layers
         out = np.tanh(np.tanh(z @ w1 + b1) @ w2 + b2) @ w3 + b3  # (members, 2n, 3)
         out = out * self.y_std + self.y_mean
         return 0.5 * (out[:, :n] + out[:, n:] * _MIRROR_MOTION)
+
+    @property
+    def walls(self) -> bool:
+        return self.config.walls
 
     def predict(self, x: np.ndarray) -> np.ndarray:
         """The ensemble's mean per row."""

@@ -106,7 +106,8 @@ class RoutePolicy(Controller):
         along = route.project(centre[None], high=2 * D0)[0]
         return route_states(motion[None], past[None], axis_angle(rows[-1:]), centre[None], along, route, clearance)[0]
 
-    def act(self, rows: np.ndarray, target: np.ndarray, path: np.ndarray | None = None, clearance=None) -> int:
+    def act(self, rows: np.ndarray, target: np.ndarray, path: np.ndarray | None = None, clearance=None,
+            nearest=None) -> int:
         rows = np.asarray(rows, dtype=float)
         quarter = int(rows[-1, COL["quarter"]] + 1) % 4  # of the decision to make
         if quarter != 0:

@@ -104,6 +104,21 @@ class SeenMap:
         chosen = self.seen[edges[:, 0]] & self.seen[edges[:, 1]] & (near[edges[:, 0]] | near[edges[:, 1]])
         return self.sensor.segments[chosen]
 
+    def nearest_within(self, eye: np.ndarray, radius: float):
+        """Function from points (n, 2) to their nearest seen boundary markers among those within `radius`
+        of eye (NaN rows where none is). Markers are d0/20 apart: beyond 0.5 d0 from the boundary the
+        nearest one's distance is the boundary's within 0.001 d0, and its bearing within 3 degrees."""
+        markers = self.sensor.markers.points
+        near = markers[self.seen & (np.sum((markers - eye) ** 2, axis=1) <= radius * radius)]
+
+        def nearest(xy: np.ndarray) -> np.ndarray:
+            xy = np.asarray(xy, dtype=float)
+            if not len(near):
+                return np.full(xy.shape, np.nan)
+            return near[np.argmin(np.sum((xy[:, None, :] - near[None]) ** 2, axis=2), axis=1)]
+        return nearest
+
     @property
     def complete(self) -> bool:
         return bool(self.seen.all())
+

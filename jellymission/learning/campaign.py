@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import Annotated, Callable, Literal
 
 import numpy as np
+import shapely
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 from shapely.geometry import LineString, Point
@@ -179,6 +180,22 @@ def load(path: str | Path) -> tuple[Campaign, str]:
         where = ".".join(str(p) for p in err["loc"]) or "campaign"
         raise ConfigError(f"{path}: {where}: {err['msg']}") from None
     return campaign, text
+
+
+def nearest_boundary(world: dict) -> Callable[[np.ndarray], np.ndarray] | None:
+    """For an episode's world description: the function from points (n, 2) to their nearest points on its
+    wall or cylinder; None in open water."""
+    if world["kind"] == "wall":
+        line = LineString(world["wall"])
+    elif world["kind"] == "cylinder":
+        line = Point(world["cylinder"]["centre"]).buffer(world["cylinder"]["radius"], quad_segs=64).exterior
+    else:
+        return None
+
+    def nearest(xy: np.ndarray) -> np.ndarray:
+        points = shapely.points(np.asarray(xy, dtype=float))
+        return shapely.get_coordinates(shapely.line_interpolate_point(line, shapely.line_locate_point(line, points)))
+    return nearest
 
 
 def episode_world(campaign: Campaign, index: int, rng: np.random.Generator) -> tuple[World, np.ndarray, float, dict]:

@@ -64,7 +64,8 @@ class SamplingRoute(RoutePolicy):
         self.rng = np.random.default_rng(seed)
         self.choices: list[dict] = []
 
-    def act(self, rows: np.ndarray, target: np.ndarray, path: np.ndarray | None = None, clearance=None) -> int:
+    def act(self, rows: np.ndarray, target: np.ndarray, path: np.ndarray | None = None, clearance=None,
+            nearest=None) -> int:
         rows = np.asarray(rows, dtype=float)
         quarter = int(rows[-1, COL["quarter"]] + 1) % 4
         if quarter != 0:
@@ -191,7 +192,7 @@ def finetune(policy_path: Path, suite_path: Path, out: Path, config: FinetuneCon
     paths = card.get("dataset_paths") or [None] * len(recipe["datasets"])
     data = [found(p, d, places) for p, d in zip(paths, recipe["datasets"])]
     model, _ = load_map(map_path)
-    _, histories, _ = load_data(data)
+    _, histories, _, _ = load_data(data)
     courses = suite_courses(suite, families, dyna_config.courses_first, dyna_config.courses_per_family)
     loop = dyna.Dyna(model, courses, histories, dyna_config, sac, rewards, learner=learner, norm=norm)
     fluid = Buffer(200_000, len(base.mean))

@@ -18,6 +18,7 @@ from ..controllers.period_map import (
     history,
     mirror_periods,
     periods,
+    wall_periods,
 )
 from ..errors import ConfigError
 from ..files import versions
@@ -26,14 +27,15 @@ from ..swimmer.actions import N_ACTIONS
 
 def samples(tables: list[np.ndarray], length: int, mirror: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Inputs, outputs and episode index of every period of every table (and of its mirror image)."""
-    motion, past, actions, target, group = windows(tables, length, 1, mirror)
-    return features(motion, np.column_stack([past, actions[:, 0]])), target[:, 0], group
+    motion, past, actions, target, wall, group = windows(tables, length, 1, mirror)
+    return features(motion, np.column_stack([past, actions[:, 0]]), wall[:, 0]), target[:, 0], group
 
 
 def windows(tables: list[np.ndarray], length: int, unroll: int, mirror: bool = True) -> tuple[np.ndarray, ...]:
     """Every run of `unroll` consecutive periods of each table and of its mirror image: the history
-    before it, its actions and its motion, and the table it came from."""
-    motion, past, actions, target, group = [], [], [], [], []
+    before it, its actions, its motion and its wall inputs (none where the tables carry none), and the
+    table it came from."""
+    motion, past, actions, target, wall, group = [], [], [], [], [], []
     for g, table in enumerate(tables):
         for image in ([table, mirror_periods(table)] if mirror else [table]):
             for j in range(len(image) - unroll + 1):
@@ -42,23 +44,41 @@ def windows(tables: list[np.ndarray], length: int, unroll: int, mirror: bool = T
                 past.append(p)
                 actions.append(image[j:j + unroll, 3])
                 target.append(image[j:j + unroll, :3])
+                wall.append(image[j:j + unroll, 4:])
                 group.append(g)
-    return tuple(np.array(v) for v in (motion, past, actions, target, group))
+    return tuple(np.array(v) for v in (motion, past, actions, target, wall, group))
+
+
+def tables_of(episodes: list[np.ndarray], config: MapConfig, nearest: list | None = None) -> list[np.ndarray]:
+    """The periods() table of each episode with a whole period, with its wall inputs (columns 4-6) for a
+    map with walls; `nearest` holds each episode's nearest-boundary-point function (None: open water)."""
+    if config.walls and nearest is None:
+        raise ConfigError("map.walls: the map reads walls, but the episodes come without their worlds")
+    tables = []
+    for k, rows in enumerate(episodes):
+        table = periods(rows)
+        if not len(table):
+            continue
+        if config.walls:
+            near = nearest[k] or (lambda xy: np.full(np.shape(xy), np.nan))
+            table = np.column_stack([table, wall_periods(rows, near)])
+        tables.append(table)
+    return tables
 
 
 def _fit(data: tuple[np.ndarray, ...], config: MapConfig) -> PeriodMap:
     """Fit the members on windows(): each is rolled out through its window on its own predictions, from
     the logged history and with the logged actions, and the loss is the mean over the window's periods.
     With unroll = 1 that is the one-step fit; longer windows teach the map what its own errors do."""
-    motion, past, actions, target, _ = data
+    motion, past, actions, target, wall, _ = data
     torch.manual_seed(config.seed)
     rng = np.random.default_rng(config.seed)
-    first = features(motion, np.column_stack([past, actions[:, 0]]))
+    first = features(motion, np.column_stack([past, actions[:, 0]]), wall[:, 0])
     x_mean, x_std = first.mean(0), first.std(0) + 1e-6
     y = target.reshape(-1, 3)
     y_mean, y_std = y.mean(0), y.std(0)
     tensor = {k: torch.as_tensor(v, dtype=torch.float32) for k, v in
-              (("motion", motion), ("target", (target - y_mean) / y_std))}
+              (("motion", motion), ("target", (target - y_mean) / y_std), ("wall", wall))}
     onehot = torch.as_tensor(np.eye(N_ACTIONS)[np.column_stack([past, actions]).astype(int)], dtype=torch.float32)
     xm, xs, ym, ys = (torch.as_tensor(v, dtype=torch.float32) for v in (x_mean, x_std, y_mean, y_std))
     length, unroll = config.history, actions.shape[1]
@@ -68,10 +88,12 @@ def _fit(data: tuple[np.ndarray, ...], config: MapConfig) -> PeriodMap:
         opt = torch.optim.AdamW(net.parameters(), lr=config.lr, weight_decay=config.weight_decay)
         for _ in range(config.steps):
             batch = torch.as_tensor(rng.integers(0, len(motion), config.batch))
-            state, hot, goal = tensor["motion"][batch], onehot[batch], tensor["target"][batch]
+            state, hot, goal, near = (tensor["motion"][batch], onehot[batch], tensor["target"][batch],
+                                      tensor["wall"][batch])
             loss = 0.0
             for k in range(unroll):
-                x = torch.cat([state.flatten(1), hot[:, k:k + length + 1].flatten(1)], dim=1)
+                # the wall inputs are the logged ones: where the bell really was, not where the map put it
+                x = torch.cat([state.flatten(1), hot[:, k:k + length + 1].flatten(1), near[:, k]], dim=1)
                 out = net((x - xm) / xs)
                 loss = loss + torch.mean((out - goal[:, k]) ** 2) / unroll
                 state = torch.cat([state[:, 1:], (out * ys + ym)[:, None]], dim=1)
@@ -92,7 +114,7 @@ def rollout_errors(model: PeriodMap, tables: list[np.ndarray], horizon: int = 6)
             xy = np.zeros((2, 2))
             for j in range(j0, j0 + horizon):
                 motion, past = history(sim, j, model.config.history)
-                step = model.predict(features(motion, np.append(past, sim[j, 3]))[None])[0]
+                step = model.predict(features(motion, np.append(past, sim[j, 3]), sim[j, 4:])[None])[0]
                 sim[j, :3] = step
                 for k, s in enumerate((step, table[j, :3])):
                     c, n = np.cos(psi[k]), np.sin(psi[k])
@@ -117,13 +139,14 @@ def _scores(model: PeriodMap, x: np.ndarray, y: np.ndarray) -> dict:
     return {name: float(1 - residual[:, i].var() / y[:, i].var()) for i, name in enumerate(("dpsi", "forward", "sideways"))}
 
 
-def fit(episodes: list[np.ndarray], config: MapConfig = MapConfig(), held: list[dict] | None = None) -> PeriodMap:
+def fit(episodes: list[np.ndarray], config: MapConfig = MapConfig(), held: list[dict] | None = None,
+        nearest: list | None = None) -> PeriodMap:
     """Fit on a share of the episodes to measure the map (R^2 per output, 6-period rollouts on the
-    held-out ones), then on all of them; the card holds both."""
+    held-out ones), then on all of them; the card holds both. A map with walls needs `nearest`, each
+    episode's function from points to their nearest boundary points (None for open water)."""
     started = time.perf_counter()
     torch.set_num_threads(1)  # the nets are small: one thread is fastest and makes the fit repeatable
-    tables = [periods(rows) for rows in episodes]
-    tables = [t for t in tables if len(t)]
+    tables = tables_of(episodes, config, nearest)
     if len(tables) < 5:
         raise ConfigError(f"dataset: {len(tables)} episodes with a whole period; the map needs at least 5")
     rng = np.random.default_rng(config.seed)
@@ -135,6 +158,10 @@ def fit(episodes: list[np.ndarray], config: MapConfig = MapConfig(), held: list[
     x, y, _ = samples(test, config.history, mirror=False)
     measured = {"held_out_episodes": int(out.sum()), "r2": _scores(trial, x, y),
                 "rollout": rollout_errors(trial, test), "rollout_12": rollout_errors(trial, test, 12)}
+    if config.walls:  # where a wall-blind map is three to five times worse
+        near = x[:, -config.wall_inputs] > np.exp(-1.0)
+        measured["within_1_d0"] = {"periods": int(near.sum()),
+                                   "r2": _scores(trial, x[near], y[near]) if near.sum() > 10 else None}
     model = _fit(data, config)
     model.card = {"format": FORMAT, "episodes": len(tables), "periods": int(sum(len(t) for t in tables)),
                   "windows_with_mirror": len(data[0]), "datasets": held or [], "config": asdict(config),

@@ -23,6 +23,7 @@ from ..config import check, setting
 from ..controllers.mpc import Polyline, _gap
 from ..controllers.period_map import PeriodMap, features
 from ..controllers.route import route_states
+from ..errors import ConfigError
 from ..planning import Navigator
 from ..scales import D0
 
@@ -108,6 +109,8 @@ class ModelWorld:
     `history` periods of motion and strokes, axis angle, centre and arc length on its route."""
 
     def __init__(self, model: PeriodMap, courses: list[Course], rewards: Rewards = Rewards()):
+        if model.walls:  # its courses know their walls only as a clearance, not as the nearest point
+            raise ConfigError("map: a period map with walls cannot step the model world yet; use a wall-blind map")
         self.model, self.courses, self.rewards = model, courses, rewards
         self.length = model.config.history
 

@@ -17,6 +17,7 @@ from ..errors import ConfigError
 from ..files import write_text
 from ..swimmer.actions import N_ACTIONS
 from . import augment, dataset
+from .campaign import nearest_boundary
 from .fit_map import fit
 from .recipe import Recipe
 from .sac import Trained, train, write_curves
@@ -41,13 +42,16 @@ def greedy_choices(trained: Trained, transitions: augment.Transitions) -> dict:
     return out
 
 
-_SAME = ("stepping", "coupling", "dt", "grid", "resolution", "box", "stroke", "regulation")
+# the coupling scheme may differ: the one-solve and two-solve couplings pass and miss the same stepping
+# checks within 0.3 points (docs/solver.md, "The one-solve coupling"), so their rows describe one swimmer
+_SAME = ("stepping", "dt", "grid", "resolution", "box", "stroke", "regulation")
 
 
-def load_data(paths: list[Path]) -> tuple[dict, list[np.ndarray], list[dict]]:
-    """The first file's attributes, every file's episodes, and what each file held; files whose solver
-    or bell differ are refused, since their transitions would not describe one swimmer."""
-    attrs, rows, held = None, [], []
+def load_data(paths: list[Path]) -> tuple[dict, list[np.ndarray], list[dict], list[dict]]:
+    """The first file's attributes, every file's episodes' rows, what each file held, and each episode's
+    world; files whose solver or bell differ are refused, since their transitions would not describe
+    one swimmer."""
+    attrs, rows, held, worlds = None, [], [], []
     for path in paths:
         data = dataset.load(path)
         if attrs is None:
@@ -57,9 +61,10 @@ def load_data(paths: list[Path]) -> tuple[dict, list[np.ndarray], list[dict]]:
             if differ:
                 raise ConfigError(f"{path}: its {', '.join(differ)} differ from {paths[0]}'s; train on one solver")
         rows += [e.rows for e in data.episodes]
+        worlds += [e.world for e in data.episodes]
         held.append({"file": Path(path).name, "bytes": Path(path).stat().st_size, "episodes": len(data.episodes),
                      "decisions": data.decisions, "campaign": data.attrs.get("campaign_name")})
-    return attrs, rows, held
+    return attrs, rows, held, worlds
 
 
 def train_policy(recipe: Recipe, out: str | Path, progress=None) -> dict:
@@ -70,7 +75,7 @@ def train_policy(recipe: Recipe, out: str | Path, progress=None) -> dict:
         raise ConfigError(f"out: a policy file ends in .pt, got {out}")
     aug, reward, config = (recipe.sections[k] for k in ("augmentation", "reward", "sac"))
     state, sensor = recipe.state, recipe.sensor
-    a, episodes, held = load_data(recipe.datasets)
+    a, episodes, held, _ = load_data(recipe.datasets)
     transitions = augment.build(episodes, state, sensor, aug, constants=reward,
                                 stroke=str(a.get("stroke", "pull")), regulation=bool(a.get("regulation", True)),
                                 gamma=config.gamma)
@@ -101,8 +106,8 @@ def fit_period_map(recipe: Recipe, out: str | Path) -> dict:
     if out.suffix != ".pt":
         raise ConfigError(f"out: a period-map file ends in .pt, got {out}")
     config, search = recipe.sections["map"], recipe.sections["search"]
-    _, episodes, held = load_data(recipe.datasets)
-    model = fit(episodes, config, held)
+    _, episodes, held, worlds = load_data(recipe.datasets)
+    model = fit(episodes, config, held, [nearest_boundary(w) for w in worlds] if config.walls else None)
     model.card["search"] = asdict(search)
     model.card["recipe"] = recipe.card()
     save_mpc(out, model, search)
@@ -127,7 +132,7 @@ def train_route(recipe: Recipe, out: str | Path, progress=None) -> dict:
     config, rewards, sac = (recipe.sections[k] for k in ("dyna", "rewards", "sac"))
     map_path = recipe.map or SHIPPED_DIR / "mpc.pt"
     model, _ = load_map(map_path)
-    _, episodes, held = load_data(recipe.datasets)
+    _, episodes, held, _ = load_data(recipe.datasets)
     courses = suite_courses(load_suite(recipe.suite), recipe.families, config.courses_first, config.courses_per_family)
     if not courses:
         raise ConfigError(f"families: {recipe.suite} gives no navigate course from {', '.join(recipe.families)}")

@@ -74,6 +74,9 @@ class Decision:
     clearance: Callable[[np.ndarray], np.ndarray] | None = None
     # the path pulled taut (pilot.taut), start first; None: the path itself
     route: np.ndarray | None = None
+    # points (n, 2) to their nearest seen boundary points (NaN rows where none is near), for controllers
+    # that predict what a wall does to the swimmer
+    nearest: Callable[[np.ndarray], np.ndarray] | None = None
 
 
 class Navigator:
@@ -156,7 +159,9 @@ class Navigator:
         route = taut(self.maze, passable, np.vstack([position, points[1:]]), walls, self.config.cost.route_clearance)
         if self.mode == "explore":
             route = lead_on(route, self.config.frontier.lead)
-        return Decision(self.mode, aim, goal, points, self.seen.coverage, self.clearance_at, route)
+        # a rollout swims some 3 d0 in its 24 periods and the wall effect reaches 2 d0 beyond
+        nearest = self.seen.nearest_within(position, radius + 2 * D0)
+        return Decision(self.mode, aim, goal, points, self.seen.coverage, self.clearance_at, route, nearest)
 
     def clearance_at(self, xy: np.ndarray) -> np.ndarray:
         """Distance from each point to what the swimmer must keep off: the nearest blocked cell (cell
