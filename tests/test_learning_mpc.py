@@ -244,7 +244,7 @@ def test_the_wall_inputs_point_at_the_wall_in_the_bells_frame(episodes):
 
 def test_a_map_with_walls_is_exactly_symmetric_and_reads_them(walled, episodes):
     model, worlds = walled
-    tables = fit_map.tables_of(episodes, model.config, [nearest_boundary(w) for w in worlds])
+    tables = fit_map.tables_of(episodes, [nearest_boundary(w) for w in worlds])
     x, y, _ = fit_map.samples(tables, model.config.history, mirror=False)
     assert x.shape[1] == 3 * 3 + 4 * 4 + 3
     xm, _, _ = fit_map.samples([pm.mirror_periods(t) for t in tables], model.config.history, mirror=False)

@@ -4,9 +4,11 @@
 
 The paper's claim, asked of the period map instead of a policy: one-step prediction of a period's turn
 and travel (learning/period_map.py inputs) with and without the last period's mean sensor reading (Fx,
-Fy in the bell's frame, and M) as three more inputs, for the `lagrangian` sum and the `pressure_skin`.
-The same episodes (a quarter, by a seeded draw) are held out for all three fits; R^2 is reported per
-episode kind, since only walls and cylinders can make a sensor worth reading. Unmirrored, one-step fits
+Fy in the bell's frame, and M) as three more inputs, for the `lagrangian` sum and the `pressure_skin`;
+and, as the ceiling a perfect wall sensor would reach, with the wall inputs of a map with walls (the
+nearest boundary point in the bell's frame, controllers/period_map.py). The same episodes (a quarter,
+by a seeded draw) are held out for every fit; R^2 is reported per episode kind, since only walls and
+cylinders can make a sensor worth reading, and for the periods that start within 1 d0 of the boundary. Unmirrored, one-step fits
 (the sensor inputs would need their own mirror), so the no-sensor numbers differ a little from a map card.
 Writes DIR/period_map_sensors.json and .md.
 """
@@ -22,9 +24,10 @@ import torch
 
 from jellymission.controllers import period_map as pm
 from jellymission.learning import dataset
+from jellymission.learning.campaign import nearest_boundary
 from jellymission.swimmer.state import COL, axis_angle
 
-KINDS = ("open", "wall", "cylinder")
+KINDS = ("open", "wall", "cylinder", "within 1 d0")
 OUTPUTS = ("dpsi", "forward", "sideways")
 
 
@@ -43,7 +46,7 @@ def sensor_periods(rows: np.ndarray, prefix: str) -> np.ndarray:
     return np.array(out).reshape(-1, 3)
 
 
-def fit_and_score(x, y, held, kinds, config: pm.MapConfig) -> dict:
+def fit_and_score(x, y, held, kinds, near, config: pm.MapConfig) -> dict:
     torch.manual_seed(config.seed)
     rng = np.random.default_rng(config.seed)
     mean, std = x[~held].mean(0), x[~held].std(0) + 1e-6
@@ -66,7 +69,7 @@ def fit_and_score(x, y, held, kinds, config: pm.MapConfig) -> dict:
     residual = y[held] - np.mean(preds, axis=0)
     scores = {}
     for kind in KINDS:
-        k = kinds[held] == kind
+        k = (near[held] if kind == "within 1 d0" else kinds[held] == kind)
         scores[kind] = {o: round(float(1 - residual[k, i].var() / y[held][k, i].var()), 4) for i, o in enumerate(OUTPUTS)}
     return scores
 
@@ -83,24 +86,32 @@ def main() -> None:
     episodes = [e for path in a.datasets for e in dataset.load(path).episodes]
     held_episode = np.random.default_rng(0).random(len(episodes)) < 0.25
     results, counts = {}, {}
-    for sensor in (None, "lag", "skin"):
-        x, y, held, kinds = [], [], [], []
+    for sensor in (None, "lag", "skin", "wall"):
+        x, y, held, kinds, near = [], [], [], [], []
         for episode, out in zip(episodes, held_episode):
             table = pm.periods(episode.rows)
-            readings = sensor_periods(episode.rows, sensor) if sensor else None
+            if not len(table):
+                continue
+            nearest = nearest_boundary(episode.world) or (lambda xy: np.full(np.shape(xy), np.nan))
+            wall = pm.wall_periods(episode.rows, nearest)
+            readings = sensor_periods(episode.rows, sensor) if sensor in ("lag", "skin") else None
             for j in range(len(table)):
                 motion, past = pm.history(table, j, config.history)
                 row = pm.features(motion, np.append(past, table[j, 3]))
-                if sensor:
+                if readings is not None:
                     row = np.append(row, readings[j - 1] if j else np.zeros(3))
+                if sensor == "wall":
+                    row = np.append(row, wall[j])
                 x.append(row)
                 y.append(table[j, :3])
                 held.append(out)
                 kinds.append(episode.world["kind"])
-        x, y, held, kinds = np.array(x), np.array(y), np.array(held), np.array(kinds)
-        counts = {kind: int(np.sum(held & (kinds == kind))) for kind in KINDS}
-        name = {None: "motion only", "lag": "motion + lagrangian", "skin": "motion + pressure_skin"}[sensor]
-        results[name] = fit_and_score(x, y, held, kinds, config)
+                near.append(wall[j, 0] > np.exp(-1.0))
+        x, y, held, kinds, near = (np.array(v) for v in (x, y, held, kinds, near))
+        counts = {kind: int(np.sum(held & (near if kind == "within 1 d0" else kinds == kind))) for kind in KINDS}
+        name = {None: "motion only", "lag": "motion + lagrangian", "skin": "motion + pressure_skin",
+                "wall": "motion + wall position"}[sensor]
+        results[name] = fit_and_score(x, y, held, kinds, near, config)
         print(name, results[name], flush=True)
     a.out.mkdir(parents=True, exist_ok=True)
     record = {"datasets": [str(d) for d in a.datasets], "held_out_periods": counts, "config": vars(config),

@@ -49,17 +49,16 @@ def windows(tables: list[np.ndarray], length: int, unroll: int, mirror: bool = T
     return tuple(np.array(v) for v in (motion, past, actions, target, wall, group))
 
 
-def tables_of(episodes: list[np.ndarray], config: MapConfig, nearest: list | None = None) -> list[np.ndarray]:
-    """The periods() table of each episode with a whole period, with its wall inputs (columns 4-6) for a
-    map with walls; `nearest` holds each episode's nearest-boundary-point function (None: open water)."""
-    if config.walls and nearest is None:
-        raise ConfigError("map.walls: the map reads walls, but the episodes come without their worlds")
+def tables_of(episodes: list[np.ndarray], nearest: list | None = None) -> list[np.ndarray]:
+    """The periods() table of each episode with a whole period; given `nearest` (each episode's function
+    from points to their nearest boundary points, None for open water), with its wall inputs as
+    columns 4-6."""
     tables = []
     for k, rows in enumerate(episodes):
         table = periods(rows)
         if not len(table):
             continue
-        if config.walls:
+        if nearest is not None:
             near = nearest[k] or (lambda xy: np.full(np.shape(xy), np.nan))
             table = np.column_stack([table, wall_periods(rows, near)])
         tables.append(table)
@@ -143,10 +142,14 @@ def fit(episodes: list[np.ndarray], config: MapConfig = MapConfig(), held: list[
         nearest: list | None = None) -> PeriodMap:
     """Fit on a share of the episodes to measure the map (R^2 per output, 6-period rollouts on the
     held-out ones), then on all of them; the card holds both. A map with walls needs `nearest`, each
-    episode's function from points to their nearest boundary points (None for open water)."""
+    episode's function from points to their nearest boundary points (None for open water); given it, a
+    map without walls is measured near walls too."""
     started = time.perf_counter()
     torch.set_num_threads(1)  # the nets are small: one thread is fastest and makes the fit repeatable
-    tables = tables_of(episodes, config, nearest)
+    if config.walls and nearest is None:
+        raise ConfigError("map.walls: the map reads walls, but the episodes come without their worlds")
+    walled = tables_of(episodes, nearest)
+    tables = walled if config.walls else [t[:, :4] for t in walled]
     if len(tables) < 5:
         raise ConfigError(f"dataset: {len(tables)} episodes with a whole period; the map needs at least 5")
     rng = np.random.default_rng(config.seed)
@@ -158,8 +161,8 @@ def fit(episodes: list[np.ndarray], config: MapConfig = MapConfig(), held: list[
     x, y, _ = samples(test, config.history, mirror=False)
     measured = {"held_out_episodes": int(out.sum()), "r2": _scores(trial, x, y),
                 "rollout": rollout_errors(trial, test), "rollout_12": rollout_errors(trial, test, 12)}
-    if config.walls:  # where a wall-blind map is three to five times worse
-        near = x[:, -config.wall_inputs] > np.exp(-1.0)
+    if nearest is not None:  # where a wall-blind map is three to five times worse
+        near = np.concatenate([t[:, 4] for t, o in zip(walled, out) if o]) > np.exp(-1.0)
         measured["within_1_d0"] = {"periods": int(near.sum()),
                                    "r2": _scores(trial, x[near], y[near]) if near.sum() > 10 else None}
     model = _fit(data, config)

@@ -107,7 +107,7 @@ def fit_period_map(recipe: Recipe, out: str | Path) -> dict:
         raise ConfigError(f"out: a period-map file ends in .pt, got {out}")
     config, search = recipe.sections["map"], recipe.sections["search"]
     _, episodes, held, worlds = load_data(recipe.datasets)
-    model = fit(episodes, config, held, [nearest_boundary(w) for w in worlds] if config.walls else None)
+    model = fit(episodes, config, held, [nearest_boundary(w) for w in worlds])
     model.card["search"] = asdict(search)
     model.card["recipe"] = recipe.card()
     save_mpc(out, model, search)
