@@ -11,14 +11,17 @@ the period's stroke: there the choice does not move the bell (no load in quarter
 
 The cost: how far along the planner's path the plan gets, summed over its period ends, less `corridor`
 times its distance from the path; the rule in the plans' tails steers to the path point `pilot_radius`
-ahead, as the navigator's pilot moves on. The map sees no walls: leaving the path is what the corridor
-prices, and coming within `berth` of what the swimmer has seen is priced `shy` times the shortfall.
+ahead, as the navigator's pilot moves on. Leaving the path is what the corridor prices, and coming
+within `berth` of what the swimmer has seen is priced `shy` times the shortfall.
 Costs on the pilot alone (the periods to reach it, the summed distance to it) lost to this one on the
 tuning layouts: they cannot tell a near pilot abeam, a corner to round, from a point to reach
 (docs/history.md).
 
-The map sees neither walls nor obstacles: the path, replanned at every decision, keeps the swimmer
-off them, as the pilot does for the rule.
+The shipped map sees neither walls nor obstacles: the path, replanned at every decision, keeps the
+swimmer off them, as the pilot does for the rule. A map fitted with walls is told, for each plan's
+bell at each period's start, the nearest seen boundary point (Decision.nearest); on the tuning split
+that made the rollouts better near walls but the controller no faster (docs/suites.md, "A period
+map that reads the wall").
 """
 
 from __future__ import annotations
