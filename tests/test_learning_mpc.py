@@ -225,7 +225,7 @@ def test_the_wall_inputs_point_at_the_wall_in_the_bells_frame(episodes):
     """Beside a straight wall the nearest boundary point lies along the wall's normal from the bell; turned
     into the bell's frame and back, the wall inputs give that normal and the bell's distance to the line."""
     for rows, world in zip(episodes, [e.world for e in load(SAMPLE).episodes]):
-        inputs = pm.wall_periods(rows, nearest_boundary(world) or (lambda xy: np.full(np.shape(xy), np.nan)))
+        inputs = pm.wall_periods(rows, nearest_boundary(world))
         ends = pm.period_ends(rows)[:-1]
         if world["kind"] != "wall":
             assert world["kind"] == "cylinder" or not inputs.any()

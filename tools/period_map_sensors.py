@@ -92,8 +92,7 @@ def main() -> None:
             table = pm.periods(episode.rows)
             if not len(table):
                 continue
-            nearest = nearest_boundary(episode.world) or (lambda xy: np.full(np.shape(xy), np.nan))
-            wall = pm.wall_periods(episode.rows, nearest)
+            wall = pm.wall_periods(episode.rows, nearest_boundary(episode.world))
             readings = sensor_periods(episode.rows, sensor) if sensor in ("lag", "skin") else None
             for j in range(len(table)):
                 motion, past = pm.history(table, j, config.history)

@@ -182,15 +182,15 @@ def load(path: str | Path) -> tuple[Campaign, str]:
     return campaign, text
 
 
-def nearest_boundary(world: dict) -> Callable[[np.ndarray], np.ndarray] | None:
+def nearest_boundary(world: dict) -> Callable[[np.ndarray], np.ndarray]:
     """For an episode's world description: the function from points (n, 2) to their nearest points on its
-    wall or cylinder; None in open water."""
+    wall or cylinder (NaN rows in open water)."""
     if world["kind"] == "wall":
         line = LineString(world["wall"])
     elif world["kind"] == "cylinder":
         line = Point(world["cylinder"]["centre"]).buffer(world["cylinder"]["radius"], quad_segs=64).exterior
     else:
-        return None
+        return lambda xy: np.full(np.shape(xy), np.nan)
 
     def nearest(xy: np.ndarray) -> np.ndarray:
         points = shapely.points(np.asarray(xy, dtype=float))

@@ -51,16 +51,14 @@ def windows(tables: list[np.ndarray], length: int, unroll: int, mirror: bool = T
 
 def tables_of(episodes: list[np.ndarray], nearest: list | None = None) -> list[np.ndarray]:
     """The periods() table of each episode with a whole period; given `nearest` (each episode's function
-    from points to their nearest boundary points, None for open water), with its wall inputs as
-    columns 4-6."""
+    from points to their nearest boundary points), with its wall inputs as columns 4-6."""
     tables = []
     for k, rows in enumerate(episodes):
         table = periods(rows)
         if not len(table):
             continue
         if nearest is not None:
-            near = nearest[k] or (lambda xy: np.full(np.shape(xy), np.nan))
-            table = np.column_stack([table, wall_periods(rows, near)])
+            table = np.column_stack([table, wall_periods(rows, nearest[k])])
         tables.append(table)
     return tables
 
@@ -142,8 +140,8 @@ def fit(episodes: list[np.ndarray], config: MapConfig = MapConfig(), held: list[
         nearest: list | None = None) -> PeriodMap:
     """Fit on a share of the episodes to measure the map (R^2 per output, 6-period rollouts on the
     held-out ones), then on all of them; the card holds both. A map with walls needs `nearest`, each
-    episode's function from points to their nearest boundary points (None for open water); given it, a
-    map without walls is measured near walls too."""
+    episode's function from points to their nearest boundary points (NaN rows where there is none);
+    given it, a map without walls is measured near walls too."""
     started = time.perf_counter()
     torch.set_num_threads(1)  # the nets are small: one thread is fastest and makes the fit repeatable
     if config.walls and nearest is None:
