@@ -13,11 +13,12 @@ from jellymission.controllers import SHIPPED_DIR
 from jellymission.controllers import load as load_controller
 from jellymission.controllers.mpc import Polyline
 from jellymission.controllers.period_map import history, load
-from jellymission.controllers.route import AHEAD, RoutePolicy, route_states, rule, state_size
+from jellymission.controllers.route import AHEAD, RoutePolicy, mirror_route_states, route_states, rule, state_size
 from jellymission.learning.dataset import load as load_dataset
+from jellymission.learning.distil import teach
 from jellymission.learning.model_world import Course, ModelWorld, Rewards
 from jellymission.scales import D0
-from jellymission.swimmer.actions import Action
+from jellymission.swimmer.actions import MIRROR, Action
 from jellymission.swimmer.state import COL
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -52,6 +53,38 @@ def test_route_state_reads_the_route_in_the_bells_frame():
     assert rule(one([0.0, 0.02], 0.0), 3)[0] == Action.FORWARD
     across = one([0.0, 0.0], np.pi / 2)  # pointing across the route: its points lie to the right
     assert np.all(across[21:33].reshape(-1, 2)[:, 1] < 0) and rule(across, 3)[0] == Action.RIGHT
+
+
+def test_the_mirror_of_a_route_state_is_the_state_of_the_mirror_image_bell():
+    """A bell beside a straight route between walls at y = +-0.15, and its reflection across the route: the
+    reflected bell's state is mirror_route_states of the first's, and the rule's stroke swaps sides."""
+    route = Polyline(np.array([[0.0, 0.0], [1.0, 0.3], [1.5, 0.3]]))
+    mirrored = Polyline(route.points * [1.0, -1.0])
+    clearance = lambda xy: 0.15 - np.abs(np.asarray(xy)[:, 1]) + 0.1 * np.asarray(xy)[:, 0]  # noqa: E731
+    flipped = lambda xy: clearance(np.asarray(xy) * [1.0, -1.0])  # noqa: E731
+    motion = np.array([[[0.05, 0.03, 0.004], [0.07, 0.035, -0.002], [0.02, 0.04, 0.001]]])
+    past = np.array([[1, 2, 0]])
+    centre, psi = np.array([[0.3, 0.12]]), np.array([0.4])
+    s = route_states(motion, past, psi, centre, route.project(centre)[0], route, clearance)
+    m = route_states(motion * [-1.0, 1.0, -1.0], MIRROR[past], -psi, centre * [1.0, -1.0],
+                     mirrored.project(centre * [1.0, -1.0])[0], mirrored, flipped)
+    assert np.allclose(mirror_route_states(s, 3), m) and not np.allclose(s, m)
+    assert np.allclose(mirror_route_states(m, 3), s)
+    assert rule(m, 3)[0] == MIRROR[rule(s, 3)[0]]
+
+
+def test_the_teacher_labels_bells_on_their_courses_where_they_are(model):
+    """mpc as the model world's teacher: a bell on a straight course swimming along it is told A0; one on a
+    course 1 d0 ahead of its start, pointing 60 degrees left of the route, is told to turn right."""
+    mpc = load_controller("mpc")
+    world = ModelWorld(model, [straight(2.0)])
+    rng = np.random.default_rng(1)
+    cruise = np.tile([0.0, 0.04, 0.0], (3, 1))
+    w = world.place(rng, np.repeat(cruise[None], 2, 0), np.zeros((2, 3), int), at_start=1.0)
+    w["centre"] = np.array([[0.5, 0.0], [0.5, 0.0]])
+    w["along"] = np.array([0.5, 0.5])
+    w["psi"] = np.array([0.0, np.radians(60)])
+    assert teach(world, mpc, w).tolist() == [Action.FORWARD, Action.RIGHT]
 
 
 def test_a_period_moves_the_bell_rewards_progress_and_ends_at_arrival_or_contact(model):
@@ -102,6 +135,26 @@ def test_route_policy_trains_the_same_from_the_same_seed_and_runs_as_a_controlle
         assert action in range(4)
         if quarter:
             assert action == rows[k + 1 - quarter, COL["action"]]
+
+
+def test_a_route_policy_on_top_of_mpc_distilled_carries_its_prior(tmp_path, capsys):
+    """--distil.teacher mpc: the student's rounds are on the card, the file holds the student, and the
+    policy's prior strokes are the student's greedy ones."""
+    out = tmp_path / "route-mpc.pt"
+    args = ["train", str(SAMPLE), "--state", "route", "--suite", str(SUITE), "--families", "open_water",
+            "--distil.teacher", "mpc", "--distil.rounds", "2", "--distil.courses", "1", "--distil.bells", "6",
+            "--distil.periods", "4", "--distil.epochs", "2", "--distil.hidden", "8", "--distil.eval-periods", "3",
+            "--dyna.simulated", "600", "--dyna.bells", "64", "--dyna.courses-per-family", "1", "--dyna.rollout", "2",
+            "--dyna.eval-every", "2", "--sac.hidden", "16", "--no-progress", "--out", str(out)]
+    assert main(args) == 0
+    card = json.loads(out.with_suffix(".json").read_text())
+    assert [r["round"] for r in card["distil"]["rounds"]] == [0, 1]
+    assert card["distil"]["labels"] == 2 * sum(r["new_labels"] for r in card["distil"]["rounds"])  # with mirrors
+    assert set(card["distil"]["in_map"]) == {"student", "teacher", "rule"}
+    policy = load_controller(str(out))
+    assert isinstance(policy, RoutePolicy) and policy.prior_policy is not None
+    states = np.random.default_rng(0).normal(size=(20, state_size(3)))
+    assert np.array_equal(policy.prior_strokes(states), policy.prior_policy.strokes(states))
 
 
 def test_route_recipe_needs_a_suite(tmp_path, capsys):

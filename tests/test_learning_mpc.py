@@ -113,6 +113,27 @@ def test_a_straight_target_is_swum_at_and_a_side_target_turned_to(fitted, episod
         assert mpc.choose(motion, past, np.pi / 2, centre, target, np.array([centre, target])) == action
 
 
+def test_many_bells_choose_as_each_alone():
+    """choose_many on a batch of starts gives each the stroke and plan costs choose gives it alone."""
+    mpc = load_controller("mpc")
+    h = mpc.model.config.history
+    rng = np.random.default_rng(4)
+    b = 6
+    motion = np.tile([0.0, 0.04, 0.0], (b, h, 1)) + rng.normal(0, [0.05, 0.005, 0.003], (b, h, 3))
+    past = rng.integers(0, 4, (b, h))
+    psi, centre = rng.uniform(-np.pi, np.pi, b), rng.uniform(0.5, 0.9, (b, 2))
+    path = np.array([[0.6, 0.6], [1.0, 0.9], [1.1, 1.4]])
+    pilot = np.repeat(path[1:2], b, axis=0)
+    clearance = lambda xy: np.hypot(*(np.atleast_2d(xy) - [0.95, 0.7]).T)  # noqa: E731
+    many = mpc.choose_many(motion, past, psi, centre, pilot, path, clearance)
+    alone = [mpc.choose(motion[k], past[k], psi[k], centre[k], pilot[k], path, clearance) for k in range(b)]
+    assert many.tolist() == alone and len(set(alone)) > 1
+    plans = np.vstack([np.full((1, 2), -1), mpc.plans])
+    cost, _ = mpc.rollout(motion, past, psi, centre, pilot, plans, path, clearance)
+    one, _ = mpc.rollout(motion[2:3], past[2:3], psi[2:3], centre[2:3], pilot[2:3], plans, path, clearance)
+    np.testing.assert_allclose(cost[2], one[0], rtol=1e-10)
+
+
 def test_path_projection():
     route = Polyline(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 2.0]]))
     along, off = route.project(np.array([[0.5, 0.2], [1.3, 1.0], [-1.0, 0.0], [2.0, 3.0]]))
@@ -273,7 +294,8 @@ def test_mpc_on_a_map_with_walls_asks_where_the_seen_wall_is(walled):
         asked.append(len(xy))
         return np.column_stack([np.full(len(xy), centre[0] - 0.06), xy[:, 1]])
 
-    open_cost, _ = mpc.rollout(motion, past, np.pi / 2, centre, target, plans, np.array([centre, target]))
-    cost, _ = mpc.rollout(motion, past, np.pi / 2, centre, target, plans, np.array([centre, target]), nearest=wall)
+    start = (motion[None], past[None], np.array([np.pi / 2]), centre[None], target[None], plans, np.array([centre, target]))
+    open_cost, _ = mpc.rollout(*start)
+    cost, _ = mpc.rollout(*start, nearest=wall)
     assert asked == [len(plans)] * mpc.search.horizon
     assert not np.allclose(cost, open_cost)

@@ -82,7 +82,8 @@ def main() -> None:
 
     rows = list(csv.DictReader((SHIPPED / "route.curves.csv").open()))
     right.plot([float(r["simulated"]) for r in rows], [float(r["arrived"]) for r in rows], "s-", label="route, arrived")
-    right.axhline(route["rule_in_map"]["arrived"], color="grey", ls=":", label="the rule on the route")
+    right.axhline(route.get("prior_in_map", route.get("rule_in_map"))["arrived"], color="grey", ls=":",
+                  label="the rule on the route")
     right.set_xlabel("simulated periods (model transitions)")
     right.set_ylabel("share of the 72 courses reached in the map")
     right.set_ylim(0.5, 1.0)

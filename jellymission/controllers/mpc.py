@@ -127,28 +127,45 @@ class MPCController(Controller):
         """The first stroke of the best plan from a period end: past motion and strokes (history()), the axis
         angle, the centre, the pilot, the planner's path, the distance to what has been seen and the
         nearest seen boundary point (functions of points, or None)."""
+        return int(self.choose_many(motion[None], np.asarray(past)[None], np.array([psi]), centre[None],
+                                    target[None], path, clearance, nearest)[0])
+
+    def choose_many(self, motion: np.ndarray, past: np.ndarray, psi: np.ndarray, centre: np.ndarray,
+                    target: np.ndarray, path: np.ndarray | None = None, clearance=None, nearest=None,
+                    along: np.ndarray | None = None) -> np.ndarray:
+        """choose() for B bells on one path at once (motion (B, H, 3), past (B, H), psi (B,), centre and
+        pilot (B, 2)): their first strokes (B,). One batch through the map, for labelling many states;
+        `along`: the bells' arc lengths on a path that does not start at them (the model world's courses)."""
         plans = np.vstack([np.full((1, self.search.free), -1), self.plans])  # row 0: the rule throughout
-        cost, first = self.rollout(motion, past, psi, centre, target, plans, path, clearance, nearest)
-        best = int(np.argmin(cost[1:])) + 1
-        return int(first[best] if cost[best] < cost[0] - self.search.margin else first[0])
+        cost, first = self.rollout(motion, past, psi, centre, target, plans, path, clearance, nearest, along)
+        best = np.argmin(cost[:, 1:], axis=1) + 1
+        rows = np.arange(len(cost))
+        take = cost[rows, best] < cost[:, 0] - self.search.margin
+        return np.where(take, first[rows, best], first[:, 0]).astype(int)
 
     def rollout(self, motion, past, psi, centre, target, plans, path=None, clearance=None,
-                nearest=None) -> tuple[np.ndarray, np.ndarray]:
-        """Cost and first stroke of each plan; -1 in a plan means the rule's stroke. A map with walls is
-        told the nearest seen boundary point at each period's start (none: open water)."""
+                nearest=None, along=None) -> tuple[np.ndarray, np.ndarray]:
+        """Cost and first stroke (B, P) of each of P plans from each of B starts (motion (B, H, 3), past (B, H),
+        psi (B,), centre and pilot (B, 2)); -1 in a plan means the rule's stroke. A map with walls is told
+        the nearest seen boundary point at each period's start (none: open water)."""
         search = self.search
+        centre, target = np.asarray(centre, float), np.asarray(target, float)
         if path is None or len(path) < 2:
-            path = np.array([centre, target])  # no path (a caller that gives only the pilot, or one cell): the line to it
-        n = len(plans)
-        motion = np.repeat(motion[None], n, axis=0)
-        past = np.repeat(np.asarray(past, int)[None], n, axis=0)
-        angle = np.full(n, psi)
-        position = np.repeat(centre[None], n, axis=0)
-        goal = np.repeat(target[None], n, axis=0)
+            # no path (a caller that gives only the pilot, or one cell): the line to it
+            path = np.array([centre[0], target[0]])
+        bells, p = len(centre), len(plans)
+        n = bells * p  # row b * P + j: plan j from start b
+        plans = np.tile(plans, (bells, 1))
+        motion = np.repeat(np.asarray(motion, float), p, axis=0)
+        past = np.repeat(np.asarray(past, int), p, axis=0)
+        angle = np.repeat(np.asarray(psi, float), p)
+        position = np.repeat(centre, p, axis=0)
+        goal = np.repeat(target, p, axis=0)
         cost = np.zeros(n)
         arrived = np.zeros(n, dtype=bool)
         route = Polyline(path)
-        along = np.full(n, route.project(centre[None], high=2 * D0)[0][0])
+        # a mission's path starts at the bell, so its projection is sought near the start only
+        along = np.repeat(route.project(centre, high=2 * D0)[0] if along is None else np.asarray(along, float), p)
         if search.aim == "path":
             goal = route.at(along + search.pilot_radius)
         first = None
@@ -186,7 +203,7 @@ class MPCController(Controller):
             if clearance is not None:
                 cost += np.where(pricing, search.shy * np.maximum(search.berth - clearance(position), 0.0), 0.0)
             goal = route.at(along + search.pilot_radius)
-        return cost, first
+        return cost.reshape(bells, p), first.reshape(bells, p)
 
 
 def _gap(point: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -32,7 +32,7 @@ two agree, since sight reaches 4 d0.
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -201,9 +201,17 @@ class PeriodMap:
         n = len(x)
         z = (np.concatenate([x, _mirror_inputs(x, self.config.wall_inputs)]) - self.x_mean) / self.x_std
         (w1, b1), (w2, b2), (w3, b3) = self._layers
-        out = np.tanh(np.tanh(z @ w1 + b1) @ w2 + b2) @ w3 + b3  # (members, 2n, 3)
+        z = z.astype(w1.dtype, copy=False)
+        out = (np.tanh(np.tanh(z @ w1 + b1) @ w2 + b2) @ w3 + b3).astype(float, copy=False)  # (members, 2n, 3)
         out = out * self.y_std + self.y_mean
         return 0.5 * (out[:, :n] + out[:, n:] * _MIRROR_MOTION)
+
+    def single(self) -> PeriodMap:
+        """A copy that predicts in single precision: some four times faster on batches of thousands of rows
+        (labelling many states at once), where its strokes may differ from this map's in near ties."""
+        copy = replace(self)
+        copy._layers = [(w.astype(np.float32), b.astype(np.float32)) for w, b in self._layers]
+        return copy
 
     @property
     def walls(self) -> bool:

@@ -13,7 +13,8 @@ The prior. The state holds what the heading rule needs to follow the route as mp
 route point 4 d0 ahead (its angle theta off the axis) and the last period's turn (Omega per decision
 is a quarter of it), so `rule` reads the rule's stroke from the state itself. A policy trained with
 the prior (sac.py, "Prior") acts on log pi0(rule) + net(s): it starts as that rule and leaves it
-where its critics rank another stroke higher.
+where its critics rank another stroke higher. The prior may instead be another route policy's greedy
+stroke (learning/distil.py fits one to mpc's choices), kept inside the file.
 
 learning/dyna.py trains it in the period map's world; a file of this format is a controller.
 """
@@ -27,7 +28,7 @@ import torch
 
 from ..files import read_format, write_torch
 from ..scales import D0
-from ..swimmer.actions import N_ACTIONS
+from ..swimmer.actions import MIRROR, N_ACTIONS
 from ..swimmer.state import COL, axis_angle
 from .base import Controller
 from .heading import LOOKAHEAD, THRESHOLD_DEG, WINDOW, turn
@@ -39,6 +40,7 @@ FORMAT = "jellymission-route-policy/1"
 AHEAD = np.array([0.5, 1.0, 2.0, 3.0, 4.0, 6.0]) * D0  # route points, arc length past the projection
 PROBES = np.array([(r * np.cos(a), r * np.sin(a)) for r in (D0, 2 * D0) for a in np.radians([0.0, 60.0, -60.0])])
 CLEARANCE_CAP, LEFT_CAP = 3 * D0, 8 * D0
+_MIRROR_PROBES = np.array([0, 2, 1, 3, 5, 4])  # each radius's probes ahead, at +60 and at -60 degrees
 
 
 def state_size(length: int) -> int:
@@ -75,6 +77,20 @@ def route_states(motion: np.ndarray, past: np.ndarray, psi: np.ndarray, centre: 
     return np.concatenate([scaled.reshape(n, -1), strokes, points, left, room], axis=1)
 
 
+def mirror_route_states(states: np.ndarray, length: int) -> np.ndarray:
+    """Route states (n, state_size(length)) of the mirror-image bells: turns and sideways travel negated, the
+    left and right strokes swapped, route points reflected across the axis, left and right probes swapped."""
+    out = np.array(states, dtype=float, copy=True)
+    out[:, :3 * length] *= np.tile([-1.0, 1.0, -1.0], length)
+    strokes = slice(3 * length, (3 + N_ACTIONS) * length)
+    out[:, strokes] = out[:, strokes].reshape(len(out), length, N_ACTIONS)[..., MIRROR].reshape(len(out), -1)
+    points = (3 + N_ACTIONS) * length
+    out[:, points + 1:points + 2 * len(AHEAD):2] *= -1.0
+    room = points + 2 * len(AHEAD) + 1
+    out[:, room + 1:] = out[:, room + 1:][:, _MIRROR_PROBES]
+    return out
+
+
 def rule(states: np.ndarray, length: int) -> np.ndarray:
     """The heading rule's stroke at each route state (n, state_size(length)): steer at the route point 4 d0
     ahead, damped by the last period's turn."""
@@ -97,6 +113,16 @@ class RoutePolicy(Controller):
         self.network.eval()
         self.mean, self.std = payload["mean"].numpy(), payload["std"].numpy()
         self.prior = payload.get("prior_epsilon")  # None: no prior
+        inner = payload.get("prior_policy")  # the prior's strokes: that policy's greedy ones, else the rule's
+        self.prior_policy = None if inner is None else RoutePolicy(inner, f"{name}-prior")
+
+    def prior_strokes(self, states: np.ndarray) -> np.ndarray:
+        """The prior's stroke at each raw route state (n, state_size)."""
+        return rule(states, self.length) if self.prior_policy is None else self.prior_policy.strokes(states)
+
+    def strokes(self, states: np.ndarray) -> np.ndarray:
+        """The greedy stroke at each raw route state (n, state_size), as act() takes it."""
+        return self.logits(np.atleast_2d(states)).argmax(-1).numpy()
 
     def state_at(self, rows: np.ndarray, target: np.ndarray, path: np.ndarray | None, clearance) -> np.ndarray:
         table = periods(rows)
@@ -115,23 +141,35 @@ class RoutePolicy(Controller):
         return int(torch.argmax(self.logits_at(self.state_at(rows, np.asarray(target, float), path, clearance))))
 
     def logits_at(self, state: np.ndarray) -> torch.Tensor:
-        """The network's logits at a raw route state, with log pi0 of the rule's stroke under a prior."""
+        """The network's logits at a raw route state, with log pi0 of the prior's stroke under a prior."""
+        return self.logits(state[None])[0]
+
+    def logits(self, states: np.ndarray) -> torch.Tensor:
         with torch.no_grad():
-            logits = self.network(torch.as_tensor((state - self.mean) / self.std, dtype=torch.float32)[None])[0]
+            logits = self.network(torch.as_tensor((states - self.mean) / self.std, dtype=torch.float32))
         if self.prior is not None:
-            logits = logits + prior_logits(rule(state, self.length), self.prior)[0]
+            logits = logits + prior_logits(self.prior_strokes(states), self.prior)
         return logits
 
 
+def route_payload(network: torch.nn.Module, mean: np.ndarray, std: np.ndarray, hidden: int, length: int, card: dict,
+                  prior_epsilon: float | None = None, critics: dict | None = None,
+                  prior_policy: dict | None = None) -> dict:
+    """What a route-policy file holds. `critics` ({"critic": state_dict, "target": state_dict}) go along so that
+    `finetune` can go on training; `prior_policy` (another payload) gives the prior's strokes instead of the rule."""
+    return {"format": FORMAT, "history": int(length), "hidden": int(hidden), "prior_epsilon": prior_epsilon,
+            **{k: {n: v.detach().clone() for n, v in d.items()} for k, d in (critics or {}).items()},
+            "mean": torch.as_tensor(np.asarray(mean), dtype=torch.float64),
+            "std": torch.as_tensor(np.asarray(std), dtype=torch.float64),
+            "state_dict": {k: v.detach().clone() for k, v in network.state_dict().items()}, "card": dict(card),
+            **({} if prior_policy is None else {"prior_policy": prior_policy})}
+
+
 def save_route_policy(path: str | Path, network: torch.nn.Module, mean: np.ndarray, std: np.ndarray, hidden: int,
-                      length: int, card: dict, prior_epsilon: float | None = None, critics: dict | None = None) -> Path:
-    """`critics` ({"critic": state_dict, "target": state_dict}) go along so that `finetune` can go on training."""
-    payload = {"format": FORMAT, "history": int(length), "hidden": int(hidden), "prior_epsilon": prior_epsilon,
-               **{k: {n: v.detach().clone() for n, v in d.items()} for k, d in (critics or {}).items()},
-               "mean": torch.as_tensor(np.asarray(mean), dtype=torch.float64),
-               "std": torch.as_tensor(np.asarray(std), dtype=torch.float64),
-               "state_dict": {k: v.detach().clone() for k, v in network.state_dict().items()}, "card": dict(card)}
-    return write_torch(path, payload)
+                      length: int, card: dict, prior_epsilon: float | None = None, critics: dict | None = None,
+                      prior_policy: dict | None = None) -> Path:
+    return write_torch(path, route_payload(network, mean, std, hidden, length, card, prior_epsilon, critics,
+                                           prior_policy))
 
 
 def load_route_policy(path: str | Path, name: str | None = None) -> RoutePolicy:

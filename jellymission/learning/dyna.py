@@ -103,29 +103,35 @@ class Buffer:
         return [getattr(self, name)[idx] for name in self.fields]
 
 
-def _logits(policy, norm: Normaliser, s: np.ndarray, epsilon: float | None) -> torch.Tensor:
-    """The policy's logits, with log pi0 of the rule's stroke added under a prior; policy None: the rule alone."""
+def the_rule(s: np.ndarray) -> np.ndarray:
+    """The heading rule's strokes at raw route states: the prior unless another is given."""
+    return rule(s, history_length(s.shape[1]))
+
+
+def _logits(policy, norm: Normaliser, s: np.ndarray, epsilon: float | None, prior=the_rule) -> torch.Tensor:
+    """The policy's logits, with log pi0 of the prior's stroke added under a prior; policy None: the prior alone."""
     if policy is None:
-        return prior_logits(rule(s, history_length(s.shape[1])), 0.1)
+        return prior_logits(prior(s), 0.1)
     with torch.no_grad():
         logits = policy(torch.as_tensor(norm(s), dtype=torch.float32))
     if epsilon is not None:
-        logits = logits + prior_logits(rule(s, history_length(s.shape[1])), epsilon)
+        logits = logits + prior_logits(prior(s), epsilon)
     return logits
 
 
-def _act(policy, norm: Normaliser, s: np.ndarray, rng: np.random.Generator | None, epsilon: float | None = None):
+def _act(policy, norm: Normaliser, s: np.ndarray, rng: np.random.Generator | None, epsilon: float | None = None,
+         prior=the_rule):
     """Strokes sampled from the policy (greedy when rng is None); epsilon: the prior's, None without one."""
-    logits = _logits(policy, norm, s, epsilon)
+    logits = _logits(policy, norm, s, epsilon, prior)
     if rng is None:
         return logits.argmax(-1).numpy()
     p = F.softmax(logits, -1).double().numpy()
     return (p.cumsum(1) > rng.random((len(s), 1))).argmax(1)
 
 
-def evaluate_in_map(world: ModelWorld, policy, norm: Normaliser, rng: np.random.Generator, periods_: int,
-                    start_motion: np.ndarray, start_past: np.ndarray, epsilon: float | None = None) -> dict:
-    """The greedy policy (None: the heading rule on the route) from each course's start, the bell at rest as a
+def evaluate_in_map(world: ModelWorld, act, rng: np.random.Generator, periods_: int, start_motion: np.ndarray,
+                    start_past: np.ndarray) -> dict:
+    """A controller (`act(world arrays, states) -> strokes`) from each course's start, the bell at rest as a
     mission starts: share arrived, share touched, mean periods of those arrived."""
     n = len(world.courses)
     w = world.place(rng, np.repeat(start_motion[None], n, 0), np.repeat(start_past[None], n, 0), at_start=1.0)
@@ -138,7 +144,7 @@ def evaluate_in_map(world: ModelWorld, policy, norm: Normaliser, rng: np.random.
         if not len(live):
             break
         sub = {k: v[live] for k, v in w.items()}
-        nxt, _, _, _, why = world.step(sub, _act(policy, norm, world.states(sub), None, epsilon), rng)
+        nxt, _, _, _, why = world.step(sub, act(sub, world.states(sub)), rng)
         for k, v in nxt.items():
             w[k][live] = v
         ended[live] = why
@@ -154,8 +160,9 @@ class Dyna:
 
     def __init__(self, model: PeriodMap, courses: list[Course], episodes: list[np.ndarray],
                  config: DynaConfig = DynaConfig(), sac: SACConfig = SACConfig(gamma=0.97, lr=3e-4, prior_alpha=0.5),
-                 rewards: Rewards = Rewards(), learner: Learner | None = None, norm: Normaliser | None = None):
-        self.config, self.sac, self.rewards = config, sac, rewards
+                 rewards: Rewards = Rewards(), learner: Learner | None = None, norm: Normaliser | None = None,
+                 prior=the_rule):
+        self.config, self.sac, self.rewards, self.prior = config, sac, rewards, prior
         _deterministic(sac)  # torch seeded, single-threaded and deterministic; numpy draws the batches
         self.rng = np.random.default_rng(config.seed)
         self.world = ModelWorld(model, courses, rewards)
@@ -174,9 +181,11 @@ class Dyna:
         self.sums, self.count = torch.zeros(len(Learner.names)), 0
 
     def evaluate(self, policy="own") -> dict:
+        """The greedy policy in the map (None: its prior alone)."""
         policy = self.learner.policy if policy == "own" else policy
-        return evaluate_in_map(self.world, policy, self.norm, np.random.default_rng(self.config.seed + 1),
-                               self.config.eval_periods, *self.rest, None if policy is None else self.epsilon)
+        epsilon = None if policy is None else self.epsilon
+        return evaluate_in_map(self.world, lambda w, s: _act(policy, self.norm, s, None, epsilon, self.prior),
+                               np.random.default_rng(self.config.seed + 1), self.config.eval_periods, *self.rest)
 
     def _update(self, extra: Buffer | None, extra_share: float) -> None:
         sac, config = self.sac, self.config
@@ -195,7 +204,7 @@ class Dyna:
         self.steps += 1
 
     def run(self, periods: int, extra: Buffer | None = None, extra_share: float = 0.0, progress=None) -> None:
-        config, world, rng, norm, length = self.config, self.world, self.rng, self.norm, self.length
+        config, world, rng, norm = self.config, self.world, self.rng, self.norm
         goal = self.made + periods
         started, cpu_started = time.perf_counter(), time.process_time()
         while self.made < goal:
@@ -205,16 +214,16 @@ class Dyna:
             s = world.states(w)
             w2, r, done, _, _ = world.step(w, self.action[pick], rng, outcome=self.outcome[pick])
             s2 = world.states(w2)
-            self.real.add(norm(s), self.action[pick], r, norm(s2), done, rule(s, length), rule(s2, length))
+            self.real.add(norm(s), self.action[pick], r, norm(s2), done, self.prior(s), self.prior(s2))
             w, s = {k: v[~done] for k, v in w2.items()}, s2[~done]
             for _ in range(config.rollout):
                 if not len(s):
                     break
-                a = _act(self.learner.policy, norm, s, rng, self.epsilon)
+                a = _act(self.learner.policy, norm, s, rng, self.epsilon, self.prior)
                 w2, r, done, spread, _ = world.step(w, a, rng)
                 s2 = world.states(w2)
                 self.simulated.add(norm(s), a, r - config.disagreement_price * spread, norm(s2), done,
-                                   rule(s, length), rule(s2, length))
+                                   self.prior(s), self.prior(s2))
                 self.made += len(s)
                 self.owed += config.updates * len(s) / 1000
                 while self.owed >= 1:
@@ -236,10 +245,11 @@ class Dyna:
 
 def train(model: PeriodMap, courses: list[Course], episodes: list[np.ndarray], config: DynaConfig = DynaConfig(),
           sac: SACConfig = SACConfig(gamma=0.97, lr=3e-4, prior_alpha=0.5), rewards: Rewards = Rewards(),
-          progress=None) -> dict:
-    """Train a route policy; returns its network, critics, normaliser, learning curve and counts."""
+          progress=None, prior=the_rule) -> dict:
+    """Train a route policy on top of `prior` (raw route states -> strokes); returns its network, critics,
+    normaliser, learning curve and counts."""
     started, cpu_started = time.perf_counter(), time.process_time()
-    dyna = Dyna(model, courses, episodes, config, sac, rewards)
+    dyna = Dyna(model, courses, episodes, config, sac, rewards, prior=prior)
     baseline = dyna.evaluate(None)
     dyna.run(config.simulated, progress=progress)
     return {"policy": dyna.learner.policy, "learner": dyna.learner, "normaliser": dyna.norm, "curves": dyna.curves,
@@ -247,4 +257,4 @@ def train(model: PeriodMap, courses: list[Course], episodes: list[np.ndarray], c
             "real_windows": len(dyna.motion), "courses": [c.name for c in courses],
             "seconds": time.perf_counter() - started, "cpu_seconds": time.process_time() - cpu_started,
             "config": asdict(config), "sac": asdict(sac), "rewards": asdict(rewards), "prior_epsilon": dyna.epsilon,
-            "rule_in_map": baseline}
+            "prior_in_map": baseline}

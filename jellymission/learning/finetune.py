@@ -30,7 +30,7 @@ import torch
 
 from ..config import check, setting
 from ..controllers.mpc import Polyline
-from ..controllers.route import RoutePolicy, rule
+from ..controllers.route import RoutePolicy
 from ..episode import CONTACT_CELLS
 from ..errors import ConfigError
 from ..files import read_torch, torch_bytes, write_text, write_torch
@@ -194,12 +194,13 @@ def finetune(policy_path: Path, suite_path: Path, out: Path, config: FinetuneCon
     model, _ = load_map(map_path)
     _, histories, _, _ = load_data(data)
     courses = suite_courses(suite, families, dyna_config.courses_first, dyna_config.courses_per_family)
-    loop = dyna.Dyna(model, courses, histories, dyna_config, sac, rewards, learner=learner, norm=norm)
+    loop = dyna.Dyna(model, courses, histories, dyna_config, sac, rewards, learner=learner, norm=norm,
+                     prior=base.prior_strokes)
     fluid = Buffer(200_000, len(base.mean))
     episodes = read_episodes(fluid_file)
     def keep(e: dict) -> None:
-        fluid.add(norm(e["s"]), e["a"], e["r"], norm(e["s2"]), e["d"], rule(e["s"], base.length),
-                  rule(e["s2"], base.length))
+        fluid.add(norm(e["s"]), e["a"], e["r"], norm(e["s2"]), e["d"], base.prior_strokes(e["s"]),
+                  base.prior_strokes(e["s2"]))
     for e in episodes:
         keep(e)
     decisions = sum(int(e["decisions"]) for e in episodes)
@@ -243,7 +244,8 @@ def finetune(policy_path: Path, suite_path: Path, out: Path, config: FinetuneCon
     }
     save_route_policy(out, learner.policy, norm.mean, norm.std, sac.hidden, base.length,
                       {"card": json.dumps({**card, "finetune": {k: v for k, v in result.items() if k != "base_card"}})},
-                      base.prior, {"critic": learner.critic.state_dict(), "target": learner.target.state_dict()})
+                      base.prior, {"critic": learner.critic.state_dict(), "target": learner.target.state_dict()},
+                      base.meta.get("prior_policy"))
     write_text(out.with_suffix(".json"), json.dumps(result, indent=1))
     return result
 

@@ -13,7 +13,8 @@ settings that differ from the defaults, section by section:
 
 A route recipe (kind: route) trains the route-state policy in the period map's world (learning/dyna.py):
 its datasets give the real histories, `map` the period map (a map file), `suite` and `families` the
-courses, and its sections are `dyna` (DynaConfig), `rewards` (model_world.Rewards) and `sac`.
+courses, and its sections are `distil` (DistilConfig: the prior, the heading rule or mpc distilled),
+`dyna` (DynaConfig), `rewards` (model_world.Rewards) and `sac`.
 
 Command-line flags (--sac.gamma, ...) override what the recipe says.
 """
@@ -32,13 +33,14 @@ from ..errors import ConfigError
 from ..swimmer.sensors import SENSORS
 from ..swimmer.state import STATE_KINDS, RewardConstants
 from .augment import Augmentation
+from .distil import DistilConfig
 from .dyna import DynaConfig
 from .model_world import Rewards
 from .sac import SACConfig
 
 SECTIONS = {"policy": {"augmentation": Augmentation, "reward": RewardConstants, "sac": SACConfig},
             "map": {"map": MapConfig, "search": Search},
-            "route": {"dyna": DynaConfig, "rewards": Rewards, "sac": SACConfig}}
+            "route": {"distil": DistilConfig, "dyna": DynaConfig, "rewards": Rewards, "sac": SACConfig}}
 # the SAC settings a route recipe starts from: gamma per period (some 30 periods ahead), a faster rate, and
 # a prior weight of 0.5: at 0.1 the first critics, still noise, pulled the policy off the rule (6% of the
 # courses reached in the map after 60k periods, against 65% at 0.5)

@@ -14,7 +14,7 @@ from ..controllers.mpc import save_mpc
 from ..controllers.networks import prior_logits
 from ..controllers.policy import save_policy
 from ..errors import ConfigError
-from ..files import write_text
+from ..files import write_text, write_torch
 from ..swimmer.actions import N_ACTIONS
 from . import augment, dataset
 from .campaign import nearest_boundary
@@ -117,26 +117,39 @@ def fit_period_map(recipe: Recipe, out: str | Path) -> dict:
 
 def train_route(recipe: Recipe, out: str | Path, progress=None) -> dict:
     """Train a route policy in the period map's world by the recipe; writes OUT (.pt, a controller), OUT.json
-    (its card) and OUT.curves.csv/png (the learning curve in the map), and returns the card."""
+    (its card) and OUT.curves.csv/png (the learning curve in the map), with a distilled prior also
+    OUT.student.pt (that prior alone, a controller), and returns the card."""
     from ..controllers import SHIPPED_DIR
+    from ..controllers.mpc import load_mpc
     from ..controllers.period_map import load as load_map
-    from ..controllers.route import save_route_policy
+    from ..controllers.route import RoutePolicy, route_payload, save_route_policy
     from ..files import versions
     from ..suites.schema import load_suite
-    from . import dyna
+    from . import distil, dyna
     from .model_world import suite_courses
 
     out = Path(out)
     if out.suffix != ".pt":
         raise ConfigError(f"out: a policy file ends in .pt, got {out}")
-    config, rewards, sac = (recipe.sections[k] for k in ("dyna", "rewards", "sac"))
+    teaching, config, rewards, sac = (recipe.sections[k] for k in ("distil", "dyna", "rewards", "sac"))
     map_path = recipe.map or SHIPPED_DIR / "mpc.pt"
     model, _ = load_map(map_path)
     _, episodes, held, _ = load_data(recipe.datasets)
     courses = suite_courses(load_suite(recipe.suite), recipe.families, config.courses_first, config.courses_per_family)
     if not courses:
         raise ConfigError(f"families: {recipe.suite} gives no navigate course from {', '.join(recipe.families)}")
-    trained = dyna.train(model, courses, episodes, config, sac, rewards, progress=progress)
+    prior, prior_policy, taught = dyna.the_rule, None, None
+    if teaching.teacher == "mpc":
+        taught = distil.distil(model, load_mpc(map_path), courses, episodes, teaching)
+        about = {"state": "route", "teacher": "mpc", "map": Path(map_path).name, "recipe": recipe.card(),
+                 **{k: taught[k] for k in ("rounds", "in_map", "labels", "seconds", "config")}}
+        student = RoutePolicy(route_payload(taught["network"], taught["normaliser"].mean, taught["normaliser"].std,
+                                            teaching.hidden, model.config.history, {"card": json.dumps(about)}),
+                              "student")
+        prior, prior_policy = student.strokes, student.meta
+        # the student alone is a controller too: the ablation that tells SAC's part from the distilling's
+        write_torch(out.with_suffix(".student.pt"), student.meta)
+    trained = dyna.train(model, courses, episodes, config, sac, rewards, progress=progress, prior=prior)
     # the real CFD decisions behind the policy: its histories' datasets and the map's, each file once
     consumed = {h["file"]: h["decisions"] for h in model.card.get("datasets", [])}
     consumed.update({h["file"]: h["decisions"] for h in held})
@@ -148,13 +161,16 @@ def train_route(recipe: Recipe, out: str | Path, progress=None) -> dict:
         "real_windows": trained["real_windows"], "simulated_periods": trained["simulated"],
         "gradient_steps": trained["gradient_steps"], "courses": trained["courses"],
         "train_seconds": round(trained["seconds"], 1), "train_cpu_seconds": round(trained["cpu_seconds"], 1),
-        "final": trained["curves"][-1], "rule_in_map": trained["rule_in_map"], "dyna": asdict(config), "rewards": asdict(rewards), "sac": asdict(sac),
+        "final": trained["curves"][-1], "prior_in_map": trained["prior_in_map"],
+        "distil": None if taught is None else {k: taught[k] for k in ("rounds", "in_map", "labels", "seconds", "config")},
+        "dyna": asdict(config), "rewards": asdict(rewards), "sac": asdict(sac),
         "versions": versions(),
     }
     out.parent.mkdir(parents=True, exist_ok=True)
     save_route_policy(out, trained["policy"], trained["normaliser"].mean, trained["normaliser"].std, sac.hidden,
                       model.config.history, {"card": json.dumps(card)}, trained["prior_epsilon"],
-                      {"critic": trained["learner"].critic.state_dict(), "target": trained["learner"].target.state_dict()})
+                      {"critic": trained["learner"].critic.state_dict(), "target": trained["learner"].target.state_dict()},
+                      prior_policy)
     write_route_curves(trained["curves"], out.with_suffix(""))
     write_text(out.with_suffix(".json"), json.dumps(card, indent=1))
     return card
