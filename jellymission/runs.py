@@ -45,9 +45,13 @@ def run_jobs(job: Callable[[Any], Any], todo: Sequence[Any], store: Callable[[An
         try:
             for future in as_completed(futures):
                 store(future.result())
-        except BaseException:  # a job blew up (or Ctrl-C): finished jobs stay stored, the rest do not start
+        except BaseException:  # a job blew up (or Ctrl-C, SIGTERM): finished jobs stay stored, the rest do not start
             for future in futures:
                 future.cancel()
+            # and the jobs under way stop (a run continues from its checkpoint): a worker left running after
+            # this process ends goes on writing checkpoints that the next command would resume from
+            for process in list(pool._processes.values()):
+                process.terminate()
             raise
 
 

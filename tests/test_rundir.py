@@ -263,3 +263,23 @@ def test_sigterm_runs_the_ctrl_c_path_of_a_process(tmp_path):
     p.terminate()
     _, err = p.communicate(timeout=10)
     assert p.returncode == 143 and err == "interrupted; continue with --resume\n"
+
+
+def test_a_pool_stopped_by_an_interrupt_leaves_no_worker_running():
+    """run_jobs with workers: when storing a result raises (as Ctrl-C or SIGTERM would), the job still under
+    way is stopped, not left to run on after the command ends."""
+    import multiprocessing
+
+    from jellymission.runs import run_jobs
+
+    def store(_):
+        raise Terminated("stop")
+
+    started = time.perf_counter()
+    with pytest.raises(Terminated):
+        run_jobs(time.sleep, [0, 60], store, workers=2)
+    assert time.perf_counter() - started < 30
+    deadline = time.perf_counter() + 10
+    while multiprocessing.active_children() and time.perf_counter() < deadline:
+        time.sleep(0.1)
+    assert not multiprocessing.active_children()
