@@ -151,7 +151,9 @@ class MPCController(Controller):
         search = self.search
         centre, target = np.asarray(centre, float), np.asarray(target, float)
         if path is None or len(path) < 2:
-            # no path (a caller that gives only the pilot, or one cell): the line to it
+            # no path (a caller that gives only the pilot, or one cell): the line to it, one bell's only
+            if len(centre) > 1:
+                raise ValueError("rollout: bells without a path have one line each; roll them out one at a time")
             path = np.array([centre[0], target[0]])
         bells, p = len(centre), len(plans)
         n = bells * p  # row b * P + j: plan j from start b

@@ -168,7 +168,6 @@ class Dyna:
         self.world = ModelWorld(model, courses, rewards)
         self.motion, self.past, self.action, self.outcome = real_windows(episodes, model.config.history)
         self.rest = history(np.zeros((0, 4)), 0, model.config.history)
-        self.length = model.config.history
         if norm is None:  # from states of bells placed on the courses (no policy involved)
             probe = self.world.place(self.rng, *(v[self.rng.integers(0, len(self.motion), 4096)]
                                                  for v in (self.motion, self.past)), config.at_start)
