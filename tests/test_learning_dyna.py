@@ -87,6 +87,34 @@ def test_the_teacher_labels_bells_on_their_courses_where_they_are(model):
     assert teach(world, mpc, w).tolist() == [Action.FORWARD, Action.RIGHT]
 
 
+def test_bells_that_missed_the_target_read_the_line_back_and_are_turned_back(model):
+    """Bells placed past a course's end (past_end): out of reach, at its end, and their route state the
+    one a mission's planner gives, the straight line from the bell back to the target; mpc, the teacher,
+    turns a bell swimming away from the target towards it."""
+    mpc = load_controller("mpc")
+    world = ModelWorld(model, [straight(1.0)])
+    rng = np.random.default_rng(3)
+    n = 400
+    w = world.place(rng, np.repeat(REST[0][None], n, 0), np.repeat(REST[1][None], n, 0), at_start=0.0,
+                    past_end=0.5)
+    missed = w["along"] == 1.0
+    assert 0.35 < missed.mean() < 0.65
+    gap = np.hypot(*(w["centre"][missed] - [1.0, 0.0]).T)
+    assert np.all(gap > world.rewards.reach) and np.all(gap < 3 * D0 + 1e-12)
+    s = world.states(w)
+    for j in np.flatnonzero(missed)[:5]:
+        back = Polyline(np.array([w["centre"][j], [1.0, 0.0]]))
+        alone = route_states(REST[0][None], REST[1][None], w["psi"][j:j + 1], w["centre"][j:j + 1], np.zeros(1),
+                             back, None)[0]
+        assert np.allclose(s[j], alone)
+    # past the end and to its right, swimming on along +x: the target lies 130 degrees to the left
+    w = {k: v[:1].copy() for k, v in w.items()}
+    w["motion"][:] = np.tile([0.0, 0.04, 0.0], (3, 1))
+    w["past"][:] = Action.FORWARD
+    w["centre"], w["psi"], w["along"] = np.array([[1.1, -0.12]]), np.array([0.0]), np.array([1.0])
+    assert teach(world, mpc, w)[0] == Action.LEFT
+
+
 def test_a_period_moves_the_bell_rewards_progress_and_ends_at_arrival_or_contact(model):
     world = ModelWorld(model, [straight(0.3), straight(1.0, wall_y=-0.15)], Rewards(time=0.2))
     rng = np.random.default_rng(0)

@@ -114,10 +114,13 @@ class ModelWorld:
         self.model, self.courses, self.rewards = model, courses, rewards
         self.length = model.config.history
 
-    def place(self, rng: np.random.Generator, motion: np.ndarray, past: np.ndarray, at_start: float = 0.25):
+    def place(self, rng: np.random.Generator, motion: np.ndarray, past: np.ndarray, at_start: float = 0.25,
+              past_end: float = 0.0):
         """Put len(motion) bells (motion (n, H, 3), past (n, H), real histories) on random courses: a share
-        `at_start` at the course's start and heading, the rest at a random point of the route, up to a d0
-        off it, heading within 90 degrees of the route's direction. Returns the world's arrays."""
+        `at_start` at the course's start and heading, a share `past_end` just beyond reach of the route's end
+        (1 to 3 d0 from it in any direction, heading anywhere: a bell that missed the target), the rest at a
+        random point of the route, up to a d0 off it, heading within 90 degrees of the route's direction.
+        Returns the world's arrays."""
         n = len(motion)
         which = rng.integers(0, len(self.courses), n)
         centre, psi, along = np.zeros((n, 2)), np.zeros(n), np.zeros(n)
@@ -136,7 +139,18 @@ class ModelWorld:
             heading = angle + rng.uniform(-np.pi / 2, np.pi / 2, len(idx))
             first = s == 0.0
             xy[first], heading[first] = c.start, c.heading
-            centre[idx], psi[idx], along[idx] = xy, heading, c.route.project(xy, s - D0, s + D0)[0]
+            along[idx] = c.route.project(xy, s - D0, s + D0)[0]
+            # a missed target: the fluid's bells that passed just out of reach swam on out of the box, as no
+            # bell of a world where passing within reach ends the rollout had learned to turn back
+            if past_end > 0:  # (no draws otherwise: earlier recipes' worlds stay as they were)
+                missed = ~first & (rng.random(len(idx)) < past_end)
+                end, r = c.route.points[-1], rng.uniform(1.05 * self.rewards.reach, 3 * D0, len(idx))
+                bearing = rng.uniform(-np.pi, np.pi, len(idx))
+                there = end + r[:, None] * np.column_stack([np.cos(bearing), np.sin(bearing)])
+                missed &= c.clearance(there) >= 2 * self.rewards.contact
+                xy[missed], heading[missed] = there[missed], rng.uniform(-np.pi, np.pi, int(missed.sum()))
+                along[idx[missed]] = c.route.start[-1]
+            centre[idx], psi[idx] = xy, heading
         return {"course": which, "motion": motion.copy(), "past": past.astype(int).copy(), "psi": psi,
                 "centre": centre, "along": along}
 
@@ -147,6 +161,12 @@ class ModelWorld:
             c = self.courses[k]
             parts.append((idx, route_states(w["motion"][idx], w["past"][idx], w["psi"][idx], w["centre"][idx],
                                             w["along"][idx], c.route, c.clearance)))
+            # past the route's end a mission's planner routes the bell straight back to the target, from
+            # where the bell is: its route state is read on that line, not on the course's last point
+            for j in idx[w["along"][idx] >= c.route.start[-1]]:
+                back = Polyline(np.array([w["centre"][j], c.route.points[-1]]))
+                parts.append((np.array([j]), route_states(w["motion"][j:j + 1], w["past"][j:j + 1], w["psi"][j:j + 1],
+                                                          w["centre"][j:j + 1], np.zeros(1), back, c.clearance)))
         out = np.zeros((len(w["course"]), parts[0][1].shape[1]))
         for idx, s in parts:
             out[idx] = s
