@@ -136,24 +136,12 @@ class MPCController(Controller):
         """choose() for B bells on one path at once (motion (B, H, 3), past (B, H), psi (B,), centre and
         pilot (B, 2)): their first strokes (B,). One batch through the map, for labelling many states;
         `along`: the bells' arc lengths on a path that does not start at them (the model world's courses)."""
-        return self.label_many(motion, past, psi, centre, target, path, clearance, nearest, along)[0]
-
-    def label_many(self, motion, past, psi, centre, target, path=None, clearance=None, nearest=None,
-                   along=None) -> tuple[np.ndarray, np.ndarray]:
-        """choose_many's strokes and the regret of choosing otherwise: for each bell, the mean over the other
-        three first strokes of how much more their best plan costs than the chosen plan (cost units: d0 of
-        progress summed over the horizon's periods). Distilling weighs its labels by it."""
         plans = np.vstack([np.full((1, self.search.free), -1), self.plans])  # row 0: the rule throughout
         cost, first = self.rollout(motion, past, psi, centre, target, plans, path, clearance, nearest, along)
         best = np.argmin(cost[:, 1:], axis=1) + 1
         rows = np.arange(len(cost))
         take = cost[rows, best] < cost[:, 0] - self.search.margin
-        chosen = np.where(take, best, 0)
-        stroke = first[rows, chosen].astype(int)
-        by_first = np.stack([np.where(first == a, cost, np.inf).min(axis=1) for a in range(4)], axis=1)
-        others = (np.arange(4)[None] != stroke[:, None]) & np.isfinite(by_first)  # free = 0: the rule's only
-        above = np.where(others, np.maximum(by_first - cost[rows, chosen][:, None], 0.0), 0.0)
-        return stroke, above.sum(axis=1) / np.maximum(others.sum(axis=1), 1) / D0
+        return np.where(take, first[rows, best], first[:, 0]).astype(int)
 
     def rollout(self, motion, past, psi, centre, target, plans, path=None, clearance=None,
                 nearest=None, along=None) -> tuple[np.ndarray, np.ndarray]:

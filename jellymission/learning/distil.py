@@ -10,7 +10,8 @@ only to rank `mpc`'s mistakes. The network is cheap where `mpc` is not: one forw
 The loop (Ross, Gordon and Bagnell's DAgger), top to bottom:
   1. courses and real histories as dyna.py has them;
   2. each round, `bells` bells placed on each of `courses` courses from real histories swim up to
-     `periods` periods.
+     `periods` periods (a share `past_end` of them starts just past the course's end, out of reach of
+     the target, to be turned back: in the fluid, a bell that missed by a tenth of a d0 swam on).
      At every period the teacher (`mpc` with the map in single precision, all bells of a course in one
      batch) labels each bell's route state; the bell swims the teacher's stroke with probability
      beta = `teacher_share` ** round, else the student's greedy one, so that later rounds visit the
@@ -59,9 +60,6 @@ class DistilConfig:
     at_start: float = setting(0.25, "share of bells placed at a course's start and heading", ge=0, le=1)
     past_end: float = setting(0.1, "share of bells placed just out of reach of a course's end, heading anywhere "
                               "(model_world.ModelWorld.place): the teacher turns them back", ge=0, le=1)
-    weigh: bool = setting(True, "weigh each label's cross entropy by the teacher's regret (MPCController.label_many, "
-                          "held between 1 and 50 d0-periods; the median label's is some 13): the student learns "
-                          "first where a wrong stroke costs most")
     hidden: int = setting(128, "width of the student's two hidden layers", ge=1)
     epochs: int = setting(20, "passes over all labels after each round", ge=1)
     batch: int = setting(512, "labels per gradient step", ge=1)
@@ -75,18 +73,16 @@ class DistilConfig:
             raise ConfigError(f"teacher: must be rule or mpc, got {self.teacher!r}")
 
 
-def teach(world: ModelWorld, teacher: MPCController, w: dict, regrets: bool = False):
-    """The teacher's stroke for every bell of the world arrays `w`, a batch per course; with `regrets`, also
-    what choosing otherwise would cost (MPCController.label_many)."""
-    strokes, regret = np.zeros(len(w["course"]), dtype=int), np.zeros(len(w["course"]))
+def teach(world: ModelWorld, teacher: MPCController, w: dict) -> np.ndarray:
+    """The teacher's stroke for every bell of the world arrays `w`, a batch per course."""
+    strokes = np.zeros(len(w["course"]), dtype=int)
     for k in np.unique(w["course"]):
         idx = np.flatnonzero(w["course"] == k)
         c: Course = world.courses[k]
         pilot = c.route.at(w["along"][idx] + teacher.search.pilot_radius)
-        strokes[idx], regret[idx] = teacher.label_many(w["motion"][idx], w["past"][idx], w["psi"][idx],
-                                                       w["centre"][idx], pilot, c.route.points, c.clearance,
-                                                       along=w["along"][idx])
-    return (strokes, regret) if regrets else strokes
+        strokes[idx] = teacher.choose_many(w["motion"][idx], w["past"][idx], w["psi"][idx], w["centre"][idx], pilot,
+                                           c.route.points, c.clearance, along=w["along"][idx])
+    return strokes
 
 
 def distil(model: PeriodMap, teacher: MPCController, courses: list[Course], episodes: list[np.ndarray],
@@ -100,7 +96,7 @@ def distil(model: PeriodMap, teacher: MPCController, courses: list[Course], epis
     fast = MPCController(model.single(), teacher.search, teacher.name)
     length = model.config.history
     motion, past, _, _ = real_windows(episodes, length)
-    states, labels, regrets, rounds = [], [], [], []
+    states, labels, rounds = [], [], []
     student, norm, optimiser = None, None, None
     for k in range(config.rounds):
         drawn = ModelWorld(model, [courses[i] for i in rng.choice(len(courses), min(config.courses, len(courses)),
@@ -115,10 +111,9 @@ def distil(model: PeriodMap, teacher: MPCController, courses: list[Course], epis
             if not len(w["course"]):
                 break
             s = drawn.states(w)
-            label, regret = teach(drawn, fast, w, regrets=True)
+            label = teach(drawn, fast, w)
             states.append(s)
             labels.append(label)
-            regrets.append(regret)
             made += len(s)
             stroke = label if student is None else np.where(follows, label, _act(student, norm, s, None))
             w, _, done, _, _ = drawn.step(w, stroke, rng)
@@ -126,12 +121,11 @@ def distil(model: PeriodMap, teacher: MPCController, courses: list[Course], epis
         # the map, the teacher and the route state are left-right symmetric: each label's mirror image is free
         s_all = np.concatenate(states + [mirror_route_states(s, length) for s in states])
         y_all = np.concatenate(labels + [MIRROR[y] for y in labels])
-        weight = np.clip(np.concatenate(regrets * 2), 1.0, 50.0) if config.weigh else np.ones(len(y_all))
         if student is None:
             norm = Normaliser.fit(s_all)
             student = mlp(s_all.shape[1], N_ACTIONS, config.hidden)
             optimiser = torch.optim.Adam(student.parameters(), lr=config.lr)
-        loss = _fit(student, optimiser, norm(s_all), y_all, weight / weight.mean(), config, rng)
+        loss = _fit(student, optimiser, norm(s_all), y_all, config, rng)
         with torch.no_grad():
             agree = float(np.mean(_act(student, norm, s_all, None) == y_all))
         rounds.append({"round": k, "teacher_share": beta, "labels": int(len(y_all)), "new_labels": made,
@@ -148,19 +142,17 @@ def distil(model: PeriodMap, teacher: MPCController, courses: list[Course], epis
             "seconds": time.perf_counter() - started, "config": asdict(config)}
 
 
-def _fit(net: torch.nn.Module, optimiser, z: np.ndarray, y: np.ndarray, weight: np.ndarray, config: DistilConfig,
+def _fit(net: torch.nn.Module, optimiser, z: np.ndarray, y: np.ndarray, config: DistilConfig,
          rng: np.random.Generator) -> float:
-    """`epochs` passes of weighted cross entropy (weights of mean 1) over shuffled batches; the last pass's
-    mean loss."""
+    """`epochs` passes of cross entropy over shuffled batches; the last pass's mean loss."""
     net.train()
     z, y = torch.as_tensor(z, dtype=torch.float32), torch.as_tensor(y, dtype=torch.int64)
-    weight = torch.as_tensor(weight, dtype=torch.float32)
     for _ in range(config.epochs):
         order = torch.as_tensor(rng.permutation(len(y)))
         total = 0.0
         for start in range(0, len(y), config.batch):
             idx = order[start:start + config.batch]
-            loss = (F.cross_entropy(net(z[idx]), y[idx], reduction="none") * weight[idx]).mean()
+            loss = F.cross_entropy(net(z[idx]), y[idx])
             optimiser.zero_grad()
             loss.backward()
             optimiser.step()
