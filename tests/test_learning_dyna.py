@@ -11,8 +11,8 @@ import torch
 from jellymission.cli import main
 from jellymission.controllers import SHIPPED_DIR
 from jellymission.controllers import load as load_controller
-from jellymission.controllers.mpc import Polyline
 from jellymission.controllers.period_map import history, load
+from jellymission.controllers.polyline import Polyline
 from jellymission.controllers.route import AHEAD, RoutePolicy, mirror_route_states, route_states, rule, state_size
 from jellymission.learning.dataset import load as load_dataset
 from jellymission.learning.distil import teach
@@ -87,31 +87,25 @@ def test_the_teacher_labels_bells_on_their_courses_where_they_are(model):
     assert teach(world, mpc, w).tolist() == [Action.FORWARD, Action.RIGHT]
 
 
-def test_bells_that_missed_the_target_read_the_line_back_and_are_turned_back(model):
-    """Bells placed past a course's end (past_end): out of reach, at its end, and their route state the
-    one a mission's planner gives, the straight line from the bell back to the target; mpc, the teacher,
-    turns a bell swimming away from the target towards it."""
+def test_a_bell_that_missed_the_target_reads_the_line_back_and_is_turned_back(model):
+    """A bell past a course's end, out of reach of the target, reads its route state on the line a
+    mission's planner gives it, the straight line back to the target; mpc, the teacher, turns a bell
+    swimming away from the target towards it."""
     mpc = load_controller("mpc")
     world = ModelWorld(model, [straight(1.0)])
-    rng = np.random.default_rng(3)
-    n = 400
-    w = world.place(rng, np.repeat(REST[0][None], n, 0), np.repeat(REST[1][None], n, 0), at_start=0.0,
-                    past_end=0.5)
-    missed = w["along"] == 1.0
-    assert 0.35 < missed.mean() < 0.65
-    gap = np.hypot(*(w["centre"][missed] - [1.0, 0.0]).T)
-    assert np.all(gap > world.rewards.reach) and np.all(gap < 3 * D0 + 1e-12)
-    s = world.states(w)
-    for j in np.flatnonzero(missed)[:5]:
-        back = Polyline(np.array([w["centre"][j], [1.0, 0.0]]))
-        alone = route_states(REST[0][None], REST[1][None], w["psi"][j:j + 1], w["centre"][j:j + 1], np.zeros(1),
-                             back, None)[0]
-        assert np.allclose(s[j], alone)
+    w = world.place(np.random.default_rng(3), np.tile([0.0, 0.04, 0.0], (2, 3, 1)), np.zeros((2, 3), int),
+                    at_start=1.0)
     # past the end and to its right, swimming on along +x: the target lies 130 degrees to the left
-    w = {k: v[:1].copy() for k, v in w.items()}
-    w["motion"][:] = np.tile([0.0, 0.04, 0.0], (3, 1))
-    w["past"][:] = Action.FORWARD
-    w["centre"], w["psi"], w["along"] = np.array([[1.1, -0.12]]), np.array([0.0]), np.array([1.0])
+    w["centre"], w["psi"], w["along"] = np.array([[1.1, -0.12], [0.5, 0.0]]), np.zeros(2), np.array([1.0, 0.5])
+    s = world.states(w)
+    back = Polyline(np.array([w["centre"][0], [1.0, 0.0]]))
+    alone = route_states(w["motion"][:1], w["past"][:1], w["psi"][:1], w["centre"][:1], np.zeros(1), back, None)
+    assert np.allclose(s[0], alone[0])
+    points = s[0, 21:33].reshape(-1, 2)
+    assert np.all(points[:, 0] < 0) and np.all(points[:, 1] > 0)  # behind, to the left
+    on_course = route_states(w["motion"][1:], w["past"][1:], w["psi"][1:], w["centre"][1:], w["along"][1:],
+                             world.courses[0].route, None)
+    assert np.allclose(s[1], on_course[0])  # a bell short of the end reads the course itself
     assert teach(world, mpc, w)[0] == Action.LEFT
 
 

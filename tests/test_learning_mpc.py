@@ -9,13 +9,8 @@ import torch
 from jellymission.controllers import load as load_controller
 from jellymission.controllers import period_map as pm
 from jellymission.controllers.heading import HeadingController
-from jellymission.controllers.mpc import (
-    MPCController,
-    Polyline,
-    Search,
-    load_mpc,
-    save_mpc,
-)
+from jellymission.controllers.mpc import MPCController, Search, load_mpc, save_mpc
+from jellymission.controllers.polyline import Polyline
 from jellymission.errors import ConfigError
 from jellymission.learning import fit_map
 from jellymission.learning.augment import mirror_rows
@@ -219,10 +214,10 @@ def test_what_lies_beyond_the_target_is_not_priced_once_a_plan_arrives():
     """A target straight ahead with a priced band (a box edge, say) just beyond it: the plans swim through
     the target before they reach the band, so the choice stays A0; the arrival is on a period's chord,
     not only at its end."""
-    from jellymission.controllers.mpc import _gap
+    from jellymission.controllers.polyline import gap_to_segment
 
-    assert _gap(np.array([0.0, 0.05]), np.array([[-1.0, 0.0]]), np.array([[1.0, 0.0]]))[0] == pytest.approx(0.05)
-    assert _gap(np.array([2.0, 0.0]), np.array([[-1.0, 0.0]]), np.array([[1.0, 0.0]]))[0] == pytest.approx(1.0)
+    assert gap_to_segment(np.array([0.0, 0.05]), np.array([[-1.0, 0.0]]), np.array([[1.0, 0.0]]))[0] == pytest.approx(0.05)
+    assert gap_to_segment(np.array([2.0, 0.0]), np.array([[-1.0, 0.0]]), np.array([[1.0, 0.0]]))[0] == pytest.approx(1.0)
     mpc = load_controller("mpc")
     h = mpc.model.config.history
     motion, past = np.tile([0.0, 0.045, 0.0], (h, 1)), np.zeros(h, int)
@@ -299,3 +294,49 @@ def test_mpc_on_a_map_with_walls_asks_where_the_seen_wall_is(walled):
     cost, _ = mpc.rollout(*start, nearest=wall)
     assert asked == [len(plans)] * mpc.search.horizon
     assert not np.allclose(cost, open_cost)
+
+
+def _the_rule_as_a_route_policy(length: int):
+    """A route policy whose network is zero: its greedy stroke is its prior's, the heading rule on the route."""
+    from jellymission.controllers.networks import mlp
+    from jellymission.controllers.route import RoutePolicy, route_payload, state_size
+
+    net = mlp(state_size(length), 4, 8)
+    for p in net.parameters():
+        torch.nn.init.zeros_(p)
+    return RoutePolicy(route_payload(net, np.zeros(state_size(length)), np.ones(state_size(length)), 8, length, {},
+                                     prior_epsilon=0.1), "rule")
+
+
+def test_rollouts_may_follow_a_route_policy_instead_of_the_rule(tmp_path):
+    """mpc's plans can be rolled out on a route policy as their base instead of the rule. With the rule
+    itself as that policy (steering at the route point 4 d0 ahead) every plan costs what it costs with the
+    rule aimed at the path; a base that only swims A0 costs otherwise; the base goes through the file."""
+    mpc = load_controller("mpc")
+    h = mpc.model.config.history
+    rng = np.random.default_rng(5)
+    b = 5
+    motion = np.tile([0.0, 0.04, 0.0], (b, h, 1)) + rng.normal(0, [0.05, 0.005, 0.003], (b, h, 3))
+    past = rng.integers(0, 4, (b, h))
+    psi, centre = rng.uniform(-np.pi, np.pi, b), rng.uniform(0.5, 0.9, (b, 2))
+    path = np.array([[0.6, 0.6], [1.0, 0.9], [1.1, 1.4]])
+    along = Polyline(path).project(centre)[0]
+    pilot = Polyline(path).at(along + 4 * D0)
+    clearance = lambda xy: np.hypot(*(np.atleast_2d(xy) - [0.95, 0.7]).T)  # noqa: E731
+    plans = np.vstack([np.full((1, 2), -1), mpc.plans])
+    on_path = MPCController(mpc.model, Search(aim="path"))
+    based = MPCController(mpc.model, Search(aim="path"), base=_the_rule_as_a_route_policy(h))
+    want = on_path.rollout(motion, past, psi, centre, pilot, plans, path, clearance, along=along)
+    got = based.rollout(motion, past, psi, centre, pilot, plans, path, clearance, along=along)
+    np.testing.assert_allclose(got[0], want[0], rtol=1e-10)
+    assert np.array_equal(got[1], want[1])
+    forward = _the_rule_as_a_route_policy(h)
+    forward.prior_strokes = lambda states: np.zeros(len(states), int)
+    other = MPCController(mpc.model, Search(aim="path"), base=forward).rollout(motion, past, psi, centre, pilot,
+                                                                               plans, path, clearance, along=along)
+    assert np.all(other[1][:, 0] == 0) and not np.allclose(other[0], want[0])
+    save_mpc(tmp_path / "based.pt", mpc.model, Search(aim="path"), based.base)
+    again = load_mpc(tmp_path / "based.pt")
+    np.testing.assert_allclose(again.rollout(motion, past, psi, centre, pilot, plans, path, clearance, along=along)[0],
+                               got[0], rtol=1e-10)
+    assert mpc.base is None

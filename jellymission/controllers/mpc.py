@@ -38,7 +38,9 @@ from ..scales import D0
 from ..swimmer.state import COL, _wrap, axis_angle
 from .base import Controller
 from .heading import LOOKAHEAD, THRESHOLD_DEG, WINDOW, turn
-from .period_map import PeriodMap, features, history, load, periods, wall_inputs
+from .period_map import PeriodMap, features, from_payload, history, periods, read_payload, wall_inputs
+from .polyline import Polyline, gap_to_segment
+from .route import RoutePolicy, route_states
 
 
 @dataclass(frozen=True)
@@ -71,42 +73,11 @@ class Search:
             raise ConfigError(f"aim: must be pilot or path, got {self.aim!r}")
 
 
-class Polyline:
-    """A polyline with arc length: projection of points onto it and the point at an arc length."""
-
-    def __init__(self, points: np.ndarray):
-        self.points = np.asarray(points, dtype=float)
-        self.segments = np.diff(self.points, axis=0)
-        self.lengths = np.hypot(*self.segments.T)
-        self.start = np.concatenate([[0.0], np.cumsum(self.lengths)])
-
-    def project(self, x: np.ndarray, low=-np.inf, high=np.inf) -> tuple[np.ndarray, np.ndarray]:
-        """Arc length of the nearest point of the path to each of x (n, 2), among the segments that start
-        before `high` and end after `low` (scalars or one per point), and the distance to it. The window
-        keeps a projection from jumping to a later part of a path that bends round an obstacle."""
-        low, high = np.broadcast_to(low, len(x))[:, None], np.broadcast_to(high, len(x))[:, None]
-        usable = (self.start[None, :-1] <= high) & (self.start[None, 1:] >= low)
-        usable[~usable.any(axis=1)] = True
-        length = np.maximum(self.lengths, 1e-12)
-        rel = x[:, None, :] - self.points[None, :-1]
-        t = np.clip(np.sum(rel * self.segments[None], axis=2) / length**2, 0.0, 1.0)
-        gap = np.hypot(*(rel - t[..., None] * self.segments[None]).transpose(2, 0, 1))
-        best = np.argmin(np.where(usable, gap, np.inf), axis=1)
-        rows = np.arange(len(x))
-        return self.start[best] + t[rows, best] * self.lengths[best], gap[rows, best]
-
-    def at(self, s: np.ndarray) -> np.ndarray:
-        s = np.clip(s, 0.0, self.start[-1])
-        i = np.clip(np.searchsorted(self.start, s, side="right") - 1, 0, len(self.segments) - 1)
-        t = (s - self.start[i]) / np.maximum(self.lengths[i], 1e-12)
-        return self.points[i] + t[:, None] * self.segments[i]
-
-
 class MPCController(Controller):
     follows_path = True
 
-    def __init__(self, model: PeriodMap, search: Search = Search(), name: str = "mpc"):
-        self.model, self.search, self.name = model, search, name
+    def __init__(self, model: PeriodMap, search: Search = Search(), name: str = "mpc", base: RoutePolicy | None = None):
+        self.model, self.search, self.name, self.base = model, search, name, base
         self.plans = np.array(list(itertools.product(range(4), repeat=search.free)), dtype=int).reshape(
             4 ** search.free, search.free)
 
@@ -136,7 +107,7 @@ class MPCController(Controller):
         """choose() for B bells on one path at once (motion (B, H, 3), past (B, H), psi (B,), centre and
         pilot (B, 2)): their first strokes (B,). One batch through the map, for labelling many states;
         `along`: the bells' arc lengths on a path that does not start at them (the model world's courses)."""
-        plans = np.vstack([np.full((1, self.search.free), -1), self.plans])  # row 0: the rule throughout
+        plans = np.vstack([np.full((1, self.search.free), -1), self.plans])  # row 0: the base throughout
         cost, first = self.rollout(motion, past, psi, centre, target, plans, path, clearance, nearest, along)
         best = np.argmin(cost[:, 1:], axis=1) + 1
         rows = np.arange(len(cost))
@@ -146,7 +117,8 @@ class MPCController(Controller):
     def rollout(self, motion, past, psi, centre, target, plans, path=None, clearance=None,
                 nearest=None, along=None) -> tuple[np.ndarray, np.ndarray]:
         """Cost and first stroke (B, P) of each of P plans from each of B starts (motion (B, H, 3), past (B, H),
-        psi (B,), centre and pilot (B, 2)); -1 in a plan means the rule's stroke. A map with walls is told
+        psi (B,), centre and pilot (B, 2)); -1 in a plan means the base's stroke (the rule's, or the base
+        policy's at the plan's route state). A map with walls is told
         the nearest seen boundary point at each period's start (none: open water)."""
         search = self.search
         centre, target = np.asarray(centre, float), np.asarray(target, float)
@@ -175,7 +147,8 @@ class MPCController(Controller):
             to = goal - position
             # the rule's predicted error: Omega over the last period is its turn over four decisions
             error = _wrap(np.arctan2(to[:, 1], to[:, 0]) - angle) - search.lookahead * motion[:, -1, 0] / WINDOW
-            action = turn(error, search.threshold_deg)
+            action = turn(error, search.threshold_deg) if self.base is None else self.base.strokes(
+                route_states(motion, past, angle, position, along, route, clearance))
             if k < plans.shape[1]:
                 action = np.where(plans[:, k] >= 0, plans[:, k], action)
             if first is None:
@@ -200,7 +173,7 @@ class MPCController(Controller):
             # decision, four a period): full marks from then on, and where the plan would swim after it
             # (past the target, out to the box edge) is not priced
             pricing = ~arrived
-            arrived |= _gap(route.points[-1], before, position) <= search.reach
+            arrived |= gap_to_segment(route.points[-1], before, position) <= search.reach
             cost -= np.where(arrived, route.start[-1], along - search.corridor * off)
             if clearance is not None:
                 cost += np.where(pricing, search.shy * np.maximum(search.berth - clearance(position), 0.0), 0.0)
@@ -208,20 +181,16 @@ class MPCController(Controller):
         return cost.reshape(bells, p), first.reshape(bells, p)
 
 
-def _gap(point: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distance from `point` to each segment a -> b ((n, 2) each)."""
-    ab = b - a
-    t = np.clip(np.sum((point - a) * ab, axis=1) / np.maximum(np.sum(ab**2, axis=1), 1e-24), 0.0, 1.0)
-    return np.hypot(*(a + t[:, None] * ab - point).T)
-
-
 def load_mpc(path: str | Path, name: str | None = None) -> MPCController:
-    model, search = load(path)
+    payload = read_payload(path)
+    model, search = from_payload(payload)
     unknown = sorted(set(search) - set(Search.__dataclass_fields__))
     if unknown:
         raise ConfigError(f"policy: {path}: unknown search settings {', '.join(unknown)}")
-    return MPCController(model, Search(**search), name or Path(path).stem)
+    base = payload.get("base")
+    return MPCController(model, Search(**search), name or Path(path).stem,
+                         None if base is None else RoutePolicy(base, f"{name or Path(path).stem}-base"))
 
 
-def save_mpc(path: str | Path, model: PeriodMap, search: Search = Search()) -> Path:
-    return model.save(path, asdict(search))
+def save_mpc(path: str | Path, model: PeriodMap, search: Search = Search(), base: RoutePolicy | None = None) -> Path:
+    return model.save(path, asdict(search), None if base is None else base.meta)

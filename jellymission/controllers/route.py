@@ -32,9 +32,9 @@ from ..swimmer.actions import MIRROR, N_ACTIONS
 from ..swimmer.state import COL, axis_angle
 from .base import Controller
 from .heading import LOOKAHEAD, THRESHOLD_DEG, WINDOW, turn
-from .mpc import Polyline
 from .networks import mlp, prior_logits
 from .period_map import history, periods
+from .polyline import Polyline
 
 FORMAT = "jellymission-route-policy/1"
 AHEAD = np.array([0.5, 1.0, 2.0, 3.0, 4.0, 6.0]) * D0  # route points, arc length past the projection

@@ -10,8 +10,7 @@ only to rank `mpc`'s mistakes. The network is cheap where `mpc` is not: one forw
 The loop (Ross, Gordon and Bagnell's DAgger), top to bottom:
   1. courses and real histories as dyna.py has them;
   2. each round, `bells` bells placed on each of `courses` courses from real histories swim up to
-     `periods` periods (a share `past_end` of them starts just past the course's end, out of reach of
-     the target, to be turned back: in the fluid, a bell that missed by a tenth of a d0 swam on).
+     `periods` periods.
      At every period the teacher (`mpc` with the map in single precision, all bells of a course in one
      batch) labels each bell's route state; the bell swims the teacher's stroke with probability
      beta = `teacher_share` ** round, else the student's greedy one, so that later rounds visit the
@@ -58,8 +57,6 @@ class DistilConfig:
     teacher_share: float = setting(0.5, "round k's bells swim the teacher's stroke with probability this ** k",
                                    ge=0, le=1)
     at_start: float = setting(0.25, "share of bells placed at a course's start and heading", ge=0, le=1)
-    past_end: float = setting(0.1, "share of bells placed just out of reach of a course's end, heading anywhere "
-                              "(model_world.ModelWorld.place): the teacher turns them back", ge=0, le=1)
     hidden: int = setting(128, "width of the student's two hidden layers", ge=1)
     epochs: int = setting(20, "passes over all labels after each round", ge=1)
     batch: int = setting(512, "labels per gradient step", ge=1)
@@ -103,7 +100,7 @@ def distil(model: PeriodMap, teacher: MPCController, courses: list[Course], epis
                                                                   replace=False)])
         n = config.bells * len(drawn.courses)
         pick = rng.integers(0, len(motion), n)
-        w = drawn.place(rng, motion[pick], past[pick], config.at_start, config.past_end)
+        w = drawn.place(rng, motion[pick], past[pick], config.at_start)
         beta = config.teacher_share ** k
         follows = rng.random(n) < beta  # per bell, for the whole round
         made = 0

@@ -51,8 +51,6 @@ class DynaConfig:
     real_share: float = setting(0.05, "share of each batch drawn from the real transitions", ge=0, le=1)
     disagreement_price: float = setting(2.0, "price per unit of the members' spread (in output scatters)", ge=0)
     at_start: float = setting(0.25, "share of rollouts that start at a course's start and heading", ge=0, le=1)
-    past_end: float = setting(0.0, "share that start just out of reach of a course's end, heading anywhere "
-                              "(model_world.ModelWorld.place)", ge=0, le=1)
     buffer: int = setting(400_000, "model transitions kept (the newest)", ge=1)
     eval_every: int = setting(10, "rounds between greedy evaluations of the policy in the map", ge=1)
     eval_periods: int = setting(120, "period limit of those evaluations", ge=1)
@@ -172,8 +170,7 @@ class Dyna:
         self.rest = history(np.zeros((0, 4)), 0, model.config.history)
         if norm is None:  # from states of bells placed on the courses (no policy involved)
             probe = self.world.place(self.rng, *(v[self.rng.integers(0, len(self.motion), 4096)]
-                                                 for v in (self.motion, self.past)), config.at_start,
-                                             config.past_end)
+                                                 for v in (self.motion, self.past)), config.at_start)
             norm = Normaliser.fit(self.world.states(probe))
         self.norm, dim = norm, len(norm.mean)
         self.epsilon = sac.prior_epsilon if config.prior else None
@@ -212,7 +209,7 @@ class Dyna:
         while self.made < goal:
             # a round: real first periods, then the policy through the map
             pick = rng.integers(0, len(self.motion), config.bells)
-            w = world.place(rng, self.motion[pick], self.past[pick], config.at_start, config.past_end)
+            w = world.place(rng, self.motion[pick], self.past[pick], config.at_start)
             s = world.states(w)
             w2, r, done, _, _ = world.step(w, self.action[pick], rng, outcome=self.outcome[pick])
             s2 = world.states(w2)

@@ -29,7 +29,7 @@ import numpy as np
 import torch
 
 from ..config import check, setting
-from ..controllers.mpc import Polyline
+from ..controllers.polyline import Polyline
 from ..controllers.route import RoutePolicy
 from ..episode import CONTACT_CELLS
 from ..errors import ConfigError

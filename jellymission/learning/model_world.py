@@ -20,8 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..config import check, setting
-from ..controllers.mpc import Polyline, _gap
 from ..controllers.period_map import PeriodMap, features
+from ..controllers.polyline import Polyline, gap_to_segment
 from ..controllers.route import route_states
 from ..errors import ConfigError
 from ..planning import Navigator
@@ -95,7 +95,7 @@ def period_reward(route: Polyline, along: np.ndarray, before: np.ndarray, after:
     # ahead is no progress (as in mpc's rollouts)
     ahead, off = route.project(after, along - D0, along + travel)
     new = np.minimum(ahead, along + travel)
-    arrived = _gap(route.points[-1], before, after) <= r.reach
+    arrived = gap_to_segment(route.points[-1], before, after) <= r.reach
     new[arrived] = route.start[-1]
     touched = (room < r.contact) if touched is None else np.asarray(touched, bool)
     touched = touched & ~arrived
@@ -114,13 +114,10 @@ class ModelWorld:
         self.model, self.courses, self.rewards = model, courses, rewards
         self.length = model.config.history
 
-    def place(self, rng: np.random.Generator, motion: np.ndarray, past: np.ndarray, at_start: float = 0.25,
-              past_end: float = 0.0):
+    def place(self, rng: np.random.Generator, motion: np.ndarray, past: np.ndarray, at_start: float = 0.25):
         """Put len(motion) bells (motion (n, H, 3), past (n, H), real histories) on random courses: a share
-        `at_start` at the course's start and heading, a share `past_end` just beyond reach of the route's end
-        (1 to 3 d0 from it in any direction, heading anywhere: a bell that missed the target), the rest at a
-        random point of the route, up to a d0 off it, heading within 90 degrees of the route's direction.
-        Returns the world's arrays."""
+        `at_start` at the course's start and heading, the rest at a random point of the route, up to a d0
+        off it, heading within 90 degrees of the route's direction. Returns the world's arrays."""
         n = len(motion)
         which = rng.integers(0, len(self.courses), n)
         centre, psi, along = np.zeros((n, 2)), np.zeros(n), np.zeros(n)
@@ -139,18 +136,7 @@ class ModelWorld:
             heading = angle + rng.uniform(-np.pi / 2, np.pi / 2, len(idx))
             first = s == 0.0
             xy[first], heading[first] = c.start, c.heading
-            along[idx] = c.route.project(xy, s - D0, s + D0)[0]
-            # a missed target: the fluid's bells that passed just out of reach swam on out of the box, as no
-            # bell of a world where passing within reach ends the rollout had learned to turn back
-            if past_end > 0:  # (no draws otherwise: earlier recipes' worlds stay as they were)
-                missed = ~first & (rng.random(len(idx)) < past_end)
-                end, r = c.route.points[-1], rng.uniform(1.05 * self.rewards.reach, 3 * D0, len(idx))
-                bearing = rng.uniform(-np.pi, np.pi, len(idx))
-                there = end + r[:, None] * np.column_stack([np.cos(bearing), np.sin(bearing)])
-                missed &= c.clearance(there) >= 2 * self.rewards.contact
-                xy[missed], heading[missed] = there[missed], rng.uniform(-np.pi, np.pi, int(missed.sum()))
-                along[idx[missed]] = c.route.start[-1]
-            centre[idx], psi[idx] = xy, heading
+            centre[idx], psi[idx], along[idx] = xy, heading, c.route.project(xy, s - D0, s + D0)[0]
         return {"course": which, "motion": motion.copy(), "past": past.astype(int).copy(), "psi": psi,
                 "centre": centre, "along": along}
 
