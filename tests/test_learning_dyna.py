@@ -11,7 +11,6 @@ import torch
 from jellymission.cli import main
 from jellymission.controllers import SHIPPED_DIR
 from jellymission.controllers import load as load_controller
-from jellymission.controllers.mpc import MPCController
 from jellymission.controllers.period_map import history, load
 from jellymission.controllers.polyline import Polyline
 from jellymission.controllers.route import AHEAD, RoutePolicy, mirror_route_states, route_states, rule, state_size
@@ -178,9 +177,6 @@ def test_a_route_policy_on_top_of_mpc_distilled_carries_its_prior(tmp_path, caps
     assert isinstance(policy, RoutePolicy) and policy.prior_policy is not None
     states = np.random.default_rng(0).normal(size=(20, state_size(3)))
     assert np.array_equal(policy.prior_strokes(states), policy.prior_policy.strokes(states))
-    # and mpc on the recipe's map with the policy as its rollouts' base, a controller of its own
-    planned = load_controller(str(out.with_suffix(".mpc.pt")))
-    assert isinstance(planned, MPCController) and np.array_equal(planned.base.strokes(states), policy.strokes(states))
 
 
 def test_route_recipe_needs_a_suite(tmp_path, capsys):

@@ -38,9 +38,8 @@ from ..scales import D0
 from ..swimmer.state import COL, _wrap, axis_angle
 from .base import Controller
 from .heading import LOOKAHEAD, THRESHOLD_DEG, WINDOW, turn
-from .period_map import PeriodMap, features, from_payload, history, periods, read_payload, wall_inputs
+from .period_map import PeriodMap, features, history, load, periods, wall_inputs
 from .polyline import Polyline, gap_to_segment
-from .route import RoutePolicy, route_states
 
 
 @dataclass(frozen=True)
@@ -76,8 +75,8 @@ class Search:
 class MPCController(Controller):
     follows_path = True
 
-    def __init__(self, model: PeriodMap, search: Search = Search(), name: str = "mpc", base: RoutePolicy | None = None):
-        self.model, self.search, self.name, self.base = model, search, name, base
+    def __init__(self, model: PeriodMap, search: Search = Search(), name: str = "mpc"):
+        self.model, self.search, self.name = model, search, name
         self.plans = np.array(list(itertools.product(range(4), repeat=search.free)), dtype=int).reshape(
             4 ** search.free, search.free)
 
@@ -107,7 +106,7 @@ class MPCController(Controller):
         """choose() for B bells on one path at once (motion (B, H, 3), past (B, H), psi (B,), centre and
         pilot (B, 2)): their first strokes (B,). One batch through the map, for labelling many states;
         `along`: the bells' arc lengths on a path that does not start at them (the model world's courses)."""
-        plans = np.vstack([np.full((1, self.search.free), -1), self.plans])  # row 0: the base throughout
+        plans = np.vstack([np.full((1, self.search.free), -1), self.plans])  # row 0: the rule throughout
         cost, first = self.rollout(motion, past, psi, centre, target, plans, path, clearance, nearest, along)
         best = np.argmin(cost[:, 1:], axis=1) + 1
         rows = np.arange(len(cost))
@@ -117,8 +116,7 @@ class MPCController(Controller):
     def rollout(self, motion, past, psi, centre, target, plans, path=None, clearance=None,
                 nearest=None, along=None) -> tuple[np.ndarray, np.ndarray]:
         """Cost and first stroke (B, P) of each of P plans from each of B starts (motion (B, H, 3), past (B, H),
-        psi (B,), centre and pilot (B, 2)); -1 in a plan means the base's stroke (the rule's, or the base
-        policy's at the plan's route state). A map with walls is told
+        psi (B,), centre and pilot (B, 2)); -1 in a plan means the rule's stroke. A map with walls is told
         the nearest seen boundary point at each period's start (none: open water)."""
         search = self.search
         centre, target = np.asarray(centre, float), np.asarray(target, float)
@@ -147,8 +145,7 @@ class MPCController(Controller):
             to = goal - position
             # the rule's predicted error: Omega over the last period is its turn over four decisions
             error = _wrap(np.arctan2(to[:, 1], to[:, 0]) - angle) - search.lookahead * motion[:, -1, 0] / WINDOW
-            action = turn(error, search.threshold_deg) if self.base is None else self.base.strokes(
-                route_states(motion, past, angle, position, along, route, clearance))
+            action = turn(error, search.threshold_deg)
             if k < plans.shape[1]:
                 action = np.where(plans[:, k] >= 0, plans[:, k], action)
             if first is None:
@@ -182,15 +179,12 @@ class MPCController(Controller):
 
 
 def load_mpc(path: str | Path, name: str | None = None) -> MPCController:
-    payload = read_payload(path)
-    model, search = from_payload(payload)
+    model, search = load(path)
     unknown = sorted(set(search) - set(Search.__dataclass_fields__))
     if unknown:
         raise ConfigError(f"policy: {path}: unknown search settings {', '.join(unknown)}")
-    base = payload.get("base")
-    return MPCController(model, Search(**search), name or Path(path).stem,
-                         None if base is None else RoutePolicy(base, f"{name or Path(path).stem}-base"))
+    return MPCController(model, Search(**search), name or Path(path).stem)
 
 
-def save_mpc(path: str | Path, model: PeriodMap, search: Search = Search(), base: RoutePolicy | None = None) -> Path:
-    return model.save(path, asdict(search), None if base is None else base.meta)
+def save_mpc(path: str | Path, model: PeriodMap, search: Search = Search()) -> Path:
+    return model.save(path, asdict(search))

@@ -221,29 +221,20 @@ class PeriodMap:
         """The ensemble's mean per row."""
         return self.members(x).mean(axis=0)
 
-    def save(self, path: str | Path, search: dict | None = None, base: dict | None = None) -> Path:
+    def save(self, path: str | Path, search: dict | None = None) -> Path:
         """A map file (torch.save of tensors and plain containers, loadable with weights_only=True);
-        `search` holds the mpc controller's settings and `base` (a route policy's payload) the policy its
-        rollouts follow instead of the rule, so that one file is one controller."""
+        `search` holds the mpc controller's settings, so that one file is one controller."""
         payload = {"format": FORMAT, "hidden": self.config.hidden,
                    "members": [{k: v.detach().clone() for k, v in net.state_dict().items()} for net in self.nets],
                    "x_mean": torch.as_tensor(self.x_mean), "x_std": torch.as_tensor(self.x_std),
                    "y_mean": torch.as_tensor(self.y_mean), "y_std": torch.as_tensor(self.y_std),
-                   "config": asdict(self.config), "card": json.dumps(self.card), "search": dict(search or {}),
-                   **({} if base is None else {"base": base})}
+                   "config": asdict(self.config), "card": json.dumps(self.card), "search": dict(search or {})}
         return write_torch(path, payload)
 
 
 def load(path: str | Path) -> tuple[PeriodMap, dict]:
     """A map file's map and its search settings; a file that is not one is a ConfigError naming it."""
-    return from_payload(read_payload(path))
-
-
-def read_payload(path: str | Path) -> dict:
-    return read_format(Path(path), FORMAT, "period-map")
-
-
-def from_payload(payload: dict) -> tuple[PeriodMap, dict]:
+    payload = read_format(Path(path), FORMAT, "period-map")
     config = MapConfig(**payload["config"])
     inputs = len(payload["x_mean"])
     nets = []

@@ -117,13 +117,12 @@ def fit_period_map(recipe: Recipe, out: str | Path) -> dict:
 
 def train_route(recipe: Recipe, out: str | Path, progress=None) -> dict:
     """Train a route policy in the period map's world by the recipe; writes OUT (.pt, a controller), OUT.json
-    (its card), OUT.curves.csv/png (the learning curve in the map) and OUT.mpc.pt (mpc on the recipe's map with
-    the policy as its rollouts' base, a controller), with a distilled prior also OUT.student.pt (that prior
-    alone, a controller), and returns the card."""
+    (its card) and OUT.curves.csv/png (the learning curve in the map), with a distilled prior also
+    OUT.student.pt (that prior alone, a controller), and returns the card."""
     from ..controllers import SHIPPED_DIR
-    from ..controllers.mpc import Search, load_mpc
+    from ..controllers.mpc import load_mpc
     from ..controllers.period_map import load as load_map
-    from ..controllers.route import RoutePolicy, load_route_policy, route_payload, save_route_policy
+    from ..controllers.route import RoutePolicy, route_payload, save_route_policy
     from ..files import versions
     from ..suites.schema import load_suite
     from . import distil, dyna
@@ -134,7 +133,7 @@ def train_route(recipe: Recipe, out: str | Path, progress=None) -> dict:
         raise ConfigError(f"out: a policy file ends in .pt, got {out}")
     teaching, config, rewards, sac = (recipe.sections[k] for k in ("distil", "dyna", "rewards", "sac"))
     map_path = recipe.map or SHIPPED_DIR / "mpc.pt"
-    model, search = load_map(map_path)
+    model, _ = load_map(map_path)
     _, episodes, held, _ = load_data(recipe.datasets)
     courses = suite_courses(load_suite(recipe.suite), recipe.families, config.courses_first, config.courses_per_family)
     if not courses:
@@ -172,8 +171,6 @@ def train_route(recipe: Recipe, out: str | Path, progress=None) -> dict:
                       model.config.history, {"card": json.dumps(card)}, trained["prior_epsilon"],
                       {"critic": trained["learner"].critic.state_dict(), "target": trained["learner"].target.state_dict()},
                       prior_policy)
-    # the policy as mpc's base: the map's rollouts check its strokes two periods ahead (controllers/mpc.py)
-    save_mpc(out.with_suffix(".mpc.pt"), model, Search(**search), load_route_policy(out))
     write_route_curves(trained["curves"], out.with_suffix(""))
     write_text(out.with_suffix(".json"), json.dumps(card, indent=1))
     return card
