@@ -1,6 +1,4 @@
-"""The planner's path as the controllers read it: a polyline with arc length, the projection of points
-onto it (in a window, so that a projection does not jump to a later part of a path that bends round an
-obstacle) and the point at an arc length."""
+"""The planner's path as mpc, the route state and the model world read it."""
 
 from __future__ import annotations
 

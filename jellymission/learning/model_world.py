@@ -145,11 +145,14 @@ class ModelWorld:
         for k in np.unique(w["course"]):
             idx = np.flatnonzero(w["course"] == k)
             c = self.courses[k]
-            parts.append((idx, route_states(w["motion"][idx], w["past"][idx], w["psi"][idx], w["centre"][idx],
-                                            w["along"][idx], c.route, c.clearance)))
+            past_end = w["along"][idx] >= c.route.start[-1]
+            on = idx[~past_end]
+            if len(on):
+                parts.append((on, route_states(w["motion"][on], w["past"][on], w["psi"][on], w["centre"][on],
+                                               w["along"][on], c.route, c.clearance)))
             # past the route's end a mission's planner routes the bell straight back to the target, from
             # where the bell is: its route state is read on that line, not on the course's last point
-            for j in idx[w["along"][idx] >= c.route.start[-1]]:
+            for j in idx[past_end]:
                 back = Polyline(np.array([w["centre"][j], c.route.points[-1]]))
                 parts.append((np.array([j]), route_states(w["motion"][j:j + 1], w["past"][j:j + 1], w["psi"][j:j + 1],
                                                           w["centre"][j:j + 1], np.zeros(1), back, c.clearance)))
