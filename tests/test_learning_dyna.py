@@ -15,7 +15,7 @@ from jellymission.controllers.period_map import history, load
 from jellymission.controllers.polyline import Polyline
 from jellymission.controllers.route import AHEAD, RoutePolicy, mirror_route_states, route_states, rule, state_size
 from jellymission.learning.dataset import load as load_dataset
-from jellymission.learning.distil import teach
+from jellymission.learning.distil import DistilConfig, distil, teach
 from jellymission.learning.model_world import Course, ModelWorld, Rewards
 from jellymission.scales import D0
 from jellymission.swimmer.actions import MIRROR, Action
@@ -107,6 +107,22 @@ def test_a_bell_that_missed_the_target_reads_the_line_back_and_is_turned_back(mo
                              world.courses[0].route, None)
     assert np.allclose(s[1], on_course[0])  # a bell short of the end reads the course itself
     assert teach(world, mpc, w)[0] == Action.LEFT
+
+
+def test_distilling_counts_arrival_within_the_reach_sac_is_given(model):
+    """The distilling's world and its teacher take the recipe's rewards: with the default reach (1 d0) mpc
+    arrives at the end of a straight course it starts 30 degrees off; with a reach of 1e-5 d0 the same bell,
+    which turns onto the route and passes the end a little to one side, has not arrived."""
+    mpc = load_controller("mpc")
+    episodes = [e.rows for e in load_dataset(SAMPLE).episodes]
+    config = DistilConfig(teacher="mpc", rounds=1, courses=1, bells=2, periods=2, epochs=1, hidden=8,
+                          eval_periods=20)
+    course = straight(0.5)
+    course.heading = np.radians(30)
+    loose = distil(model, mpc, [course], episodes, config)
+    tight = distil(model, mpc, [course], episodes, config, Rewards(reach=1e-6))
+    assert loose["in_map"]["teacher"]["arrived"] == 1.0
+    assert tight["in_map"]["teacher"]["arrived"] == 0.0
 
 
 def test_a_period_moves_the_bell_rewards_progress_and_ends_at_arrival_or_contact(model):

@@ -27,7 +27,7 @@ course's, with everything seen, not one replanned from what has been seen.
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 import torch
@@ -41,7 +41,7 @@ from ..controllers.route import mirror_route_states
 from ..errors import ConfigError
 from ..swimmer.actions import MIRROR, N_ACTIONS
 from .dyna import _act, evaluate_in_map, real_windows, the_rule
-from .model_world import Course, ModelWorld
+from .model_world import Course, ModelWorld, Rewards
 from .sac import Normaliser
 
 
@@ -83,21 +83,22 @@ def teach(world: ModelWorld, teacher: MPCController, w: dict) -> np.ndarray:
 
 
 def distil(model: PeriodMap, teacher: MPCController, courses: list[Course], episodes: list[np.ndarray],
-           config: DistilConfig = DistilConfig(), progress=None) -> dict:
+           config: DistilConfig = DistilConfig(), rewards: Rewards = Rewards(), progress=None) -> dict:
     """Fit a route-state network to the teacher's strokes; returns it, its normaliser, the rounds' record
-    and the three controllers' records in the map."""
+    and the three controllers' records in the map. The world ends a bell's swim where SAC's will (`rewards`:
+    contact and arrival), and the teacher counts a plan arrived within the same reach."""
     started = time.perf_counter()
     torch.manual_seed(config.seed)
     rng = np.random.default_rng(config.seed)
-    world = ModelWorld(model, courses)
-    fast = MPCController(model.single(), teacher.search, teacher.name)
+    world = ModelWorld(model, courses, rewards)
+    fast = MPCController(model.single(), replace(teacher.search, reach=rewards.reach), teacher.name)
     length = model.config.history
     motion, past, _, _ = real_windows(episodes, length)
     states, labels, rounds = [], [], []
     student, norm, optimiser = None, None, None
     for k in range(config.rounds):
         drawn = ModelWorld(model, [courses[i] for i in rng.choice(len(courses), min(config.courses, len(courses)),
-                                                                  replace=False)])
+                                                                  replace=False)], rewards)
         n = config.bells * len(drawn.courses)
         pick = rng.integers(0, len(motion), n)
         w = drawn.place(rng, motion[pick], past[pick], config.at_start)

@@ -140,7 +140,7 @@ def train_route(recipe: Recipe, out: str | Path, progress=None) -> dict:
         raise ConfigError(f"families: {recipe.suite} gives no navigate course from {', '.join(recipe.families)}")
     prior, prior_policy, taught = dyna.the_rule, None, None
     if teaching.teacher == "mpc":
-        taught = distil.distil(model, load_mpc(map_path), courses, episodes, teaching)
+        taught = distil.distil(model, load_mpc(map_path), courses, episodes, teaching, rewards)
         about = {"state": "route", "teacher": "mpc", "map": Path(map_path).name, "recipe": recipe.card(),
                  **{k: taught[k] for k in ("rounds", "in_map", "labels", "seconds", "config")}}
         student = RoutePolicy(route_payload(taught["network"], taught["normaliser"].mean, taught["normaliser"].std,
