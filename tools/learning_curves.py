@@ -2,15 +2,17 @@
 against model-based SAC (the route policy), and the route policy's curve in the period map's world.
 
     python tools/learning_curves.py [--suite-runs docs/suite-runs/test-1] [--finetuned CARD.json ...]
-                                    [--finetuned-runs docs/suite-runs/test-ft] [--out docs/learning-curves.png]
+                                    [--finetuned-runs docs/suite-runs/test-ft]
+                                    [--on-mpc-runs docs/suite-runs/test-route-mpc-near] [--out docs/learning-curves.png]
 
 Left: each shipped learned controller's success on the single-obstacle test layouts 1000-1019 (its mean
 time, failures at the 50 T limit, in the legend), against the real decisions behind it (its card): the
 offline SAC policies from their cards' evaluation, the route policy and mpc from the suite's test split
 (`--suite-runs`), heading as a line; the route policy fine-tuned in the fluid (`--finetuned`, their cards;
 their runs in `--finetuned-runs`) at the real decisions each consumed, joined to the route policy they came
-from. Right: the route policy's greedy success from the courses' starts in the map, against simulated
-periods (its curves file), with the rule on the route in the map as a line.
+from; `route-mpc` and the shipped `route-mpc-near`, SAC on top of mpc distilled, from their test runs
+(`--on-mpc-runs`). Right: the route policies' greedy success from the courses' starts in the map, against
+simulated periods (their curves files), with the rule on the route in the map as a line.
 """
 
 from __future__ import annotations
@@ -44,6 +46,7 @@ def main() -> None:
     parser.add_argument("--finetuned", type=Path, nargs="*", default=[ROOT / "docs" / "finetune-1" / "route-ft.json",
                                                                       ROOT / "docs" / "finetune-2" / "route-ft2.json"])
     parser.add_argument("--finetuned-runs", type=Path, default=ROOT / "docs" / "suite-runs" / "test-ft")
+    parser.add_argument("--on-mpc-runs", type=Path, default=ROOT / "docs" / "suite-runs" / "test-route-mpc-near")
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "learning-curves.png")
     args = parser.parse_args()
 
@@ -56,6 +59,11 @@ def main() -> None:
     route = json.loads((SHIPPED / "route.json").read_text())
     for name, marker, label in (("route", "s", "route (SAC in the map)"), ("mpc", "^", "mpc (rollouts in the map)")):
         got = suite_success(args.suite_runs, name)
+        if got is not None:
+            points.append((label, route["real_decisions"], *got, marker))
+    for name, marker, label in (("route-mpc", "v", "route-mpc (SAC in the map on mpc distilled)"),
+                                ("route-mpc-near", "*", "route-mpc-near (the same, arriving with a margin)")):
+        got = suite_success(args.on_mpc_runs, name)
         if got is not None:
             points.append((label, route["real_decisions"], *got, marker))
     curve = [(route["real_decisions"], suite_success(args.suite_runs, "route"))]
@@ -80,10 +88,12 @@ def main() -> None:
     left.legend(fontsize=7, loc="lower right")
     left.set_title("success in the fluid")
 
-    rows = list(csv.DictReader((SHIPPED / "route.curves.csv").open()))
-    right.plot([float(r["simulated"]) for r in rows], [float(r["arrived"]) for r in rows], "s-", label="route, arrived")
+    for name, marker, label in (("route", "s-", "route, arrived within 1 d0"),
+                                ("route-mpc-near", "*-", "route-mpc-near, arrived within 0.5 d0")):
+        rows = list(csv.DictReader((SHIPPED / f"{name}.curves.csv").open()))
+        right.plot([float(r["simulated"]) for r in rows], [float(r["arrived"]) for r in rows], marker, label=label)
     right.axhline(route.get("prior_in_map", route.get("rule_in_map"))["arrived"], color="grey", ls=":",
-                  label="the rule on the route")
+                  label="the rule on the route, within 1 d0")
     right.set_xlabel("simulated periods (model transitions)")
     right.set_ylabel("share of the 72 courses reached in the map")
     right.set_ylim(0.5, 1.0)

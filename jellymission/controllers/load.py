@@ -20,12 +20,12 @@ SHIPPED_DIR = Path(__file__).parent / "shipped"
 # massless bell is minus its own muscle loads.
 SHIPPED = {"force15": "force15-pressure_skin.pt", "baseline12": "baseline12.pt",
            "force15-lagrangian": "force15-lagrangian.pt", "force15-pressure_skin": "force15-pressure_skin.pt",
-           "mpc": "mpc.pt", "route": "route.pt"}
+           "mpc": "mpc.pt", "route": "route.pt", "route-mpc-near": "route-mpc-near.pt"}
 NAMES = ("heading", *SHIPPED)
 
 
 def load(spec: str, base_dir: Path | None = None, sensor: str | None = None) -> Controller:
-    """The controller `spec` names: "heading", a shipped name (mpc, route, force15, baseline12, ...), a .pt file
+    """The controller `spec` names: "heading", a shipped name (mpc, route, route-mpc-near, force15, ...), a .pt file
     (a policy, a route policy or a period map, relative to base_dir when given), or several policies joined by "+" (an
     ensemble). A spec that names none, or a force15 policy trained on another sensor than `sensor`, is
     one ConfigError "policy: ..."."""
@@ -47,8 +47,7 @@ def _load(spec: str, base_dir: Path | None, sensor: str | None) -> Controller:
         path = SHIPPED_DIR / SHIPPED[spec]
         if not path.exists():
             raise ConfigError(f"shipped controller {spec!r} is not in this installation ({path})")
-        controller = (load_mpc(path, spec) if spec == "mpc" else load_route_policy(path, spec) if spec == "route"
-                      else load_policy(path, sensor))
+        controller = _load_file(path, sensor)
         controller.name = spec
         return controller
     path = Path(spec)
@@ -56,6 +55,11 @@ def _load(spec: str, base_dir: Path | None, sensor: str | None) -> Controller:
         path = Path(base_dir) / path
     if path.suffix != ".pt":
         raise ConfigError(f"{spec!r} is neither heading, a shipped controller ({', '.join(SHIPPED)}) nor a .pt file")
+    return _load_file(path, sensor)
+
+
+def _load_file(path: Path, sensor: str | None) -> Controller:
+    """The controller a .pt file holds, by the format it declares."""
     kind = _format(path)
     if kind == MAP_FORMAT:
         return load_mpc(path)
