@@ -61,11 +61,13 @@ def main() -> None:
         got = suite_success(args.suite_runs, name)
         if got is not None:
             points.append((label, route["real_decisions"], *got, marker))
-    for name, marker, label in (("route-mpc", "v", "route-mpc (SAC in the map on mpc distilled)"),
-                                ("route-mpc-near", "*", "route-mpc-near (the same, arriving with a margin)")):
+    for name, marker, label, card in (
+            ("route-mpc", "v", "route-mpc (SAC in the map on mpc distilled)",
+             ROOT / "docs" / "suite-runs" / "tuning-route-mpc" / "policies" / "route-mpc.json"),
+            ("route-mpc-near", "*", "route-mpc-near (the same, arriving with a margin)", SHIPPED / "route-mpc-near.json")):
         got = suite_success(args.on_mpc_runs, name)
         if got is not None:
-            points.append((label, route["real_decisions"], *got, marker))
+            points.append((label, json.loads(card.read_text())["real_decisions"], *got, marker))
     curve = [(route["real_decisions"], suite_success(args.suite_runs, "route"))]
     for card in args.finetuned:
         got = suite_success(args.finetuned_runs, card.stem) if card.exists() else None
