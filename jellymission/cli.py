@@ -12,6 +12,16 @@ from solvers import BlowUpError, SolverInputError
 
 from . import config
 from .errors import ConfigError, GeometryError
+from .learning.settings import FinetuneConfig
+from .options import (
+    BenchOptions,
+    CollectOptions,
+    FinetuneOptions,
+    FitMapOptions,
+    SwimOptions,
+    TrainOptions,
+    WallStudyOptions,
+)
 from .rundir import Terminated, exit_code, terminate_as_interrupt
 
 BAD_INPUT = (SolverInputError, GeometryError, ConfigError)
@@ -20,17 +30,16 @@ BAD_INPUT = (SolverInputError, GeometryError, ConfigError)
 def _bench(args: argparse.Namespace) -> int:
     from .studies.bench import bench, bench_decision, bench_decision_mission
 
-    if args.mission is not None and not args.decision:
+    o = config.options(BenchOptions, args)
+    if o.mission is not None and not o.decision:
         raise ConfigError("--mission: only with --decision")
-    if args.decision and args.mission is not None:
-        _print(bench_decision_mission(args.mission, decisions=args.decisions, against=args.against_box), args.json)
-    elif args.decision:
-        _print(bench_decision(args.box, args.stepping, decisions=args.decisions), args.json)
+    if o.decision and o.mission is not None:
+        _print(bench_decision_mission(o.mission, decisions=o.decisions, against=o.against_box), o.as_json)
+    elif o.decision:
+        _print(bench_decision(o.box, o.stepping, decisions=o.decisions), o.as_json)
     else:
-        if len(args.grid) > 2:
-            raise ConfigError(f"--grid: give N or NX NY, got {len(args.grid)} numbers")
-        ny = args.grid[1] if len(args.grid) == 2 else None
-        _print(bench(args.grid[0], threads=args.threads, steps=args.steps, ny=ny), args.json)
+        ny = o.grid[1] if len(o.grid) == 2 else None
+        _print(bench(o.grid[0], threads=o.threads, steps=o.steps, ny=ny), o.as_json)
     return 0
 
 
@@ -64,30 +73,32 @@ def _swim(args: argparse.Namespace) -> int:
     from .swimmer.actions import Action
     from .swimmer.bell import BellParameters
 
-    action = Action.parse(args.action)
-    result = swim(action, args.periods, args.resolution, args.re, regulation=not args.no_regulation,
-                  bell=BellParameters(self_propelled=args.self_propelled), coupling=args.coupling, dt=args.dt,
-                  stepping=args.stepping, progress=_progress_bar(f"swim A{int(action)}", not args.no_progress, "decision"))
-    _print(result, args.json)
+    o = config.options(SwimOptions, args)
+    action = Action.parse(o.action)
+    result = swim(action, o.periods, o.resolution, o.re, regulation=o.regulation,
+                  bell=BellParameters(self_propelled=o.self_propelled), coupling=o.coupling, dt=o.dt,
+                  stepping=o.stepping, progress=_progress_bar(f"swim A{int(action)}", o.progress, "decision"))
+    _print(result, o.as_json)
     return 0
 
 
 def _wall_study(args: argparse.Namespace) -> int:
     from .studies.wall_study import run_study
 
-    summary = run_study(args.out, reynolds=args.re, distances=args.dw, periods=args.periods,
-                        resolution=args.resolution, coupling=args.coupling, dt=args.dt, workers=args.workers,
-                        cluster=args.cluster, stepping=args.stepping,
-                        progress=_progress_bar("wall study", not args.no_progress, "case"))
-    print(json.dumps({"out": str(args.out), "fig2b": summary["fig2b"]}, indent=1))
+    o = config.options(WallStudyOptions, args)
+    summary = run_study(o.out, reynolds=o.re, distances=o.dw, periods=o.periods, resolution=o.resolution,
+                        coupling=o.coupling, dt=o.dt, workers=o.workers, cluster=o.cluster, stepping=o.stepping,
+                        progress=_progress_bar("wall study", o.progress, "case"))
+    print(json.dumps({"out": str(o.out), "fig2b": summary["fig2b"]}, indent=1))
     return 0
 
 
 def _collect(args: argparse.Namespace) -> int:
     from .learning.campaign import collect
 
-    out = collect(args.campaign, args.out, workers=args.workers, cluster=args.cluster, resume=args.resume,
-                  progress=None if args.no_progress else _campaign_bar())
+    o = config.options(CollectOptions, args)
+    out = collect(o.campaign, o.out, workers=o.workers, cluster=o.cluster, resume=o.resume,
+                  progress=_campaign_bar() if o.progress else None)
     from .learning.dataset import load
 
     data = load(out)
@@ -100,27 +111,25 @@ def _recipe(args: argparse.Namespace, kind: str):
     """The recipe the command runs: --recipe FILE (or the defaults) with the command line's values on top."""
     from .learning import recipe as recipes
 
-    sections = recipes.SECTIONS[kind]
-    given = {name: config.given(args, name) for name in sections}
-    if args.recipe is not None:
-        base = recipes.load(args.recipe, kind)
-        recipe = recipes.override(base, given, args.dataset or None, getattr(args, "state", None),
-                                  getattr(args, "sensor", None), args.seed)
-        if kind == "route" and (args.map or args.suite):
-            recipe = recipes.make("route", recipe.datasets, {k: vars(v) for k, v in recipe.sections.items()},
-                                  seed=recipe.seed, source=recipe.source, map=args.map or recipe.map,
-                                  suite=args.suite or recipe.suite, families=args.families or recipe.families)
+    o = config.options(args.options, args)
+    given = {name: config.given(args, name) for name in recipes.SECTIONS[kind]}
+    state, sensor = getattr(o, "state", None), getattr(o, "sensor", None)
+    if o.recipe is not None:
+        base = recipes.load(o.recipe, kind)
+        recipe = recipes.override(base, given, o.dataset or None, state, sensor, o.seed)
+        if kind == "route" and (o.map or o.suite):
+            recipe = recipes.make("route", recipe.datasets, {k: v.model_dump() for k, v in recipe.sections.items()},
+                                  seed=recipe.seed, source=recipe.source, map=o.map or recipe.map,
+                                  suite=o.suite or recipe.suite, families=o.families or recipe.families)
         return recipe
-    if not args.dataset:
+    if not o.dataset:
         raise ConfigError("dataset: name a dataset file, or give --recipe")
-    state = getattr(args, "state", None)
     if kind == "policy" and state is None:
         raise ConfigError("--state: required without --recipe (force15, baseline12 or route)")
     if kind == "route":
-        return recipes.make("route", args.dataset, given, seed=0 if args.seed is None else args.seed,
-                            map=args.map, suite=args.suite, families=args.families)
-    return recipes.make(kind, args.dataset, given, state, getattr(args, "sensor", None) or "pressure_skin",
-                        0 if args.seed is None else args.seed)
+        return recipes.make("route", o.dataset, given, seed=0 if o.seed is None else o.seed,
+                            map=o.map, suite=o.suite, families=o.families)
+    return recipes.make(kind, o.dataset, given, state, sensor or "pressure_skin", 0 if o.seed is None else o.seed)
 
 
 def _route_kind(args: argparse.Namespace) -> bool:
@@ -140,27 +149,28 @@ def _route_kind(args: argparse.Namespace) -> bool:
 def _train(args: argparse.Namespace) -> int:
     from .learning.training import train_policy, train_route
 
+    progress = args.progress
     if _route_kind(args):
-        card = train_route(_recipe(args, "route"), args.out,
-                           progress=_progress_bar("train", not args.no_progress, "period"))
+        card = train_route(_recipe(args, "route"), args.out, progress=_progress_bar("train", progress, "period"))
         print(json.dumps({k: card[k] for k in ("state", "real_decisions", "simulated_periods", "gradient_steps",
                                                "train_seconds")}))
         return 0
 
-    card = train_policy(_recipe(args, "policy"), args.out, progress=_progress_bar("train", not args.no_progress, "step"))
+    card = train_policy(_recipe(args, "policy"), args.out, progress=_progress_bar("train", progress, "step"))
     print(json.dumps({k: card[k] for k in ("state", "sensor", "transitions", "gradient_steps", "train_seconds")}))
     return 0
 
 
 def _finetune(args: argparse.Namespace) -> int:
-    from .learning.finetune import FinetuneConfig, finetune
+    from .learning.finetune import finetune
 
+    o = config.options(FinetuneOptions, args)
     settings = config.given(args, "finetune")
-    if args.decisions is not None:
-        settings["decisions"] = args.decisions
-    result = finetune(args.policy, args.suite, args.out, config.build(FinetuneConfig, settings, "finetune"),
-                      args.families, args.workers, args.cluster, args.resume,
-                      progress=_progress_bar("finetune", not args.no_progress, "decision"))
+    if o.decisions is not None:
+        settings["decisions"] = o.decisions
+    result = finetune(o.policy, o.suite, o.out, config.build(FinetuneConfig, settings, "finetune"),
+                      o.families, o.workers, o.cluster, o.resume,
+                      progress=_progress_bar("finetune", o.progress, "decision"))
     print(json.dumps({k: result[k] for k in ("fluid_episodes", "fluid_decisions", "arrived", "real_decisions",
                                              "gradient_steps_more", "seconds", "decisions_per_minute")}))
     return 0
@@ -291,9 +301,7 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _box_value(text: str):
-    sides = [float(v) for v in text.split(",")]
-    return sides[0] if len(sides) == 1 else sides
+
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -306,65 +314,26 @@ def _parser() -> argparse.ArgumentParser:
 
 def _bench_parser(sub) -> None:
     b = sub.add_parser("bench", help="solver throughput against the yardstick FFT pair")
-    b.add_argument("--grid", type=int, nargs="+", default=[512],
-                   help="grid points per side, or NX NY for a rectangle (each 2^a 3^b 5^c 7^d)")
-    b.add_argument("--threads", type=int, default=1, help="FFTW threads (the solver's default is 1)")
-    b.add_argument("--steps", type=int, default=60, help="timed steps (the median is reported)")
-    b.add_argument("--decision", action="store_true",
-                   help="time one decision (T/4) of the bell with sensors and rigid markers instead of a step")
-    b.add_argument("--box", type=float, default=1.6, help="with --decision: 1.6 (a wall, 256^2) or 3.2 (a cave, 512^2)")
-    b.add_argument("--stepping", default="fast", help="with --decision: the stepping preset, reference or fast")
-    b.add_argument("--decisions", type=int, default=6, help="with --decision: timed decisions (the median is reported)")
-    b.add_argument("--mission", type=Path, default=None,
-                   help="with --decision: time a decision in this mission's scene (its box, grid and markers)")
-    b.add_argument("--against-box", type=_box_value, default=None,
-                   help="with --mission: also time the mission in this solver.box (3.2, or LX,LY) in the same process")
-    b.add_argument("--json", action="store_true", help="print one JSON object")
+    config.add_options(b, BenchOptions)
     b.set_defaults(func=_bench)
 
 
 def _swim_parser(sub) -> None:
     s = sub.add_parser("swim", help="swim in open water with one fixed action")
-    s.add_argument("--action", default="A0", help="A0 forward, A1 right, A2 left, A3 drift")
-    s.add_argument("--periods", type=float, default=10.0)
-    s.add_argument("--resolution", type=int, default=16, help="grid cells per bell diameter (16 or 32)")
-    s.add_argument("--re", type=float, default=100.0, help="Reynolds number f d0^2 / nu")
-    s.add_argument("--no-regulation", action="store_true", help="apply the action in every quarter")
-    s.add_argument("--self-propelled", action="store_true",
-                   help="take the muscle loads' net force and torque back over the bell (the paper's loads tow it)")
-    s.add_argument("--stepping", default="reference", help="reference or fast: a (coupling, dt) preset per resolution")
-    s.add_argument("--coupling", default=None, help="explicit or implicit (default: the preset's)")
-    s.add_argument("--dt", type=float, default=None, help="time step (default: the preset's)")
-    s.add_argument("--no-progress", action="store_true")
-    s.add_argument("--json", action="store_true", help="print one JSON object")
+    config.add_options(s, SwimOptions)
     s.set_defaults(func=_swim)
 
 
 def _wall_study_parser(sub) -> None:
     w = sub.add_parser("wall-study", help="swimming beside a wall: the paper's figures 2(b), 6 and 7")
-    w.add_argument("--re", type=float, nargs="+", default=[10.0, 100.0, 1000.0])
-    w.add_argument("--dw", type=float, nargs="+", default=[1.0, 1.5, 2.0, 2.5, 3.0], help="wall distances in d0")
-    w.add_argument("--periods", type=float, default=10.0)
-    w.add_argument("--resolution", type=int, default=16)
-    w.add_argument("--stepping", default="reference", help="reference or fast: a (coupling, dt) preset per resolution")
-    w.add_argument("--coupling", default=None, help="explicit or implicit (default: the preset's)")
-    w.add_argument("--dt", type=float, default=None, help="time step (default: the preset's)")
-    w.add_argument("--out", type=Path, default=Path("out/wall-study"))
-    w.add_argument("--workers", type=int, default=None, help="local processes (default: one per core)")
-    w.add_argument("--cluster", default=None, help="address of a Dask scheduler to run the cases on")
-    w.add_argument("--no-progress", action="store_true")
+    config.add_options(w, WallStudyOptions)
     w.set_defaults(func=_wall_study)
 
 
 def _collect_parser(sub) -> None:
-    c = sub.add_parser("collect", help="run a random-action CFD data campaign into an HDF5 dataset")
-    c.add_argument("campaign", type=Path, help="campaign YAML file (missions/campaigns/)")
-    c.add_argument("--out", type=Path, required=True, help="dataset file (.h5); finished episodes go to OUT.parts/")
-    where = c.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=int, default=None, help="local processes (default: one per core)")
-    where.add_argument("--cluster", default=None, help="address of a Dask scheduler to run the episodes on")
-    c.add_argument("--resume", action="store_true", help="continue (or grow) a campaign already on disk")
-    c.add_argument("--no-progress", action="store_true")
+    c = sub.add_parser("collect", help="run a random-action CFD data campaign into an HDF5 dataset; a second run "
+                       "with --resume keeps the finished episodes")
+    config.add_options(c, CollectOptions)
     c.set_defaults(func=_collect)
 
 
@@ -389,57 +358,37 @@ def _schema_parser(sub) -> None:
     sc.set_defaults(func=_schema)
 
 
-def _learning_parser(sub, command: str, kind: str, help: str, out_help: str) -> None:
+def _learning_parser(sub, command: str, kind: str, help: str) -> None:
     from .learning.recipe import SECTIONS
 
     t = sub.add_parser(command, help=help, description=f"{help}. Settings come from --recipe (missions/recipes/) "
                        "or their defaults; each flag below overrides one.")
-    t.add_argument("dataset", type=Path, nargs="*", help="dataset files (their episodes together); default: the recipe's")
-    t.add_argument("--recipe", type=Path, default=None, help=f"a {kind} recipe file (missions/recipes/*.yaml)")
-    if kind == "policy":
-        t.add_argument("--state", default=None, choices=["force15", "baseline12", "route"],
-                       help="the policy's state; route: trained in the period map's world (--map, --suite)")
-        t.add_argument("--map", type=Path, default=None, help="route: the period map file (default the shipped mpc's)")
-        t.add_argument("--suite", type=Path, default=None, help="route: the suite whose families give the courses")
-        t.add_argument("--families", nargs="+", default=None, help="route: the suite's families (default all navigate ones)")
-        t.add_argument("--sensor", default=None, choices=["lagrangian", "pressure_skin"],
-                       help="the force sensor a force15 state reads (default pressure_skin)")
-    t.add_argument("--out", type=Path, required=True, help=out_help)
-    t.add_argument("--seed", type=int, default=None, help="seed of every section that has one (default 0)")
-    t.add_argument("--no-progress", action="store_true")
-    extra = {k: v for k, v in SECTIONS["route"].items() if k not in SECTIONS[kind]} if kind == "policy" else {}
-    for section, cls in {**SECTIONS[kind], **extra}.items():
-        config.add_flags(t, cls, section, skip=("seed",))
+    config.add_options(t, TrainOptions if kind == "policy" else FitMapOptions)
+    if kind == "policy":  # train takes policy and route recipes: the route sections too, and SAC's route defaults
+        sections = {**SECTIONS["policy"], **{k: v for k, v in SECTIONS["route"].items() if k not in SECTIONS["policy"]}}
+    else:
+        sections = SECTIONS[kind]
+    for section, cls in sections.items():
+        other = SECTIONS["route"].get(section) if kind == "policy" and section in SECTIONS["policy"] else None
+        config.add_flags(t, cls, section, skip=("seed",), other=other, other_name="route")
     t.set_defaults(func=_train if kind == "policy" else _fit_map)
 
 
 def _train_parser(sub) -> None:
-    _learning_parser(sub, "train", "policy", "train an offline discrete SAC policy on campaign datasets",
-                     "policy file (.pt); curves and card go beside it")
+    _learning_parser(sub, "train", "policy", "train an offline discrete SAC policy on campaign datasets")
 
 
 def _finetune_parser(sub) -> None:
-    from .learning.finetune import FinetuneConfig
-
     f = sub.add_parser("finetune", help="fine-tune a route policy in the real fluid on a suite's missions",
                        description="fine-tune a route policy in the real fluid: suite missions swum by the policy, "
                        "their transitions in OUT.fluid.h5, SAC going on in the period map with them mixed in")
-    f.add_argument("policy", type=Path, help="the route policy file (.pt), e.g. jellymission/controllers/shipped/route.pt")
-    f.add_argument("--suite", type=Path, required=True, help="the suite whose navigate families give the missions")
-    f.add_argument("--families", nargs="+", default=None, help="the suite's families (default the policy's)")
-    f.add_argument("--decisions", type=int, default=None, help="real solver decisions to collect (finetune.decisions)")
-    f.add_argument("--out", type=Path, required=True, help="the fine-tuned policy file (.pt)")
-    f.add_argument("--workers", type=int, default=None, help="worker processes (default finetune.episodes)")
-    f.add_argument("--cluster", default=None, help="a Dask scheduler address instead of local workers")
-    f.add_argument("--resume", action="store_true", help="go on from OUT.fluid.h5 and OUT.state.pt")
-    f.add_argument("--no-progress", action="store_true")
+    config.add_options(f, FinetuneOptions)
     config.add_flags(f, FinetuneConfig, "finetune", skip=("decisions",))
     f.set_defaults(func=_finetune)
 
 
 def _fit_map_parser(sub) -> None:
-    _learning_parser(sub, "fit-map", "map", "fit the period map of the mpc controller on campaign datasets",
-                     "map file (.pt, a controller for evaluate and missions); its card goes beside it")
+    _learning_parser(sub, "fit-map", "map", "fit the period map of the mpc controller on campaign datasets")
 
 
 def _evaluate_parser(sub) -> None:

@@ -27,10 +27,10 @@ times the full stiffness in the step, which grew 1.5-fold per step on the d0/32 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 from scipy.linalg import lapack
 from threadpoolctl import ThreadpoolController
 
+from ._jit import njit
 from .delta import _phi, _weights
 
 # the dense solve is a few hundred unknowns: one BLAS thread does it as fast as two, and a

@@ -10,7 +10,8 @@ Markers may sit anywhere; indices wrap periodically, on each axis by its own cou
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from ._jit import njit
 
 
 @njit(cache=True, inline="always")

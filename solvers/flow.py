@@ -17,7 +17,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+
+from ._jit import njit
 
 # fused multiply-add only: no reassociation, no NaN/inf assumptions (the blow-up check needs
 # NaN to survive), so results stay deterministic; it speeds the advection pass up by ~30%

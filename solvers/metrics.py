@@ -8,8 +8,8 @@ clockwise torque positive.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from ._jit import njit
 from .delta import wrap
 
 

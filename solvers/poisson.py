@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 import pyfftw
-from numba import njit
+
+from ._jit import njit
 
 # fused multiply-add only: no reassociation, no NaN/inf assumptions (the blow-up check needs
 # NaN to survive), so results stay deterministic; it speeds the advection pass up by ~30%

@@ -147,11 +147,11 @@ def test_pilot_view_caps_distance_and_keeps_the_targets_progress(sample):
     assert np.array_equal(a.s, b.s) and np.array_equal(a.r, b.r)
 
 
-def test_default_augmentation_is_the_authors_and_rotation_is_seeded(sample):
+def test_rotation_is_seeded(sample):
     episodes = [e.rows for e in sample.episodes]
     a = augment.build(episodes, "force15", "pressure_skin", augment.Augmentation(relabels=2, rotate=True, seed=3))
     b = augment.build(episodes, "force15", "pressure_skin", augment.Augmentation(relabels=2, rotate=True, seed=3))
-    plain = augment.build(episodes, "force15", "pressure_skin", augment.Augmentation(relabels=2, seed=3))
+    plain = augment.build(episodes, "force15", "pressure_skin", augment.Augmentation(relabels=2, rotate=False, seed=3))
     assert np.array_equal(a.s, b.s)
     # the rotation draws come from the same stream as the targets, so the two differ from the first on
     assert a.s.shape != plain.s.shape or not np.allclose(a.s[:, :8], plain.s[:, :8])
@@ -162,36 +162,3 @@ def test_default_augmentation_is_the_authors_and_rotation_is_seeded(sample):
     q = augment.episode_transitions(augment.rotate_rows(one, 2.0), augment.rotate_point(target, 2.0), "force15",
                                     "pressure_skin")
     assert np.allclose(p.r, q.r, atol=1e-9) and np.array_equal(p.a, q.a) and np.array_equal(p.done, q.done)
-
-
-def test_returns_to_the_next_choice_sum_the_free_decisions_between(sample):
-    rows = sample.episodes[1].rows
-    far = rows[0, [COL["centre_x"], COL["centre_y"]]] + (1.0, 1.0)
-    near = rows[20, [COL["centre_x"], COL["centre_y"]]] + (0.01, 0.0)  # reached: the episode is cut there
-    gamma = 0.9
-    for target, arrives in ((far, False), (near, True)):
-        one = augment.episode_transitions(rows, target, "force15", "pressure_skin")
-        assert one.done[-1] == arrives
-        _check_returns_to_choice(one, gamma)
-    episodes = [e.rows for e in sample.episodes]
-    built = augment.build(episodes, "force15", "pressure_skin", augment.Augmentation(relabels=2, to_choice=True),
-                          gamma=gamma)
-    plain = augment.build(episodes, "force15", "pressure_skin", augment.Augmentation(relabels=2))
-    assert np.array_equal(built.s, plain.s) and np.all(plain.steps == 1) and built.steps.max() == 4
-    with pytest.raises(ValueError, match="gamma"):
-        augment.build(episodes, "force15", "pressure_skin", augment.Augmentation(relabels=2, to_choice=True))
-
-
-def _check_returns_to_choice(one, gamma):
-    multi = augment.to_next_choice(one, gamma)
-    choice = np.flatnonzero(~one.free)
-    assert len(choice) >= 3 and np.all(np.diff(choice) == 4)  # one choice a period, at quarter 0
-    for i in range(len(one)):
-        later = choice[choice > i]
-        end = later[0] if len(later) else len(one)
-        assert multi.steps[i] == end - i
-        assert np.isclose(multi.r[i], sum(gamma ** (k - i) * one.r[k] for k in range(i, end)), rtol=1e-12)
-        assert np.array_equal(multi.s2[i], one.s2[end - 1]) and multi.done[i] == one.done[end - 1]
-    # a choice's transition spans its whole period; the state, action and flags stay
-    assert np.all(multi.steps[choice[:-1]] == 4)
-    assert np.array_equal(multi.s, one.s) and np.array_equal(multi.a, one.a) and np.array_equal(multi.free, one.free)

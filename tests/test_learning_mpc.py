@@ -197,19 +197,6 @@ def test_the_shipped_map_predicts_periods_it_never_saw(episodes):
     assert len(y) > 40 and np.all(1 - residual.var(0) / y.var(0) > 0.9)
 
 
-def test_aiming_at_the_path_is_the_rule_on_the_path_point_ahead(fitted, episodes):
-    """free = 0 with aim "path" is the heading rule steering at the path point pilot_radius ahead."""
-    rule, mpc = HeadingController(), MPCController(fitted, Search(free=0, aim="path", pilot_radius=0.3))
-    rows = episodes[2]
-    for k in range(1, len(rows)):
-        if (rows[k, COL["quarter"]] + 1) % 4 == 0:
-            centre = rows[k, [COL["centre_x"], COL["centre_y"]]]
-            path = np.array([centre, centre + [0.1, 0.0], centre + [0.1, 0.5]])
-            assert mpc.act(rows[: k + 1], np.array([9.0, 9.0]), path) == rule.act(rows[: k + 1], centre + [0.1, 0.2])
-    with pytest.raises(ConfigError, match="aim"):
-        Search(aim="sideways")
-
-
 def test_what_lies_beyond_the_target_is_not_priced_once_a_plan_arrives():
     """A target straight ahead with a priced band (a box edge, say) just beyond it: the plans swim through
     the target before they reach the band, so the choice stays A0; the arrival is on a period's chord,

@@ -2,7 +2,6 @@
 
 import json
 import shutil
-from dataclasses import replace
 from pathlib import Path
 
 import h5py
@@ -16,8 +15,7 @@ from jellymission.controllers.policy import load_policy, save_policy
 from jellymission.errors import ConfigError
 from jellymission.learning import augment, dataset, sac
 from jellymission.learning.augment import Transitions
-from jellymission.swimmer.actions import MIRROR
-from jellymission.swimmer.state import COL, mirror_states
+from jellymission.swimmer.state import COL
 
 SAMPLE = Path(__file__).parent / "data" / "campaign_sample.h5"
 QUICK = sac.SACConfig(steps=40, batch=64, log_every=20)
@@ -31,7 +29,7 @@ def transitions():
 
 def test_same_seed_same_weights_other_seed_other_weights(transitions):
     a, b = sac.train(transitions, QUICK), sac.train(transitions, QUICK)
-    c = sac.train(transitions, replace(QUICK, seed=1))
+    c = sac.train(transitions, QUICK.replace(seed=1))
     for k, v in a.policy.state_dict().items():
         assert torch.equal(v, b.policy.state_dict()[k])
     assert any(not torch.equal(v, c.policy.state_dict()[k]) for k, v in a.policy.state_dict().items())
@@ -56,8 +54,7 @@ def test_twin_critic_is_two_plain_mlps():
 
 def _bandit(n=512, seed=0):
     """One-step episodes in 32 contexts, each seen with every action (as random-action data is): action 2
-    pays 1 where the first state coordinate is positive, action 1 elsewhere. (With a context seen once,
-    with one action, CQL rightly makes that logged action look best: it regularises towards the data.)"""
+    pays 1 where the first state coordinate is positive, action 1 elsewhere."""
     rng = np.random.default_rng(seed)
     s = rng.normal(size=(32, 12))[rng.integers(0, 32, n)]
     a = rng.integers(0, 4, n)
@@ -65,26 +62,13 @@ def _bandit(n=512, seed=0):
     return Transitions(s, a, (a == best).astype(float), s, np.ones(n, bool), np.zeros(n, bool)), best
 
 
-# CQL pulls Q towards the logged action frequencies (4 +- 2 samples per action and context here), so its
-# weight must stay below the reward gap for the best action to win: 0.2, not 1
-@pytest.mark.parametrize("cql,dueling", [(0.0, False), (0.2, False), (0.0, True)])
-def test_learns_the_best_action_of_a_contextual_bandit(cql, dueling):
+def test_learns_the_best_action_of_a_contextual_bandit():
     data, best = _bandit()
-    trained = sac.train(data, sac.SACConfig(steps=600, batch=128, lr=3e-3, cql=cql, dueling=dueling, log_every=100))
+    trained = sac.train(data, sac.SACConfig(steps=600, batch=128, lr=3e-3, log_every=100))
     with torch.no_grad():
         greedy = trained.policy(torch.as_tensor(trained.normaliser(data.s), dtype=torch.float32)).argmax(1).numpy()
     assert (greedy == best).mean() > 0.9
     assert trained.curves[-1]["q1_loss"] < trained.curves[0]["q1_loss"]
-
-
-def test_dueling_critic_resolves_a_small_gap_on_a_large_value():
-    """The swimmer's case in miniature: the state's value (here 30 s_1) dwarfs the action gap (1)."""
-    data, best = _bandit()
-    data = Transitions(data.s, data.a, data.r + 30 * data.s[:, 1], data.s2, data.done, data.free)
-    trained = sac.train(data, sac.SACConfig(steps=600, batch=128, lr=3e-3, dueling=True, log_every=100))
-    with torch.no_grad():
-        greedy = trained.policy(torch.as_tensor(trained.normaliser(data.s), dtype=torch.float32)).argmax(1).numpy()
-    assert (greedy == best).mean() > 0.9
 
 
 def test_free_transitions_teach_every_action():
@@ -126,8 +110,8 @@ def test_train_and_evaluate_commands(tmp_path, capsys):
     out = tmp_path / "pol.pt"
     assert main(["train", str(SAMPLE), "--state", "baseline12", "--out", str(out), "--sac.steps", "30", "--no-progress"]) == 0
     card = json.loads(out.with_suffix(".json").read_text())
-    assert card["state"] == "baseline12" and card["gradient_steps"] == 30 and card["relabels"] == 10
-    assert card["data_stepping"]["stepping"] == "fast" and card["reward"]["done_distance"] == 0.03
+    assert card["state"] == "baseline12" and card["gradient_steps"] == 30 and card["relabels"] == 20
+    assert card["data_stepping"]["stepping"] == "fast" and card["reward"]["done_distance"] == 0.1
     shares = card["choice_state_actions"]  # A0..A3 counts on the states whose action matters
     assert len(shares["greedy"]) == 4 and sum(shares["greedy"]) == sum(shares["data"]) > 0
     for suffix in (".curves.csv", ".curves.png"):
@@ -141,11 +125,11 @@ def test_train_and_evaluate_commands(tmp_path, capsys):
         assert len(err.splitlines()) == 1 and flag.replace("-", "_") in err and not bad.exists()
     piloted = tmp_path / "piloted.pt"
     assert main(["train", str(SAMPLE), "--state", "force15", "--out", str(piloted), "--sac.steps", "5",
-                 "--augmentation.rotate", "--augmentation.pilot-radius", "0.4", "--augmentation.half-width", "1",
-                 "--reward.heading", "0.5", "--augmentation.to-choice", "--no-progress"]) == 0
+                 "--no-augmentation.rotate", "--augmentation.pilot-radius", "none", "--augmentation.half-width", "0.5",
+                 "--augmentation.prior", "none", "--reward.heading", "0.5", "--no-progress"]) == 0
     card = json.loads(piloted.with_suffix(".json").read_text())
-    assert card["augmentation"] == {"relabels": 10, "half_width": 1.0, "mirror": True, "rotate": True,
-                                    "pilot_radius": 0.4, "to_choice": True, "prior": None, "seed": 0}
+    assert card["augmentation"] == {"relabels": 20, "half_width": 0.5, "mirror": True, "rotate": False,
+                                    "pilot_radius": None, "prior": None, "seed": 0}
     assert card["reward"]["heading"] == 0.5
     two = tmp_path / "two.pt"
     assert main(["train", str(SAMPLE), str(SAMPLE), "--state", "baseline12", "--out", str(two), "--sac.steps", "5",
@@ -236,7 +220,7 @@ def test_a_prior_is_kept_where_the_data_is_silent_and_left_where_it_is_not():
     it leaves the rule for the best action."""
     data, best = _bandit()
     rule = np.full(len(data.a), 3)
-    config = sac.SACConfig(steps=600, batch=128, lr=3e-3, log_every=100)
+    config = sac.SACConfig(steps=600, batch=128, lr=3e-3, prior_alpha=0.1, log_every=100)
 
     def greedy(d):
         trained = sac.train(d, config)
@@ -276,27 +260,12 @@ def test_prior_transitions_carry_the_rules_actions_and_policy_files_apply_them(t
         expected = torch.softmax(controller.network(s) + sac.prior_logits(rule.act(rows, target), 0.1), -1).numpy()
     assert np.allclose(state, expected, atol=1e-6)
     plain = save_policy(tmp_path / "q.pt", sac.train(augment.build(
-        [e.rows for e in data.episodes], "baseline12", "pressure_skin", augment.Augmentation(relabels=2)), QUICK),
+        [e.rows for e in data.episodes], "baseline12", "pressure_skin", augment.Augmentation(relabels=2, prior=None)),
+        QUICK),
         "baseline12", "pressure_skin")
     with pytest.raises(ConfigError, match="prior"):
         load_controller(f"{path}+{plain}")
     assert load_controller(f"{path}+{path}").act(rows, target) == controller.act(rows, target)
-
-
-def test_symmetric_networks_are_exactly_mirror_equivariant(tmp_path, transitions):
-    """--symmetric: the critics' and the policy's values at a mirrored state are their values at the state
-    with A1 and A2 exchanged; so is a saved policy's choice on mirrored rows (a target mirrored with them)."""
-    trained, plain = sac.train(transitions, replace(QUICK, symmetric=True)), sac.train(transitions, QUICK)
-    z = torch.as_tensor(trained.normaliser(transitions.s[:50]), dtype=torch.float32)
-    zm = torch.as_tensor(trained.normaliser(mirror_states(transitions.s[:50], "force15")), dtype=torch.float32)
-    with torch.no_grad():
-        assert torch.allclose(trained.critic(zm), trained.critic(z)[..., MIRROR], atol=1e-4)
-        assert torch.allclose(trained.policy(zm), trained.policy(z)[..., MIRROR], atol=1e-4)
-        assert not torch.allclose(plain.policy(zm), plain.policy(z)[..., MIRROR], atol=1e-4)
-    controller = load_controller(str(save_policy(tmp_path / "s.pt", trained, "force15", "pressure_skin")))
-    rows, target = dataset.load(SAMPLE).episodes[0].rows[:6], np.array([0.8, 0.8])
-    mirrored = controller.probabilities(augment.mirror_rows(rows), augment.mirror_point(target))
-    assert np.allclose(mirrored, controller.probabilities(rows, target)[MIRROR], atol=1e-5)
 
 
 RECIPES = Path(__file__).resolve().parents[1] / "missions" / "recipes"
@@ -305,17 +274,17 @@ RECIPES = Path(__file__).resolve().parents[1] / "missions" / "recipes"
 @pytest.mark.parametrize("name", ["baseline12", "force15-pressure_skin", "force15-lagrangian"])
 def test_shipped_recipes_are_what_made_the_shipped_policies(name):
     """The recipe files resolve to the settings the shipped policies' cards recorded when they were trained."""
-    from dataclasses import asdict
-
     from jellymission.controllers import SHIPPED_DIR
     from jellymission.learning import recipe
+    from jellymission.learning.settings import Augmentation, SACConfig
+    from jellymission.swimmer.reward import RewardConstants
 
     r = recipe.load(RECIPES / f"{name}.yaml", "policy")
     card = json.loads((SHIPPED_DIR / f"{name}.json").read_text())
     assert (r.state, r.sensor) == (card["state"], card["sensor"])
-    assert asdict(r.sections["augmentation"]) == card["augmentation"]
-    assert asdict(r.sections["reward"]) == card["reward"]
-    assert {k: v for k, v in asdict(r.sections["sac"]).items() if k in card["config"]} == card["config"]
+    assert r.sections["augmentation"] == Augmentation.from_record(card["augmentation"])
+    assert r.sections["reward"] == RewardConstants.from_record(card["reward"])
+    assert r.sections["sac"] == SACConfig.from_record(card["config"])
     assert [p.name for p in r.datasets] == [d["file"] for d in card["datasets"]] and all(p.exists() for p in r.datasets)
     assert card["recipe"] == f"missions/recipes/{name}.yaml"
 

@@ -18,7 +18,7 @@ from mission_helpers import ROOT, cli, tiny, write
 from jellymission import controllers
 from jellymission.cli import main
 from jellymission.controllers import Controller
-from jellymission.controllers.load import NAMES
+from jellymission.controllers.loader import NAMES
 from jellymission.mission import Mission
 from jellymission.mission.recording import APPLICATION
 from jellymission.mission.run import MissionRun

@@ -20,11 +20,8 @@ from ..errors import ConfigError
 from ..swimmer.actions import Action
 from ..swimmer.state import S, padded, states
 from .base import Controller
+from .settings import LOOKAHEAD, THRESHOLD_DEG  # the rule's threshold and lookahead, chosen on tuning layouts
 
-# Chosen once on the four tuning layouts of tools/tune_heading.py (seeds 10000-10003, never evaluation
-# layouts; docs/heading-tuning/runs.jsonl has the runs, docs/learning-results.md the table).
-THRESHOLD_DEG = 10.0
-LOOKAHEAD = 16
 WINDOW = 4  # decisions Omega is averaged over: one period
 
 

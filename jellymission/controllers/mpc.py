@@ -27,49 +27,18 @@ map that reads the wall").
 from __future__ import annotations
 
 import itertools
-from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ..config import check, setting
 from ..errors import ConfigError
 from ..scales import D0
 from ..swimmer.state import COL, _wrap, axis_angle
 from .base import Controller
-from .heading import LOOKAHEAD, THRESHOLD_DEG, WINDOW, turn
+from .heading import WINDOW, turn
 from .period_map import PeriodMap, features, history, load, periods, wall_inputs
 from .polyline import Polyline, gap_to_segment
-
-
-@dataclass(frozen=True)
-class Search:
-    horizon: int = setting(24, "periods rolled out: long enough to turn round (a U-turn takes some 24 T)", ge=1, le=40)
-    free: int = setting(2, "periods whose strokes are searched exhaustively (4^free plans); the rule after", ge=0, le=5)
-    corridor: float = setting(1.0, "price of a unit of distance from the path, in units of progress along it", ge=0)
-    # the map cannot see obstacles, and contact is the bell within two cells, its centre some 0.6 d0 from the
-    # surface. The berth must not exceed the path's own clearance (mostly 1.41 d0 from the nearest blocked
-    # cell, at times 1.12), or following the path is priced and waiting looks cheaper for ever.
-    berth: float = setting(1.0 * D0, "a period end closer than this to a seen obstacle is priced, domain units", ge=0)
-    shy: float = setting(10.0, "price of a unit of shortfall from the berth", ge=0)
-    pilot_radius: float = setting(4 * D0, "the tails' rule steers to the path point this far ahead, domain units",
-                                  gt=0)
-    reach: float = setting(D0, "within this distance of the path's end a plan has arrived, domain units", gt=0)
-    margin: float = setting(0.0, "a plan must beat the rule's own by more than this to be taken", ge=0)
-    # with free = 0 and aim "path" the controller is the rule given the path instead of the pilot: the
-    # ablation that tells the map's part from the path's
-    aim: str = setting("pilot", "what the rule steers at in the first period: 'pilot' (the navigator's) or "
-                       "'path' (the path point pilot_radius ahead, as in the tails)")
-    threshold_deg: float = setting(THRESHOLD_DEG, "the rule's turning threshold in the plans' tails, degrees",
-                                   ge=0, lt=180)
-    lookahead: float = setting(LOOKAHEAD, "the rule's lookahead in the plans' tails, decisions", ge=0)
-
-    def __post_init__(self) -> None:
-        check(self)
-        if self.free > self.horizon:
-            raise ConfigError(f"free: must not exceed horizon ({self.horizon}), got {self.free}")
-        if self.aim not in ("pilot", "path"):
-            raise ConfigError(f"aim: must be pilot or path, got {self.aim!r}")
+from .settings import Search
 
 
 class MPCController(Controller):
@@ -138,8 +107,6 @@ class MPCController(Controller):
         route = Polyline(path)
         # a mission's path starts at the bell, so its projection is sought near the start only
         along = np.repeat(route.project(centre, high=2 * D0)[0] if along is None else np.asarray(along, float), p)
-        if search.aim == "path":
-            goal = route.at(along + search.pilot_radius)
         first = None
         for k in range(search.horizon):
             to = goal - position
@@ -180,11 +147,12 @@ class MPCController(Controller):
 
 def load_mpc(path: str | Path, name: str | None = None) -> MPCController:
     model, search = load(path)
-    unknown = sorted(set(search) - set(Search.__dataclass_fields__))
-    if unknown:
-        raise ConfigError(f"policy: {path}: unknown search settings {', '.join(unknown)}")
-    return MPCController(model, Search(**search), name or Path(path).stem)
+    try:
+        settings = Search.from_record(search, "search")
+    except ConfigError as e:
+        raise ConfigError(f"policy: {path}: {e}") from None
+    return MPCController(model, settings, name or Path(path).stem)
 
 
 def save_mpc(path: str | Path, model: PeriodMap, search: Search = Search()) -> Path:
-    return model.save(path, asdict(search))
+    return model.save(path, search.model_dump())

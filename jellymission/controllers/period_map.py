@@ -17,7 +17,7 @@ and the action chosen at quarter 0. Periods before the first are the swimmer at 
 campaign's and a mission's first row is the bell at rest, its action A3).
 
 The map is an ensemble of MLPs (the mean of their predictions), trained on the episodes and their
-mirror images and made exactly left-right symmetric as sac.Mirrored makes the critics: the mean of
+mirror images and made exactly left-right symmetric: the mean of
 f(x) and mirror(f(mirror(x))). So A1 and A2 turn by exactly opposite amounts from mirrored histories.
 
 A map fitted with `walls` also reads where the nearest boundary point is at the period's start, in the
@@ -32,45 +32,24 @@ two agree, since sight reaches 4 d0.
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 import torch
 
-from ..config import check, setting
 from ..files import read_format, write_torch
 from ..scales import D0
 from ..swimmer.actions import MIRROR, N_ACTIONS, Action
 from ..swimmer.state import COL, axis_angle
+from .settings import WALL_INPUTS, MapConfig
 
 FORMAT = "jellymission-period-map/1"
 _MIRROR_MOTION = np.array([-1.0, 1.0, -1.0])  # dpsi and sideways change sign
 _MIRROR_WALL = np.array([1.0, 1.0, -1.0])  # the wall's sideways bearing changes sign
-WALL_INPUTS = 3
 
 
-@dataclass(frozen=True)
-class MapConfig:
-    history: int = setting(3, "periods of motion and strokes the map reads: the turn's memory is a few periods", ge=1)
-    members: int = setting(5, "ensemble size: the mean of five fits halves the one-fit scatter of a rollout", ge=1)
-    hidden: int = setting(64, "width of each member's two hidden layers", ge=1)
-    steps: int = setting(4000, "gradient steps per member", ge=1)
-    batch: int = setting(256, "training windows per gradient step", ge=1)
-    lr: float = setting(1e-3, "AdamW learning rate", gt=0)
-    weight_decay: float = setting(1e-4, "AdamW weight decay", ge=0)
-    unroll: int = setting(6, "periods each training window is rolled out through on the map's own predictions "
-                          "(1: a one-step fit)", ge=1)
-    holdout: float = setting(0.2, "share of episodes held out to measure the fit (then refitted on all)", gt=0, lt=1)
-    seed: int = setting(0, "seed of the fit", ge=0)
-    walls: bool = setting(False, "read the nearest boundary point, in the bell's frame, at each period's start")
 
-    @property
-    def wall_inputs(self) -> int:
-        return WALL_INPUTS if self.walls else 0
-
-    def __post_init__(self) -> None:
-        check(self)
 
 
 def periods(rows: np.ndarray) -> np.ndarray:
@@ -228,7 +207,7 @@ class PeriodMap:
                    "members": [{k: v.detach().clone() for k, v in net.state_dict().items()} for net in self.nets],
                    "x_mean": torch.as_tensor(self.x_mean), "x_std": torch.as_tensor(self.x_std),
                    "y_mean": torch.as_tensor(self.y_mean), "y_std": torch.as_tensor(self.y_std),
-                   "config": asdict(self.config), "card": json.dumps(self.card), "search": dict(search or {})}
+                   "config": self.config.model_dump(), "card": json.dumps(self.card), "search": dict(search or {})}
         return write_torch(path, payload)
 
 

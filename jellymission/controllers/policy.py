@@ -16,13 +16,13 @@ from ..swimmer.sensors import SENSORS
 from ..swimmer.state import STATE_KINDS, history, states
 from .base import Controller
 from .heading import LOOKAHEAD, THRESHOLD_DEG, HeadingController
-from .networks import Mirrored, mlp, prior_logits
+from .networks import mlp, prior_logits
 
 FORMAT = "jellymission-policy/1"
 
 
 def save_network(path: str | Path, state_dict: dict, state: str, sensor: str, mean: np.ndarray, std: np.ndarray,
-                 hidden: int, extra: dict | None = None, prior: dict | None = None, symmetric: bool = False) -> Path:
+                 hidden: int, extra: dict | None = None, prior: dict | None = None) -> Path:
     """Write a policy network (an mlp() whose largest output is the action) and what it needs to run; with
     a prior ({"rule": "heading", "epsilon", "threshold_deg", "lookahead"}) the action is the largest of
     the outputs plus log pi0 of the rule's action (sac.py, "Prior")."""
@@ -35,21 +35,17 @@ def save_network(path: str | Path, state_dict: dict, state: str, sensor: str, me
     }
     if prior is not None:
         payload["prior"] = dict(prior)
-    if symmetric:  # the network is the inner net of sac.Mirrored, rebuilt from state, mean and std on loading
-        payload["symmetric"] = True
     return write_torch(path, payload)
 
 
 def save_policy(path: str | Path, trained, state: str, sensor: str, extra: dict | None = None) -> Path:
     """Write a trained SAC policy (learning.sac.Trained) with its state kind, sensor, normalisation and config."""
-    extra = {"config": dict(vars(trained.config)), "seconds": float(trained.seconds), **(extra or {})}
+    extra = {"config": trained.config.model_dump(), "seconds": float(trained.seconds), **(extra or {})}
     prior = None if trained.prior_epsilon is None else {
         "rule": "heading", "epsilon": float(trained.prior_epsilon), "threshold_deg": float(THRESHOLD_DEG),
         "lookahead": float(LOOKAHEAD)}
-    symmetric = isinstance(trained.policy, Mirrored)
-    net = trained.policy.net if symmetric else trained.policy
-    return save_network(path, net.state_dict(), state, sensor, trained.normaliser.mean,
-                        trained.normaliser.std, trained.config.hidden, extra, prior=prior, symmetric=symmetric)
+    return save_network(path, trained.policy.state_dict(), state, sensor, trained.normaliser.mean,
+                        trained.normaliser.std, trained.config.hidden, extra, prior=prior)
 
 
 def observation(rows, target, kind: str, sensor: str) -> np.ndarray:
@@ -66,11 +62,11 @@ class PolicyController(Controller):
         self.meta = payload
         if payload.get("norm_after_activation", False):
             raise ConfigError(f"policy: {name}: a network with LayerNorm after ReLU is no longer supported")
+        if payload.get("symmetric", False):
+            raise ConfigError(f"policy: {name}: an exactly symmetric (Mirrored) network is no longer supported")
         self.network = mlp(payload["obs_size"], N_ACTIONS, payload["hidden"])
         self.network.load_state_dict(payload["state_dict"])
         self.mean, self.std = payload["mean"].numpy(), payload["std"].numpy()
-        if payload.get("symmetric", False):
-            self.network = Mirrored(self.network, self.state_kind, self.mean, self.std)
         self.network.eval()
         self.prior = payload.get("prior")
         self.rule = None

@@ -27,12 +27,6 @@ produced (tests check this on the real solver).
 Transitions whose action cannot matter (with the pull stroke and regulation: decisions taken in
 quarters 1, 2 and 3) are flagged `free`, so the learner can credit them to every action.
 
-Returns to the next choice (an option, not the authors'): a transition runs to the next state whose
-action matters, its reward the discounted sum of the decisions in between and its discount gamma^k
-(k = `steps`). Only free decisions lie in between, so this multi-step return has none of the bias
-that n-step returns take from the data's later actions; a choice's transition spans its whole
-period, and the critic bootstraps a quarter as often as with one-step transitions.
-
 Prior (an option): the `heading` rule's action at every state and next state, computed from the
 (relabelled, mirrored, turned) rows as the rule would see them, for a learner that stays close to
 the rule where the data gives no reason to leave it (sac.py, "Prior").
@@ -44,10 +38,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..config import check, setting
 from ..errors import ConfigError
 from ..swimmer.actions import MIRROR
 from ..swimmer.state import COL, RewardConstants, S, padded, rewards, states
+from .settings import Augmentation
 
 RELABEL_HALF_WIDTH = 0.5
 _POSITIONS = (("centre_x", "centre_y"), ("apex_x", "apex_y"), ("left_x", "left_y"), ("right_x", "right_y"),
@@ -102,25 +96,7 @@ def relabel_targets(rows: np.ndarray, n: int, rng: np.random.Generator,
     return centres[rng.integers(0, len(rows), n)] + rng.uniform(-half_width, half_width, (n, 2))
 
 
-@dataclass(frozen=True)
-class Augmentation:
-    """How raw episodes become transitions. The defaults are the authors' scheme."""
 
-    relabels: int = setting(10, "targets drawn per episode", ge=1)
-    half_width: float = setting(RELABEL_HALF_WIDTH, "targets lie within a square of this half width about a path "
-                                "point, domain units (the authors' 0.5)", gt=0)
-    mirror: bool = setting(True, "each (episode, target) also mirrored left-right")
-    rotate: bool = setting(False, "each (episode, target) turned by a random angle")
-    pilot_radius: float | None = setting(None, "the state sees targets through a pilot at most this far away, "
-                                         "domain units (missions: 0.4, 4 d0); none: the target itself", gt=0)
-    to_choice: bool = setting(False, "each transition runs to the next state whose action matters")
-    prior: str | None = setting(None, "'heading': learn on top of the heading rule (KL to it instead of entropy)")
-    seed: int = setting(0, "seed of the relabelled targets and rotations", ge=0)
-
-    def __post_init__(self) -> None:
-        check(self)
-        if self.prior not in (None, "heading"):
-            raise ConfigError(f"prior: must be heading or none, got {self.prior!r}")
 
 
 @dataclass
@@ -141,25 +117,6 @@ class Transitions:
 
     def __len__(self) -> int:
         return len(self.a)
-
-
-def to_next_choice(t: Transitions, gamma: float) -> Transitions:
-    """One episode's consecutive one-step transitions as transitions to the next choice state (or to the
-    episode's end): the rewards on the way summed with discount gamma."""
-    n = len(t)
-    end = np.empty(n, np.int64)  # end[i]: the first choice decision after i, or n
-    nxt = n
-    for i in range(n - 1, -1, -1):
-        end[i] = nxt
-        if not t.free[i]:
-            nxt = i
-    ret = np.zeros(n + 1)
-    r = np.zeros(n)
-    for i in range(n - 1, -1, -1):  # r[i] = sum_{k=i}^{end[i]-1} gamma^(k-i) r_k, from the back
-        ret[i] = t.r[i] + gamma * ret[i + 1]
-        r[i] = ret[i] - gamma ** (end[i] - i) * ret[end[i]]
-    return Transitions(t.s, t.a, r, t.s2[end - 1], t.done[end - 1], t.free, end - np.arange(n), t.prior,
-                       None if t.prior2 is None else t.prior2[end - 1])
 
 
 def free_actions(rows: np.ndarray, stroke: str = "pull", regulation: bool = True) -> np.ndarray:
@@ -200,8 +157,7 @@ def episode_transitions(rows: np.ndarray, target, kind: str, sensor: str,
 
 
 def segments(episodes: list[np.ndarray], kind: str, sensor: str, aug: Augmentation = Augmentation(),
-             constants: RewardConstants = RewardConstants(), stroke: str = "pull", regulation: bool = True,
-             gamma: float | None = None):
+             constants: RewardConstants = RewardConstants(), stroke: str = "pull", regulation: bool = True):
     """The transitions of each (episode, target), and of its mirror image, one segment at a time."""
     rng = np.random.default_rng(aug.seed)
     for rows in episodes:
@@ -215,17 +171,14 @@ def segments(episodes: list[np.ndarray], kind: str, sensor: str, aug: Augmentati
                 angle = rng.uniform(-np.pi, np.pi)
                 r, t = rotate_rows(r, angle), rotate_point(t, angle)
             part = episode_transitions(r, t, kind, sensor, constants, stroke, regulation, aug.pilot_radius, aug.prior)
-            yield to_next_choice(part, gamma) if aug.to_choice else part
+            yield part
 
 
 def build(episodes: list[np.ndarray], kind: str, sensor: str, aug: Augmentation = Augmentation(),
-          constants: RewardConstants = RewardConstants(), stroke: str = "pull", regulation: bool = True,
-          gamma: float | None = None) -> Transitions:
+          constants: RewardConstants = RewardConstants(), stroke: str = "pull", regulation: bool = True
+          ) -> Transitions:
     """All transitions of the episodes: `relabels` targets each, and each (episode, target) mirrored too,
-    so N = relabels * (2 if mirror else 1) * decisions, less what arrival cuts off. `gamma` (the
-    learner's) is needed with aug.to_choice, which sums rewards over several decisions."""
-    if aug.to_choice and gamma is None:
-        raise ValueError("augment.build: returns to the next choice need the learner's gamma")
-    parts = list(segments(episodes, kind, sensor, aug, constants, stroke, regulation, gamma))
+    so N = relabels * (2 if mirror else 1) * decisions, less what arrival cuts off."""
+    parts = list(segments(episodes, kind, sensor, aug, constants, stroke, regulation))
     fields = ("s", "a", "r", "s2", "done", "free", "steps") + (("prior", "prior2") if aug.prior else ())
     return Transitions(*(np.concatenate([getattr(p, f) for p in parts]) for f in fields))

@@ -27,47 +27,20 @@ course's, with everything seen, not one replanned from what has been seen.
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 import torch
 from torch.nn import functional as F
 
-from ..config import check, setting
 from ..controllers.mpc import MPCController
 from ..controllers.networks import mlp
 from ..controllers.period_map import PeriodMap, history
 from ..controllers.route import mirror_route_states
-from ..errors import ConfigError
 from ..swimmer.actions import MIRROR, N_ACTIONS
 from .dyna import _act, evaluate_in_map, real_windows, the_rule
 from .model_world import Course, ModelWorld, Rewards
 from .sac import Normaliser
-
-
-@dataclass(frozen=True)
-class DistilConfig:
-    teacher: str = setting("rule", "the prior a route policy learns on top of: 'rule' (the heading rule on the "
-                           "route, no distilling) or 'mpc' (the recipe map's mpc, distilled by the rounds below)")
-    rounds: int = setting(8, "rounds of swimming, labelling and fitting", ge=1)
-    courses: int = setting(9, "courses drawn each round (the teacher labels a course's bells in one batch, and "
-                           "batches of a few bells cost as much as batches of a hundred)", ge=1)
-    bells: int = setting(64, "bells placed on each of them", ge=1)
-    periods: int = setting(40, "periods each round's bells swim at most", ge=1)
-    teacher_share: float = setting(0.5, "round k's bells swim the teacher's stroke with probability this ** k",
-                                   ge=0, le=1)
-    at_start: float = setting(0.25, "share of bells placed at a course's start and heading", ge=0, le=1)
-    hidden: int = setting(128, "width of the student's two hidden layers", ge=1)
-    epochs: int = setting(20, "passes over all labels after each round", ge=1)
-    batch: int = setting(512, "labels per gradient step", ge=1)
-    lr: float = setting(1e-3, "Adam's step size", gt=0)
-    eval_periods: int = setting(120, "period limit of the evaluations in the map", ge=1)
-    seed: int = setting(0, "seed of placement, mixing and the network", ge=0)
-
-    def __post_init__(self) -> None:
-        check(self)
-        if self.teacher not in ("rule", "mpc"):
-            raise ConfigError(f"teacher: must be rule or mpc, got {self.teacher!r}")
+from .settings import DistilConfig
 
 
 def teach(world: ModelWorld, teacher: MPCController, w: dict) -> np.ndarray:
@@ -91,7 +64,7 @@ def distil(model: PeriodMap, teacher: MPCController, courses: list[Course], epis
     torch.manual_seed(config.seed)
     rng = np.random.default_rng(config.seed)
     world = ModelWorld(model, courses, rewards)
-    fast = MPCController(model.single(), replace(teacher.search, reach=rewards.reach), teacher.name)
+    fast = MPCController(model.single(), teacher.search.replace(reach=rewards.reach), teacher.name)
     length = model.config.history
     motion, past, _, _ = real_windows(episodes, length)
     states, labels, rounds = [], [], []
@@ -137,7 +110,7 @@ def distil(model: PeriodMap, teacher: MPCController, courses: list[Course], epis
               "teacher": evaluate_in_map(world, lambda w, s: teach(world, fast, w), erng(), config.eval_periods, *rest),
               "rule": evaluate_in_map(world, lambda w, s: the_rule(s), erng(), config.eval_periods, *rest)}
     return {"network": student, "normaliser": norm, "rounds": rounds, "in_map": in_map, "labels": int(len(y_all)),
-            "seconds": time.perf_counter() - started, "config": asdict(config)}
+            "seconds": time.perf_counter() - started, "config": config.model_dump()}
 
 
 def _fit(net: torch.nn.Module, optimiser, z: np.ndarray, y: np.ndarray, config: DistilConfig,

@@ -28,40 +28,17 @@ its logits are log pi0 + net(s) and SAC's entropy bonus becomes -alpha KL(pi || 
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass
 
 import numpy as np
 import torch
 from torch.nn import functional as F
 
-from ..config import check, setting
 from ..controllers.networks import prior_logits
 from ..controllers.period_map import PeriodMap, history, mirror_periods, periods
 from ..controllers.route import history_length, rule
 from .model_world import Course, ModelWorld, Rewards
-from .sac import Learner, Normaliser, SACConfig, _deterministic
-
-
-@dataclass(frozen=True)
-class DynaConfig:
-    simulated: int = setting(1_000_000, "periods swum through the map in all (model transitions)", ge=1)
-    bells: int = setting(2048, "rollouts swum at once", ge=1)
-    rollout: int = setting(12, "map periods of each branched rollout after its real first period", ge=1)
-    updates: float = setting(100.0, "gradient steps per thousand simulated periods", gt=0)
-    real_share: float = setting(0.05, "share of each batch drawn from the real transitions", ge=0, le=1)
-    disagreement_price: float = setting(2.0, "price per unit of the members' spread (in output scatters)", ge=0)
-    at_start: float = setting(0.25, "share of rollouts that start at a course's start and heading", ge=0, le=1)
-    buffer: int = setting(400_000, "model transitions kept (the newest)", ge=1)
-    eval_every: int = setting(10, "rounds between greedy evaluations of the policy in the map", ge=1)
-    eval_periods: int = setting(120, "period limit of those evaluations", ge=1)
-    courses_first: int = setting(30000, "first seed of the training courses: none of the suite's splits uses "
-                                 "seeds from 30000 on", ge=0)
-    courses_per_family: int = setting(12, "training courses drawn from each family", ge=1)
-    prior: bool = setting(True, "learn on top of the heading rule on the route (sac.prior_epsilon, prior_alpha)")
-    seed: int = setting(0, "seed of placement, rollouts and the networks", ge=0)
-
-    def __post_init__(self) -> None:
-        check(self)
+from .sac import Learner, Normaliser, _deterministic
+from .settings import DynaConfig, RouteSAC, SACConfig
 
 
 def real_windows(episodes: list[np.ndarray], length: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -159,7 +136,7 @@ class Dyna:
     (the fluid's, when fine-tuning). A learner given is trained on, with its normaliser."""
 
     def __init__(self, model: PeriodMap, courses: list[Course], episodes: list[np.ndarray],
-                 config: DynaConfig = DynaConfig(), sac: SACConfig = SACConfig(gamma=0.97, lr=3e-4, prior_alpha=0.5),
+                 config: DynaConfig = DynaConfig(), sac: SACConfig = RouteSAC(),
                  rewards: Rewards = Rewards(), learner: Learner | None = None, norm: Normaliser | None = None,
                  prior=the_rule):
         self.config, self.sac, self.rewards, self.prior = config, sac, rewards, prior
@@ -243,7 +220,7 @@ class Dyna:
 
 
 def train(model: PeriodMap, courses: list[Course], episodes: list[np.ndarray], config: DynaConfig = DynaConfig(),
-          sac: SACConfig = SACConfig(gamma=0.97, lr=3e-4, prior_alpha=0.5), rewards: Rewards = Rewards(),
+          sac: SACConfig = RouteSAC(), rewards: Rewards = Rewards(),
           progress=None, prior=the_rule) -> dict:
     """Train a route policy on top of `prior` (raw route states -> strokes); returns its network, critics,
     normaliser, learning curve and counts."""
@@ -255,5 +232,5 @@ def train(model: PeriodMap, courses: list[Course], episodes: list[np.ndarray], c
             "simulated": dyna.made, "gradient_steps": dyna.steps, "real_transitions": dyna.real.n,
             "real_windows": len(dyna.motion), "courses": [c.name for c in courses],
             "seconds": time.perf_counter() - started, "cpu_seconds": time.process_time() - cpu_started,
-            "config": asdict(config), "sac": asdict(sac), "rewards": asdict(rewards), "prior_epsilon": dyna.epsilon,
+            "config": config.model_dump(), "sac": sac.model_dump(), "rewards": rewards.model_dump(), "prior_epsilon": dyna.epsilon,
             "prior_in_map": baseline}

@@ -21,14 +21,12 @@ from __future__ import annotations
 import io
 import json
 import time
-from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import h5py
 import numpy as np
 import torch
 
-from ..config import check, setting
 from ..controllers.polyline import Polyline
 from ..controllers.route import RoutePolicy
 from ..episode import CONTACT_CELLS
@@ -38,22 +36,12 @@ from ..scales import D0
 from ..swimmer.state import COL
 from .dyna import Buffer
 from .model_world import Rewards, period_reward
+from .settings import FinetuneConfig
 
 LEARNER_STATE = ("policy", "critic", "target", "opt_pi", "opt_q")  # what OUT.state.pt holds to resume from
 
 
-@dataclass(frozen=True)
-class FinetuneConfig:
-    decisions: int = setting(4000, "real solver decisions (T/4) to collect in all", ge=1)
-    episodes: int = setting(2, "fluid episodes a round (as many as workers keep busy)", ge=1)
-    updates: float = setting(2.0, "gradient steps per real decision collected", ge=0)
-    fluid_share: float = setting(0.25, "share of each batch drawn from the fluid's transitions", ge=0, le=1)
-    periods: float = setting(60.0, "period limit of an episode", gt=0)
-    first_seed: int = setting(40000, "first seed of the episodes' missions (no split uses seeds from 40000)", ge=0)
-    seed: int = setting(0, "seed of the sampled strokes", ge=0)
 
-    def __post_init__(self) -> None:
-        check(self)
 
 
 class SamplingRoute(RoutePolicy):
@@ -214,7 +202,7 @@ def finetune(policy_path: Path, suite_path: Path, out: Path, config: FinetuneCon
             document = suite.mission(family, seed)
             document["limits"] = {**document.get("limits", {}), "periods": config.periods}
             document["output"] = {"record": False, "map": False}
-            jobs.append((document, str(suite.base_dir), policy_bytes, config.seed * 100_000 + k, asdict(rewards)))
+            jobs.append((document, str(suite.base_dir), policy_bytes, config.seed * 100_000 + k, rewards.model_dump()))
         finished = []
         run_jobs(fluid_episode, jobs, finished.append, workers or config.episodes, cluster)
         collected = 0
@@ -234,7 +222,7 @@ def finetune(policy_path: Path, suite_path: Path, out: Path, config: FinetuneCon
     statuses = [str(e["status"]) for e in episodes]
     result = {
         "state": "route", "finetuned_from": Path(policy_path).name, "suite": Path(suite_path).name,
-        "families": families, "config": asdict(config), "fluid_episodes": len(episodes),
+        "families": families, "config": config.model_dump(), "fluid_episodes": len(episodes),
         "fluid_decisions": int(decisions), "fluid_transitions": int(fluid.n),
         "real_decisions": int(card["real_decisions"] + decisions),
         "arrived": statuses.count("arrived"), "statuses": {s: statuses.count(s) for s in sorted(set(statuses))},

@@ -4,7 +4,6 @@ map's own predictions, an ensemble of members, and the held-out measures its car
 from __future__ import annotations
 
 import time
-from dataclasses import asdict
 
 import numpy as np
 import torch
@@ -165,7 +164,7 @@ def fit(episodes: list[np.ndarray], config: MapConfig = MapConfig(), held: list[
                                    "r2": _scores(trial, x[near], y[near]) if near.sum() > 10 else None}
     model = _fit(data, config)
     model.card = {"format": FORMAT, "episodes": len(tables), "periods": int(sum(len(t) for t in tables)),
-                  "windows_with_mirror": len(data[0]), "datasets": held or [], "config": asdict(config),
+                  "windows_with_mirror": len(data[0]), "datasets": held or [], "config": config.model_dump(),
                   "held_out": measured, "fit_seconds": round(time.perf_counter() - started, 1),
                   "versions": versions()}
     return model

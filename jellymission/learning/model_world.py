@@ -19,13 +19,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..config import check, setting
 from ..controllers.period_map import PeriodMap, features
 from ..controllers.polyline import Polyline, gap_to_segment
 from ..controllers.route import route_states
 from ..errors import ConfigError
 from ..planning import Navigator
 from ..scales import D0
+from .settings import Rewards
 
 
 @dataclass
@@ -65,23 +65,7 @@ def suite_courses(suite, families: list[str], first: int, count: int, progress=N
     return out
 
 
-@dataclass(frozen=True)
-class Rewards:
-    """The per-period reward: progress along the route, less the distance from it, the berth's shortfall
-    and the period's time; contact ends the rollout at a price, arrival ends it."""
 
-    progress: float = setting(1.0, "reward per d0 of route made good", ge=0)
-    off: float = setting(0.5, "price per d0 of distance from the route, each period", ge=0)
-    berth: float = setting(D0, "a centre closer than this to a wall or the box edge is priced, domain units", ge=0)
-    shy: float = setting(10.0, "price per d0 of shortfall from the berth, each period", ge=0)
-    time: float = setting(0.2, "price of each period", ge=0)
-    contact: float = setting(0.6 * D0, "a centre this close to a wall has touched it (its surface some 2 cells "
-                             "off), domain units", gt=0)
-    contact_price: float = setting(20.0, "price of touching, which ends the rollout", ge=0)
-    reach: float = setting(D0, "passing within this of the route's end is arrival, domain units", gt=0)
-
-    def __post_init__(self) -> None:
-        check(self)
 
 
 def period_reward(route: Polyline, along: np.ndarray, before: np.ndarray, after: np.ndarray, room: np.ndarray,

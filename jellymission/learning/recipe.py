@@ -1,50 +1,41 @@
 """Recipes: how a policy or a period map is made, as a file (missions/recipes/*.yaml) that `train` and
-`fit-map` read and the card records. A recipe names its datasets (relative to the file) and the
-settings that differ from the defaults, section by section:
+`fit-map` read and the card records. A recipe names its datasets (relative to the file) and
+settings, section by section; what it leaves out is the default (what the shipped policies use;
+missions/recipes/paper.yaml has the paper's values):
 
     kind: policy                      # kind: map
     datasets: [../campaigns/shipped.h5]
     state: baseline12                 # map: the sections `map` (MapConfig) and `search` (Search)
     sensor: pressure_skin
     seed: 0
-    augmentation: {relabels: 20}      # learning.augment.Augmentation
-    reward: {done_distance: 0.1}      # swimmer.state.RewardConstants
-    sac: {gamma: 0.95}                # learning.sac.SACConfig
+    augmentation: {relabels: 20}      # learning.settings.Augmentation
+    reward: {done_distance: 0.1}      # swimmer.reward.RewardConstants
+    sac: {gamma: 0.95}                # learning.settings.SACConfig
 
 A route recipe (kind: route) trains the route-state policy in the period map's world (learning/dyna.py):
 its datasets give the real histories, `map` the period map (a map file), `suite` and `families` the
 courses, and its sections are `distil` (DistilConfig: the prior, the heading rule or mpc distilled),
-`dyna` (DynaConfig), `rewards` (model_world.Rewards) and `sac`.
+`dyna` (DynaConfig), `rewards` (Rewards) and `sac` (RouteSAC: SAC with the route policy's defaults).
 
 Command-line flags (--sac.gamma, ...) override what the recipe says.
 """
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
 
 from ..config import build
-from ..controllers.mpc import Search
-from ..controllers.period_map import MapConfig
+from ..controllers.settings import MapConfig, Search
 from ..errors import ConfigError
-from ..swimmer.sensors import SENSORS
-from ..swimmer.state import STATE_KINDS, RewardConstants
-from .augment import Augmentation
-from .distil import DistilConfig
-from .dyna import DynaConfig
-from .model_world import Rewards
-from .sac import SACConfig
+from ..swimmer.reward import RewardConstants
+from .settings import Augmentation, DistilConfig, DynaConfig, Rewards, RouteSAC, SACConfig
 
 SECTIONS = {"policy": {"augmentation": Augmentation, "reward": RewardConstants, "sac": SACConfig},
             "map": {"map": MapConfig, "search": Search},
-            "route": {"distil": DistilConfig, "dyna": DynaConfig, "rewards": Rewards, "sac": SACConfig}}
-# the SAC settings a route recipe starts from: gamma per period (some 30 periods ahead), a faster rate, and
-# a prior weight of 0.5: at 0.1 the first critics, still noise, pulled the policy off the rule (6% of the
-# courses reached in the map after 60k periods, against 65% at 0.5)
-ROUTE_SAC = {"gamma": 0.97, "lr": 3e-4, "prior_alpha": 0.5}
+            "route": {"distil": DistilConfig, "dyna": DynaConfig, "rewards": Rewards, "sac": RouteSAC}}
 NAVIGATE_FAMILIES = ["single_obstacle", "obstacle_field", "passage", "along_wall", "open_water", "cave_navigate"]
 
 
@@ -66,7 +57,7 @@ class Recipe:
                  "families": self.families} if self.kind == "route" else {}
         return {"kind": self.kind, "datasets": [p.name for p in self.datasets], "state": self.state,
                 "sensor": self.sensor, "seed": self.seed, **extra,
-                **{k: asdict(v) for k, v in self.sections.items()}, "file": self.source}
+                **{k: v.model_dump() for k, v in self.sections.items()}, "file": self.source}
 
 
 def make(kind: str, datasets: list[Path], values: dict, state: str | None = None, sensor: str = "pressure_skin",
@@ -76,9 +67,11 @@ def make(kind: str, datasets: list[Path], values: dict, state: str | None = None
     if kind == "route":
         if suite is None:
             raise ConfigError("suite: a route policy's courses come from a suite file (--suite)")
-        values = {**values, "sac": {**ROUTE_SAC, **(values.get("sac") or {})}}
         state, families = "route", list(families or NAVIGATE_FAMILIES)
     if kind == "policy":
+        from ..swimmer.sensors import SENSORS  # here, not at the top: the command line's parser reads SECTIONS
+        from ..swimmer.state import STATE_KINDS
+
         if state not in STATE_KINDS:
             raise ConfigError(f"state: must be one of {', '.join(STATE_KINDS)}, got {state!r}")
         if sensor not in SENSORS:
@@ -88,7 +81,7 @@ def make(kind: str, datasets: list[Path], values: dict, state: str | None = None
     sections = {}
     for name, cls in SECTIONS[kind].items():
         settings = dict(values.get(name) or {})
-        if "seed" in {f for f in cls.__dataclass_fields__} and "seed" not in settings:
+        if "seed" in cls.model_fields and "seed" not in settings:
             settings["seed"] = seed  # one seed for the whole recipe, unless a section sets its own
         sections[name] = build(cls, settings, name)
     return Recipe(kind, [Path(p) for p in datasets], state, sensor, seed, sections, source,
@@ -141,7 +134,7 @@ def override(recipe: Recipe, values: dict[str, dict], datasets: list[Path] | Non
     seed = recipe.seed if seed is None else seed
     merged = {}
     for name, cls in SECTIONS[recipe.kind].items():
-        current = asdict(recipe.sections[name])
+        current = recipe.sections[name].model_dump()
         if "seed" in current and seed != recipe.seed and "seed" not in values.get(name, {}):
             current["seed"] = seed
         merged[name] = {**current, **values.get(name, {})}

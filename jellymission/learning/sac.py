@@ -1,13 +1,11 @@
-"""Offline discrete soft actor-critic (the paper's Algorithm 1) in torch, with an optional conservative (CQL) term.
+"""Offline discrete soft actor-critic (the paper's Algorithm 1) in torch.
 
 Twin Q networks with Polyak-averaged targets, a softmax policy, and the expectations over the four
 actions taken exactly. The critics' target follows the paper,
     y = r + gamma (1 - D) (min_i sum_a pi(a|s') Qt_i(s', a) + alpha H(pi(.|s'))),
 the policy minimises sum_a pi(a|s) (alpha log pi(a|s) - min_i Q_i(s, a)) (the paper uses Q_1 alone;
 the minimum of the twins is the usual, more cautious, choice), and alpha is tuned so that the
-policy's entropy approaches target_entropy_ratio * log 4. Offline, a Q network is free to
-overestimate actions the data never took; `cql` > 0 adds alpha_cql (logsumexp_a Q(s, a) - Q(s, a_data))
-to each critic's loss, which pushes unseen actions down.
+policy's entropy approaches target_entropy_ratio * log 4.
 
 Transitions flagged `free` (the action could not have changed what followed) are credited to an
 action drawn uniformly at each gradient step, so every action's value is learned there.
@@ -35,51 +33,19 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-from ..config import check, setting
-from ..controllers.networks import Mirrored, mlp, prior_logits
+from ..controllers.networks import mlp, prior_logits
 from ..swimmer.actions import N_ACTIONS
-from ..swimmer.state import STATE_KINDS
 from .augment import Transitions
-
-
-@dataclass(frozen=True)
-class SACConfig:
-    hidden: int = setting(128, "width of the two hidden layers (the authors' MLP: 128-LayerNorm-ReLU x2)", ge=1)
-    lr: float = setting(1e-4, "AdamW learning rate of the policy and the critics (the authors')", gt=0)
-    weight_decay: float = setting(0.01, "AdamW weight decay", ge=0)
-    gamma: float = setting(0.99, "discount per decision (the authors' 0.99; the shipped policies use 0.95)", gt=0, lt=1)
-    tau: float = setting(0.002, "Polyak rate of the target critics", gt=0, le=1)
-    batch: int = setting(256, "transitions per gradient step", ge=1)
-    steps: int = setting(50_000, "gradient steps", ge=1)
-    alpha_init: float = setting(0.1, "initial entropy temperature", gt=0)
-    alpha_lr: float = setting(1e-4, "learning rate of the temperature", gt=0)
-    # near 1 (log|A|) alpha runs away (a known pitfall): the target asks for a fairly decided policy
-    target_entropy_ratio: float = setting(0.3, "target entropy as a fraction of log 4", gt=0, lt=1)
-    cql: float = setting(0.0, "weight of the conservative (CQL) term; 0 is plain offline SAC", ge=0)
-    # the action gaps here are a few percent of |Q| (tools/action_gap.py), within a plain critic's fitting error
-    dueling: bool = setting(False, "critics as V(s) + A(s, a) - mean A (Wang et al. 2016)")
-    symmetric: bool = setting(False, "policy and critics exactly left-right symmetric, not only trained on "
-                              "mirrored data")
-    prior_epsilon: float = setting(0.1, "with a prior: the probability pi0 leaves to the rule's other actions",
-                                   gt=0, lt=1)
-    prior_alpha: float = setting(0.1, "with a prior: the fixed weight of KL(pi || pi0)", gt=0)
-    seed: int = setting(0, "seed of the networks' initialisation and the batches", ge=0)
-    threads: int = setting(1, "torch threads", ge=1)
-    log_every: int = setting(250, "gradient steps between points of the training curves", ge=1)
-
-    def __post_init__(self) -> None:
-        check(self)
+from .settings import SACConfig
 
 
 class TwinQ(nn.Module):
     """Two critics of the mlp() shape evaluated as one batched network (one chain of bmm calls instead of two
     of matmuls: on a shared CPU the per-operation overhead, not arithmetic, sets the step time)."""
 
-    def __init__(self, n_in: int, n_out: int, hidden: int, members: int = 2, dueling: bool = False):
+    def __init__(self, n_in: int, n_out: int, hidden: int, members: int = 2):
         super().__init__()
-        self.dueling = dueling
-        # dueling: one more output, the state's value, beside the n_out advantages
-        nets = [mlp(n_in, n_out + dueling, hidden) for _ in range(members)]  # each initialised as mlp() is
+        nets = [mlp(n_in, n_out, hidden) for _ in range(members)]  # each initialised as mlp() is
 
         def stacked(layers, name, view):
             return nn.ParameterList([nn.Parameter(torch.stack([view(getattr(n[i], name).detach()) for n in nets])
@@ -97,11 +63,7 @@ class TwinQ(nn.Module):
         for k in range(2):
             z = torch.baddbmm(self.b[k], z, self.w[k])
             z = F.relu(F.layer_norm(z, (self.hidden,)) * self.g[k] + self.beta[k])
-        out = torch.baddbmm(self.b[2], z, self.w[2])
-        if not self.dueling:
-            return out
-        advantage = out[..., 1:]
-        return out[..., :1] + advantage - advantage.mean(-1, keepdim=True)
+        return torch.baddbmm(self.b[2], z, self.w[2])
 
 
 
@@ -141,13 +103,10 @@ def _deterministic(config: SACConfig) -> torch.Generator:
 
 
 def _networks(config: SACConfig, dim: int, norm: Normaliser) -> tuple[nn.Module, nn.Module, nn.Module]:
-    """The policy, the twin critics and their frozen target copy (exactly mirror-symmetric if asked)."""
+    """The policy, the twin critics and their frozen target copy."""
     policy = mlp(dim, N_ACTIONS, config.hidden)
-    critic = TwinQ(dim, N_ACTIONS, config.hidden, dueling=config.dueling)
-    target = TwinQ(dim, N_ACTIONS, config.hidden, dueling=config.dueling)
-    if config.symmetric:
-        kind = {v: k for k, v in STATE_KINDS.items()}[dim]
-        policy, critic, target = (Mirrored(m, kind, norm.mean, norm.std) for m in (policy, critic, target))
+    critic = TwinQ(dim, N_ACTIONS, config.hidden)
+    target = TwinQ(dim, N_ACTIONS, config.hidden)
     target.load_state_dict(critic.state_dict())
     for p in target.parameters():
         p.requires_grad_(False)
@@ -195,8 +154,6 @@ class Learner:
         pred = q_all.gather(2, ab[None, :, None].expand(2, -1, 1))[..., 0]
         losses = 0.5 * (pred - y).pow(2).mean(1)
         q_loss = losses.sum()
-        if config.cql > 0:
-            q_loss = q_loss + config.cql * (torch.logsumexp(q_all, -1) - pred).mean(1).sum()
         self.opt_q.zero_grad(set_to_none=True)
         q_loss.backward()
         self.opt_q.step()
@@ -227,7 +184,7 @@ def train(data: Transitions, config: SACConfig = SACConfig(), progress=None) -> 
     s2 = torch.as_tensor(norm(data.s2), dtype=torch.float32)
     a = torch.as_tensor(data.a, dtype=torch.int64)
     r = torch.as_tensor(data.r, dtype=torch.float32)
-    # a transition spanning k decisions (augment.to_next_choice) is discounted by gamma^k
+    # a transition spanning k decisions (Transitions.steps) is discounted by gamma^k
     discount = torch.as_tensor(config.gamma ** data.steps * ~data.done, dtype=torch.float32)
     free = torch.as_tensor(data.free)
     n, dim = s.shape

@@ -4,7 +4,6 @@ and a card), the period map of the mpc controller, and route policies trained in
 from __future__ import annotations
 
 import json
-from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -77,17 +76,16 @@ def train_policy(recipe: Recipe, out: str | Path, progress=None) -> dict:
     state, sensor = recipe.state, recipe.sensor
     a, episodes, held, _ = load_data(recipe.datasets)
     transitions = augment.build(episodes, state, sensor, aug, constants=reward,
-                                stroke=str(a.get("stroke", "pull")), regulation=bool(a.get("regulation", True)),
-                                gamma=config.gamma)
+                                stroke=str(a.get("stroke", "pull")), regulation=bool(a.get("regulation", True)))
     trained = train(transitions, config, progress=progress)
     card = {
         "state": state, "sensor": sensor, "recipe": recipe.card(), "dataset": " + ".join(h["file"] for h in held),
         "dataset_bytes": sum(h["bytes"] for h in held), "datasets": held,
         "episodes": len(episodes), "decisions": sum(h["decisions"] for h in held), "relabels": aug.relabels,
-        "mirror": aug.mirror, "augmentation": asdict(aug),
+        "mirror": aug.mirror, "augmentation": aug.model_dump(),
         "transitions": len(transitions), "free_fraction": float(transitions.free.mean()),
-        "reward": asdict(reward), "gradient_steps": config.steps, "seed": config.seed, "threads": config.threads,
-        "train_seconds": round(trained.seconds, 1), "config": asdict(config),
+        "reward": reward.model_dump(), "gradient_steps": config.steps, "seed": config.seed, "threads": config.threads,
+        "train_seconds": round(trained.seconds, 1), "config": config.model_dump(),
         "data_stepping": {k: a.get(k) for k in ("stepping", "coupling", "dt", "grid", "resolution", "box")},
         "final": trained.curves[-1],
         "choice_state_actions": greedy_choices(trained, transitions),
@@ -108,7 +106,7 @@ def fit_period_map(recipe: Recipe, out: str | Path) -> dict:
     config, search = recipe.sections["map"], recipe.sections["search"]
     _, episodes, held, worlds = load_data(recipe.datasets)
     model = fit(episodes, config, held, [nearest_boundary(w) for w in worlds])
-    model.card["search"] = asdict(search)
+    model.card["search"] = search.model_dump()
     model.card["recipe"] = recipe.card()
     save_mpc(out, model, search)
     write_text(out.with_suffix(".json"), json.dumps(model.card, indent=1))
@@ -163,7 +161,7 @@ def train_route(recipe: Recipe, out: str | Path, progress=None) -> dict:
         "train_seconds": round(trained["seconds"], 1), "train_cpu_seconds": round(trained["cpu_seconds"], 1),
         "final": trained["curves"][-1], "prior_in_map": trained["prior_in_map"],
         "distil": None if taught is None else {k: taught[k] for k in ("rounds", "in_map", "labels", "seconds", "config")},
-        "dyna": asdict(config), "rewards": asdict(rewards), "sac": asdict(sac),
+        "dyna": config.model_dump(), "rewards": rewards.model_dump(), "sac": sac.model_dump(),
         "versions": versions(),
     }
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -8,12 +8,10 @@ and the axis rotation are per-decision differences), so an episode of K rows giv
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-from ..config import check, setting
 from ..errors import ConfigError
+from .reward import RewardConstants
 from .sensors import check_name
 from .swimmer import ROW_FIELDS
 
@@ -32,22 +30,6 @@ STATE_KINDS = {kind: len(columns) for kind, columns in STATE_COLUMNS.items()}
 S = {name: i for i, name in enumerate(STATE_COLUMNS["force15"][:11])}
 
 
-@dataclass(frozen=True)
-class RewardConstants:
-    """r = -w min(theta^2, theta_cap) + clip(A v, 0, progress_cap) - B d (authors' code: A = 100, B = 1, w = 1).
-
-    The heading weight w is ours: time to a target is the progress term's business, and the heading
-    term, which is not a potential difference, can make a policy turn at the cost of progress."""
-
-    a: float = setting(100.0, "weight A of the progress term", ge=0)
-    b: float = setting(1.0, "weight B of the distance term", ge=0)
-    heading: float = setting(1.0, "weight w of the heading term -w min(theta^2, theta_cap)", ge=0)
-    theta_cap: float = setting(3.0, "cap of theta^2 in the heading term", gt=0)
-    progress_cap: float = setting(3.0, "cap of A v in the progress term", gt=0)
-    done_distance: float = setting(0.03, "arrival radius, domain units (the authors' 0.03)", gt=0)
-
-    def __post_init__(self) -> None:
-        check(self)
 
 
 def padded(rows: np.ndarray) -> np.ndarray:
