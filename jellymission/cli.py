@@ -428,7 +428,7 @@ def _suite_parser(sub) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .mission.mission import MissionError
+    from .errors import MissionError
 
     args = _parser().parse_args(argv)
     try:

@@ -44,7 +44,7 @@ class Settings(BaseModel):
         try:
             super().__init__(**values)
         except ValidationError as e:
-            raise ConfigError(_message(type(self), e)) from None
+            raise _FieldError(*_located(type(self), e)) from None
 
     def replace(self, **changes: Any):
         """A copy with `changes`, validated as the model is."""
@@ -74,22 +74,34 @@ def build(cls: type[Settings], values: dict, section: str | None = None, flags: 
         raise ConfigError(f"{section}.{message}" if section else message) from None
 
 
-def _message(cls: type[BaseModel], e: ValidationError, flags: bool = False) -> str:
-    """The first error as `key: message`, bounds as `must be >= 1, got 0`, unknown keys with the known ones."""
+class _FieldError(ConfigError):
+    """A model's own error, `key: message`, kept apart so that build() can name the key as a flag."""
+
+    def __init__(self, loc: list[str], message: str):
+        self.loc, self.message = loc, message
+        super().__init__(f"{'.'.join(loc)}: {message}" if loc else message)
+
+
+def _located(cls: type[BaseModel], e: ValidationError) -> tuple[list[str], str]:
+    """The first error's key path and message: bounds as `must be >= 1, got 0`, unknown keys with the known ones."""
     err = e.errors(include_url=False)[0]
-    loc = [str(p) for p in err["loc"]]
-    if flags and loc:
-        loc[0] = _flag(cls.model_fields[loc[0]], loc[0]) if loc[0] in cls.model_fields else loc[0]
-    where = ".".join(loc)
-    kind, ctx = err["type"], err.get("ctx") or {}
+    loc, kind, ctx = [str(p) for p in err["loc"]], err["type"], err.get("ctx") or {}
+    if isinstance(ctx.get("error"), _FieldError):  # raised by the model's own __init__ during validation
+        return loc + ctx["error"].loc, ctx["error"].message
     if kind in _SIGNS:
         limit = next(iter(ctx.values()))
-        message = f"must be {_SIGNS[kind]} {limit:g}, got {err['input']!r}"
-    elif kind == "extra_forbidden":
-        message = f"unknown key (known: {', '.join(cls.model_fields)})"
-    else:
-        message = err["msg"].removeprefix("Value error, ")
-    return f"{where}: {message}" if where else message
+        return loc, f"must be {_SIGNS[kind]} {limit:g}, got {err['input']!r}"
+    if kind == "extra_forbidden":
+        return loc, f"unknown key (known: {', '.join(cls.model_fields)})"
+    return loc, err["msg"].removeprefix("Value error, ")
+
+
+def _message(cls: type[BaseModel], e: ValidationError, flags: bool = False) -> str:
+    """The first error as `key: message` (the key as its flag with `flags`)."""
+    loc, message = _located(cls, e)
+    if flags and loc and loc[0] in cls.model_fields:
+        loc[0] = _flag(cls.model_fields[loc[0]], loc[0])
+    return f"{'.'.join(loc)}: {message}" if loc else message
 
 
 def _shown(value: Any) -> str:

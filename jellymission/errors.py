@@ -15,3 +15,11 @@ class GeometryError(ValueError):
 
 class ConfigError(ValueError):
     """A bad option or configuration value; the message names the field. The CLI maps it to exit code 2."""
+
+
+class MissionError(ConfigError):
+    """A mission that cannot run as given: one line per problem, each naming the field or the file."""
+
+    def __init__(self, lines: list[str]):
+        self.lines = [" ".join(line.split()) for line in lines]
+        super().__init__("\n".join(self.lines))

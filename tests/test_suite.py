@@ -103,7 +103,7 @@ def test_single_obstacle_instances_are_the_evaluation_layouts(suite):
     ({"families": {"a": {"generator": "passage", "template": {"solver": {"bx": 1}}}}},
      "families.a.template.solver.bx: unknown key"),
     ({"families": {"a": {"generator": "passage", "splits": {"test": {"first": 10000, "count": 5}}}}},
-     "families.a.splits: tuning seeds"),
+     "families.a.splits: test seeds 10000-10004 leave 1000-1999"),
     ({"families": {"a": {"generator": "explore", "scale": 0.5}}}, "families.a.scale:"),
 ])
 def test_a_bad_suite_is_one_line_naming_the_field(tmp_path, change, field):

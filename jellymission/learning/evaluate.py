@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import controllers
+from .. import controllers, seeds
 from ..episode import Episode, bell_in
 from ..errors import ConfigError
 from ..files import write_csv, write_text
@@ -39,7 +39,7 @@ from ..stats import bootstrap, median_cell, paired, paired_cell, table
 from ..swimmer.state import COL
 from ..swimmer.swimmer import FlowParameters
 
-FIRST_SEED = 1000
+FIRST_SEED = seeds.TEST.start
 
 
 @dataclass(frozen=True)

@@ -11,18 +11,10 @@ import yaml
 from pydantic import ValidationError
 
 from .. import controllers
-from ..errors import ConfigError, GeometryError
+from ..errors import ConfigError, GeometryError, MissionError
 from . import scene as scenes
 from .document import read_document
 from .schema import MissionSpec, error_lines
-
-
-class MissionError(ConfigError):
-    """A mission that cannot run as given: one line per problem, each naming the field or the file."""
-
-    def __init__(self, lines: list[str]):
-        self.lines = [" ".join(line.split()) for line in lines]
-        super().__init__("\n".join(self.lines))
 
 
 class Mission:

@@ -1,5 +1,6 @@
 """The suite file (missions/suites/*.yaml): families of seeded missions, each a mission template plus a
-generator's jitter, with disjoint seed ranges for tuning, held-out and test. Validated like a mission
+generator's jitter, with seed ranges for tuning, held-out and test, each within its range of
+jellymission/seeds.py, so that no two share a seed. Validated like a mission
 file: unknown keys and wrong types are one line naming the field (exit 2 from the command line).
 
     name: navigation
@@ -25,6 +26,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field, ValidationError, model_validator
 
+from .. import seeds
 from ..errors import ConfigError
 from ..mission.document import read_document
 from ..mission.mission import Mission, MissionError
@@ -76,12 +78,10 @@ class SuiteSpec(Section):
             if missing:
                 raise ValueError(f"families.{name}.splits: no seed range for {', '.join(missing)} "
                                  "(give it here or in the suite's splits)")
-            for i, a in enumerate(SPLITS):
-                for b in SPLITS[i + 1:]:
-                    ra, rb = ranges[a], ranges[b]
-                    if ra.first < rb.first + rb.count and rb.first < ra.first + ra.count:
-                        raise ValueError(f"families.{name}.splits: {a} seeds {ra.first}-{ra.first + ra.count - 1} "
-                                         f"overlap {b} seeds {rb.first}-{rb.first + rb.count - 1}")
+            for split, r in ranges.items():  # each split in its own range (jellymission/seeds.py): never shared
+                problem = seeds.outside(split, r.first, r.count)
+                if problem:
+                    raise ValueError(f"families.{name}.splits: {problem}")
             if family.scale != 1.0 and not GENERATORS[family.generator][2]:
                 raise ValueError(f"families.{name}.scale: the {family.generator} generator does not scale")
         return self
