@@ -232,16 +232,15 @@ def test_finetune_collects_fluid_episodes_appends_them_and_resumes(tmp_path, cap
 def test_route_recipes_are_what_made_the_shipped_route_policies(name):
     """The recipe files resolve to the settings the shipped route policies' cards recorded when they were
     trained, and each file's real decisions are the campaigns' and the map's."""
-    from dataclasses import asdict
-
     from jellymission.learning import recipe
 
     r = recipe.load(ROOT / "missions" / "recipes" / f"{name}.yaml", "route")
     card = json.loads((SHIPPED_DIR / f"{name}.json").read_text())
     for section in ("dyna", "rewards", "sac"):
-        assert asdict(r.sections[section]) == card[section], section
+        cls = type(r.sections[section])
+        assert r.sections[section] == cls.from_record(card[section]), section
     if card.get("distil") is not None:
-        assert asdict(r.sections["distil"]) == card["distil"]["config"]
+        assert r.sections["distil"] == type(r.sections["distil"]).from_record(card["distil"]["config"])
     assert [p.name for p in r.datasets] == [d["file"] for d in card["datasets"]] and all(p.exists() for p in r.datasets)
     assert card["real_decisions"] == 16759
     policy = load_controller(name)

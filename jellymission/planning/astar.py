@@ -26,8 +26,7 @@ class CostConfig(BaseModel):
     )
     route_clearance: float = Field(
         0.15, ge=0, description="the route pulled taut for path-following controllers keeps its legs to cells "
-        "at least this far from blocked ones, domain units (1.5 d0: on the tuning split's single obstacles 1 d0 "
-        "was 2 T slower)"
+        "at least this far from blocked ones, domain units (1.5 d0)"
     )
     switch_margin: float = Field(
         0.3, ge=0, description="a new path replaces the one being followed only when it is this fraction cheaper"
