@@ -3,18 +3,11 @@ import pytest
 import shapely
 
 from jellymission.geometry import World, circle, random_obstacles
-from jellymission.planning import (
-    CostConfig,
-    Maze,
-    MazeConfig,
-    Navigator,
-    astar,
-    penalty,
-    pilot,
-)
+from jellymission.planning import CostConfig, Maze, MazeConfig, Navigator, penalty
+from jellymission.planning.astar import astar
 from jellymission.planning.frontier import frontier_cells
 from jellymission.planning.kinematic import KinematicSwimmer
-from jellymission.planning.pilot import line_of_sight, taut
+from jellymission.planning.pilot import line_of_sight, pilot, taut
 from jellymission.planning.trip import kinematic_trip
 
 D0 = 0.1

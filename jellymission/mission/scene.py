@@ -21,7 +21,7 @@ from ..errors import ConfigError, GeometryError
 from ..geometry import World, circle, random_cave, random_obstacles
 from ..geometry import box as box_shape
 from ..geometry.shapes import as_polygon
-from ..planning.navigator import NavigationConfig
+from ..planning.settings import NavigationConfig
 from ..scales import D0
 from ..swimmer.bell import Bell
 from ..swimmer.swimmer import FlowParameters

@@ -24,7 +24,7 @@ from pydantic import (
     model_validator,
 )
 
-from ..planning.navigator import PLANNER_KEYS, SENSING_KEYS
+from ..planning.settings import PLANNER_KEYS, SENSING_KEYS
 from ..scales import D0
 from ..swimmer.stepping import PRESETS, RESOLUTIONS
 

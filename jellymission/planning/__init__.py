@@ -1,12 +1,20 @@
-"""Planning on the maze: A*, the pilot point and frontier exploration, orchestrated by the Navigator; the kinematic preview and its trips."""
+"""Planning on the maze: A*, the pilot point and frontier exploration, orchestrated by the Navigator; the kinematic preview and its trips.
 
-from .astar import CostConfig, astar, penalty
-from .frontier import FrontierConfig
-from .maze import Maze, MazeConfig
-from .navigator import Decision, NavigationConfig, Navigator
-from .pilot import line_of_sight, pilot
+The names below load their modules on first use, so that reading the settings (planning.settings, for the
+mission schema) does not load networkx and scipy.ndimage. The functions astar and pilot,
+which share their modules' names, are imported from those modules (a loaded submodule is an attribute of
+its package and would stand in for them)."""
 
-__all__ = [
-    "CostConfig", "Decision", "FrontierConfig", "Maze", "MazeConfig", "NavigationConfig", "Navigator",
-    "astar", "line_of_sight", "penalty", "pilot",
-]
+from importlib import import_module
+
+_WHERE = {"CostConfig": ".settings", "FrontierConfig": ".settings", "MazeConfig": ".settings",
+          "NavigationConfig": ".settings", "penalty": ".astar", "Maze": ".maze", "Decision": ".navigator",
+          "Navigator": ".navigator", "line_of_sight": ".pilot"}
+__all__ = sorted(_WHERE)
+
+
+def __getattr__(name: str):
+    if name in _WHERE:
+        value = globals()[name] = getattr(import_module(_WHERE[name], __name__), name)
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

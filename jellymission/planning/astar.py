@@ -6,31 +6,9 @@ from collections.abc import Callable
 
 import networkx as nx
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
 
-from ..scales import D0
 from .maze import Maze
-
-
-class CostConfig(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-    penalty_weight: float = Field(
-        6.0, ge=0, description="A* cost of entering a cell next to a blocked one, in cell steps"
-    )
-    penalty_radius: float = Field(
-        2 * D0, gt=0, description="clearance beyond which a cell costs no penalty, domain units (the wall-effect range, 2 d0)"
-    )
-    sight_clearance: float = Field(
-        D0, ge=0, description="the line to the pilot keeps to cells at least this far from blocked ones, domain units"
-    )
-    route_clearance: float = Field(
-        0.15, ge=0, description="the route pulled taut for path-following controllers keeps its legs to cells "
-        "at least this far from blocked ones, domain units (1.5 d0)"
-    )
-    switch_margin: float = Field(
-        0.3, ge=0, description="a new path replaces the one being followed only when it is this fraction cheaper"
-    )
+from .settings import CostConfig
 
 
 def penalty(maze: Maze, config: CostConfig) -> np.ndarray:

@@ -5,50 +5,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
 from scipy import ndimage, sparse
 from scipy.sparse import csgraph
 
-from ..scales import D0
 from .maze import SQRT2, Maze
+from .settings import FrontierConfig
 
 FOUR = ndimage.generate_binary_structure(2, 1)
 EIGHT = ndimage.generate_binary_structure(2, 2)
-
-
-class FrontierConfig(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-    gain_weight: float = Field(
-        0.25, ge=0,
-        description="cell steps of path one frontier cell of gain is worth; small values finish the "
-        "nearest open end first, as the paper's swimmer does",
-    )
-    arrive_radius: float = Field(D0, gt=0, description="a goal this close that stays a frontier is blacklisted")
-    blacklist_radius: float = Field(D0, ge=0, description="frontier cells this close to a blacklisted one are dropped")
-    observe_margin: float = Field(
-        D0, ge=0,
-        description="free cells count as observed only within R minus this, so that a cell is not "
-        "observed before the wall points beside it are within R",
-    )
-    goal_clearance: float = Field(
-        2 * D0, ge=0,
-        description="a cluster's goal is its cheapest cell among those farthest from a blocked cell, "
-        "distances capped at this: in a corridor the centreline, not the side nearest the swimmer, so that "
-        "a path-following swimmer is not drawn from wall to wall as the goal hops (the fork cave); domain units",
-    )
-    lead: float = Field(
-        8 * D0, ge=0,
-        description="the route given to path-following controllers runs on this far past the frontier goal, "
-        "straight along its last leg: a frontier recedes as it is approached and is no place to arrive at; "
-        "domain units",
-    )
-    patience: int = Field(
-        240, gt=0, description="decisions (T/4 each; 240 are 60 periods) a frontier goal may be chased without "
-        "getting closer before it is dropped: the fluid bell needs some 24 T for a U-turn, and with 80 it dropped "
-        "a branch of the fork cave; the kinematic previews of the fork, loop and 20 random caves are the same "
-        "with 80 and 240"
-    )
 
 
 @dataclass(frozen=True)

@@ -6,19 +6,12 @@ from functools import lru_cache
 
 import networkx as nx
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
 from scipy import ndimage
 
-from ..scales import D0
+from .settings import MazeConfig
 
 Bounds = tuple[float, float, float, float]
 SQRT2 = float(np.sqrt(2.0))
-
-
-class MazeConfig(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-    cell: float = Field(D0 / 2, gt=0, description="maze cell side, domain units (the paper's d0/2)")
 
 
 class Maze:

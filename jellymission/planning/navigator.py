@@ -7,59 +7,21 @@ from typing import Callable, Literal
 
 import numpy as np
 import shapely
-from pydantic import BaseModel, ConfigDict, Field
 
 from ..geometry import World
-from ..geometry.sensing import SeenMap, SensingConfig, Sensor
+from ..geometry.sensing import SeenMap, Sensor
 from ..scales import D0
 from . import frontier as frontiers
-from .astar import CostConfig, astar, path_cost, penalty
-from .frontier import FrontierConfig
-from .maze import Maze, MazeConfig
+from .astar import astar, path_cost, penalty
+from .maze import Maze
 from .pilot import pilot, taut
+from .settings import NavigationConfig
 
 Mode = Literal["target", "explore", "home", "arrived", "unreachable"]
 
-
-class NavigationConfig(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-    sensing: SensingConfig = SensingConfig()
-    maze: MazeConfig = MazeConfig()
-    cost: CostConfig = CostConfig()
-    frontier: FrontierConfig = FrontierConfig()
-    goal_tolerance: float = Field(
-        D0, gt=0, description="the target (or home) counts as reached within this distance of the mass centre, "
-        "domain units")
-    pilot_radius: float = Field(
-        0.0, ge=0, description="the pilot's distance R along the path, domain units; 0: the sensing radius "
-        "or 4 d0, whichever is longer. Within the sensing radius the line to the pilot is one the sensor has "
-        "checked; with shorter sight (0.5 d0, say) a pilot that near is the swimmer's own cell, and it stops")
-    edge_clearance: float = Field(
-        D0, ge=0, description="maze cells whose centre lies within this distance of the domain's edge (the fluid "
-        "box's, where the two coincide) cost 30 cell steps more, so that paths and pilots keep inside "
-        "the box; domain units, 0: off")
-
-    @classmethod
-    def from_keys(cls, planner: dict, sensing: dict) -> NavigationConfig:
-        """The configuration from a mission's flat `planner:` keys (PLANNER_KEYS) and its `sensing:` keys."""
-        def pick(model):
-            return model(**{k: v for k, v in planner.items() if PLANNER_KEYS.get(k) is model})
-        return cls(sensing=SensingConfig(**sensing), maze=pick(MazeConfig), cost=pick(CostConfig),
-                   frontier=pick(FrontierConfig), **{k: v for k, v in planner.items() if PLANNER_KEYS.get(k) is cls})
-
-
-# the planner settings a mission file may set, each declared once in the model that owns it
-PLANNER_KEYS = {"cell": MazeConfig, "penalty_weight": CostConfig, "penalty_radius": CostConfig,
-                "sight_clearance": CostConfig, "route_clearance": CostConfig, "gain_weight": FrontierConfig, "patience": FrontierConfig,
-                "goal_clearance": FrontierConfig, "lead": FrontierConfig,
-                "goal_tolerance": NavigationConfig, "edge_clearance": NavigationConfig,
-                "pilot_radius": NavigationConfig}
 # extra A* cost of a cell near the domain's edge, in cell steps: a path goes along the edge only where
 # there is no other way (the start or the goal is there)
 EDGE_PENALTY = 30.0
-SENSING_KEYS = {"radius": SensingConfig, "marker_spacing": SensingConfig, "touch": SensingConfig}
-
 
 
 @dataclass(frozen=True)
