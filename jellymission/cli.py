@@ -266,7 +266,7 @@ def _validate(args: argparse.Namespace) -> int:
     else:
         from .scales import QUARTER
         from .studies.bench import estimate_cpu_seconds
-        from .swimmer.bell import body_frame_points
+        from .swimmer.shape import body_frame_points
 
         grid = flow.grid()
         lx, ly = flow.lengths

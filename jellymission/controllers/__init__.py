@@ -10,8 +10,8 @@ say) does not load torch."""
 from importlib import import_module
 
 _WHERE = {"Controller": ".base", "HeadingController": ".heading", "NAMES": ".loader", "SHIPPED": ".loader",
-          "SHIPPED_DIR": ".loader", "load": ".loader", "MPCController": ".mpc", "Search": ".settings",
-          "EnsembleController": ".policy", "PolicyController": ".policy"}
+          "SHIPPED_DIR": ".loader", "load": ".loader", "shipped_fits": ".loader", "MPCController": ".mpc",
+          "Search": ".settings", "EnsembleController": ".policy", "PolicyController": ".policy"}
 __all__ = sorted(_WHERE)
 
 

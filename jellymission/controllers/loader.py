@@ -1,18 +1,19 @@
-"""Controllers by name, as a mission's `policy:` and `jellymission evaluate` give them."""
+"""Controllers by name, as a mission's `policy:` and `jellymission evaluate` give them.
+
+The controllers' modules (torch, the swimmer's state) load when a controller is loaded: `shipped_fits`
+checks a mission's policy by its name and card without them."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..errors import ConfigError
 from ..files import read_torch
-from .base import Controller
-from .heading import HeadingController
-from .mpc import load_mpc
-from .period_map import FORMAT as MAP_FORMAT
-from .policy import EnsembleController, PolicyController, load_policy
-from .route import FORMAT as ROUTE_FORMAT
-from .route import load_route_policy
+
+if TYPE_CHECKING:
+    from .base import Controller
 
 SHIPPED_DIR = Path(__file__).parent / "shipped"
 # shipped names -> files in SHIPPED_DIR. `force15` is the force15 policy of the sensor that feels walls:
@@ -35,7 +36,36 @@ def load(spec: str, base_dir: Path | None = None, sensor: str | None = None) -> 
         raise ConfigError("policy: " + " ".join(str(e).split()).removeprefix("policy: ")) from None
 
 
+def shipped_fits(spec: str, sensor: str | None = None) -> bool:
+    """Whether `spec` is heading or a shipped controller that `load` would load for a swimmer with `sensor`,
+    told from its name and its card (the .json beside its file, which says what the file holds) without
+    loading it; a card that says no is load's ConfigError. False where only loading can tell: a .pt file
+    (is it a policy?), an ensemble, a name that is none of these, a shipped file without its card."""
+    if spec == "heading":
+        return True
+    if spec not in SHIPPED:
+        return False
+    path = _shipped_path(spec)
+    try:
+        card = json.loads(path.with_suffix(".json").read_text())
+    except (OSError, ValueError):
+        return False
+    if card.get("state") == "force15" and sensor is not None and card.get("sensor") != sensor:
+        raise ConfigError(f"policy: {path} was trained on the {card.get('sensor')} sensor, the swimmer has {sensor}")
+    return True
+
+
+def _shipped_path(spec: str) -> Path:
+    path = SHIPPED_DIR / SHIPPED[spec]
+    if not path.exists():
+        raise ConfigError(f"policy: shipped controller {spec!r} is not in this installation ({path})")
+    return path
+
+
 def _load(spec: str, base_dir: Path | None, sensor: str | None) -> Controller:
+    from .heading import HeadingController
+    from .policy import EnsembleController, PolicyController
+
     if "+" in spec:
         members = [_load(part, base_dir, sensor) for part in spec.split("+")]
         if not all(isinstance(m, PolicyController) for m in members) or len(members) < 2:
@@ -44,10 +74,7 @@ def _load(spec: str, base_dir: Path | None, sensor: str | None) -> Controller:
     if spec == "heading":
         return HeadingController()
     if spec in SHIPPED:
-        path = SHIPPED_DIR / SHIPPED[spec]
-        if not path.exists():
-            raise ConfigError(f"shipped controller {spec!r} is not in this installation ({path})")
-        controller = _load_file(path, sensor)
+        controller = _load_file(_shipped_path(spec), sensor)
         controller.name = spec
         return controller
     path = Path(spec)
@@ -60,6 +87,12 @@ def _load(spec: str, base_dir: Path | None, sensor: str | None) -> Controller:
 
 def _load_file(path: Path, sensor: str | None) -> Controller:
     """The controller a .pt file holds, by the format it declares."""
+    from .mpc import load_mpc
+    from .period_map import FORMAT as MAP_FORMAT
+    from .policy import load_policy
+    from .route import FORMAT as ROUTE_FORMAT
+    from .route import load_route_policy
+
     kind = _format(path)
     if kind == MAP_FORMAT:
         return load_mpc(path)

@@ -62,9 +62,16 @@ class Mission:
             raise MissionError([str(e)]) from None
 
     def validate(self) -> Mission:
-        """Everything a run checks before it writes anything: schema, files, geometry, box, policy."""
+        """Everything a run checks before it writes anything: schema, files, geometry, box, policy. A shipped
+        controller is checked by its name and card, its network loaded when the run builds it; a .pt file is
+        loaded here (only its contents say whether it is a policy)."""
         self.scene  # noqa: B018
-        self.controller  # noqa: B018
+        try:
+            fits = controllers.shipped_fits(self.spec.policy, self.spec.swimmer.sensor)
+        except ConfigError as e:
+            raise MissionError([str(e)]) from None
+        if not fits:
+            self.controller  # noqa: B018
         return self
 
     def resolved(self, cave_file: Path | None = None) -> str:

@@ -23,8 +23,8 @@ from ..geometry import box as box_shape
 from ..geometry.shapes import as_polygon
 from ..planning.settings import NavigationConfig
 from ..scales import D0
-from ..swimmer.bell import Bell
-from ..swimmer.swimmer import FlowParameters
+from ..swimmer.flow import FlowParameters
+from ..swimmer.shape import body_frame_points, place
 from .schema import BoxObstacle, CircleObstacle, MissionSpec, PolygonObstacle
 
 DEFAULT_BOX = 1.6  # the 16 d0 box of the wall study, for worlds that give neither a domain nor a cave
@@ -299,17 +299,18 @@ def _markers(world: World, flow: FlowParameters, origin: np.ndarray) -> np.ndarr
 
 def _check_bell(start, heading, flow: FlowParameters, origin, markers) -> None:
     grid = flow.grid()
-    bell = Bell(grid.h, start - origin, heading)
-    points = bell.points
+    points = place(body_frame_points(grid.h), start - origin, heading)  # the bell's markers, as the run places them
     lx, ly = flow.lengths
     if points.min() < 0 or points[:, 0].max() >= lx or points[:, 1].max() >= ly:
         raise _fail("swimmer.start", f"the bell at {_fmt(start)} reaches outside the fluid box "
                     f"[{origin[0]:g}, {origin[0] + lx:g}) x [{origin[1]:g}, {origin[1] + ly:g})")
-    if len(markers):
-        from scipy.spatial import cKDTree
-
-        gap = float(cKDTree(markers).query(points)[0].min())
-        if gap <= 2 * grid.h:
+    # the nearest boundary marker among those within 2h of the bell's bounding box (a tree would load scipy,
+    # slower to import than validate takes): any marker outside it is farther than 2h from every bell marker
+    reach = 2 * grid.h
+    near = markers[np.all((markers >= points.min(axis=0) - reach) & (markers <= points.max(axis=0) + reach), axis=1)]
+    if len(near):
+        gap = float(np.sqrt(np.min(np.sum((near[:, None, :] - points[None, :, :]) ** 2, axis=2))))
+        if gap <= reach:
             raise _fail("swimmer.start", f"the bell at {_fmt(start)} comes within {gap / D0:.3g} d0 of a boundary, "
                         f"closer than the solver's kernel width 2h = {2 * grid.h / D0:.3g} d0; move it away")
 

@@ -13,18 +13,19 @@ from __future__ import annotations
 import ctypes
 import ctypes.util
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
-import scipy.fft
-
-from solvers import Fluid, Grid, RigidBoundary, Simulation
 
 from ..errors import ConfigError
 from ..geometry import World, random_cave
 from ..scales import D0, PERIOD, QUARTER
 from ..swimmer.actions import FORCES, Action
-from ..swimmer.bell import Bell, BellParameters
-from ..swimmer.swimmer import FlowParameters, Swimmer
+
+if TYPE_CHECKING:  # the solver is imported where a benchmark runs: `validate` reads the estimate below without it
+    from solvers import Simulation
+
+    from ..swimmer.swimmer import Swimmer
 
 BOX = 1.6
 DT = 1e-3
@@ -65,6 +66,10 @@ def _interleaved_medians_ms(fns, repeats: int, block: int = 10) -> list[float]:
 def scene(n: int, threads: int = 1, extra_markers: int = 0, ny: int | None = None) -> Simulation:
     """The benchmark scene on an n^2 grid (n x ny: the same cells, the box BOX wide and ny h tall, the
     scene centred in y); `extra_markers` adds a rigid cloud for marker scaling."""
+    from solvers import Fluid, Grid, RigidBoundary, Simulation
+
+    from ..swimmer.bell import Bell, BellParameters
+
     grid = Grid(n, BOX, ny)
     h = grid.h
     mid = grid.ly / 2  # 0.8 in the square box, as it always was
@@ -101,6 +106,8 @@ def scene(n: int, threads: int = 1, extra_markers: int = 0, ny: int | None = Non
 
 def yardstick(n: int, ny: int | None = None):
     """One scipy rfft2 + irfft2 pair of an n^2 (or n x ny) float64 array, workers=1."""
+    import scipy.fft
+
     a = np.random.default_rng(0).standard_normal((n, n if ny is None else ny))
     return lambda: scipy.fft.irfft2(scipy.fft.rfft2(a, workers=1), s=a.shape, workers=1)
 
@@ -145,6 +152,10 @@ def decision_scene(box: float, stepping: str) -> Swimmer:
     study's nearest case). 3.2 box (512^2): the bell at the start of a seeded random cave with
     a loop whose boundary, sampled at h/2, is about 6000 markers.
     """
+    from solvers import RigidBoundary
+
+    from ..swimmer.swimmer import FlowParameters, Swimmer
+
     if box not in DECISION_BOXES:
         raise ConfigError(f"box: must be one of {', '.join(map(str, DECISION_BOXES))}, got {box:g}")
     flow = FlowParameters(box=box, resolution=16, stepping=stepping)

@@ -7,7 +7,7 @@ settings, say) does not load the solver."""
 from importlib import import_module
 
 _WHERE = {"FORCES": ".actions", "MIRROR": ".actions", "Action": ".actions", "regulate": ".actions",
-          "Bell": ".bell", "BellParameters": ".bell", "ROW_FIELDS": ".swimmer", "FlowParameters": ".swimmer",
+          "Bell": ".bell", "BellParameters": ".bell", "FlowParameters": ".flow", "RHO": ".flow", "ROW_FIELDS": ".swimmer",
           "Record": ".swimmer", "Swimmer": ".swimmer"}
 __all__ = sorted(_WHERE)
 

@@ -36,12 +36,7 @@ from solvers import ElasticBody, Loads
 
 from ..errors import ConfigError
 from ..scales import PERIOD
-
-SEMI_A = 0.05
-SEMI_B = 0.075
-CUT = -0.025
-DS_REF = 0.0015625
-HALF_SEGMENTS_REF = 79
+from .shape import DS_REF, HALF_SEGMENTS_REF, body_frame_points, marker_spacing, place
 
 MuscleDirection = Literal["tip_tangent", "tip_inward", "aim"]
 
@@ -80,29 +75,6 @@ class BellParameters:
             raise ConfigError("bell.muscle_fraction must lie in (0, 0.5] and bell.muscle_aim in [0, 1]")
 
 
-def _ellipse_arc() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """A fine polyline of the bell from the left tip over the apex to the right tip, and its arc length."""
-    theta_tip = np.arcsin(CUT / SEMI_B)  # right tip angle, below the centre
-    theta = np.linspace(np.pi - theta_tip, theta_tip, 40001)
-    x, y = SEMI_A * np.cos(theta), SEMI_B * np.sin(theta)
-    s = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(x), np.diff(y)))])
-    return x, y, s
-
-
-def marker_spacing(h: float) -> tuple[float, int]:
-    """Arc spacing ds <= h/2 and markers per half (apex excluded) that span the authors' half arc."""
-    n_half = int(np.ceil(HALF_SEGMENTS_REF * DS_REF / (h / 2) - 1e-9))
-    return HALF_SEGMENTS_REF * DS_REF / n_half, n_half
-
-
-def body_frame_points(h: float) -> np.ndarray:
-    """Bell markers for grid spacing h, evenly spaced along the authors' arc from the apex."""
-    x, y, s = _ellipse_arc()
-    ds, n_half = marker_spacing(h)
-    target = s[-1] / 2 + ds * np.arange(-n_half, n_half + 1)
-    return np.c_[np.interp(target, s, x), np.interp(target, s, y)]
-
-
 def muscle_weights(ds: float, fraction: float) -> np.ndarray:
     """Load per marker, in units of F_i, from the tip inwards: the overlap of each marker's arc cell
     [k ds - ds/2, k ds + ds/2] with the authors' muscle [-ds_ref/2, (N - 1/2) ds_ref], over ds_ref.
@@ -113,15 +85,6 @@ def muscle_weights(ds: float, fraction: float) -> np.ndarray:
     start = np.where(k == 0, lo, np.maximum(k * ds - ds / 2, lo))
     w = (np.minimum(k * ds + ds / 2, hi) - start) / DS_REF
     return w[w > 1e-12]
-
-
-def place(points: np.ndarray, centre: np.ndarray, heading: float) -> np.ndarray:
-    """Rotate body-frame points so the axis (+y) points along `heading` (radians, from +x), then shift
-    so that the mass centre (mean of the markers) lands on `centre`."""
-    rot = heading - np.pi / 2
-    c, s = np.cos(rot), np.sin(rot)
-    p = points - points.mean(axis=0)
-    return np.c_[c * p[:, 0] - s * p[:, 1], s * p[:, 0] + c * p[:, 1]] + np.asarray(centre, float)
 
 
 class Bell:
