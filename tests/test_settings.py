@@ -95,6 +95,39 @@ def test_the_parser_builds_without_torch_numba_pyfftw_or_dask():
     assert out.strip() == "[]"
 
 
+HEAVY = ("torch", "numba", "pyfftw", "dask", "distributed", "scipy", "networkx")
+
+
+@pytest.mark.parametrize("argv", [["schema"], ["validate", "missions/quickstart.yaml"]])
+def test_schema_and_validate_run_without_the_solver_torch_or_scipy(argv):
+    """`schema` and `validate` of the quickstart (a shipped controller, an obstacle beside the bell) load
+    neither the solver's libraries nor torch, scipy or networkx (not a timing test: what loads is what
+    costs the seconds)."""
+    code = (f"import sys, contextlib, io; from jellymission.cli import main\n"
+            f"with contextlib.redirect_stdout(io.StringIO()): code = main({argv!r})\n"
+            f"print(code, sorted(m for m in {HEAVY!r} if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT).stdout
+    assert out.strip() == "0 []"
+
+
+def test_a_shipped_controller_checked_by_its_card_is_one_that_loads():
+    """validate checks a shipped controller by its name and card; for every shipped name and sensor the card
+    says what loading the file says (the same refusal, or a controller)."""
+    from jellymission.controllers import SHIPPED, load, shipped_fits
+
+    for name in SHIPPED:
+        for sensor in ("pressure_skin", "lagrangian"):
+            try:
+                loaded = load(name, sensor=sensor)
+            except ConfigError as e:
+                with pytest.raises(ConfigError) as card:
+                    shipped_fits(name, sensor)
+                assert str(card.value) == str(e)
+                continue
+            assert shipped_fits(name, sensor), name
+            assert loaded.name == name
+
+
 def test_seed_ranges_do_not_overlap_and_the_suites_keep_to_them():
     from jellymission.suites import load_suite
     from jellymission.suites.schema import SPLITS
