@@ -14,7 +14,8 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-import pyfftw
+
+from ._fftw import pyfftw
 
 EFFORTS = {"estimate": "FFTW_ESTIMATE", "measure": "FFTW_MEASURE", "patient": "FFTW_PATIENT"}
 

@@ -11,8 +11,8 @@ pick other codelets run to run and break bit-for-bit resume; it was not faster h
 from __future__ import annotations
 
 import numpy as np
-import pyfftw
 
+from ._fftw import pyfftw
 from ._jit import njit
 
 # fused multiply-add only: no reassociation, no NaN/inf assumptions (the blow-up check needs

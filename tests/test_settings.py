@@ -110,6 +110,16 @@ def test_schema_and_validate_run_without_the_solver_torch_or_scipy(argv):
     assert out.strip() == "0 []"
 
 
+def test_the_solver_imports_pyfftw_without_its_scipy_and_dask_interfaces():
+    """A run's start loads FFTW without the interfaces pyfftw builds for scipy.fftpack and dask.array (more
+    than a second on two shared cores), and both still import afterwards (dask.distributed runs campaigns)."""
+    code = ("import sys; import solvers.simulation; "
+            "print(sorted(m for m in ('dask', 'dask.array', 'scipy.fftpack') if m in sys.modules)); "
+            "import dask.distributed, scipy.fftpack, pyfftw; print(hasattr(pyfftw, 'FFTW'))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["[]", "True"]
+
+
 def test_a_shipped_controller_checked_by_its_card_is_one_that_loads():
     """validate checks a shipped controller by its name and card; for every shipped name and sensor the card
     says what loading the file says (the same refusal, or a controller)."""
