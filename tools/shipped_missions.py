@@ -1,0 +1,243 @@
+"""Rerun the shipped missions and rewrite what the docs show of them.
+
+    python tools/shipped_missions.py [--only NAME ...] [--runs K] [--out DIR]
+    python tools/shipped_missions.py --check        # exit 1 if README.md or docs/results.md is not current
+
+For each mission file in missions/ (or those named by --only), K runs: run 0 from the file's own start
+and heading (what `jellymission run missions/NAME.yaml` repeats), runs 1..K-1 from a start moved by up
+to 0.05 d0 and a heading turned by up to 2 degrees, drawn from `np.random.default_rng(k)`. A long
+mission is chaotic (a decision that flips sends the track elsewhere), so one run is one sample; with
+K > 1 the tables give the median and range of the K runs.
+
+It writes docs/missions/NAME.summary.json and NAME.png (run 0's summary and map), NAME.runs.json (every
+run's numbers, the commit, the command and the machine), then the shipped-missions table of README.md
+and docs/results.md (between their `shipped-missions` markers) from every NAME.runs.json. A mission
+this tool has not run yet is shown from its committed summary, with the commit that committed it.
+Outputs of the runs go to DIR/NAME/run-K (default out/shipped), which the tool replaces.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import shutil
+import statistics
+import subprocess
+import sys
+import time
+from datetime import datetime, timezone
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from jellymission.scales import D0
+
+ROOT = Path(__file__).resolve().parents[1]
+MISSIONS = ROOT / "missions"
+DOCS = ROOT / "docs" / "missions"
+TABLES = {"README.md": "short", "docs/results.md": "full"}
+BEGIN, END = "<!-- shipped-missions: begin", "<!-- shipped-missions: end -->"
+JITTER_D0, JITTER_DEG = 0.05, 2.0
+# What each shipped mission shows, for the tables; a mission not named here shows its file's first line.
+SHOWS = {
+    "quickstart": "past one obstacle to a target 8 d0 away",
+    "single_obstacle": "the paper's figure 8: a target straight behind a cylinder 3 d0 across",
+    "external_flow": "the paper's figure 11: a seeded field of unknown obstacles, target 15 d0 away",
+    "cave_exploration": "the paper's figure 13: explore the fork cave and come home",
+    "cave_exploration_kinematic": "the same as a kinematic preview (no fluid)",
+    "cave_loop": "explore the loop cave (a corridor round a pillar) and come home",
+}
+KEPT = ("status", "reached", "t_over_T", "explored_at_T", "coverage", "returned_home", "path_length_d0",
+        "min_wall_distance_d0", "min_bell_wall_gap_d0", "contact_steps", "wall_seconds")
+
+
+def git(*args: str) -> str:
+    return subprocess.run(["git", *args], cwd=ROOT, capture_output=True, text=True, check=True).stdout.strip()
+
+
+def commit() -> str:
+    """The commit the code ran at, with `+changes` when the package, solver or missions differ from it."""
+    changed = git("status", "--porcelain", "--", "jellymission", "solvers", "missions")
+    return git("rev-parse", "--short", "HEAD") + ("+changes" if changed else "")
+
+
+def jittered(document: dict, start, heading: float, k: int) -> dict:
+    """The mission with run k's start and heading: run 0 as written, the others moved a little."""
+    if k == 0:
+        return document
+    rng = np.random.default_rng(k)
+    radius, angle = JITTER_D0 * D0 * np.sqrt(rng.uniform()), rng.uniform(0.0, 2.0 * np.pi)
+    moved = [float(start[0] + radius * np.cos(angle)), float(start[1] + radius * np.sin(angle))]
+    swimmer = {**document.get("swimmer", {}), "start": moved,
+               "heading": float(heading + rng.uniform(-JITTER_DEG, JITTER_DEG))}
+    return {**document, "swimmer": swimmer}
+
+
+def run_mission(name: str, runs: int, out: Path) -> dict:
+    from jellymission.mission import Mission
+
+    path = MISSIONS / f"{name}.yaml"
+    document = yaml.safe_load(path.read_text())
+    shipped = Mission.from_yaml(path)
+    start, heading = shipped.scene.start, shipped.spec.swimmer.heading
+    records = []
+    for k in range(runs):
+        folder = out / name / f"run-{k}"
+        shutil.rmtree(folder, ignore_errors=True)  # this tool's own scratch folder
+        doc = jittered(document, start, heading, k)
+        mission = Mission.from_dict(doc, base_dir=path.parent)
+        cpu, wall = time.process_time(), time.perf_counter()
+        summary = mission.run(out=folder)
+        cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
+        record = {"run": k, "start": [float(v) for v in mission.scene.start],
+                  "heading": float(mission.spec.swimmer.heading),
+                  **{key: summary.get(key) for key in KEPT}, "cpu_seconds": cpu}
+        records.append(record)
+        print(f"{name} run {k}: {outcome(record)} ({cpu:.0f} s CPU, {wall:.0f} s wall)", flush=True)
+    DOCS.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(out / name / "run-0" / "summary.json", DOCS / f"{name}.summary.json")
+    if (out / name / "run-0" / "map.png").exists():
+        shutil.copyfile(out / name / "run-0" / "map.png", DOCS / f"{name}.png")
+    command = "python tools/shipped_missions.py --only " + name + (f" --runs {runs}" if runs > 1 else "")
+    entry = {"mission": name, "commit": commit(), "command": command,
+             "date": datetime.now(timezone.utc).strftime("%Y-%m-%d"),
+             "machine": f"{platform.machine()}, {os.cpu_count()} cores",
+             "jitter": {"start_d0": JITTER_D0, "heading_deg": JITTER_DEG, "seed": "numpy default_rng(run)"},
+             "runs": records}
+    (DOCS / f"{name}.runs.json").write_text(json.dumps(entry, indent=1) + "\n")
+    return entry
+
+
+def committed(name: str) -> dict | None:
+    """The record of a mission this tool has not run, from its committed summary.json."""
+    path = DOCS / f"{name}.summary.json"
+    if not path.exists():
+        return None
+    summary = json.loads(path.read_text())
+    made = git("log", "-1", "--format=%h", "--", str(path.relative_to(ROOT))) or "uncommitted"
+    return {"mission": name, "commit": f"committed in {made}", "command": f"jellymission run missions/{name}.yaml",
+            "runs": [{"run": 0, **{key: summary.get(key) for key in KEPT}, "cpu_seconds": None}]}
+
+
+def outcome(run: dict) -> str:
+    if run["status"] == "home":
+        seen = f"all seen at {run['explored_at_T']:g} T, " if run["explored_at_T"] is not None else ""
+        return f"{seen}home at {run['t_over_T']:g} T"
+    return f"{run['status']} at {run['t_over_T']:g} T"
+
+
+def spread(values: list[float]) -> str:
+    if len(values) == 1:
+        return f"{values[0]:g}"
+    return f"{statistics.median(values):g} (range {min(values):g}-{max(values):g}, {len(values)} runs)"
+
+
+def result(entry: dict) -> str:
+    runs = entry["runs"]
+    if not runs:
+        return "no run committed"
+    text = outcome(runs[0])
+    if len(runs) > 1:
+        arrived = sum(r["status"] == runs[0]["status"] for r in runs)
+        text += f"; {arrived} of {len(runs)} {runs[0]['status']}, median {spread([r['t_over_T'] for r in runs])} T"
+    return text
+
+
+def cpu(entry: dict) -> str:
+    seconds = [r["cpu_seconds"] for r in entry["runs"] if r["cpu_seconds"] is not None]
+    if not seconds:
+        return "-"
+    median = statistics.median(seconds)
+    return f"{median:.0f} s" if median < 600 else f"{median / 60:.0f} min"
+
+
+def gap(entry: dict) -> str:
+    gaps = [r["min_bell_wall_gap_d0"] for r in entry["runs"] if r.get("min_bell_wall_gap_d0") is not None]
+    return f"{min(gaps):.2f} d0" if gaps else "-"
+
+
+def table(entries: list[dict], form: str) -> str:
+    if form == "short":
+        lines = ["| mission | what it shows | result (`mpc`) | made at |", "|---|---|---|---|"]
+        for e in entries:
+            lines.append(f"| `{e['mission']}` | {shows(e['mission'])} | {result(e)} | {e['commit']} |")
+    else:
+        lines = ["| mission | result | path | closest bell-wall gap | CPU per run | made at | command |",
+                 "|---|---|---|---|---|---|---|"]
+        for e in entries:
+            path = spread([round(r["path_length_d0"], 1) for r in e["runs"]]) + " d0" if e["runs"] else "-"
+            lines.append(f"| `{e['mission']}` | {result(e)} | {path} | {gap(e)} | {cpu(e)} | {e['commit']} "
+                         f"| `{e['command']}` |")
+    return "\n".join(lines)
+
+
+def shows(name: str) -> str:
+    if name in SHOWS:
+        return SHOWS[name]
+    first = (MISSIONS / f"{name}.yaml").read_text().splitlines()[0]
+    return first.split(":", 1)[-1].strip()
+
+
+def entries() -> list[dict]:
+    names = sorted((p.stem for p in MISSIONS.glob("*.yaml")), key=lambda n: (list(SHOWS).index(n) if n in SHOWS
+                                                                             else len(SHOWS), n))
+    found = []
+    for name in names:
+        record = DOCS / f"{name}.runs.json"
+        entry = json.loads(record.read_text()) if record.exists() else committed(name)
+        found.append(entry or {"mission": name, "commit": "-", "command": f"jellymission run missions/{name}.yaml",
+                               "runs": []})
+    return found
+
+
+def rewrite(text: str, body: str, where: str) -> str:
+    begin, end = text.find(BEGIN), text.find(END)
+    if begin < 0 or end < begin:
+        sys.exit(f"error: {where} has no '{BEGIN} ... -->' and '{END}' markers")
+    head = text.index("-->", begin) + 3
+    return text[:head] + "\n" + body + "\n" + text[end:]
+
+
+def tables(check: bool) -> int:
+    made = entries()
+    stale = []
+    for name, form in TABLES.items():
+        path = ROOT / name
+        text = path.read_text()
+        new = rewrite(text, table(made, form), name)
+        if new != text:
+            stale.append(name)
+            if not check:
+                path.write_text(new)
+    if check and stale:
+        print(f"stale shipped-missions table in {', '.join(stale)}: run python tools/shipped_missions.py --tables",
+              file=sys.stderr)
+        return 1
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--only", nargs="+", metavar="NAME", help="missions to rerun (default: every file in missions/)")
+    p.add_argument("--runs", type=int, default=1, help="runs per mission; run 0 as written, the others jittered")
+    p.add_argument("--out", type=Path, default=ROOT / "out" / "shipped", help="where the runs' outputs go")
+    p.add_argument("--tables", action="store_true", help="only rewrite the tables from the committed records")
+    p.add_argument("--check", action="store_true", help="exit 1 if a table is not what the records give")
+    args = p.parse_args(argv)
+    if args.runs < 1:
+        p.error("--runs must be at least 1")
+    if not (args.check or args.tables):
+        names = args.only or [path.stem for path in sorted(MISSIONS.glob("*.yaml"))]
+        for name in names:
+            if not (MISSIONS / f"{name}.yaml").exists():
+                p.error(f"--only: no mission missions/{name}.yaml")
+        for name in names:
+            run_mission(name, args.runs, args.out)
+    return tables(args.check)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
