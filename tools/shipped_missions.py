@@ -141,8 +141,10 @@ def result(entry: dict) -> str:
         return "no run committed"
     text = outcome(runs[0])
     if len(runs) > 1:
-        arrived = sum(r["status"] == runs[0]["status"] for r in runs)
-        text += f"; {arrived} of {len(runs)} {runs[0]['status']}, median {spread([r['t_over_T'] for r in runs])} T"
+        same = sum(r["status"] == runs[0]["status"] for r in runs)
+        times = [r["t_over_T"] for r in runs]
+        text += (f"; {len(runs)} runs: {same} {runs[0]['status']}, median {statistics.median(times):g} T, "
+                 f"range {min(times):g}-{max(times):g}")
     return text
 
 
@@ -161,9 +163,11 @@ def gap(entry: dict) -> str:
 
 def table(entries: list[dict], form: str) -> str:
     if form == "short":
-        lines = ["| mission | what it shows | result (`mpc`) | made at |", "|---|---|---|---|"]
+        lines = ["| mission | what it shows | result | made at, by |", "|---|---|---|---|"]
         for e in entries:
-            lines.append(f"| `{e['mission']}` | {shows(e['mission'])} | {result(e)} | {e['commit']} |")
+            by = "the tool" if e["command"].startswith("python tools/") else f"`{e['command'].split(' missions/')[0]}`"
+            made = "-" if not e["runs"] else f"{e['commit']}, {by}"
+            lines.append(f"| `{e['mission']}` | {shows(e['mission'])} | {result(e)} | {made} |")
     else:
         lines = ["| mission | result | path | closest bell-wall gap | CPU per run | made at | command |",
                  "|---|---|---|---|---|---|---|"]
