@@ -88,6 +88,19 @@ def test_a_readme_example_prints_what_the_readme_says(block, tmp_path):
     assert done.stdout.split("\n")[:len(expected)] == expected
 
 
+def test_the_readme_cave_is_a_valid_world_and_its_mission_validates(tmp_path):
+    """The README's GeoJSON cave, saved as it says beside its mission, is a cave with a pillar that validates."""
+    from jellymission.mission import Mission
+
+    readme = README.read_text()
+    cave = re.search(r"(?ms)^```json\n(.*?)^```", readme).group(1)
+    mission = next(b for b in re.findall(r"(?ms)^```yaml\n(.*?)^```", readme) if "my_cave.geojson" in b)
+    (tmp_path / "my_cave.geojson").write_text(cave)
+    (tmp_path / "my_cave.yaml").write_text(mission)
+    world = Mission.from_yaml(tmp_path / "my_cave.yaml").validate().scene.world
+    assert world.cave is not None and len(world.cave.interiors) == 1   # the polygon is the water, its hole a pillar
+
+
 def test_nothing_points_outside_the_repository():
     texts = [README, *(ROOT / "docs").glob("*.md"), *(ROOT / "jellymission").rglob("*.py"),
              *(ROOT / "solvers").glob("*.py"), *(ROOT / "tools").rglob("*.py"), *(ROOT / "missions").rglob("*.yaml")]

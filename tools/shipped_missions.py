@@ -129,10 +129,10 @@ def outcome(run: dict) -> str:
     return f"{run['status']} at {run['t_over_T']:g} T"
 
 
-def spread(values: list[float]) -> str:
-    if len(values) == 1:
-        return f"{values[0]:g}"
-    return f"{statistics.median(values):g} (range {min(values):g}-{max(values):g}, {len(values)} runs)"
+def spread(lengths: list[float]) -> str:
+    """Run 0's path length in d0, and the range of all runs'."""
+    text = f"{lengths[0]:.1f} d0"
+    return text if len(lengths) == 1 else f"{text} ({min(lengths):.1f}-{max(lengths):.1f})"
 
 
 def result(entry: dict) -> str:
@@ -172,7 +172,7 @@ def table(entries: list[dict], form: str) -> str:
         lines = ["| mission | result | path | closest bell-wall gap | CPU per run | made at | command |",
                  "|---|---|---|---|---|---|---|"]
         for e in entries:
-            path = spread([round(r["path_length_d0"], 1) for r in e["runs"]]) + " d0" if e["runs"] else "-"
+            path = spread([r["path_length_d0"] for r in e["runs"]]) if e["runs"] else "-"
             lines.append(f"| `{e['mission']}` | {result(e)} | {path} | {gap(e)} | {cpu(e)} | {e['commit']} "
                          f"| `{e['command']}` |")
     return "\n".join(lines)
