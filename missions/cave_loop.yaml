@@ -4,7 +4,7 @@
 # d0/16, fast stepping, the tight box solver.box: auto gives for a closed cave (2.7 x 2.76, 432 x 441);
 # mpc and the planner's defaults, as in cave_exploration.yaml. The kinematic preview sees it all and
 # is home at 270.75 T; `jellymission validate` estimates some 94 CPU minutes for 800 periods. In the
-# fluid (the explore family's test instance 1001, docs/suites.md) it saw it all at 434.75 T and was
+# fluid (the explore family's test instance 1001, docs/results.md) it saw it all at 434.75 T and was
 # home at 507.25 T, path 142.4 d0, in 55 minutes of wall time beside one other job.
 name: cave_loop
 kind: explore

@@ -6,7 +6,7 @@ the fluid interpolated through their own kernels. Once a body's markers come wit
 of a wall's, the kernels overlap: the wall holds still the very fluid the body moves with, and a
 massless body can then neither swim off nor turn. In the fluid missions a bell that touched a wall
 was held there for 100 periods, choosing the clockwise turn its route asked for 50 times and turning
-7 degrees (docs/suites.md). That is the discretisation, not the fluid: a gap thinner than a cell is
+7 degrees (docs/results.md). That is the discretisation, not the fluid: a gap thinner than a cell is
 not resolved at all, and lubrication in a real gap resists approach, not sliding or turning.
 
 What. The markers of an elastic body closer than `cells` grid cells to the nearest rigid marker are

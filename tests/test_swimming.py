@@ -2,7 +2,7 @@
 
 Grid convergence within 10% between d0/16 and d0/32 fails with the paper's muscle loads and
 stays a strict expected failure, the honest record of why d0/32 is the reference and d0/16 the
-working grid (README, "Grid convergence"). "A3 drifts to a near stop" was withdrawn: a massless
+working grid (docs/swimmer.md, "Grid convergence"). "A3 drifts to a near stop" was withdrawn: a massless
 bell moves with its fluid, and the test below states what it does instead.
 """
 

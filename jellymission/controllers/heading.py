@@ -22,7 +22,7 @@ from ..swimmer.state import S, padded, states
 from .base import Controller
 
 # Chosen once on the four tuning layouts of tools/tune_heading.py (seeds 10000-10003, never evaluation
-# layouts; docs/heading-tuning/runs.jsonl has the runs, docs/learning-results.md the table).
+# layouts; docs/heading-tuning/runs.jsonl has the runs, docs/planning.md the table).
 THRESHOLD_DEG = 10.0
 LOOKAHEAD = 16
 WINDOW = 4  # decisions Omega is averaged over: one period

@@ -16,7 +16,7 @@ from .route import load_route_policy
 
 SHIPPED_DIR = Path(__file__).parent / "shipped"
 # shipped names -> files in SHIPPED_DIR. `force15` is the force15 policy of the sensor that feels walls:
-# twenty layouts do not separate the two sensors (docs/learning-results.md), and the lagrangian sum of a
+# twenty layouts do not separate the two sensors (docs/history.md), and the lagrangian sum of a
 # massless bell is minus its own muscle loads.
 SHIPPED = {"force15": "force15-pressure_skin.pt", "baseline12": "baseline12.pt",
            "force15-lagrangian": "force15-lagrangian.pt", "force15-pressure_skin": "force15-pressure_skin.pt",

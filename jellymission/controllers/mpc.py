@@ -20,7 +20,7 @@ tuning layouts: they cannot tell a near pilot abeam, a corner to round, from a p
 The shipped map sees neither walls nor obstacles: the path, replanned at every decision, keeps the
 swimmer off them, as the pilot does for the rule. A map fitted with walls is told, for each plan's
 bell at each period's start, the nearest seen boundary point (Decision.nearest); on the tuning split
-that made the rollouts better near walls but the controller no faster (docs/suites.md, "A period
+that made the rollouts better near walls but the controller no faster (docs/history.md, "A period
 map that reads the wall").
 """
 

@@ -22,7 +22,7 @@ f(x) and mirror(f(mirror(x))). So A1 and A2 turn by exactly opposite amounts fro
 
 A map fitted with `walls` also reads where the nearest boundary point is at the period's start, in the
 bell's frame: exp(-d / d0) and that times the cosine and sine of its bearing (zeros in open water).
-Within 1 d0 of a wall the wall-blind map is three to five times worse (docs/learning-results.md, "What
+Within 1 d0 of a wall the wall-blind map is three to five times worse (docs/results.md, "What
 the sensors could tell the period map"), and there the bell is held, pushed off or slowed; the decay
 length is the wall effect's range, inside which the wall study saw the deflection. A mission's map
 gives the nearest point of what the swimmer has seen, a campaign's the true boundary: within 2 d0 the

@@ -100,7 +100,7 @@ class EnsembleController(Controller):
     """Policies of one state kind as one controller: the greedy action of their mean action probabilities.
 
     Policies trained alike from different seeds differ in time to target by several periods
-    (docs/learning-results.md); the mean of their probabilities is a way to use that spread without choosing a seed."""
+    (docs/history.md); the mean of their probabilities is a way to use that spread without choosing a seed."""
 
     def __init__(self, members: list[PolicyController], name: str):
         kinds = {(m.state_kind, m.sensor if m.state_kind == "force15" else None, json.dumps(m.prior, sort_keys=True))

@@ -3,7 +3,7 @@ SAC (dyna.py) starts from instead of the heading rule.
 
 Why. SAC in the map on top of the rule (the `route` policy) learned to round corners a little sooner, not
 the two-period search that `mpc` makes at every choice, and stayed 2-3 T slower than `mpc` in the fluid
-(docs/learning-results.md). Started from a network that already chooses as `mpc` does, SAC's critics have
+(docs/results.md). Started from a network that already chooses as `mpc` does, SAC's critics have
 only to rank `mpc`'s mistakes. The network is cheap where `mpc` is not: one forward pass a choice against
 17 plans rolled 24 periods through the map (some 20 ms).
 

@@ -1,7 +1,7 @@
 """Model-based discrete SAC (Dyna, in the manner of MBPO): the SAC of sac.py trained on short rollouts of the
 period map, branched from real states, with the map's disagreement priced.
 
-Why. Offline SAC on the campaigns' 17k real decisions never beat the heading rule (docs/learning-results.md):
+Why. Offline SAC on the campaigns' 17k real decisions never beat the heading rule (docs/history.md):
 about one decision in four is a choice, and the data hold some 4k of them, few for a critic. The period
 map fitted to the same data predicts a period's turn with R^2 0.98, so it can make as many periods as
 the policy needs. Its errors grow with distance from the data, and a policy trained in it learns to

@@ -74,7 +74,7 @@ def taut(
 
     A* on the 8-connected maze returns staircases at 45-degree steps; a controller that scores progress
     along the path reads the first stair as the way to go. Right after an obstacle is seen, the stair
-    can point away from the pilot (external_flow, docs/suites.md). Where no later point is in sight (a
+    can point away from the pilot (external_flow, docs/history.md). Where no later point is in sight (a
     passage narrower than twice the clearance), the route keeps the path's own next point.
     """
     if len(path) < 3:

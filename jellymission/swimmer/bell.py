@@ -54,7 +54,7 @@ class BellParameters:
     muscle_fraction: float = 0.25  # of each half, next to the tip
     # from each tip towards the opposite flank, aimed at the marker this fraction of the way from
     # the other tip to the apex: 0.25 points 17 degrees above the chord, as the paper's figure 1(c)
-    # draws its muscle forces (see README for the other directions measured)
+    # draws its muscle forces (see docs/swimmer.md for the other directions measured)
     muscle_direction: MuscleDirection = "aim"
     muscle_aim: float = 0.25
     # "pull": F max(sin(2 pi f t), 0), a muscle that contracts the bell and lets it recoil; "sine":
@@ -65,7 +65,7 @@ class BellParameters:
     force_scale: float = 0.8
     # the paper's loads act on the bell from outside: their net force (and, for A1 and A2, torque)
     # tows it. True takes that resultant back evenly over the bell, so only its deformation can
-    # propel it (see README, "Towed, not self-propelled")
+    # propel it (see docs/swimmer.md, "Towed, not self-propelled")
     self_propelled: bool = False
 
     def __post_init__(self) -> None:

@@ -3,7 +3,7 @@
 `reference` is what validation and the wall study use: explicit coupling where the authors'
 bending stiffness allows it (dt = 1e-3 on d0/16; the explicit limit goes as h^2.5, so d0/32
 needs 5e-4 and d0/64 5e-5) and implicit coupling beyond, at steps whose distance swum agrees
-with explicit to 0.2% (README, swimmer section, time step). `fast` is what campaigns,
+with explicit to 0.2% (docs/swimmer.md, the muscle model, time step). `fast` is what campaigns,
 evaluations and missions use. On d0/16 it is the one-solve implicit coupling ("predicted":
 one FFT solve a step, the markers' velocity without their own force predicted) at dt = 5e-3:
 open water within 0.2%, wall deflections and torques within 6.3% of `reference`, the same

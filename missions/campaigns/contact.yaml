@@ -1,7 +1,7 @@
 # The bell beside walls with the walls' repulsion on (solver.contact 1, as missions run). The three
 # campaigns the period map was fitted to end an episode when the bell comes within two cells of a wall,
 # and ran without the repulsion, so the map has never seen a bell held, pushed off or slowed by a wall
-# (docs/suites.md, "Where passages are slow"). With the repulsion on, a bell is pushed off at three
+# (docs/results.md, "Where passages are slow"). With the repulsion on, a bell is pushed off at three
 # cells and the episode swims on. Walls 0.75-2 d0 away, cylinders 1.5-3 d0 ahead; half of the periods
 # are the heading rule's towards goals in any direction, so that many press on a wall.
 #

@@ -39,7 +39,7 @@ families:
     # 30 test instances: on the first 10, mpc - heading was -11.0 T (failures at the limit) with an
     # interval from -25 to +2. The 32 tuning passages put the paired differences' spread at 16.5 T,
     # too wide for 10 to show a 10 T gain, so seeds 1010-1029 were added afterwards, a fresh sample run
-    # with the controllers unchanged (docs/suites.md, "Passage: a fresh test sample")
+    # with the controllers unchanged (docs/results.md, "Passage: a fresh test sample")
     splits: {tuning: {first: 10000, count: 32}, test: {first: 1000, count: 30}}
   along_wall:
     description: a target along a straight wall, the straight line 0.75-1.5 d0 from it

@@ -2,7 +2,7 @@
 # with the full 4 d0 (`_full`). With short sight a wall is known only when the body touches it
 # (sensing.touch, 0.75 d0) and, before that, only through what the sensors feel: where force feedback
 # can matter. With 4 d0 the planner has seen every wall long before the pressure skin could feel it
-# (docs/suites.md, "Force feedback and sight").
+# (docs/results.md, "Force feedback and sight").
 #
 #   jellymission evaluate --suite missions/suites/sensing.yaml --split test \
 #       force15-pressure_skin force15-lagrangian baseline12 --out DIR
