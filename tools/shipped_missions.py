@@ -141,10 +141,10 @@ def result(entry: dict) -> str:
         return "no run committed"
     text = outcome(runs[0])
     if len(runs) > 1:
-        same = sum(r["status"] == runs[0]["status"] for r in runs)
-        times = [r["t_over_T"] for r in runs]
-        text += (f"; {len(runs)} runs: {same} {runs[0]['status']}, median {statistics.median(times):g} T, "
-                 f"range {min(times):g}-{max(times):g}")
+        times = [r["t_over_T"] for r in runs if r["status"] == runs[0]["status"]]
+        others = [f"{r['status']} at {r['t_over_T']:g} T" for r in runs if r["status"] != runs[0]["status"]]
+        text += (f"; {len(runs)} runs: {len(times)} {runs[0]['status']}, median {statistics.median(times):g} T, "
+                 f"range {min(times):g}-{max(times):g}" + "".join(f"; {o}" for o in others))
     return text
 
 
