@@ -178,33 +178,30 @@ def _fit_map(args: argparse.Namespace) -> int:
 
 
 def _evaluate(args: argparse.Namespace) -> int:
-    if args.suite is not None:
-        from .suites.evaluate import evaluate_suite
+    from pydantic import ValidationError
 
-        summary = evaluate_suite(args.suite, args.split or "test", args.policies, args.out, families=args.families,
-                                 workers=args.workers, cluster=args.cluster, baseline=args.baseline or "heading",
-                                 progress=_progress_bar("evaluate", not args.no_progress, "run"))
-        print(json.dumps({family: {name: {k: e[k] for k in ("successes", "runs", "time_capped_mean_T",
-                                                             "time_median_T", "contact_runs")}
-                                          for name, e in f["controllers"].items()}
-                          for family, f in summary["families"].items()}, indent=1))
-        return 0
-    if args.families or args.split is not None:
-        raise ConfigError("--split and --families: only with --suite")
-    from .learning.evaluate import evaluate
+    from .suites.evaluate import evaluate
+    from .suites.settings import Evaluation
 
-    summary = evaluate(args.policies, args.out, layouts=args.layouts, periods=args.periods,
-                       resolution=args.resolution, first_seed=args.first_seed, workers=args.workers,
-                       cluster=args.cluster, baseline=args.baseline or "baseline12",
-                       progress=_progress_bar("evaluate", not args.no_progress, "run"))
-    print(json.dumps(summary["controllers"], indent=1))
+    given = {name: getattr(args, name) for name in Evaluation.model_fields}
+    given["split"] = given["split"].replace("-", "_")
+    try:
+        settings = Evaluation(**given)
+    except ValidationError as e:
+        error = e.errors()[0]
+        raise ConfigError(f"--{str(error['loc'][0]).replace('_', '-')}: {error['msg']}") from None
+    summary = evaluate(args.policies, args.out, settings, progress=_progress_bar("evaluate", not args.no_progress, "run"))
+    print(json.dumps({family: {name: {k: e[k] for k in ("successes", "runs", "time_capped_mean_T",
+                                                         "time_median_T", "contact_runs")}
+                                      for name, e in f["controllers"].items()}
+                      for family, f in summary["families"].items()}, indent=1))
     return 0
 
 
 def _suite(args: argparse.Namespace) -> int:
     import yaml
 
-    from .suites import load_suite
+    from .suites.schema import load_suite
 
     suite = load_suite(args.suite)
     if args.family is None:  # the families and their seed ranges
@@ -217,6 +214,29 @@ def _suite(args: argparse.Namespace) -> int:
     if args.check:
         suite.build(document).validate()
     print(yaml.safe_dump(document, sort_keys=False, default_flow_style=None), end="")
+    return 0
+
+
+def _ship(args: argparse.Namespace) -> int:
+    from .controllers.load import SHIPPED_DIR
+    from .suites.ship import ship
+
+    folders, policies = [], {}
+    for item in args.items:
+        name, sep, path = item.partition("=")
+        if sep:
+            if not name or not path:
+                raise ConfigError(f"ship: {item!r} is not NAME=POLICY.pt")
+            policies[name] = Path(path)
+        else:
+            folders.append(Path(item))
+    if not folders or not policies:
+        raise ConfigError("ship: give one or more evaluation folders and one or more NAME=POLICY.pt")
+    for s in ship(folders, policies, args.into or SHIPPED_DIR, args.note):
+        got = "; ".join(f"{e['split']} ({e['folder']}): " + ", ".join(f"{f} {c['successes']}/{c['runs']}"
+                                                                     for f, c in e["families"].items())
+                        for e in s.card["evaluations"])
+        print(f"{s.name}: {got}")
     return 0
 
 
@@ -299,7 +319,7 @@ def _box_value(text: str):
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="jellymission", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
-    for add in (_bench_parser, _swim_parser, _wall_study_parser, _collect_parser, _run_parser, _validate_parser, _schema_parser, _train_parser, _fit_map_parser, _finetune_parser, _evaluate_parser, _suite_parser):
+    for add in (_bench_parser, _swim_parser, _wall_study_parser, _collect_parser, _run_parser, _validate_parser, _schema_parser, _train_parser, _fit_map_parser, _finetune_parser, _evaluate_parser, _suite_parser, _ship_parser):
         add(sub)
     return p
 
@@ -443,26 +463,32 @@ def _fit_map_parser(sub) -> None:
 
 
 def _evaluate_parser(sub) -> None:
-    e = sub.add_parser("evaluate", help="controllers on the single-obstacle task (paper figure 8), seeded layouts, "
-                       "or on a suite's families (--suite)")
-    e.add_argument("policies", nargs="+", help="policy files (.pt), shipped names (force15, baseline12, ...) or heading")
-    e.add_argument("--layouts", type=int, default=10)
+    from .suites.settings import Evaluation
+
+    e = sub.add_parser("evaluate", help="controllers on a suite's families, each run a mission (default: the "
+                       "navigation suite's single_obstacle family, the paper's figure 8)")
+    e.add_argument("policies", nargs="+", help="policy files (.pt), shipped names (mpc, route, force15, ...) or heading")
     e.add_argument("--out", type=Path, default=Path("out/evaluation"),
                    help="runs go to OUT/runs/, summary and figures to OUT/ (default out/evaluation)")
-    e.add_argument("--periods", type=float, default=60.0, help="period limit of a run")
-    e.add_argument("--resolution", type=int, default=16)
-    e.add_argument("--first-seed", type=int, default=1000, help="layout k has seed first_seed + k")
-    e.add_argument("--baseline", default=None, help="controller name the paired differences are against "
-                   "(default baseline12; with --suite, heading)")
-    e.add_argument("--suite", type=Path, default=None, help="a suite file (missions/suites/): run its instances as "
-                   "missions instead of the single-obstacle layouts (--layouts, --first-seed, --periods and "
-                   "--resolution do not apply)")
-    e.add_argument("--split", default=None, choices=["tuning", "held-out", "held_out", "test"],
-                   help="with --suite: which seed range (default test)")
-    e.add_argument("--families", nargs="+", default=None, help="with --suite: these families only (default all)")
+    fields = Evaluation.model_fields
+
+    def setting(name: str, *spellings: str, **kw) -> argparse.Action:
+        field = fields[name]
+        shown = "" if field.default is None else f" (default {field.default})"
+        return (kw.pop("group", e)).add_argument(f"--{name.replace('_', '-')}", *spellings, dest=name,
+                                                 default=field.default, help=field.description + shown, **kw)
+
+    setting("suite", type=Path)
+    setting("split", choices=["tuning", "held-out", "held_out", "test"])
+    setting("families", nargs="+")
+    setting("first_seed", type=int)
+    setting("count", "--layouts", type=int)
+    setting("periods", type=float)
+    setting("resolution", type=int)
+    setting("baseline")
     where = e.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=int, default=None, help="local processes (default 1)")
-    where.add_argument("--cluster", default=None, help="address of a Dask scheduler")
+    setting("workers", type=int, group=where)
+    setting("cluster", group=where)
     e.add_argument("--no-progress", action="store_true")
     e.set_defaults(func=_evaluate)
 
@@ -476,6 +502,19 @@ def _suite_parser(sub) -> None:
     s.add_argument("--index", type=int, default=0, help="instance index within the split (its seed: first + index)")
     s.add_argument("--check", action="store_true", help="also build the instance's world, as run would")
     s.set_defaults(func=_suite)
+
+
+def _ship_parser(sub) -> None:
+    s = sub.add_parser("ship", help="copy a controller into the package with the evaluations it was chosen on on "
+                       "its card", description="jellymission ship DIR [DIR ...] NAME=POLICY.pt [NAME=POLICY.pt ...]: "
+                       "POLICY.pt (its curves, its card) becomes the shipped controller NAME; the card's `evaluations` "
+                       "is one entry per evaluation folder DIR that holds its runs, its summary of every family")
+    s.add_argument("items", nargs="+", metavar="DIR | NAME=POLICY.pt",
+                   help="evaluation folders (jellymission evaluate --out) and the controllers to ship")
+    s.add_argument("--note", default=None, help="a note for the card: how the controller was chosen")
+    s.add_argument("--into", type=Path, default=None,
+                   help="the folder to ship into (default the package's controllers/shipped)")
+    s.set_defaults(func=_ship)
 
 
 def main(argv: list[str] | None = None) -> int:

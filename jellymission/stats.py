@@ -1,5 +1,5 @@
 """The statistics every evaluation reports, in one place: bootstrap intervals, paired differences and
-the compact table cells they are printed in (learning/evaluate.py and suites/evaluate.py share them)."""
+the compact table cells they are printed in (suites/evaluate.py)."""
 
 from __future__ import annotations
 

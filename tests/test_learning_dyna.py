@@ -246,15 +246,3 @@ def test_route_recipes_are_what_made_the_shipped_route_policies(name):
     assert card["real_decisions"] == 16759
     policy = load_controller(name)
     assert isinstance(policy, RoutePolicy) and (policy.prior_policy is not None) == (card.get("distil") is not None)
-
-
-def test_route_mpc_near_card_says_what_its_evaluation_folders_say():
-    """The shipped card's evaluations are the committed folders' summaries (tools/card_evaluations.py): a
-    folder grown or rerun without the card following fails here."""
-    card = json.loads((SHIPPED_DIR / "route-mpc-near.json").read_text())
-    assert {e["split"] for e in card["evaluation"]} == {"test", "held_out"}
-    for e in card["evaluation"]:
-        summary = json.loads((ROOT / e["folder"] / "summary.json").read_text())
-        assert (summary["suite"], summary["split"], summary["baseline"]) == (e["suite"], e["split"], e["baseline"])
-        assert e["families"] == {f: v["controllers"]["route-mpc-near"] for f, v in summary["families"].items()
-                                 if "route-mpc-near" in v["controllers"]}

@@ -165,15 +165,16 @@ def test_train_and_evaluate_commands(tmp_path, capsys):
     args = ["evaluate", str(out), "--layouts", "1", "--periods", "0.5", "--resolution", "8", "--out", str(ev),
             "--no-progress", "--baseline", "pol"]
     assert main(args) == 0
-    summary = json.loads((ev / "summary.json").read_text())
-    assert summary["controllers"]["pol"]["runs"] == 1 and summary["stepping"]["stepping"] == "fast"
-    run = json.loads((ev / "runs" / "pol__1000.json").read_text())
-    assert len(run["rows"]) == 3 and run["end"] == "period_limit"
-    assert summary["controllers"]["pol"]["time_capped_mean_T"] == 0.5  # the one failure counts at the limit
-    assert (ev / "trajectory_pol.png").exists() and (ev / "action_histograms.png").exists()
-    stamp = (ev / "runs" / "pol__1000.json").stat().st_mtime_ns
+    summary = json.loads((ev / "summary.json").read_text())  # the navigation suite's single_obstacle family
+    entry = summary["families"]["single_obstacle"]["controllers"]["pol"]
+    assert entry["runs"] == 1 and summary["solver"]["stepping"] == "fast" and summary["solver"]["resolution"] == 8
+    run = json.loads((ev / "runs" / "single_obstacle__1000__pol.json").read_text())
+    assert len(run["track"]) == 3 and run["status"] == "period_limit" and run["mission"]["limits"]["periods"] == 0.5
+    assert entry["time_capped_mean_T"] == 0.5  # the one failure counts at the limit
+    assert sum(entry["actions"].values()) == 2 and (ev / "trajectories_single_obstacle.png").exists()
+    stamp = (ev / "runs" / "single_obstacle__1000__pol.json").stat().st_mtime_ns
     assert main(args) == 0  # resumed: the finished run is not redone
-    assert (ev / "runs" / "pol__1000.json").stat().st_mtime_ns == stamp
+    assert (ev / "runs" / "single_obstacle__1000__pol.json").stat().st_mtime_ns == stamp
     capsys.readouterr()
     (tmp_path / "junk.pt").write_bytes(b"xx")
     assert main(["evaluate", str(tmp_path / "junk.pt"), "--out", str(tmp_path / "e2"), "--no-progress"]) == 2

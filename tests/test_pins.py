@@ -1,12 +1,13 @@
 """Results pinned bit for bit: a refactor of the loop, the controllers or the outputs must not move them.
 
 The references in tests/data/pins/: the quickstart's trajectory and summary, the first 8 periods of
-`jellymission evaluate mpc --layouts 1 --first-seed 1004 --periods 50` and when it arrived, and two
-episodes of a small steered campaign. The fast tests run the first periods of each; the slow ones run
-them whole. Float columns are compared exactly: the same machine and the same code path must give the
-same bits. They were first made before the episode loop was shared (commit eac5baa), and remade
-(`python tests/test_pins.py`) only for changes meant to move them: the one-solve `fast` coupling and
-mpc's taut route.
+`jellymission evaluate mpc --first-seed 1004 --layouts 1` (the navigation suite's single_obstacle
+instance 1004, a mission) and when it arrived, and two episodes of a small steered campaign. The fast
+tests run the first periods of each; the slow ones run them whole. Float columns are compared exactly:
+the same machine and the same code path must give the same bits. They were first made before the
+episode loop was shared (commit eac5baa), and remade (`python tests/test_pins.py`) only for changes
+meant to move them: the one-solve `fast` coupling, mpc's taut route, and the one evaluator (the
+evaluation pin became the suite's run of the same layout: a mission's box, planner and watch).
 
 The bits also depend on the FFT plans: FFTW_MEASURE may pick other algorithms on another machine, or
 on this one once its wisdom cache is gone, and they round differently. So these tests plan from the
@@ -23,9 +24,10 @@ import pyfftw
 import pytest
 
 from jellymission.learning.campaign import Campaign, run_episode
-from jellymission.learning.evaluate import layout, run_one
 from jellymission.mission import Mission
-from jellymission.swimmer.swimmer import FlowParameters
+from jellymission.suites.evaluate import swim_instance
+from jellymission.suites.schema import load_suite
+from jellymission.suites.settings import NAVIGATION, Evaluation
 from solvers import plans
 
 PINS = Path(__file__).parent / "data" / "pins"
@@ -76,25 +78,26 @@ def test_quickstart_is_the_pinned_run(tmp_path):
     assert {k: summary[k] for k in pinned} == pinned
 
 
-def _evaluation(periods: float) -> dict:
-    flow = FlowParameters(resolution=16, box=1.6, stepping="fast")
-    from dataclasses import asdict
-
-    return run_one(("mpc", "mpc", asdict(layout(1004)), asdict(flow), periods))
+def _evaluation(periods: float) -> tuple[dict, np.ndarray]:
+    """What `jellymission evaluate mpc --first-seed 1004 --layouts 1 --periods P` runs: (its record, the rows)."""
+    suite = load_suite(ROOT / NAVIGATION)
+    document = Evaluation(periods=periods).mission(suite, "single_obstacle", 1004)
+    record, run = swim_instance(("mpc", "mpc", "single_obstacle", "test", 0, 1004, document, str(suite.base_dir), None))
+    return record, np.array(run.log.rows)
 
 
 def test_evaluation_first_periods_are_the_pinned_ones():
-    run = _evaluation(8.0)
-    assert run["end"] == "period_limit"
-    assert np.array_equal(np.array(run["rows"]), np.load(PINS / "evaluate_mpc_1004_rows.npy"))
+    record, rows = _evaluation(8.0)
+    assert record["status"] == "period_limit"
+    assert np.array_equal(rows, np.load(PINS / "evaluate_mpc_1004_rows.npy"))
 
 
 @pytest.mark.slow
 def test_evaluation_arrives_when_pinned():
-    run = _evaluation(50.0)
+    record, rows = _evaluation(50.0)
     arrival = json.loads((PINS / "evaluate_mpc_1004_end.json").read_text())
-    assert {"end": run["end"], "t_over_T": run["t_over_T"]} == arrival
-    assert np.array_equal(np.array(run["rows"])[:33], np.load(PINS / "evaluate_mpc_1004_rows.npy"))
+    assert {"status": record["status"], "t_over_T": record["t_over_T"]} == arrival
+    assert np.array_equal(rows[:33], np.load(PINS / "evaluate_mpc_1004_rows.npy"))
 
 
 def _campaign_rows(index: int) -> np.ndarray:
@@ -108,24 +111,36 @@ def test_campaign_episodes_are_the_pinned_ones(index):
     assert np.array_equal(_campaign_rows(index), np.load(PINS / f"campaign_pin_{index}.npy"))
 
 
-def remake_pins() -> None:
-    """Write every reference anew from the code as it is (a change meant to move them; say so in its commit)."""
+def remake_pins(which: str = "all") -> None:
+    """Write references anew from the code as it is (a change meant to move them; say so in its commit):
+    `which` all, quickstart, evaluate or campaign. Planned from the pins' wisdom, so that a remade pin
+    moves only where the code did; the wisdom file gains whatever new plans the runs made."""
     import tempfile
 
-    with tempfile.TemporaryDirectory() as tmp:
-        summary, _ = _quickstart(Path(tmp))
-        shutil.copy(Path(tmp) / "out" / "trajectory.csv", PINS / "quickstart_trajectory.csv")
-    keep = json.loads((PINS / "quickstart_summary.json").read_text())
-    (PINS / "quickstart_summary.json").write_text(json.dumps({k: summary[k] for k in keep}, indent=1))
-    run = _evaluation(50.0)
-    np.save(PINS / "evaluate_mpc_1004_rows.npy", np.array(run["rows"])[:33])
-    (PINS / "evaluate_mpc_1004_end.json").write_text(json.dumps({"end": run["end"], "t_over_T": run["t_over_T"]}))
-    for index in (0, 2):
-        np.save(PINS / f"campaign_pin_{index}.npy", _campaign_rows(index))
-    shutil.copy(plans.cache_file(), PINS / "fftw-wisdom.npz")  # the plans the new pins were made with
-    print(f"quickstart {summary['status']} at {summary['t_over_T']} T; evaluate mpc 1004 {run['end']} at "
-          f"{run['t_over_T']} T")
+    with tempfile.TemporaryDirectory() as cache:
+        shutil.copy(PINS / "fftw-wisdom.npz", Path(cache) / "fftw-wisdom.npz")
+        plans.cache_root = lambda: Path(cache)
+        pyfftw.forget_wisdom()
+        if which in ("all", "quickstart"):
+            with tempfile.TemporaryDirectory() as tmp:
+                summary, _ = _quickstart(Path(tmp))
+                shutil.copy(Path(tmp) / "out" / "trajectory.csv", PINS / "quickstart_trajectory.csv")
+            keep = json.loads((PINS / "quickstart_summary.json").read_text())
+            (PINS / "quickstart_summary.json").write_text(json.dumps({k: summary[k] for k in keep}, indent=1))
+            print(f"quickstart {summary['status']} at {summary['t_over_T']} T")
+        if which in ("all", "evaluate"):
+            record, rows = _evaluation(50.0)
+            np.save(PINS / "evaluate_mpc_1004_rows.npy", rows[:33])
+            (PINS / "evaluate_mpc_1004_end.json").write_text(
+                json.dumps({"status": record["status"], "t_over_T": record["t_over_T"]}))
+            print(f"evaluate mpc 1004 {record['status']} at {record['t_over_T']} T")
+        if which in ("all", "campaign"):
+            for index in (0, 2):
+                np.save(PINS / f"campaign_pin_{index}.npy", _campaign_rows(index))
+        shutil.copy(plans.cache_file(), PINS / "fftw-wisdom.npz")  # the plans the new pins were made with
 
 
 if __name__ == "__main__":
-    remake_pins()
+    import sys
+
+    remake_pins(*sys.argv[1:2])

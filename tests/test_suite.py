@@ -1,6 +1,7 @@
 """Suites (missions/suites/*.yaml): the file validates, every family makes valid, deterministic missions
-for each split with disjoint seeds, single_obstacle is today's evaluation layouts, a tiny suite
-evaluates end to end through the command line and resumes; and the episode's left_box end."""
+for each split with disjoint seeds, single_obstacle keeps its layouts, a tiny suite evaluates end to end
+through the command line and resumes, the evaluator's settings pick seeds, limits and contact ends; and
+the episode's left_box end."""
 
 from __future__ import annotations
 
@@ -12,11 +13,12 @@ import yaml
 from mission_helpers import ROOT, cli, tiny
 
 from jellymission.episode import Watch
-from jellymission.learning.evaluate import layout
 from jellymission.mission import Mission
 from jellymission.mission.mission import MissionError
-from jellymission.suites import SPLITS, load_suite
-from jellymission.suites.schema import Suite
+from jellymission.scales import D0
+from jellymission.suites.evaluate import evaluate
+from jellymission.suites.schema import SPLITS, Suite, load_suite
+from jellymission.suites.settings import Evaluation
 from jellymission.swimmer.swimmer import FlowParameters
 
 NAVIGATION = ROOT / "missions" / "suites" / "navigation.yaml"
@@ -83,16 +85,65 @@ def test_generated_worlds_follow_the_issue(suite):
     assert min(bearings) < -150 + 30 and max(bearings) > 90
 
 
-def test_single_obstacle_instances_are_the_evaluation_layouts(suite):
+def test_single_obstacle_instances_keep_their_layouts(suite):
+    """The paper's figure 8 jittered, seed for seed the layouts of every single-obstacle result so far."""
     for split in SPLITS:
         for index, seed in enumerate(suite.seeds("single_obstacle", split)):
-            document, lay = suite.instance("single_obstacle", split, index), layout(seed)
-            assert tuple(document["swimmer"]["start"]) == lay.start
-            assert document["swimmer"]["heading"] == lay.heading_deg
+            document = suite.instance("single_obstacle", split, index)
+            start, heading, target = document["swimmer"]["start"], document["swimmer"]["heading"], document["target"]
             circle = document["world"]["obstacles"][0]["circle"]
-            assert tuple(circle["centre"]) == lay.centre and circle["radius"] == lay.radius
-            assert tuple(document["target"]) == lay.target and document["solver"]["box"] == 1.6
+            assert abs(start[0] - 0.8) <= 0.1 and start[1] == 0.25 and abs(heading - 90) <= 10
+            assert abs(circle["centre"][0] - 0.8) <= 0.1 and abs(circle["centre"][1] - 0.72) <= 0.05
+            assert D0 <= circle["radius"] <= 1.5 * D0 and abs(target[0] - 0.8) <= 0.15 and target[1] == 1.25
+            assert document["solver"]["box"] == 1.6 and document["limits"]["periods"] == 50
     assert list(suite.seeds("single_obstacle", "test")) == list(range(1000, 1020))
+    # the pinned evaluation's layout (tests/test_pins.py), as the first evaluator drew it
+    document = suite.mission("single_obstacle", 1004)
+    assert document["swimmer"]["start"] == [0.700176090548143, 0.25]
+    assert document["swimmer"]["heading"] == 82.60302624255263
+    assert document["world"]["obstacles"] == [{"circle": {"centre": [0.7276954730597183, 0.7080654636947237],
+                                                          "radius": 0.13103369024289938}}]
+    assert document["target"] == [0.9011278303747956, 1.25]
+
+
+def test_the_evaluation_settings_pick_families_seeds_limits_and_resolution(suite):
+    plain = Evaluation()
+    assert plain.suite_path().as_posix() == "missions/suites/navigation.yaml" and plain.split == "test"
+    assert plain.chosen(suite) == ["single_obstacle"]  # the first form: the paper's figure 8
+    assert Evaluation(suite=NAVIGATION).chosen(suite) == suite.families
+    assert Evaluation(families=["passage"]).chosen(suite) == ["passage"]
+    assert plain.seeds(suite, "single_obstacle") == range(1000, 1020)
+    assert Evaluation(count=3).seeds(suite, "single_obstacle") == range(1000, 1003)
+    assert Evaluation(first_seed=1004, count=1).seeds(suite, "single_obstacle") == range(1004, 1005)
+    assert Evaluation(split="held_out").seeds(suite, "passage") == suite.seeds("passage", "held_out")
+    as_kept = plain.mission(suite, "single_obstacle", 1004)
+    assert as_kept == json.loads(json.dumps(suite.mission("single_obstacle", 1004, relative=True)))
+    changed = Evaluation(periods=8, resolution=8).mission(suite, "single_obstacle", 1004)
+    assert changed["limits"]["periods"] == 8.0 and changed["solver"]["resolution"] == 8
+    assert {k: v for k, v in changed.items() if k not in ("limits", "solver")} == \
+        {k: v for k, v in as_kept.items() if k not in ("limits", "solver")}
+    with pytest.raises(MissionError, match="--families: no family 'maze'"):
+        Evaluation(families=["maze"]).seeds(suite, "maze")
+
+
+def test_contact_ends_a_run_where_the_mission_says_so(tmp_path):
+    """limits.contact_ends (a family's template sets it for all its instances): the run's watch ends the
+    episode at contact (the bell within 2 cells of a boundary) and near the box's edge; without it the
+    watch only measures, and the bell swims on through contact."""
+    from jellymission.mission.run import MissionRun, make_body
+
+    for contact_ends in (False, True):
+        mission = Mission.from_dict(tiny(limits={"periods": 1, "contact_ends": contact_ends}, output={"record": False}))
+        scene = mission.scene
+        watch = MissionRun(scene, mission.controller, None, mission.resolved(), False)._episode(make_body(scene)).watch
+        assert watch.ends is contact_ends
+        near = scene.markers[:1] + scene.origin + [0.0, 1.5 * 0.1 / 8]  # 1.5 cells from a boundary marker
+        assert watch.end(near, watch.gap(near)) == ("contact" if contact_ends else None)
+    document = {"name": "c", "splits": {"tuning": {"first": 10000, "count": 1}, "held_out": {"first": 2000, "count": 1},
+                                        "test": {"first": 1000, "count": 1}},
+                "families": {"so": {"generator": "single_obstacle", "template": {"limits": {"contact_ends": True}}}}}
+    suite = Suite.from_dict(document)
+    assert Evaluation(suite=tmp_path).mission(suite, "so", 1000)["limits"]["contact_ends"] is True
 
 
 @pytest.mark.parametrize("change, field", [
@@ -154,13 +205,13 @@ def test_a_tiny_suite_evaluates_through_the_cli_and_resumes(tmp_path):
 
 def test_a_stopped_evaluation_continues_a_run_from_its_checkpoint(tmp_path, monkeypatch):
     from jellymission.mission.run import MissionRun
-    from jellymission.suites.evaluate import evaluate_suite
 
     document = yaml.safe_load(TINY.read_text())
     document["defaults"]["output"]["checkpoint_every"] = 0.25  # every decision of the one period
     path = tmp_path / "tiny.yaml"
     path.write_text(yaml.safe_dump(document))
-    unbroken = evaluate_suite(path, "test", ["heading"], tmp_path / "a", families=["single_obstacle"])
+    settings = Evaluation(suite=path, families=["single_obstacle"])
+    unbroken = evaluate(["heading"], tmp_path / "a", settings)
     assert unbroken["ran_now"] == 1 and not (tmp_path / "a" / "unfinished").exists()
 
     original, written = MissionRun._checkpoint, []
@@ -173,7 +224,7 @@ def test_a_stopped_evaluation_continues_a_run_from_its_checkpoint(tmp_path, monk
 
     monkeypatch.setattr(MissionRun, "_checkpoint", stop_after_two)
     with pytest.raises(KeyboardInterrupt):
-        evaluate_suite(path, "test", ["heading"], tmp_path / "b", families=["single_obstacle"])
+        evaluate(["heading"], tmp_path / "b", settings)
     unfinished = tmp_path / "b" / "unfinished"
     assert [p.name for p in unfinished.iterdir()] == ["single_obstacle__1000__heading"]
     assert not list((tmp_path / "b" / "runs").glob("*.json"))
@@ -185,7 +236,7 @@ def test_a_stopped_evaluation_continues_a_run_from_its_checkpoint(tmp_path, monk
         return resumed[-1]
 
     monkeypatch.setattr(MissionRun, "_load", load)
-    assert evaluate_suite(path, "test", ["heading"], tmp_path / "b", families=["single_obstacle"])["ran_now"] == 1
+    assert evaluate(["heading"], tmp_path / "b", settings)["ran_now"] == 1
     assert resumed == [max(written)] and resumed[0] > 0 and not unfinished.exists()
     a, b = (json.loads(next((tmp_path / d / "runs").glob("*.json")).read_text()) for d in ("a", "b"))
     assert a["track"] == b["track"] and a["t_over_T"] == b["t_over_T"] and a["status"] == b["status"]
@@ -194,8 +245,6 @@ def test_a_stopped_evaluation_continues_a_run_from_its_checkpoint(tmp_path, monk
 def test_an_explore_record_stays_valid_when_the_suite_moves(tmp_path):
     """Records hold a cave file as the suite names it, so a clone elsewhere (or a worktree) keeps them."""
     import shutil
-
-    from jellymission.suites.evaluate import evaluate_suite
 
     document = {"name": "caves", "defaults": {"dynamics": "kinematic", "limits": {"periods": 2},
                                               "output": {"record": False, "map": False}},
@@ -207,22 +256,20 @@ def test_an_explore_record_stays_valid_when_the_suite_moves(tmp_path):
     (here / "caves.yaml").write_text(yaml.safe_dump(document))
     shutil.copy(ROOT / "missions" / "caves" / "fork.geojson", here / "fork.geojson")
     out = tmp_path / "eval"
-    assert evaluate_suite(here / "caves.yaml", "test", ["heading"], out)["ran_now"] == 1
+    assert evaluate(["heading"], out, Evaluation(suite=here / "caves.yaml"))["ran_now"] == 1
     (record,) = (json.loads(p.read_text()) for p in (out / "runs").glob("*.json"))
     assert record["mission"]["world"]["cave"] == "fork.geojson"
     there = shutil.copytree(here, tmp_path / "there")
     shutil.rmtree(here)
-    assert evaluate_suite(there / "caves.yaml", "test", ["heading"], out)["ran_now"] == 0
+    assert evaluate(["heading"], out, Evaluation(suite=there / "caves.yaml"))["ran_now"] == 0
 
 
 def test_a_suite_on_a_dask_cluster_gives_the_runs_of_one_worker(tmp_path):
     from dask.distributed import LocalCluster
 
-    from jellymission.suites.evaluate import evaluate_suite
-
-    here = evaluate_suite(TINY, "test", ["heading"], tmp_path / "here", workers=1)
+    here = evaluate(["heading"], tmp_path / "here", Evaluation(suite=TINY, workers=1))
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
-        there = evaluate_suite(TINY, "test", ["heading"], tmp_path / "there", cluster=cluster.scheduler_address)
+        there = evaluate(["heading"], tmp_path / "there", Evaluation(suite=TINY, cluster=cluster.scheduler_address))
     assert there["ran_now"] == here["ran_now"] == 2
     for path in sorted((tmp_path / "here" / "runs").glob("*.json")):
         a, b = (json.loads(p.read_text()) for p in (path, tmp_path / "there" / "runs" / path.name))

@@ -7,7 +7,7 @@ against model-based SAC (the route policy), and the route policy's curve in the 
 
 Left: each shipped learned controller's success on the single-obstacle test layouts 1000-1019 (its mean
 time, failures at the 50 T limit, in the legend), against the real decisions behind it (its card): the
-offline SAC policies from their cards' evaluation, the route policy and mpc from the suite's test split
+offline SAC policies from their runs by the earlier evaluator (docs/learning-eval-r4/test), the route policy and mpc from the suite's test split
 (`--suite-runs`), heading as a line; the route policy fine-tuned in the fluid (`--finetuned`, their cards;
 their runs in `--finetuned-runs`) at the real decisions each consumed, joined to the route policy they came
 from; `route-mpc` and the shipped `route-mpc-near`, SAC on top of mpc distilled, from their test runs
@@ -52,9 +52,13 @@ def main() -> None:
 
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4))
     points = []
-    for name in ("baseline12", "force15-pressure_skin", "force15-lagrangian"):
+    # the offline SAC policies' single-obstacle test runs, by the earlier evaluator (docs/learning.md)
+    offline = json.loads((ROOT / "docs" / "learning-eval-r4" / "test" / "summary.json").read_text())["controllers"]
+    for name, evaluated_as in (("baseline12", "b12-prior-a0.03-s0"),
+                               ("force15-pressure_skin", "f15-pressure_skin-prior-a0.03-s0"),
+                               ("force15-lagrangian", "f15-lagrangian-prior-a0.03-s0")):
         card = json.loads((SHIPPED / f"{name}.json").read_text())
-        e = card["evaluation"]
+        e = offline[evaluated_as]
         points.append((f"{name} (offline SAC)", card["decisions"], e["successes"], e["runs"], e["time_capped_mean_T"], "o"))
     route = json.loads((SHIPPED / "route.json").read_text())
     for name, marker, label in (("route", "s", "route (SAC in the map)"), ("mpc", "^", "mpc (rollouts in the map)")):

@@ -79,9 +79,10 @@ class MissionRun:
     def _episode(self, body) -> Episode:
         scene = self.scene
         navigator = Navigator(scene.world, scene.start, scene.target, scene.navigation)
-        # the gap to the boundaries is measured, but a mission swims on through contact; it ends (left_box)
-        # only where the bell reaches the kernel width of the fluid box's edge
-        watch = Watch(scene.markers + scene.origin, scene.flow, scene.origin, ends=False) if self.fluid else None
+        # the gap to the boundaries is measured; unless limits.contact_ends, a mission swims on through
+        # contact and ends (left_box) only where the bell reaches the kernel width of the fluid box's edge
+        watch = (Watch(scene.markers + scene.origin, scene.flow, scene.origin, ends=self.spec.limits.contact_ends)
+                 if self.fluid else None)
         return Episode(body, self.controller, navigator, watch=watch, periods=self.spec.limits.periods)
 
     @property

@@ -208,6 +208,10 @@ PlannerSpec = _section("PlannerSpec", "Maze, A*, pilot and frontier settings.", 
 class Limits(Section):
     periods: Annotated[FiniteFloat, Field(gt=0, le=10_000)] = Field(
         60.0, description="the run stops after this many periods T if the mission has not ended")
+    contact_ends: Bool = Field(
+        False, description="the run ends when the bell comes within 2 cells of a boundary (status contact) or "
+        "within 1 d0 of the fluid box's edge (status box), as campaign episodes end; false: it swims on through "
+        "contact")
 
 
 class Output(Section):

@@ -1,5 +1,2 @@
-"""Suites: families of seeded mission instances (tuning, held-out and test splits) and their evaluation."""
-
-from .schema import SPLITS, Suite, load_suite
-
-__all__ = ["SPLITS", "Suite", "load_suite"]
+"""Suites: families of seeded mission instances (tuning, held-out and test splits), their file
+(schema.py), their generators (families.py) and the one evaluator (evaluate.py, settings.py)."""

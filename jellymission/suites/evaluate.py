@@ -1,6 +1,8 @@
-"""`jellymission evaluate --suite FILE --split S CONTROLLER...`: every instance of the chosen families,
-each controller on each, as missions through the one episode loop (Mission.swim: the loop `run` uses,
-without its outputs), then a summary per family and controller.
+"""`jellymission evaluate CONTROLLER...`, the one evaluator: every instance of a suite's chosen families
+(missions/suites/navigation.yaml unless --suite names another; its single_obstacle family, the paper's
+figure 8, unless --suite or --families say otherwise), each controller on each, as missions through the
+one episode loop (Mission.swim: the loop `run` uses, without its outputs), then a summary per family and
+controller. The settings are one declared model, `Evaluation`; the command's flags are made from it.
 
 Each finished (family, seed, controller) run is kept at once in DIR/runs/ with a checksum sidecar
 (rundir.write_verified), so a second call runs only what is missing (or damaged, or whose mission has
@@ -8,6 +10,7 @@ changed). A run under way checkpoints in DIR/unfinished/KEY/ every `output.check
 as `run` does, and a second call continues it from there: a stopped evaluation loses minutes of an
 hour-long exploration, not the hour. (On a Dask cluster the folder is the worker's: shared storage
 makes the checkpoints follow the run, and without it a run moved to another worker begins afresh.)
+A run ends as its mission ends: at contact only in a family whose template sets `limits.contact_ends`.
 The summary is made from whatever runs are there:
 
 - success rate (navigate: arrived; explore: home with the whole boundary seen);
@@ -42,6 +45,7 @@ from ..scales import PERIOD
 from ..stats import bootstrap, median_cell, paired, paired_cell, table
 from ..swimmer.state import COL
 from .schema import Suite, load_suite
+from .settings import Evaluation
 
 
 def _safe(name: str) -> str:
@@ -56,9 +60,9 @@ def _plain(document: dict) -> dict:
     return json.loads(json.dumps(document))
 
 
-def run_instance(job: tuple) -> dict:
+def swim_instance(job: tuple):
     """One controller on one instance: (controller name, spec, family, split, index, seed, mission dict,
-    suite folder, checkpoint folder or None) -> the run's record."""
+    suite folder, checkpoint folder or None) -> (the run's record, the MissionRun with its episode's log)."""
     name, spec, family, split, index, seed, document, base_dir, checkpoints = job
     from ..mission import Mission
 
@@ -74,7 +78,7 @@ def run_instance(job: tuple) -> dict:
     coverages = np.array(log.coverages, dtype=float)
     seen90 = np.flatnonzero(coverages >= 0.9 - 1e-12)
     explore = mission.spec.kind == "explore"
-    return {
+    record = {
         "controller": name, "spec": spec, "family": family, "split": split, "index": index, "seed": seed,
         "kind": mission.spec.kind, "status": summary["status"], "success": bool(summary["reached"]),
         "t_over_T": float(summary["t_over_T"]), "periods_limit": float(mission.spec.limits.periods),
@@ -85,6 +89,7 @@ def run_instance(job: tuple) -> dict:
         "t90_T": float(times[seen90[0]]) if explore and len(seen90) else None,
         "explored_at_T": summary["explored_at_T"] if explore else None,
         "home_T": float(summary["t_over_T"]) if explore and summary["status"] == "home" else None,
+        "actions": summary.get("actions"),
         "message": summary.get("message"),
         "track": np.round(rows[:, [COL["centre_x"], COL["centre_y"]]], 6).tolist(),
         "seconds": time.perf_counter() - started, "wall_seconds": summary["wall_seconds"],
@@ -93,6 +98,12 @@ def run_instance(job: tuple) -> dict:
         if summary.get("solver") else None,
         "mission": _plain(document),
     }
+    return record, run
+
+
+def run_instance(job: tuple) -> dict:
+    """swim_instance's record alone: what a worker sends back."""
+    return swim_instance(job)[0]
 
 
 def read_run(path: Path) -> dict | None:
@@ -100,30 +111,28 @@ def read_run(path: Path) -> dict | None:
     return None if data is None else json.loads(data)
 
 
-def evaluate_suite(suite_path: str | Path, split: str, specs: list[str], out: str | Path,
-                   families: list[str] | None = None, workers: int | None = None, cluster: str | None = None,
-                   baseline: str = "heading", progress=None) -> dict:
-    """Run every controller on every instance of the split's families (keeping finished runs), then summarise."""
-    suite = load_suite(suite_path)
-    split = split.replace("-", "_")
-    chosen = families or suite.families
-    for family in chosen:
-        suite.seeds(family, split)  # an unknown family or split is refused before any run
+def evaluate(specs: list[str], out: str | Path, settings: Evaluation = Evaluation(), progress=None) -> dict:
+    """Run every controller on every chosen instance (keeping finished runs), then summarise."""
     out = check_out(Path(out))
+    suite_path = settings.suite_path()
+    if not Path(suite_path).is_file():
+        raise ConfigError(f"--suite: no suite file {suite_path} (run from the repository's root, or name one)")
+    suite = load_suite(suite_path)
+    chosen = settings.chosen(suite)
+    seeds = {family: settings.seeds(suite, family) for family in chosen}
     # a policy file named on the command line is relative to here, not to the suite file
     specs = ["+".join(str(Path(p).resolve()) if p.endswith(".pt") else p for p in spec.split("+")) for spec in specs]
     loaded = {spec: controllers.load(spec) for spec in specs}
     names = {spec: c.name for spec, c in loaded.items()}
     # a force15 policy feels through the sensor it was trained on: its missions measure that one
     sensors = {spec: c.sensor if getattr(c, "state_kind", None) == "force15" else None for spec, c in loaded.items()}
-    with hold(out, "jellymission evaluate --suite " + " ".join([str(suite_path), split, *specs])):
+    with hold(out, "jellymission evaluate --suite " + " ".join([str(suite_path), settings.split, *specs])):
         (out / "runs").mkdir(parents=True, exist_ok=True)
         jobs, total = [], 0
         # instance by instance, every controller on each, so that a stopped evaluation holds paired runs
         for family in chosen:
-            for index, seed in enumerate(suite.seeds(family, split)):
-                # a cave file as the suite names it, relative to the suite: records stay valid in another checkout
-                plain = _plain(suite.mission(family, seed, relative=True))
+            for index, seed in enumerate(seeds[family]):
+                plain = settings.mission(suite, family, seed)
                 for spec in specs:
                     document = plain if sensors[spec] is None else {
                         **plain, "swimmer": {**plain.get("swimmer", {}), "sensor": sensors[spec]}}
@@ -132,20 +141,19 @@ def evaluate_suite(suite_path: str | Path, split: str, specs: list[str], out: st
                     kept = read_run(out / "runs" / f"{key}.json")
                     if kept is not None and kept["mission"] == document and kept["spec"] == spec:
                         continue
-                    jobs.append((names[spec], spec, family, split, index, seed, document, str(suite.base_dir),
-                                 str(out / "unfinished" / key)))
+                    jobs.append((names[spec], spec, family, settings.split, index, seed, document,
+                                 str(suite.base_dir), str(out / "unfinished" / key)))
         def store(record: dict) -> None:
             path = out / "runs" / f"{run_key(record['family'], record['seed'], record['controller'])}.json"
             write_verified(path, json.dumps(record).encode())
 
-        run_jobs(run_instance, jobs, store, workers or 1, cluster, progress, done=total - len(jobs))
+        run_jobs(run_instance, jobs, store, settings.workers, settings.cluster, progress, done=total - len(jobs))
         try:
             (out / "unfinished").rmdir()  # every run finished and took its checkpoints away
         except OSError:
             pass
-        wanted = {(family, seed, names[spec]) for family in chosen for seed in suite.seeds(family, split)
-                  for spec in specs}
-        return summarise(out, suite, baseline, wanted, ran=len(jobs))
+        wanted = {(family, seed, names[spec]) for family in chosen for seed in seeds[family] for spec in specs}
+        return summarise(out, suite, settings.baseline, wanted, ran=len(jobs))
 
 
 def _median(values) -> float | None:
@@ -172,6 +180,8 @@ def family_entry(runs: dict[int, dict], base: dict[int, dict] | None) -> dict:
         "ends": {e: sum(r["status"] == e for r in rs) for e in sorted({r["status"] for r in rs})},
         "seeds": sorted(runs),
     }
+    if all(r.get("actions") for r in rs):  # A0..A3 applied, summed over the runs (the paper's figure 10)
+        entry["actions"] = {a: sum(r["actions"][a] for r in rs) for a in rs[0]["actions"]}
     if rs[0]["kind"] == "explore":
         entry.update({"t90_median_T": _median([r["t90_T"] for r in rs]),
                       "t_total_median_T": _median([r["explored_at_T"] for r in rs]),

@@ -36,7 +36,7 @@ class Params(BaseModel):
 
 
 class SingleObstacle(Params):
-    """learning.evaluate.layout(seed) as it is: no parameters."""
+    """The paper's figure 8, no parameters: a cylinder between the start and the target, everything jittered."""
 
 
 class ObstacleField(Params):
@@ -88,14 +88,20 @@ def _pt(p, s: float = 1.0) -> list[float]:
 
 
 def single_obstacle(seed: int, p: SingleObstacle, s: float) -> dict:
-    from ..learning.evaluate import layout
-
-    lay = layout(seed)
+    """In the 1.6 box: start (0.8 +- 0.1, 0.25), heading 90 +- 10 degrees, a cylinder of radius 1 to 1.5 d0
+    centred at (0.8 +- 0.1, 0.72 +- 0.05), target (0.8 +- 0.15, 1.25), as missions/single_obstacle.yaml
+    places them. The draws are those of the first evaluator's layouts, in the same order: seed for seed,
+    the same instances as every single-obstacle result since the third training round."""
+    rng = np.random.default_rng(seed)
+    start = (float(0.8 + rng.uniform(-0.1, 0.1)), 0.25)
+    heading = float(90.0 + rng.uniform(-10, 10))
+    centre = (float(0.8 + rng.uniform(-0.1, 0.1)), float(0.72 + rng.uniform(-0.05, 0.05)))
+    radius = float(rng.uniform(1.0, 1.5) * D0)
+    target = (float(0.8 + rng.uniform(-0.15, 0.15)), 1.25)
     return {"kind": "navigate", "solver": {"box": 1.6 * s},
-            "swimmer": {"start": [lay.start[0] * s, lay.start[1] * s], "heading": lay.heading_deg},
-            "world": {"obstacles": [{"circle": {"centre": [lay.centre[0] * s, lay.centre[1] * s],
-                                                "radius": lay.radius * s}}]},
-            "target": [lay.target[0] * s, lay.target[1] * s]}
+            "swimmer": {"start": [start[0] * s, start[1] * s], "heading": heading},
+            "world": {"obstacles": [{"circle": {"centre": [centre[0] * s, centre[1] * s], "radius": radius * s}}]},
+            "target": [target[0] * s, target[1] * s]}
 
 
 def _side_point(side: int, along: float, edge: float, box: float) -> np.ndarray:

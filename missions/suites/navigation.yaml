@@ -5,6 +5,7 @@
 #
 #   jellymission suite show missions/suites/navigation.yaml --family passage --split test --index 0
 #   jellymission evaluate --suite missions/suites/navigation.yaml --split tuning heading mpc --out DIR
+#   jellymission evaluate heading mpc --out DIR      # this suite's single_obstacle family, test split
 name: navigation
 description: where a controller and the planner succeed or fail, family by family, d0/16 fast stepping
 defaults:
@@ -19,7 +20,7 @@ splits:
   test: {first: 1000, count: 10}
 families:
   single_obstacle:
-    description: the paper's figure 8, today's evaluation layouts (learning.evaluate.layout) as missions
+    description: the paper's figure 8, a cylinder between start and target (`jellymission evaluate` without --suite)
     generator: single_obstacle
     template: {limits: {periods: 50}}
     splits: {test: {first: 1000, count: 20}}
