@@ -259,11 +259,8 @@ def test_flow_parameters_box_forms():
 
 @pytest.mark.slow
 def test_cylinder_in_a_16_by_8_box():
-    import importlib.util
+    import cylinder  # tests/cylinder.py
 
-    spec = importlib.util.spec_from_file_location("cylinder", Path(__file__).parents[1] / "tools" / "cylinder.py")
-    cylinder = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(cylinder)
     r = cylinder.run_cylinder(n=512, box=16.0, t_end=120.0, box_y=8.0)
     print(r)
     assert r["n"] == [512, 256]
@@ -325,7 +322,7 @@ def test_bell_swims_the_same_in_a_1_6_by_0_8_box():
 def test_cave_mission_swims_the_same_in_its_tight_box():
     """The fork cave mission's first 10 T in its tight box (375 x 480) against the 3.2 box (512^2): the same
     decisions, the track within 1% of the distance swum and the heading within 1 degree at every decision.
-    The box keeps 0.5 d0 of water and 3 cells beyond the cave's walls (tools/box_margin.py: one period
+    The box keeps 0.5 d0 of water and 3 cells beyond the cave's walls (tools/box_margin.py at a1102b0: one period
     of A0 moved the centre by 2e-7 d0 and the skin force by 0.37%), so the only differences left are
     the far periodic images and the flow the walls leak; 1% and 1 degree are the issue's margins, some
     ten times what the margin study's one period leaves after ten."""

@@ -1,13 +1,8 @@
 """Flow past a fixed cylinder at Re = 100 (slow: about two minutes at D/32)."""
 
-import importlib.util
-from pathlib import Path
 
+import cylinder  # tests/cylinder.py, the check's runner (also a script)
 import pytest
-
-spec = importlib.util.spec_from_file_location("cylinder", Path(__file__).parents[1] / "tools" / "cylinder.py")
-cylinder = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(cylinder)
 
 
 @pytest.mark.slow

@@ -21,7 +21,7 @@ from ..swimmer.actions import Action
 from ..swimmer.state import S, padded, states
 from .base import Controller
 
-# Chosen once on the four tuning layouts of tools/tune_heading.py (seeds 10000-10003, never evaluation
+# Chosen once on the four tuning layouts of tools/tune_heading.py at a1102b0 (seeds 10000-10003, never evaluation
 # layouts; docs/heading-tuning/runs.jsonl has the runs, docs/learning-results.md the table).
 THRESHOLD_DEG = 10.0
 LOOKAHEAD = 16

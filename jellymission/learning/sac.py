@@ -56,7 +56,7 @@ class SACConfig:
     # near 1 (log|A|) alpha runs away (a known pitfall): the target asks for a fairly decided policy
     target_entropy_ratio: float = setting(0.3, "target entropy as a fraction of log 4", gt=0, lt=1)
     cql: float = setting(0.0, "weight of the conservative (CQL) term; 0 is plain offline SAC", ge=0)
-    # the action gaps here are a few percent of |Q| (tools/action_gap.py), within a plain critic's fitting error
+    # the action gaps here are a few percent of |Q| (tools/action_gap.py at a1102b0), within a plain critic's fitting error
     dueling: bool = setting(False, "critics as V(s) + A(s, a) - mean A (Wang et al. 2016)")
     symmetric: bool = setting(False, "policy and critics exactly left-right symmetric, not only trained on "
                               "mirrored data")

@@ -195,7 +195,7 @@ def grid_size(box: float, resolution: int) -> float:
 #   KERNEL_CELLS cells: the 4-point delta reaches 2h, so a wall and its periodic image across the box
 #     edge (2 x 3h apart) never spread into or read from one node; and
 #   WALL_MARGIN of rock outside the wall, which the wall's boundary layer and the pressure it holds
-#     lean on. Measured with tools/box_margin.py: the fork cave (missions/caves/fork.geojson, d0/16,
+#     lean on. Measured with tools/box_margin.py (a1102b0): the fork cave (missions/caves/fork.geojson, d0/16,
 #     fast), the bell swimming A0 for 1 T from the cave's start, against the 3.2 box (512^2) on the
 #     same lattice. Margin 0 / 0.25 / 0.5 / 1 d0 (grids 350x450, 360x480, 375x480, 384x486): the bell's
 #     centre within 1.8e-6 / 3.3e-7 / 2.0e-7 / 1.5e-7 d0 and its heading within 6e-6 degrees for all,

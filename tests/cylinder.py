@@ -6,7 +6,7 @@ before the wake re-enters. Blockage is D / box. Forces come two ways: the sum of
 markers' Lagrangian forces, and the traction integrated on a circle 3h outside the surface
 (outside the kernel support), which also checks the pressure and stress sampling.
 
-    python tools/cylinder.py [--n 512] [--box 16] [--box-y 8] [--t-end 120]
+    python tests/cylinder.py [--n 512] [--box 16] [--box-y 8] [--t-end 120]
 """
 
 from __future__ import annotations
