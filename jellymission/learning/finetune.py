@@ -90,8 +90,7 @@ def fluid_episode(job: tuple) -> dict:
     payload = torch.load(io.BytesIO(payload_bytes), weights_only=True)
     policy = SamplingRoute(payload, seed)
     mission = Mission.from_dict(document, base_dir=base_dir)
-    mission.__dict__["controller"] = policy  # in place of the document's policy
-    summary, run = mission.swim()
+    summary, run = mission.swim(controller=policy)
     rows, gaps = np.array(run.log.rows), np.array(run.log.gaps, dtype=float)
     h = mission.scene.flow.grid().h
     r = Rewards(**rewards)
@@ -139,10 +138,14 @@ def read_episodes(path: Path) -> list[dict]:
                 for g in (f[f"episode_{k:05d}"] for k in range(int(f.attrs.get("episodes", 0))))]
 
 
+CAMPAIGNS = Path("missions") / "campaigns"  # relative to the current folder: a clone's root
+
+
 def finetune(policy_path: Path, suite_path: Path, out: Path, config: FinetuneConfig = FinetuneConfig(),
              families: list[str] | None = None, workers: int | None = None, cluster: str | None = None,
-             resume: bool = False, progress=None) -> dict:
-    """Fine-tune the route policy in `policy_path`; writes OUT, OUT.json, OUT.fluid.h5 and OUT.state.pt."""
+             resume: bool = False, progress=None, campaigns: Path = CAMPAIGNS) -> dict:
+    """Fine-tune the route policy in `policy_path`; writes OUT, OUT.json, OUT.fluid.h5 and OUT.state.pt.
+    The campaigns it was trained on are read where its card says they were, else from `campaigns`."""
     from ..controllers import SHIPPED_DIR
     from ..controllers.period_map import load as load_map
     from ..controllers.route import load_route_policy, save_route_policy
@@ -180,17 +183,16 @@ def finetune(policy_path: Path, suite_path: Path, out: Path, config: FinetuneCon
         for name in LEARNER_STATE:
             getattr(learner, name).load_state_dict(saved[name])
     # the map and the campaigns the policy was trained with: where they were, else the shipped map and the
-    # campaigns of the same names in missions/campaigns/ of this folder (a clone's root) or of the sources
-    def found(path: str | None, name: str, places: list[Path]) -> Path:
-        for candidate in ([Path(path)] if path else []) + [p / name for p in places]:
+    # campaigns of the same names in `campaigns`
+    def found(path: str | None, name: str, place: Path) -> Path:
+        for candidate in ([Path(path)] if path else []) + [place / name]:
             if candidate.exists():
                 return candidate
-        raise ConfigError(f"policy: {policy_path} was trained with {name}, found in none of "
-                          f"{', '.join(str(p) for p in places)}: run from the repository's root")
-    map_path = found(card["map"].get("path"), card["map"]["file"], [SHIPPED_DIR])
-    places = [Path.cwd() / "missions" / "campaigns", SHIPPED_DIR.parents[2] / "missions" / "campaigns"]
+        raise ConfigError(f"policy: {policy_path} was trained with {name}, found neither where it was nor in "
+                          f"{place} (run from the repository's root)")
+    map_path = found(card["map"].get("path"), card["map"]["file"], SHIPPED_DIR)
     paths = card.get("dataset_paths") or [None] * len(recipe["datasets"])
-    data = [found(p, d, places) for p, d in zip(paths, recipe["datasets"])]
+    data = [found(p, d, Path(campaigns)) for p, d in zip(paths, recipe["datasets"])]
     model, _ = load_map(map_path)
     _, histories, _, _ = load_data(data)
     courses = suite_courses(suite, families, dyna_config.courses_first, dyna_config.courses_per_family)

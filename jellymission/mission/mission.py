@@ -109,12 +109,17 @@ class Mission:
             cave_file = write_text(out / "cave.wkt", self.scene.world.cave.wkt + "\n").resolve()
         return MissionRun(self.scene, self.controller, out, self.resolved(cave_file), progress).execute(resume)
 
-    def swim(self, checkpoints: str | Path | None = None):
+    def swim(self, checkpoints: str | Path | None = None, controller=None):
         """Run the mission in memory, writing nothing: (summary, the MissionRun with its episode and log).
         With `checkpoints`, a folder: checkpointed there, continued from there when a stopped swim of the
-        same mission left one, and the folder removed at the end (MissionRun.swim)."""
+        same mission left one, and the folder removed at the end (MissionRun.swim). With `controller`, that
+        controller swims instead of the one the mission's policy names."""
         from .run import MissionRun
 
-        self.validate()
-        run = MissionRun(self.scene, self.controller, checkpoints, self.resolved(), progress=False)
+        if controller is None:
+            self.validate()
+            controller = self.controller
+        else:
+            self.scene  # noqa: B018  (the world, the start and the box, checked before anything swims)
+        run = MissionRun(self.scene, controller, checkpoints, self.resolved(), progress=False)
         return run.swim(kept=checkpoints is not None), run
