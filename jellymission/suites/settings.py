@@ -1,14 +1,17 @@
-"""The settings of `jellymission evaluate`, declared once: the command's flags, their defaults and help are
-read from this model, and the evaluator takes it whole. Light on purpose (pydantic only): the command line
-builds its parser from it on every call."""
+"""The settings of `jellymission evaluate`, declared once: `Evaluation` is what the evaluator takes whole,
+`EvaluateOptions` adds what the command runs and where; the command's flags, their defaults and help are
+generated from it (config.add_options). Light on purpose (pydantic only): the command line builds its
+parser from it on every call."""
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field, field_validator
+
+from ..config import Settings
 
 if TYPE_CHECKING:
     from .schema import Suite
@@ -17,25 +20,36 @@ NAVIGATION = Path("missions") / "suites" / "navigation.yaml"  # relative to the 
 SINGLE_OBSTACLE = "single_obstacle"
 
 
-class Evaluation(BaseModel):
-    """What `jellymission evaluate` runs and how: its one declaration of settings (the flags are made from it)."""
+SPLITS = ("tuning", "held_out", "test")  # as suites.schema names them; held-out is the same split
+WHERE = {"group": "where"}  # local workers or a cluster, not both
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+
+class Evaluation(Settings):
+    """What an evaluation runs and how: its one declaration of settings."""
 
     suite: Path | None = Field(None, description="the suite file whose families are run (default "
                                "missions/suites/navigation.yaml, its single_obstacle family only)")
-    split: Literal["tuning", "held_out", "test"] = Field("test", description="which seed range of each family")
+    split: str = Field("test", description="which seed range of each family: tuning, held-out or test")
     families: list[str] | None = Field(None, description="these families of the suite (default: every family of "
                                        "--suite; without --suite, single_obstacle)")
     first_seed: int | None = Field(None, ge=0, description="the seed of each family's first instance (default: "
                                    "the split's first)")
-    count: int | None = Field(None, ge=1, description="instances of each family, seeds first_seed on (default: "
-                              "the split's count; --layouts is the same setting)")
+    count: int | None = Field(None, ge=1, description="instances of each family, seeds first-seed on (default: "
+                              "the split's count)", json_schema_extra={"flag": "--layouts"})
     periods: float | None = Field(None, gt=0, description="period limit of every run (default: each family's)")
     resolution: int | None = Field(None, ge=4, description="grid cells per d0 of every run (default: the suite's)")
     baseline: str = Field("heading", description="the controller whose runs the paired differences are against")
-    workers: int = Field(1, ge=1, description="local worker processes")
-    cluster: str | None = Field(None, description="address of a Dask scheduler, instead of local workers")
+    workers: int = Field(1, ge=1, description="local worker processes", json_schema_extra=WHERE)
+    cluster: str | None = Field(None, description="address of a Dask scheduler, instead of local workers",
+                                json_schema_extra=WHERE)
+
+    @field_validator("split", mode="before")
+    @classmethod
+    def _split(cls, value):
+        named = value.replace("-", "_") if isinstance(value, str) else value
+        if named not in SPLITS:
+            raise ValueError(f"{value!r} is not one of tuning, held-out, test")
+        return named
 
     def suite_path(self) -> Path:
         return self.suite if self.suite is not None else NAVIGATION
@@ -60,3 +74,15 @@ class Evaluation(BaseModel):
         if self.resolution is not None:
             document["solver"] = {**document.get("solver", {}), "resolution": self.resolution}
         return document
+
+
+class EvaluateOptions(Evaluation):
+    """`jellymission evaluate`: the evaluation's settings, the controllers it runs and where it writes."""
+
+    policies: list[str] = Field(description="policy files (.pt), shipped names (mpc, route, force15, ...) or heading",
+                                min_length=1, json_schema_extra={"positional": "+"})
+    out: Path = Field(Path("out/evaluation"), description="runs go to OUT/runs/, summary and figures to OUT/")
+    progress: bool = Field(True, description="no progress bar on stderr")
+
+    def evaluation(self) -> Evaluation:
+        return Evaluation(**{name: getattr(self, name) for name in Evaluation.model_fields})
