@@ -18,8 +18,6 @@ if TYPE_CHECKING:
 
 NAVIGATION = Path("missions") / "suites" / "navigation.yaml"  # relative to the current folder: a clone's root
 SINGLE_OBSTACLE = "single_obstacle"
-
-
 SPLITS = ("tuning", "held_out", "test")  # as suites.schema names them; held-out is the same split
 WHERE = {"group": "where"}  # local workers or a cluster, not both
 
