@@ -12,10 +12,19 @@ evaluation pin became the suite's run of the same layout: a mission's box, plann
 The bits also depend on the FFT plans: FFTW_MEASURE may pick other algorithms on another machine, or
 on this one once its wisdom cache is gone, and they round differently. So these tests plan from the
 wisdom the pins were made with (tests/data/pins/fftw-wisdom.npz), never from the machine's cache.
+
+And they depend on the machine: the processor's vector units (Numba compiles for the host, so the
+width of a vectorised sum and the use of fused multiply-adds change the last bits) and the versions of
+numpy, scipy, Numba and FFTW. Pins made on an Intel machine differ from an AMD EPYC's by 1e-13
+relative after one period. So the pins record the machine they were made on (machine.json): there
+the comparison is exact; elsewhere it is to 1e-9 relative (1e-12 absolute), ten thousand times what
+two machines part by over these few periods and far below what any change of the code moves, and the
+decisions (actions, quarters, statuses) must still be the same.
 """
 
 import csv
 import json
+import platform
 import shutil
 from pathlib import Path
 
@@ -32,6 +41,65 @@ from solvers import plans
 
 PINS = Path(__file__).parent / "data" / "pins"
 ROOT = Path(__file__).resolve().parents[1]
+RTOL, ATOL = 1e-9, 1e-12  # on another machine than the pins' (module docstring)
+
+
+def machine() -> dict:
+    """What the bits depend on besides the code: the processor and its vector units, the numeric libraries."""
+    import llvmlite
+    import numba
+    import scipy
+
+    cpu, flags = platform.processor(), []
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            key, _, value = line.partition(":")
+            if key.strip() == "model name":
+                cpu = value.strip()
+            elif key.strip() == "flags":
+                flags = value.split()
+                break
+    except OSError:
+        pass
+    return {"cpu": cpu, "vector_units": sorted(f for f in flags if f.startswith(("sse", "avx", "fma"))),
+            "python": platform.python_version(), "numpy": np.__version__, "scipy": scipy.__version__,
+            "numba": numba.__version__, "llvmlite": llvmlite.__version__, "pyfftw": pyfftw.__version__}
+
+
+def _pins_machine() -> bool:
+    made_on = PINS / "machine.json"
+    return made_on.exists() and json.loads(made_on.read_text()) == machine()
+
+
+EXACT = _pins_machine()
+
+
+def _same(actual, reference) -> bool:
+    """Equal to the bit on the pins' machine; elsewhere numbers to RTOL/ATOL and everything else equal."""
+    if EXACT:
+        return actual == reference if not isinstance(actual, np.ndarray) else np.array_equal(actual, reference)
+    if isinstance(actual, np.ndarray):
+        return actual.shape == reference.shape and np.allclose(actual, reference, rtol=RTOL, atol=ATOL)
+    if isinstance(actual, dict):
+        return actual.keys() == reference.keys() and all(_same(actual[k], reference[k]) for k in actual)
+    if isinstance(actual, (list, tuple)):
+        return len(actual) == len(reference) and all(_same(a, b) for a, b in zip(actual, reference))
+    numbers = [_number(actual), _number(reference)]
+    if None not in numbers and isinstance(numbers[0], float):
+        return bool(np.isclose(*numbers, rtol=RTOL, atol=ATOL))
+    return actual == reference
+
+
+def _number(value):
+    """A float as it stands or as a CSV cell writes it; None for anything else (integers compare exactly)."""
+    if isinstance(value, float):
+        return value
+    if isinstance(value, str) and any(c in value for c in ".eE") and not value.isalpha():
+        try:
+            return float(value)
+        except ValueError:
+            return None
+    return None
 
 
 @pytest.fixture(autouse=True)
@@ -64,18 +132,18 @@ def test_quickstart_first_periods_are_the_pinned_ones(tmp_path):
     reference = _trajectory(PINS / "quickstart_trajectory.csv")
     assert len(rows) == 13
     for k, row in enumerate(rows[:-1]):
-        assert row == reference[k], f"trajectory.csv row {k} differs"
+        assert _same(row, reference[k]), f"trajectory.csv row {k} differs"
     # the last state: where the bell is, not the decision the period limit cut off
     for column in ("t_over_T", "x", "y", "heading_deg", "fx", "fy", "torque", "bell_wall_gap_d0"):
-        assert rows[-1][column] == reference[12][column]
+        assert _same(rows[-1][column], reference[12][column]), column
 
 
 @pytest.mark.slow
 def test_quickstart_is_the_pinned_run(tmp_path):
     summary, rows = _quickstart(tmp_path)
-    assert rows == _trajectory(PINS / "quickstart_trajectory.csv")
+    assert _same(rows, _trajectory(PINS / "quickstart_trajectory.csv"))
     pinned = json.loads((PINS / "quickstart_summary.json").read_text())
-    assert {k: summary[k] for k in pinned} == pinned
+    assert _same({k: summary[k] for k in pinned}, pinned)
 
 
 def _evaluation(periods: float) -> tuple[dict, np.ndarray]:
@@ -89,7 +157,7 @@ def _evaluation(periods: float) -> tuple[dict, np.ndarray]:
 def test_evaluation_first_periods_are_the_pinned_ones():
     record, rows = _evaluation(8.0)
     assert record["status"] == "period_limit"
-    assert np.array_equal(rows, np.load(PINS / "evaluate_mpc_1004_rows.npy"))
+    assert _same(rows, np.load(PINS / "evaluate_mpc_1004_rows.npy"))
 
 
 @pytest.mark.slow
@@ -97,7 +165,7 @@ def test_evaluation_arrives_when_pinned():
     record, rows = _evaluation(50.0)
     arrival = json.loads((PINS / "evaluate_mpc_1004_end.json").read_text())
     assert {"status": record["status"], "t_over_T": record["t_over_T"]} == arrival
-    assert np.array_equal(rows[:33], np.load(PINS / "evaluate_mpc_1004_rows.npy"))
+    assert _same(rows[:33], np.load(PINS / "evaluate_mpc_1004_rows.npy"))
 
 
 def _campaign_rows(index: int) -> np.ndarray:
@@ -108,7 +176,7 @@ def _campaign_rows(index: int) -> np.ndarray:
 
 @pytest.mark.parametrize("index", [0, 2])
 def test_campaign_episodes_are_the_pinned_ones(index):
-    assert np.array_equal(_campaign_rows(index), np.load(PINS / f"campaign_pin_{index}.npy"))
+    assert _same(_campaign_rows(index), np.load(PINS / f"campaign_pin_{index}.npy"))
 
 
 def remake_pins(which: str = "all") -> None:
@@ -138,6 +206,7 @@ def remake_pins(which: str = "all") -> None:
             for index in (0, 2):
                 np.save(PINS / f"campaign_pin_{index}.npy", _campaign_rows(index))
         shutil.copy(plans.cache_file(), PINS / "fftw-wisdom.npz")  # the plans the new pins were made with
+        (PINS / "machine.json").write_text(json.dumps(machine(), indent=1))  # and the machine
 
 
 if __name__ == "__main__":
