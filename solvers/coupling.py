@@ -47,11 +47,28 @@ def _overlap(base, w_a, s_b):
     return acc
 
 
+@njit(cache=True, inline="always")
+def _overlap_known(base, w_a, s_b, s_own, base_b, w_b):
+    """_overlap, reading phi(s_b - g) from marker b's own stencil weights where s_b is b's own
+    coordinate to the bit: the same products in the same order, without the 4 square roots a
+    weight costs. Two coordinates within a factor 2 of each other subtract exactly (Sterbenz),
+    so a + (b - a) is b again for neighbours away from the box's corner; a pair where it is not
+    (near the origin, or a periodic image) takes the weights afresh."""
+    if s_b != s_own:
+        return _overlap(base, w_a, s_b)
+    acc = 0.0
+    for m in range(4):
+        k = base + m - base_b
+        acc += w_a[m] * (w_b[k] if 0 <= k < 4 else 0.0)  # phi is zero beyond b's 4 nodes
+    return acc
+
+
 @njit(cache=True)
-def gram(points, h, lx, ly, out_u, out_v, rows):
-    """(J S)_ij per velocity component on the MAC grid, in 1/h^2 units of force -> velocity; rows[j] is
-    the range [first, last + 1) of the rows i where column j can be nonzero. The box is lx x ly:
-    each axis has its own period."""
+def gram(points, h, lx, ly, scale, out_u, out_v, rows, coords, bases, weights):
+    """scale (J S)_ij per velocity component on the MAC grid, in 1/h^2 units of force -> velocity;
+    rows[j] is the range [first, last + 1) of the rows i where column j can be nonzero. The box is
+    lx x ly: each axis has its own period. coords (n, 4), bases (n, 4) and weights (n, 4, 4) are
+    work arrays: each marker's x, x - 1/2, y, y - 1/2 in cells and their stencils."""
     n = points.shape[0]
     inv_h = 1.0 / h
     cells_x = lx * inv_h
@@ -63,20 +80,22 @@ def gram(points, h, lx, ly, out_u, out_v, rows):
     for j in range(n):
         rows[j, 0] = n
         rows[j, 1] = 0
-    wx = np.empty(4)  # marker i's weights: x and y on their own lattice, and half a cell off
-    wxh = np.empty(4)
-    wy = np.empty(4)
-    wyh = np.empty(4)
+        xj = points[j, 0] * inv_h
+        yj = points[j, 1] * inv_h
+        coords[j, 0] = xj
+        coords[j, 1] = xj - 0.5
+        coords[j, 2] = yj
+        coords[j, 3] = yj - 0.5
+        for c in range(4):  # x and y on their own lattice, and half a cell off
+            bases[j, c] = _weights(coords[j, c], weights[j, c])
     for i in range(n):
-        xi = points[i, 0] * inv_h
-        yi = points[i, 1] * inv_h
-        bx = _weights(xi, wx)
-        bxh = _weights(xi - 0.5, wxh)
-        by = _weights(yi, wy)
-        byh = _weights(yi - 0.5, wyh)
+        xi = coords[i, 0]
+        yi = coords[i, 2]
+        bx, bxh, by, byh = bases[i, 0], bases[i, 1], bases[i, 2], bases[i, 3]
+        wx, wxh, wy, wyh = weights[i, 0], weights[i, 1], weights[i, 2], weights[i, 3]
         for j in range(n):
-            dx = points[j, 0] * inv_h - xi
-            dy = points[j, 1] * inv_h - yi
+            dx = coords[j, 0] - xi
+            dy = coords[j, 2] - yi
             # the nearest periodic image; inside half a box the shift is exactly zero, and the
             # division it costs was the largest part of this loop
             if abs(dx) >= half_x:
@@ -88,8 +107,12 @@ def gram(points, h, lx, ly, out_u, out_v, rows):
             rows[j, 0] = min(rows[j, 0], i)
             rows[j, 1] = max(rows[j, 1], i + 1)
             # u lives at (i, j + 1/2), v at (i + 1/2, j)
-            out_u[i, j] = _overlap(bx, wx, xi + dx) * _overlap(byh, wyh, yi - 0.5 + dy) * inv_h * inv_h
-            out_v[i, j] = _overlap(bxh, wxh, xi - 0.5 + dx) * _overlap(by, wy, yi + dy) * inv_h * inv_h
+            ou = (_overlap_known(bx, wx, xi + dx, coords[j, 0], bases[j, 0], weights[j, 0])
+                  * _overlap_known(byh, wyh, yi - 0.5 + dy, coords[j, 3], bases[j, 3], weights[j, 3]))
+            ov = (_overlap_known(bxh, wxh, xi - 0.5 + dx, coords[j, 1], bases[j, 1], weights[j, 1])
+                  * _overlap_known(by, wy, yi + dy, coords[j, 2], bases[j, 2], weights[j, 2]))
+            out_u[i, j] = ou * inv_h * inv_h * scale
+            out_v[i, j] = ov * inv_h * inv_h * scale
 
 
 @njit(cache=True)
@@ -200,37 +223,97 @@ def _minus_h(idx, grad, stiff, dx, out):
                 out[k, 1] += f * grad[t, p, 1]
 
 
+@njit(cache=True)
+def _drift_rhs(velocity, mf_u, mf_v, dt, out):
+    """out = dt (U_0 + M F(X^n)), flattened (marker, component)."""
+    for k in range(velocity.shape[0]):
+        out[2 * k] = dt * (velocity[k, 0] + mf_u[k])
+        out[2 * k + 1] = dt * (velocity[k, 1] + mf_v[k])
+
+
+@njit(cache=True)
+def _add_elastic(change, elastic, out):
+    """out = F(X^n) - H dX, the elastic force at the end of the step."""
+    for k in range(out.shape[0]):
+        out[k, 0] = change[k, 0] + elastic[k, 0]
+        out[k, 1] = change[k, 1] + elastic[k, 1]
+
+
+class _OneBlasThread:
+    """BLAS held at one thread for the block, restored after. threadpoolctl's own `limit` asks every
+    loaded library for its state on each entry, 20 us a step; its controllers are looked up once here."""
+
+    def __init__(self) -> None:
+        self._libs = _BLAS.select(user_api="blas").lib_controllers
+        self._saved: list[int] = []
+
+    def __enter__(self) -> None:
+        self._saved = [lib.num_threads for lib in self._libs]
+        for lib, n in zip(self._libs, self._saved):
+            if n != 1:
+                lib.set_num_threads(1)
+
+    def __exit__(self, *exc) -> None:
+        for lib, n in zip(self._libs, self._saved):
+            if n != 1:
+                lib.set_num_threads(n)
+
+
+_ONE_BLAS_THREAD = _OneBlasThread()
+
+
+class ImplicitElastic:
+    """The implicit elastic force of one body, with its work arrays made once (a step allocates nothing).
+
+    force(elastic, velocity, out) writes F(X^n) - H dX into out, given the body's elastic force
+    F(X^n) and its markers' velocity U_0 from the fluid solved without it (see the module text)."""
+
+    def __init__(self, body, h: float, length, dt: float, rho: float) -> None:
+        self.body = body
+        self.h, self.dt, self.scale = float(h), float(dt), dt / rho
+        self.lx, self.ly = (float(length), float(length)) if np.isscalar(length) else map(float, length)
+        n = len(body.points)
+        terms = len(body.springs) + len(body.hinges)
+        self.idx = np.empty((terms, 3), np.int64)
+        self.grad = np.zeros((terms, 3, 2))
+        self.stiff = np.empty(terms)
+        self.m_u = np.empty((n, n))
+        self.m_v = np.empty((n, n))
+        self.rows = np.empty((n, 2), np.int64)
+        self.coords = np.empty((n, 4))
+        self.bases = np.empty((n, 4), np.int64)
+        self.weights = np.empty((n, 4, 4))
+        self.system = np.empty((2 * n, 2 * n))
+        self.rhs = np.empty(2 * n)
+        self.change = np.empty((n, 2))
+        self._bands: dict[tuple[int, int], np.ndarray] = {}
+
+    def force(self, elastic: np.ndarray, velocity: np.ndarray, out: np.ndarray) -> np.ndarray:
+        b = self.body
+        n = len(b.points)
+        _terms(b.points, b.springs, b.spring_stiffness, b.hinges, b.hinge_stiffness, self.idx, self.grad, self.stiff)
+        m_u, m_v = self.m_u, self.m_v
+        gram(b.points, self.h, self.lx, self.ly, self.scale, m_u, m_v, self.rows, self.coords, self.bases, self.weights)
+        lower, upper = _system(m_u, m_v, self.rows, self.idx, self.grad, self.stiff, self.dt, self.system)
+        with _ONE_BLAS_THREAD:
+            _drift_rhs(velocity, m_u @ elastic[:, 0], m_v @ elastic[:, 1], self.dt, self.rhs)
+            if 3 * (lower + upper + 1) < 2 * n:  # a narrow band: O(n b^2) instead of O(n^3)
+                band = self._bands.get((lower, upper))
+                if band is None:  # gbsv's pivoting fills `lower` more rows
+                    band = self._bands[lower, upper] = np.empty((2 * lower + upper + 1, 2 * n))
+                _banded(self.system, lower, upper, band)
+                _, _, dx, info = lapack.dgbsv(lower, upper, band, self.rhs, overwrite_ab=True, overwrite_b=True)
+                if info != 0:
+                    raise np.linalg.LinAlgError(f"implicit coupling: singular system (dgbsv info {info})")
+            else:
+                dx = np.linalg.solve(self.system, self.rhs)
+        _minus_h(self.idx, self.grad, self.stiff, dx.reshape(n, 2), self.change)
+        _add_elastic(self.change, elastic, out)
+        return out
+
+
 def implicit_elastic_force(body, elastic: np.ndarray, velocity: np.ndarray, h: float, length, dt: float,
                            rho: float) -> np.ndarray:
-    """F(X^n) - H dX for one body, given its elastic force F(X^n) and its markers' velocity U_0 from
-    the fluid solved without it (see the module text). `length` is the box side, or (Lx, Ly)."""
-    lx, ly = (length, length) if np.isscalar(length) else length
-    n = len(body.points)
-    terms = len(body.springs) + len(body.hinges)
-    idx = np.empty((terms, 3), np.int64)
-    grad = np.zeros((terms, 3, 2))
-    stiff = np.empty(terms)
-    _terms(body.points, body.springs, body.spring_stiffness, body.hinges, body.hinge_stiffness, idx, grad, stiff)
-    m_u = np.empty((n, n))
-    m_v = np.empty((n, n))
-    rows = np.empty((n, 2), np.int64)
-    gram(body.points, h, float(lx), float(ly), m_u, m_v, rows)
-    m_u *= dt / rho
-    m_v *= dt / rho
-    system = np.empty((2 * n, 2 * n))
-    lower, upper = _system(m_u, m_v, rows, idx, grad, stiff, dt, system)
-    with _BLAS.limit(limits=1, user_api="blas"):
-        drift = velocity + np.c_[m_u @ elastic[:, 0], m_v @ elastic[:, 1]]
-        rhs = dt * drift.ravel()
-        if 3 * (lower + upper + 1) < 2 * n:  # a narrow band: O(n b^2) instead of O(n^3)
-            band = np.empty((2 * lower + upper + 1, 2 * n))  # gbsv's pivoting fills `lower` more rows
-            _banded(system, lower, upper, band)
-            _, _, dx, info = lapack.dgbsv(lower, upper, band, rhs, overwrite_ab=True, overwrite_b=True)
-            if info != 0:
-                raise np.linalg.LinAlgError(f"implicit coupling: singular system (dgbsv info {info})")
-        else:
-            dx = np.linalg.solve(system, rhs)
-        dx = dx.reshape(n, 2)
-    out = np.empty((n, 2))
-    _minus_h(idx, grad, stiff, dx, out)
-    return out + elastic
+    """F(X^n) - H dX for one body, in a new array (ImplicitElastic keeps its work arrays between steps).
+    `length` is the box side, or (Lx, Ly)."""
+    return ImplicitElastic(body, h, length, dt, rho).force(elastic, velocity, np.empty_like(elastic))

@@ -71,8 +71,32 @@ def _y_momentum(u, v, nold_v, rv, i, im, imm, ip, ipp, j, jm, jmm, jp, jpp, a, b
     nold_v[i, j] = n_y
 
 
+@njit(cache=True, inline="always", fastmath=FMA)
+def _track(top, c, j, q):
+    """top[c, j] <- max(top[c, j], |q|), NaN kept once seen: the blow-up check rides on the pass that
+    reads the field anyway, one running maximum per column so that the row still vectorises."""
+    q = abs(q)
+    if q > top[c, j] or q != q:
+        top[c, j] = q
+
+
+@njit(cache=True)
+def _largest(top):
+    """max over columns of top[c], NaN if any is NaN (numpy's max, which the check used to call)."""
+    out = np.zeros(2)
+    for c in range(2):
+        m = 0.0
+        for j in range(top.shape[1]):
+            q = top[c, j]
+            if q > m or q != q:
+                m = q
+            top[c, j] = 0.0
+        out[c] = m
+    return out[0], out[1]
+
+
 @njit(cache=True, fastmath=FMA)
-def _momentum_rhs_square(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe_v, u_inf, v_inf, ru, rv):
+def _momentum_rhs_square(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe_v, u_inf, v_inf, ru, rv, top):
     """momentum_rhs on an n x n grid, n a power of two.
 
     One pass per component, and within a row the two columns at each end (which wrap
@@ -88,21 +112,25 @@ def _momentum_rhs_square(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe
         for j in (0, 1, n - 2, n - 1):
             _x_momentum(u, v, nold_u, ru, i, im, imm, ip, ipp, j, (j - 1) & mask, (j - 2) & mask,
                         (j + 1) & mask, (j + 2) & mask, a, b, inv_h, dt, visc, fringe_u[i], u_inf)
+            _track(top, 0, j, u[i, j])
         for j in range(2, n - 2):
             _x_momentum(u, v, nold_u, ru, i, im, imm, ip, ipp, j, j - 1, j - 2, j + 1, j + 2,
                         a, b, inv_h, dt, visc, fringe_u[i], u_inf)
+            _track(top, 0, j, u[i, j])
     for i in range(n):
         im, imm, ip, ipp = (i - 1) & mask, (i - 2) & mask, (i + 1) & mask, (i + 2) & mask
         for j in (0, 1, n - 2, n - 1):
             _y_momentum(u, v, nold_v, rv, i, im, imm, ip, ipp, j, (j - 1) & mask, (j - 2) & mask,
                         (j + 1) & mask, (j + 2) & mask, a, b, inv_h, dt, visc, fringe_v[i], v_inf)
+            _track(top, 1, j, v[i, j])
         for j in range(2, n - 2):
             _y_momentum(u, v, nold_v, rv, i, im, imm, ip, ipp, j, j - 1, j - 2, j + 1, j + 2,
                         a, b, inv_h, dt, visc, fringe_v[i], v_inf)
+            _track(top, 1, j, v[i, j])
 
 
 @njit(cache=True, fastmath=FMA)
-def _momentum_rhs_box(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe_v, u_inf, v_inf, ru, rv):
+def _momentum_rhs_box(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe_v, u_inf, v_inf, ru, rv, top):
     """momentum_rhs on any nx x ny grid.
 
     The interior runs over k = j - 2 from 0: written as j in range(2, ny - 2) with ny the arrays'
@@ -118,23 +146,30 @@ def _momentum_rhs_box(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe_v,
         for j in (0, 1, ny - 2, ny - 1):
             _x_momentum(u, v, nold_u, ru, i, im, imm, ip, ipp, j, (j - 1) % ny, (j - 2) % ny,
                         (j + 1) % ny, (j + 2) % ny, a, b, inv_h, dt, visc, fringe_u[i], u_inf)
+            _track(top, 0, j, u[i, j])
         for k in range(ny - 4):
             j = k + 2
             _x_momentum(u, v, nold_u, ru, i, im, imm, ip, ipp, j, j - 1, j - 2, j + 1, j + 2,
                         a, b, inv_h, dt, visc, fringe_u[i], u_inf)
+            _track(top, 0, j, u[i, j])
     for i in range(nx):
         im, imm, ip, ipp = (i - 1) % nx, (i - 2) % nx, (i + 1) % nx, (i + 2) % nx
         for j in (0, 1, ny - 2, ny - 1):
             _y_momentum(u, v, nold_v, rv, i, im, imm, ip, ipp, j, (j - 1) % ny, (j - 2) % ny,
                         (j + 1) % ny, (j + 2) % ny, a, b, inv_h, dt, visc, fringe_v[i], v_inf)
+            _track(top, 1, j, v[i, j])
         for k in range(ny - 4):
             j = k + 2
             _y_momentum(u, v, nold_v, rv, i, im, imm, ip, ipp, j, j - 1, j - 2, j + 1, j + 2,
                         a, b, inv_h, dt, visc, fringe_v[i], v_inf)
+            _track(top, 1, j, v[i, j])
 
 
-def momentum_rhs(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe_v, u_inf, v_inf, ru, rv):
-    """Fill ru, rv with the explicit right-hand side; overwrite nold_* with N^n.
+def momentum_rhs(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe_v, u_inf, v_inf, ru, rv,
+                 top=None) -> tuple[float, float]:
+    """Fill ru, rv with the explicit right-hand side; overwrite nold_* with N^n. Returns max |u^n| and
+    max |v^n| (NaN where the field holds one), for the blow-up check; `top` is a (2, ny) work array
+    of zeros, left zero (None: made here).
 
     One pass per component, and within a row the two columns at each end (which wrap
     periodically) apart from the interior (plain indices): both halve the cost, because the
@@ -145,10 +180,13 @@ def momentum_rhs(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe_v, u_in
     the last bit differently, which would move every pinned square trajectory.
     """
     nx, ny = u.shape
+    if top is None:
+        top = np.zeros((2, ny))
     if nx == ny and not nx & (nx - 1):
-        _momentum_rhs_square(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe_v, u_inf, v_inf, ru, rv)
+        _momentum_rhs_square(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe_v, u_inf, v_inf, ru, rv, top)
     else:
-        _momentum_rhs_box(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe_v, u_inf, v_inf, ru, rv)
+        _momentum_rhs_box(u, v, nold_u, nold_v, a, b, h, dt, nu, fringe_u, fringe_v, u_inf, v_inf, ru, rv, top)
+    return _largest(top)
 
 
 @dataclass(frozen=True)

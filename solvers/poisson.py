@@ -85,15 +85,19 @@ class Projector:
                         flags=(flag, "FFTW_DESTROY_INPUT"), threads=threads)
             for f in self.fields
         ]
-        self.phi_hat = np.zeros((nx, ny // 2 + 1), dtype=np.complex128)
-        self._p_in = pyfftw.empty_aligned((nx, ny // 2 + 1), dtype="complex128")
+        # the pressure transform reads the potential in place: the step's next solve writes it anew,
+        # so it may be destroyed (a multi-dimensional c2r transform cannot keep its input), and a copy
+        # of it cost a third of the transform
+        self.phi_hat = pyfftw.empty_aligned((nx, ny // 2 + 1), dtype="complex128")
         self._p_out = pyfftw.empty_aligned((nx, ny), dtype="float64")
         self._pressure = pyfftw.FFTW(
-            self._p_in, self._p_out, axes=(0, 1), direction="FFTW_BACKWARD",
+            self.phi_hat, self._p_out, axes=(0, 1), direction="FFTW_BACKWARD",
             flags=(flag, "FFTW_DESTROY_INPUT"), threads=threads,
         )
         for f in self.fields:
             f[:] = 0.0  # MEASURE planning scribbles on the arrays
+        self.phi_hat[:] = 0.0
+        self._pressure_ready = False
         self.wisdom = pyfftw.export_wisdom()
         if wisdom is None and self.wisdom != before:
             plans.store_cached()
@@ -121,14 +125,17 @@ class Projector:
         _project(self.spectrum.view(np.float64).reshape(*self.spectrum.shape, 2), *self._symbols,
                  self.inv_lap, helm, self.phi_hat.view(np.float64).reshape(*self.phi_hat.shape, 2), accumulate)
         self._backward[buffer].execute()
+        self._pressure_ready = False
 
     def pressure(self, rho: float) -> np.ndarray:
         """Cell-centred pressure of the last solve (zero box mean), p = rho phi / dt: a read-only
         view of a buffer that the next call overwrites (copy it to keep it). Sensors sample it
-        every few steps, and a new nx x ny array each time cost as much as the inverse FFT."""
-        self._p_in[:] = self.phi_hat
-        self._pressure.execute()
-        np.multiply(self._p_out, rho / self.dt, out=self._p_out)
+        every few steps, and a new nx x ny array each time cost as much as the inverse FFT. The
+        transform consumes the potential, so a second call before the next solve returns the first's."""
+        if not self._pressure_ready:
+            self._pressure.execute()
+            np.multiply(self._p_out, rho / self.dt, out=self._p_out)
+            self._pressure_ready = True
         view = self._p_out.view()
         view.flags.writeable = False
         return view

@@ -21,12 +21,27 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 
 from .delta import interpolate
 from .errors import SolverInputError
 
 BETA = 1.0
 ALPHA = 0.5
+
+
+@njit(cache=True)
+def _feedback(u, v, points, h, dt, rho, ub, vb, row_sum, slip, velocity, forces):
+    """One pass over the markers: interpolate U_k, accumulate E_k, write F_k (numpy's order of
+    operations, element by element, so the bits are the ones the array expressions gave)."""
+    interpolate(u, v, points, h, velocity)
+    gain = -(rho / dt)
+    integral = ALPHA / dt
+    for k in range(points.shape[0]):
+        for c in range(2):
+            slip_velocity = velocity[k, c] - (ub if c == 0 else vb)
+            slip[k, c] += dt * slip_velocity
+            forces[k, c] = gain / row_sum[k, c] * (BETA * slip_velocity + integral * slip[k, c])
 
 
 @dataclass
@@ -60,8 +75,6 @@ class RigidBoundary:
         self._row_sum = rows
 
     def feedback(self, u: np.ndarray, v: np.ndarray, h: float, dt: float, rho: float) -> np.ndarray:
-        interpolate(u, v, self.points, h, self.marker_velocity)
-        slip_velocity = self.marker_velocity - np.asarray(self.velocity)
-        self.slip += dt * slip_velocity
-        np.multiply(-(rho / dt) / self._row_sum, BETA * slip_velocity + (ALPHA / dt) * self.slip, out=self.forces)
+        _feedback(u, v, self.points, h, dt, rho, float(self.velocity[0]), float(self.velocity[1]), self._row_sum,
+                  self.slip, self.marker_velocity, self.forces)
         return self.forces

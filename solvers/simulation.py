@@ -34,14 +34,14 @@ import numpy as np
 
 from . import plans
 from .contact import Contact
-from .coupling import implicit_elastic_force
+from .coupling import ImplicitElastic
 from .delta import interpolate, spread
 from .errors import BlowUpError, LeftBoxError, SolverInputError
 from .flow import Fringe, momentum_rhs
 from .grid import Grid
 from .poisson import Projector
 from .rigid import RigidBoundary
-from .structure import ElasticBody, Loads
+from .structure import ElasticBody, Loads, advance
 
 CHECKPOINT_VERSION = 1
 # "predicted" is the one-solve variant of "implicit": see Simulation._predicted_elastic
@@ -125,7 +125,18 @@ class Simulation:
                 spread(unit_u, unit_v, w.points, np.ones_like(w.points), grid.h, 1.0)
             for w in self.rigids:
                 w.prepare(unit_u, unit_v, grid.h)
-        self._marker_velocity = {b.name: np.zeros_like(b.points) for b in self.bodies}
+        # what the step reads each time, made once: the step builds no list, dict or array of its own
+        self._marker_velocity = [np.zeros_like(b.points) for b in self.bodies]
+        self._moved = [np.empty_like(b.points) for b in self.bodies]
+        self._top = np.zeros((2, grid.ny))  # the right-hand side pass's running maxima of |u| and |v|
+        # the bodies whose elastic force implicit coupling takes at the end of the step, and the rest
+        self._stiff = [b for b in self.bodies if len(b.springs) or len(b.hinges)] if coupling != "explicit" else []
+        self._implicit = [ImplicitElastic(b, grid.h, grid.lengths, self.dt, fluid.rho) for b in self._stiff]
+        self._others = [s for s in self.structures if all(s is not b for b in self._stiff)]
+        self._stiff_velocity = [self._marker_velocity[self.bodies.index(b)] for b in self._stiff]
+        # the two-solve coupling spreads each stiff body's loads where its whole force would go: its
+        # place among the structures (the order of the sums into r), -1 for the rest
+        self._load_slot = [next((k for k, b in enumerate(self._stiff) if b is s), -1) for s in self.structures]
         if not (np.isfinite(contact) and contact >= 0):
             raise SolverInputError(f"contact: must be >= 0 (0: off), got {contact!r}")
         self.contact = float(contact)
@@ -166,71 +177,72 @@ class Simulation:
         h, dt, rho = self.grid.h, self.dt, self.fluid.rho
         t = self.time
         u, v = self.u, self.v
+        # 1. elastic forces at X^n (one kernel: springs, hinges and muscle loads), then contact
         pushed = 0
         for b in self.bodies:
             b.compute_forces(t)
             if self._contact is not None:
                 pushed += self._contact.add(b.points, b.forces)
         self.contact_steps += pushed > 0
+        # 2. rigid feedback from u^n at the rigid markers
         for w in self.rigids:
             w.feedback(u, v, h, dt, rho)
-
+        # 3. r = u^n + dt (-AB2 advection + nu/2 L u^n + fringe); the pass also finds max |u^n|, |v^n|
         nxt = 1 - self._current
         r = self._projector.fields[nxt]
         a, b_ = (1.5, 0.5) if self.step_index > 0 else (1.0, 0.0)
-        # numpy's max and min propagate NaN and vectorise; a Numba loop that must not drop
-        # NaN cannot, and cost five times more
-        self._check(max(u.max(), -u.min()), max(v.max(), -v.min()))
-        momentum_rhs(u, v, self.nold_u, self.nold_v, a, b_, h, dt, self.fluid.nu,
-                     self._fringe_u, self._fringe_v, *self._free_stream, r[0], r[1])
-        stiff = [b for b in self.bodies if len(b.springs) or len(b.hinges)] if self.coupling == "implicit" else []
+        umax, vmax = momentum_rhs(u, v, self.nold_u, self.nold_v, a, b_, h, dt, self.fluid.nu,
+                                  self._fringe_u, self._fringe_v, *self._free_stream, r[0], r[1], self._top)
+        self._check(umax, vmax)
+        # 4. the Lagrangian forces into r
         if self.coupling == "predicted":
-            self._predicted_elastic([b for b in self.bodies if len(b.springs) or len(b.hinges)], r)
+            self._predicted_elastic(r)
+        elif self.coupling == "implicit":
+            loads = [b.load_forces(t) for b in self._stiff]
+            for s, k in zip(self.structures, self._load_slot):
+                spread(r[0], r[1], s.points, s.forces if k < 0 else loads[k], h, dt / rho)
         else:
-            loads = {b.name: b.load_forces(t) for b in stiff}
             for s in self.structures:
-                spread(r[0], r[1], s.points, loads.get(s.name, s.forces), h, dt / rho)
+                spread(r[0], r[1], s.points, s.forces, h, dt / rho)
+        # 5. viscous half and projection: u^{n+1}
         self._projector.solve(nxt)
-        if stiff:
-            self._implicit_elastic(stiff, loads, nxt)
+        # 6. the two-solve implicit coupling's elastic forces, through a second projection
+        if self.coupling == "implicit" and self._stiff:
+            self._implicit_elastic(loads, nxt)
         self._current = nxt
-
+        # 7. X^{n+1} = X^n + dt J(X^n) u^{n+1}, checked before the markers move
         u, v = self.u, self.v
-        for b in self.bodies:
-            vel = self._marker_velocity[b.name]
-            interpolate(u, v, b.points, h, vel)
-            self._check_body(b, vel)
-            b.points += dt * vel
+        g = self.grid
+        for b, vel, moved in zip(self.bodies, self._marker_velocity, self._moved):
+            speed, inside = advance(u, v, b.points, h, dt, g.lx, g.ly, vel, moved)
+            self._check_body(b, speed, inside)
+            b.points[:] = moved
         self.step_index += 1
 
-    def _predicted_elastic(self, bodies: list[ElasticBody], r: np.ndarray) -> None:
+    def _predicted_elastic(self, r: np.ndarray) -> None:
         """The one-solve implicit coupling: the markers' velocity without their own force is
         predicted as J r (the right-hand side with every other structure's force spread, neither
         viscous-solved nor projected) instead of solved for, and the body's whole force (loads and
         elastic) goes through the prediction of coupling.py, so one projection serves the step.
         Spreads every structure's force into r; the bodies' forces become what the fluid receives."""
         h, dt, rho = self.grid.h, self.dt, self.fluid.rho
-        others = [s for s in self.structures if all(s is not b for b in bodies)]
-        for s in others:
+        for s in self._others:
             spread(r[0], r[1], s.points, s.forces, h, dt / rho)
-        for b in bodies:
-            vel = self._marker_velocity[b.name]
+        for b, implicit, vel in zip(self._stiff, self._implicit, self._stiff_velocity):
             interpolate(r[0], r[1], b.points, h, vel)
-            b.forces[:] = implicit_elastic_force(b, b.forces.copy(), vel, h, self.grid.lengths, dt, rho)
+            implicit.force(b.forces, vel, b.forces)
             spread(r[0], r[1], b.points, b.forces, h, dt / rho)
 
-    def _implicit_elastic(self, bodies: list[ElasticBody], loads: dict, nxt: int) -> None:
+    def _implicit_elastic(self, loads: list[np.ndarray], nxt: int) -> None:
         """Add the stiff bodies' implicit elastic forces to the fluid just solved (without them) into
         fields[nxt]. The other buffer (u^n) is free by now and holds their field."""
         h, dt, rho = self.grid.h, self.dt, self.fluid.rho
         new = self._projector.fields[nxt]
         spare = self._projector.fields[1 - nxt]
         spare[:] = 0.0
-        for b in bodies:
-            vel = self._marker_velocity[b.name]
+        for b, implicit, load, vel in zip(self._stiff, self._implicit, loads, self._stiff_velocity):
             interpolate(new[0], new[1], b.points, h, vel)
-            load = loads[b.name]
-            elastic = implicit_elastic_force(b, b.forces - load, vel, h, self.grid.lengths, dt, rho)
+            elastic = implicit.force(b.forces - load, vel, np.empty_like(load))
             b.forces[:] = load + elastic  # what the fluid receives this step, for the sensors
             spread(spare[0], spare[1], b.points, elastic, h, dt / rho)
         self._projector.solve(1 - nxt, accumulate=True)
@@ -247,8 +259,7 @@ class Simulation:
                 f"solution blew up: CFL = {cfl:.3g} > {self.cfl_limit:g} at step {self.step_index} "
                 f"(t = {self.time:.6g}, max |u| = {max(umax, vmax):.3g})", self.step_index, self.time)
 
-    def _check_body(self, b: ElasticBody, velocity: np.ndarray) -> None:
-        speed = float(np.abs(velocity).max())
+    def _check_body(self, b: ElasticBody, speed: float, inside: bool) -> None:
         if not np.isfinite(speed):
             raise BlowUpError(f"solution blew up: body '{b.name}' marker velocity is not finite at step "
                               f"{self.step_index} (t = {self.time:.6g})", self.step_index, self.time)
@@ -257,9 +268,8 @@ class Simulation:
             raise BlowUpError(f"solution blew up: body '{b.name}' markers move at CFL = {cfl:.3g} > "
                               f"{self.cfl_limit:g} at step {self.step_index} (t = {self.time:.6g})",
                               self.step_index, self.time)
-        x = b.points + self.dt * velocity
-        g = self.grid
-        if x.min() < 0.0 or x[:, 0].max() >= g.lx or x[:, 1].max() >= g.ly:
+        if not inside:
+            g = self.grid
             where = f"[0, {g.lx:g})^2" if g.square else f"[0, {g.lx:g}) x [0, {g.ly:g})"
             raise LeftBoxError(f"body '{b.name}' left the box {where} at step "
                               f"{self.step_index} (t = {self.time:.6g})", self.step_index, self.time)

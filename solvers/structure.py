@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
+from .delta import interpolate
 from .errors import SolverInputError
 
 
@@ -88,6 +89,28 @@ def elastic_forces(x, springs, k_spring, rest, hinges, k_hinge, theta0,
         for k in range(n):
             out[k, 0] -= fx / n - w * (x[k, 1] - cy)
             out[k, 1] -= fy / n + w * (x[k, 0] - cx)
+
+
+@njit(cache=True)
+def advance(u, v, points, h, dt, lx, ly, velocity, moved):
+    """velocity <- J(X) u at the markers, moved <- X + dt velocity; returns the markers' largest
+    velocity component (NaN if any is NaN) and whether every moved marker lies in [0, lx) x [0, ly),
+    for the step's checks before the markers take their new place."""
+    interpolate(u, v, points, h, velocity)
+    speed = 0.0
+    inside = True
+    for k in range(points.shape[0]):
+        for c in range(2):
+            s = abs(velocity[k, c])
+            if s > speed or s != s:
+                speed = s
+            x = points[k, c] + dt * velocity[k, c]
+            moved[k, c] = x
+            if x < 0.0:
+                inside = False
+        if moved[k, 0] >= lx or moved[k, 1] >= ly:
+            inside = False
+    return speed, inside
 
 
 def _ints(a, cols: int) -> np.ndarray:
