@@ -24,9 +24,26 @@ forcing holds its fluid still whatever is added there. Beyond d_c nothing change
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 from scipy.spatial import cKDTree
 
 from .errors import SolverInputError
+
+
+@njit(cache=True)
+def _maybe_near(points, occupied, origin, inv_cell):
+    """Whether any point lies within two buckets of one that holds a wall marker: false means every
+    point is further than the reach (one bucket) from every wall marker, whatever the rounding of the
+    bucket indices, and nothing is pushed."""
+    nbx, nby = occupied.shape
+    for k in range(points.shape[0]):
+        i = int(np.floor((points[k, 0] - origin[0]) * inv_cell))
+        j = int(np.floor((points[k, 1] - origin[1]) * inv_cell))
+        for a in range(max(i - 2, 0), min(i + 3, nbx)):
+            for b in range(max(j - 2, 0), min(j + 3, nby)):
+                if occupied[a, b]:
+                    return True
+    return False
 
 
 class Contact:
@@ -39,9 +56,18 @@ class Contact:
         self.tree = cKDTree(self.walls)
         self.reach = float(cells) * h
         self.strength = float(strength)
+        # buckets of the reach's size that hold a wall marker (one cell of margin round the walls): a
+        # step far from every wall skips the tree's query, which cost more than the bell's own forces
+        self._origin = self.walls.min(axis=0) - self.reach
+        self._inv_cell = 1.0 / self.reach
+        cells = np.floor((self.walls - self._origin) * self._inv_cell).astype(np.int64)
+        self._occupied = np.zeros(tuple(cells.max(axis=0) + 2), dtype=np.bool_)
+        self._occupied[cells[:, 0], cells[:, 1]] = True
 
     def add(self, points: np.ndarray, forces: np.ndarray) -> int:
         """Add the repulsion to `forces` (n, 2) of markers at `points`; returns how many were pushed."""
+        if not _maybe_near(points, self._occupied, self._origin, self._inv_cell):
+            return 0
         d, nearest = self.tree.query(points, distance_upper_bound=self.reach)
         near = np.flatnonzero(np.isfinite(d) & (d > 0.0))
         if len(near) == 0:

@@ -99,3 +99,59 @@ def spread(fu, fv, points, forces, h, scale):
         sy = points[k, 1] * inv_h
         _spread_component(fu, sx, sy - 0.5, c * forces[k, 0], wx, wy)
         _spread_component(fv, sx - 0.5, sy, c * forces[k, 1], wx, wy)
+
+
+@njit(cache=True)
+def stencils(points, h, bases, weights):
+    """Each marker's stencils, for markers that never move (rigid boundaries): bases (n, 4) and
+    weights (n, 4, 4) of u's lattice (x, y - 1/2) and of v's (x - 1/2, y), as interpolate and spread
+    compute them. Their four weights cost four square roots each, most of a rigid marker's step."""
+    inv_h = 1.0 / h
+    for k in range(points.shape[0]):
+        sx = points[k, 0] * inv_h
+        sy = points[k, 1] * inv_h
+        bases[k, 0] = _weights(sx, weights[k, 0])
+        bases[k, 1] = _weights(sy - 0.5, weights[k, 1])
+        bases[k, 2] = _weights(sx - 0.5, weights[k, 2])
+        bases[k, 3] = _weights(sy, weights[k, 3])
+
+
+@njit(cache=True, inline="always")
+def _interp_known(f, bx, by, wx, wy):
+    nx, ny = f.shape
+    acc = 0.0
+    for a in range(4):
+        i = wrap(bx + a, nx)
+        row = 0.0
+        for b in range(4):
+            row += wy[b] * f[i, wrap(by + b, ny)]
+        acc += wx[a] * row
+    return acc
+
+
+@njit(cache=True, inline="always")
+def _spread_known(f, bx, by, value, wx, wy):
+    nx, ny = f.shape
+    for a in range(4):
+        i = wrap(bx + a, nx)
+        wa = wx[a] * value
+        for b in range(4):
+            f[i, wrap(by + b, ny)] += wa * wy[b]
+
+
+@njit(cache=True)
+def interpolate_known(u, v, bases, weights, out):
+    """interpolate, from the stencils that `stencils` made: the same sums to the bit."""
+    for k in range(bases.shape[0]):
+        out[k, 0] = _interp_known(u, bases[k, 0], bases[k, 1], weights[k, 0], weights[k, 1])
+        out[k, 1] = _interp_known(v, bases[k, 2], bases[k, 3], weights[k, 2], weights[k, 3])
+
+
+@njit(cache=True)
+def spread_known(fu, fv, bases, weights, forces, h, scale):
+    """spread, from the stencils that `stencils` made: the same sums to the bit."""
+    inv_h = 1.0 / h
+    c = scale * inv_h * inv_h
+    for k in range(bases.shape[0]):
+        _spread_known(fu, bases[k, 0], bases[k, 1], c * forces[k, 0], weights[k, 0], weights[k, 1])
+        _spread_known(fv, bases[k, 2], bases[k, 3], c * forces[k, 1], weights[k, 2], weights[k, 3])

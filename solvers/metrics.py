@@ -36,12 +36,94 @@ def polygon_area(points: np.ndarray) -> float:
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
 
 
+@njit(cache=True, inline="always")
+def _block_sum(a, first, n):
+    """numpy's pairwise sum for n <= 128: eight running sums, then the rest one by one."""
+    if n < 8:
+        res = -0.0
+        for i in range(n):
+            res += a[first + i]
+        return res
+    r0, r1, r2, r3 = a[first], a[first + 1], a[first + 2], a[first + 3]
+    r4, r5, r6, r7 = a[first + 4], a[first + 5], a[first + 6], a[first + 7]
+    i = 8
+    whole = n - n % 8
+    while i < whole:
+        r0 += a[first + i]
+        r1 += a[first + i + 1]
+        r2 += a[first + i + 2]
+        r3 += a[first + i + 3]
+        r4 += a[first + i + 4]
+        r5 += a[first + i + 5]
+        r6 += a[first + i + 6]
+        r7 += a[first + i + 7]
+        i += 8
+    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < n:
+        res += a[first + i]
+        i += 1
+    return res
+
+
+@njit(cache=True)
+def pairwise_sum(a, first, n):
+    """numpy's sum of a[first:first + n] to the bit: blocks of eight running sums up to 128 values,
+    halves (cut at a multiple of 8) above, written as a loop over the halving tree's leaves (a
+    cached recursive kernel called from another crashed Numba). The sensors sum here what they
+    summed with np.sum."""
+    if n <= 128:
+        return _block_sum(a, first, n)
+    # depth-first over the halving tree: each level keeps the sum of its finished left half
+    starts = np.empty(64, np.int64)
+    sizes = np.empty(64, np.int64)
+    left = np.empty(64)
+    stage = np.zeros(64, np.int64)  # 0: left half next, 1: right half next
+    depth = 0
+    starts[0], sizes[0] = first, n
+    result = 0.0
+    while depth >= 0:
+        m = sizes[depth]
+        half = m // 2
+        half -= half % 8
+        if stage[depth] == 0:
+            child_first, child_n = starts[depth], half
+        else:
+            child_first, child_n = starts[depth] + half, m - half
+        if child_n <= 128:
+            value = _block_sum(a, child_first, child_n)
+        else:  # descend
+            depth += 1
+            starts[depth], sizes[depth], stage[depth] = child_first, child_n, 0
+            continue
+        # a finished child: climb while the finished one is a right half
+        while True:
+            if stage[depth] == 0:
+                left[depth] = value
+                stage[depth] = 1
+                break
+            value = left[depth] + value
+            depth -= 1
+            if depth < 0:
+                result = value
+                break
+    return result
+
+
+@njit(cache=True)
+def _lagrangian(points, forces, centre, moment):
+    fx = 0.0
+    fy = 0.0
+    for k in range(points.shape[0]):  # numpy sums down a column in order
+        fx += forces[k, 0]
+        fy += forces[k, 1]
+        moment[k] = (points[k, 0] - centre[0]) * forces[k, 1] - (points[k, 1] - centre[1]) * forces[k, 0]
+    return -fx, -fy, -(0.0 + pairwise_sum(moment, 0, points.shape[0]))
+
+
 def lagrangian_force_torque(points: np.ndarray, forces: np.ndarray, centre: np.ndarray) -> tuple[np.ndarray, float]:
     """The structure pushes +F_k into the fluid, so the fluid pushes -sum F_k back on it."""
-    r = points - centre
-    force = -forces.sum(axis=0)
-    torque = -float(np.sum(r[:, 0] * forces[:, 1] - r[:, 1] * forces[:, 0]))
-    return force, torque
+    fx, fy, torque = _lagrangian(points, forces, np.asarray(centre, dtype=np.float64), np.empty(len(points)))
+    return np.array([fx, fy]), torque
 
 
 @njit(cache=True, inline="always")
@@ -88,6 +170,24 @@ def _stress_samples(u, v, p, h, points, out):
         out[k, 4] = _bilinear(2, u, v, p, h, cx - 0.5, cy - 0.5)
 
 
+@njit(cache=True)
+def _traction(samples, mu, points, normals, lengths, centre, work):
+    n = points.shape[0]
+    tx = work[0]
+    ty = work[1]
+    for k in range(n):
+        pr, ux, uy, vx, vy = samples[k, 0], samples[k, 1], samples[k, 2], samples[k, 3], samples[k, 4]
+        nx, ny = normals[k, 0], normals[k, 1]
+        tx[k] = -pr * nx + mu * (2 * ux * nx + (uy + vx) * ny)
+        ty[k] = -pr * ny + mu * ((uy + vx) * nx + 2 * vy * ny)
+    for k in range(n):
+        work[2, k] = tx[k] * lengths[k]
+        work[3, k] = ty[k] * lengths[k]
+        work[4, k] = ((points[k, 0] - centre[0]) * ty[k] - (points[k, 1] - centre[1]) * tx[k]) * lengths[k]
+    return (0.0 + pairwise_sum(work[2], 0, n), 0.0 + pairwise_sum(work[3], 0, n),
+            0.0 + pairwise_sum(work[4], 0, n))
+
+
 def traction_force_torque(u, v, p, h, mu, points, normals, lengths, centre) -> tuple[np.ndarray, float]:
     """Integrate t = (-p I + mu (grad u + grad u^T)) n over sample points on a face.
 
@@ -98,11 +198,7 @@ def traction_force_torque(u, v, p, h, mu, points, normals, lengths, centre) -> t
     pts = np.ascontiguousarray(points, dtype=np.float64)
     s = np.empty((len(pts), 5))
     _stress_samples(u, v, p, h, pts, s)
-    pr, ux, uy, vx, vy = s.T
-    nx, ny = normals[:, 0], normals[:, 1]
-    tx = -pr * nx + mu * (2 * ux * nx + (uy + vx) * ny)
-    ty = -pr * ny + mu * ((uy + vx) * nx + 2 * vy * ny)
-    force = np.array([np.sum(tx * lengths), np.sum(ty * lengths)])
-    r = pts - centre
-    torque = float(np.sum((r[:, 0] * ty - r[:, 1] * tx) * lengths))
-    return force, torque
+    fx, fy, torque = _traction(s, float(mu), pts, np.ascontiguousarray(normals, dtype=np.float64),
+                               np.ascontiguousarray(lengths, dtype=np.float64),
+                               np.asarray(centre, dtype=np.float64), np.empty((5, len(pts))))
+    return np.array([fx, fy]), torque

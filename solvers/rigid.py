@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from .delta import interpolate
+from .delta import interpolate, interpolate_known, spread_known, stencils
 from .errors import SolverInputError
 
 BETA = 1.0
@@ -31,13 +31,13 @@ ALPHA = 0.5
 
 
 @njit(cache=True)
-def _feedback(u, v, points, h, dt, rho, ub, vb, row_sum, slip, velocity, forces):
+def _feedback(u, v, bases, weights, dt, rho, ub, vb, row_sum, slip, velocity, forces):
     """One pass over the markers: interpolate U_k, accumulate E_k, write F_k (numpy's order of
     operations, element by element, so the bits are the ones the array expressions gave)."""
-    interpolate(u, v, points, h, velocity)
+    interpolate_known(u, v, bases, weights, velocity)
     gain = -(rho / dt)
     integral = ALPHA / dt
-    for k in range(points.shape[0]):
+    for k in range(bases.shape[0]):
         for c in range(2):
             slip_velocity = velocity[k, c] - (ub if c == 0 else vb)
             slip[k, c] += dt * slip_velocity
@@ -73,8 +73,15 @@ class RigidBoundary:
         rows = np.empty_like(self.points)
         interpolate(unit_u, unit_v, self.points, h, rows)
         self._row_sum = rows
+        self._bases = np.empty((len(self.points), 4), np.int64)
+        self._weights = np.empty((len(self.points), 4, 4))
+        stencils(self.points, h, self._bases, self._weights)
 
     def feedback(self, u: np.ndarray, v: np.ndarray, h: float, dt: float, rho: float) -> np.ndarray:
-        _feedback(u, v, self.points, h, dt, rho, float(self.velocity[0]), float(self.velocity[1]), self._row_sum,
+        _feedback(u, v, self._bases, self._weights, dt, rho, float(self.velocity[0]), float(self.velocity[1]), self._row_sum,
                   self.slip, self.marker_velocity, self.forces)
         return self.forces
+
+    def spread(self, fu: np.ndarray, fv: np.ndarray, h: float, scale: float) -> None:
+        """fu, fv += scale * the feedback forces spread (delta.spread from the fixed stencils)."""
+        spread_known(fu, fv, self._bases, self._weights, self.forces, h, scale)

@@ -200,10 +200,10 @@ class Simulation:
         elif self.coupling == "implicit":
             loads = [b.load_forces(t) for b in self._stiff]
             for s, k in zip(self.structures, self._load_slot):
-                spread(r[0], r[1], s.points, s.forces if k < 0 else loads[k], h, dt / rho)
+                self._spread(s, s.forces if k < 0 else loads[k], r)
         else:
             for s in self.structures:
-                spread(r[0], r[1], s.points, s.forces, h, dt / rho)
+                self._spread(s, s.forces, r)
         # 5. viscous half and projection: u^{n+1}
         self._projector.solve(nxt)
         # 6. the two-solve implicit coupling's elastic forces, through a second projection
@@ -219,6 +219,13 @@ class Simulation:
             b.points[:] = moved
         self.step_index += 1
 
+    def _spread(self, s, forces: np.ndarray, r: np.ndarray) -> None:
+        """r += dt / rho times the structure's forces spread; a rigid boundary's stencils are fixed."""
+        if isinstance(s, RigidBoundary):
+            s.spread(r[0], r[1], self.grid.h, self.dt / self.fluid.rho)
+        else:
+            spread(r[0], r[1], s.points, forces, self.grid.h, self.dt / self.fluid.rho)
+
     def _predicted_elastic(self, r: np.ndarray) -> None:
         """The one-solve implicit coupling: the markers' velocity without their own force is
         predicted as J r (the right-hand side with every other structure's force spread, neither
@@ -227,7 +234,7 @@ class Simulation:
         Spreads every structure's force into r; the bodies' forces become what the fluid receives."""
         h, dt, rho = self.grid.h, self.dt, self.fluid.rho
         for s in self._others:
-            spread(r[0], r[1], s.points, s.forces, h, dt / rho)
+            self._spread(s, s.forces, r)
         for b, implicit, vel in zip(self._stiff, self._implicit, self._stiff_velocity):
             interpolate(r[0], r[1], b.points, h, vel)
             implicit.force(b.forces, vel, b.forces)

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
+from numba import njit
 
 from solvers import ElasticBody, Loads
 
@@ -124,6 +125,33 @@ def place(points: np.ndarray, centre: np.ndarray, heading: float) -> np.ndarray:
     return np.c_[c * p[:, 0] - s * p[:, 1], s * p[:, 0] + c * p[:, 1]] + np.asarray(centre, float)
 
 
+@njit(cache=True)
+def _outer_face(p, offset, points, normal, lengths):
+    """Bell.outer_face in one pass, numpy's arithmetic to the bit: np.gradient's central differences
+    (one-sided at the tips), the tangents normalised, the arc shared half and half between markers."""
+    n = p.shape[0]
+    for k in range(n):
+        if k == 0:
+            tx, ty = (p[1, 0] - p[0, 0]) / 1.0, (p[1, 1] - p[0, 1]) / 1.0
+        elif k == n - 1:
+            tx, ty = (p[n - 1, 0] - p[n - 2, 0]) / 1.0, (p[n - 1, 1] - p[n - 2, 1]) / 1.0
+        else:
+            tx, ty = (p[k + 1, 0] - p[k - 1, 0]) / 2.0, (p[k + 1, 1] - p[k - 1, 1]) / 2.0
+        norm = np.sqrt(tx * tx + ty * ty)
+        tx, ty = tx / norm, ty / norm
+        normal[k, 0] = -ty
+        normal[k, 1] = tx
+        points[k, 0] = p[k, 0] + offset * normal[k, 0]
+        points[k, 1] = p[k, 1] + offset * normal[k, 1]
+        lengths[k] = 0.0
+    for k in range(n - 1):
+        dx = p[k + 1, 0] - p[k, 0]
+        dy = p[k + 1, 1] - p[k, 1]
+        half = np.sqrt(dx * dx + dy * dy) / 2
+        lengths[k] += half
+        lengths[k + 1] += half
+
+
 class Bell:
     """The elastic bell as a solver body, plus the views of it that sensing and control need."""
 
@@ -195,11 +223,6 @@ class Bell:
         the arc length each stands for. Markers run left -> apex -> right, clockwise over the top,
         so the outside lies to the left of the tangent."""
         p = self.body.points
-        t = np.gradient(p, axis=0)
-        t /= np.linalg.norm(t, axis=1, keepdims=True)
-        normal = np.c_[-t[:, 1], t[:, 0]]
-        seg = np.linalg.norm(np.diff(p, axis=0), axis=1)
-        lengths = np.zeros(len(p))
-        lengths[:-1] += seg / 2
-        lengths[1:] += seg / 2
-        return p + offset * normal, normal, lengths
+        points, normal, lengths = np.empty_like(p), np.empty_like(p), np.empty(len(p))
+        _outer_face(p, float(offset), points, normal, lengths)
+        return points, normal, lengths
