@@ -23,11 +23,12 @@ from .grid import Grid
 
 
 @njit(cache=True, fastmath=FMA)
-def _project(spec, dx_re, dx_im, dy_re, dy_im, inv_lap, helm, phi_hat, accumulate):
-    """In place: spec <- P H spec (viscous solve, then projection); phi_hat <- the potential
+def _project(su, sv, dx_re, dx_im, dy_re, dy_im, inv_lap, helm, phi_hat, accumulate):
+    """In place: (su, sv) <- P H (su, sv) (viscous solve, then projection); phi_hat <- the potential
     (or phi_hat += it, for a second solve whose field is added to the first).
 
-    `spec` and `phi_hat` are float views (..., 2) of the complex arrays: spelled-out real
+    `su`, `sv` (the two components' spectra) and `phi_hat` are contiguous float views (nx, ny, 2) of
+    the complex arrays (a strided pair of components cost Numba three times more): spelled-out real
     arithmetic runs 1.4x faster than Numba's complex type, which guards every product
     against infinities.
     """
@@ -39,24 +40,34 @@ def _project(spec, dx_re, dx_im, dy_re, dy_im, inv_lap, helm, phi_hat, accumulat
             yr = dy_re[j]
             yi = dy_im[j]
             hf = helm[i, j]
-            ar = spec[0, i, j, 0] * hf
-            ai = spec[0, i, j, 1] * hf
-            br = spec[1, i, j, 0] * hf
-            bi = spec[1, i, j, 1] * hf
+            ar = su[i, j, 0] * hf
+            ai = su[i, j, 1] * hf
+            br = sv[i, j, 0] * hf
+            bi = sv[i, j, 1] * hf
             il = inv_lap[i, j]
             # phi = (D . a) / lap, then a <- a - G phi with G = -conj(D) on the MAC grid
             pr = (xr * ar - xi * ai + yr * br - yi * bi) * il
             pi = (xr * ai + xi * ar + yr * bi + yi * br) * il
-            spec[0, i, j, 0] = ar + xr * pr + xi * pi
-            spec[0, i, j, 1] = ai + xr * pi - xi * pr
-            spec[1, i, j, 0] = br + yr * pr + yi * pi
-            spec[1, i, j, 1] = bi + yr * pi - yi * pr
+            su[i, j, 0] = ar + xr * pr + xi * pi
+            su[i, j, 1] = ai + xr * pi - xi * pr
+            sv[i, j, 0] = br + yr * pr + yi * pi
+            sv[i, j, 1] = bi + yr * pi - yi * pr
             if accumulate:
                 phi_hat[i, j, 0] += pr
                 phi_hat[i, j, 1] += pi
             else:
                 phi_hat[i, j, 0] = pr
                 phi_hat[i, j, 1] = pi
+
+
+def _two_aligned(shape: tuple[int, int], dtype) -> np.ndarray:
+    """A (2, nx, ny) array whose two components each start on a 64-byte boundary, so that FFTW's
+    SIMD codelets serve both (a component starting mid-line would be planned unaligned)."""
+    size = np.dtype(dtype).itemsize
+    count = shape[0] * shape[1]
+    step = -(-count * size // 64) * 64 // size
+    flat = pyfftw.empty_aligned(step + count, dtype=dtype, n=64)
+    return np.lib.stride_tricks.as_strided(flat, (2, *shape), (step * size, shape[1] * size, size))
 
 
 class Projector:
@@ -74,17 +85,38 @@ class Projector:
             plans.load_cached()
         before = pyfftw.export_wisdom()
         # two velocity buffers: the right-hand side is built from one into the other, so the
-        # step never copies a field; each buffer has its own pair of plans
-        self.fields = [pyfftw.empty_aligned((2, nx, ny), dtype="float64") for _ in range(2)]
-        self.spectrum = pyfftw.empty_aligned((2, nx, ny // 2 + 1), dtype="complex128")
-        self._forward = [
-            pyfftw.FFTW(f, self.spectrum, axes=(1, 2), flags=(flag,), threads=threads) for f in self.fields
-        ]
-        self._backward = [
-            pyfftw.FFTW(self.spectrum, f, axes=(1, 2), direction="FFTW_BACKWARD",
-                        flags=(flag, "FFTW_DESTROY_INPUT"), threads=threads)
-            for f in self.fields
-        ]
+        # step never copies a field; each buffer has its own plans. On a power-of-two square one
+        # plan transforms both components at once; on other grids FFTW's batched 2D plans ran 2.5
+        # times slower per component than a plan of one component (375 x 480: 3.0 against 1.2 ms
+        # forward), so each component has its own, with the same bits on this machine
+        self.batched = nx == ny and not nx & (nx - 1)
+        nyh = ny // 2 + 1
+        if self.batched:
+            self.fields = [pyfftw.empty_aligned((2, nx, ny), dtype="float64") for _ in range(2)]
+            self.spectrum = pyfftw.empty_aligned((2, nx, nyh), dtype="complex128")
+            self._forward = [
+                [pyfftw.FFTW(f, self.spectrum, axes=(1, 2), flags=(flag,), threads=threads)] for f in self.fields
+            ]
+            self._backward = [
+                [pyfftw.FFTW(self.spectrum, f, axes=(1, 2), direction="FFTW_BACKWARD",
+                             flags=(flag, "FFTW_DESTROY_INPUT"), threads=threads)]
+                for f in self.fields
+            ]
+        else:
+            self.fields = [_two_aligned((nx, ny), np.float64) for _ in range(2)]
+            self.spectrum = _two_aligned((nx, nyh), np.complex128)
+            self._forward = [
+                [pyfftw.FFTW(f[c], self.spectrum[c], axes=(0, 1), flags=(flag,), threads=threads) for c in range(2)]
+                for f in self.fields
+            ]
+            self._backward = [
+                [pyfftw.FFTW(self.spectrum[c], f[c], axes=(0, 1), direction="FFTW_BACKWARD",
+                             flags=(flag, "FFTW_DESTROY_INPUT"), threads=threads) for c in range(2)]
+                for f in self.fields
+            ]
+        # each component's spectrum as floats (nx, ny // 2 + 1, 2) for _project: views, never copies
+        self._spectrum_floats = tuple(c.view(np.float64).reshape(nx, nyh, 2) for c in self.spectrum)
+        assert all(np.shares_memory(f, self.spectrum) for f in self._spectrum_floats)
         # the pressure transform reads the potential in place: the step's next solve writes it anew,
         # so it may be destroyed (a multi-dimensional c2r transform cannot keep its input), and a copy
         # of it cost a third of the transform
@@ -120,11 +152,13 @@ class Projector:
     def solve(self, buffer: int, viscous: bool = True, accumulate: bool = False) -> None:
         """Project fields[buffer] (holding r on entry) in place: on exit it holds u^{n+1}.
         accumulate adds this solve's potential to the last one's (a correction to be added)."""
-        self._forward[buffer].execute()
+        for plan in self._forward[buffer]:
+            plan.execute()
         helm = self.helm if viscous else self._no_viscosity
-        _project(self.spectrum.view(np.float64).reshape(*self.spectrum.shape, 2), *self._symbols,
-                 self.inv_lap, helm, self.phi_hat.view(np.float64).reshape(*self.phi_hat.shape, 2), accumulate)
-        self._backward[buffer].execute()
+        _project(*self._spectrum_floats, *self._symbols, self.inv_lap, helm,
+                 self.phi_hat.view(np.float64).reshape(*self.phi_hat.shape, 2), accumulate)
+        for plan in self._backward[buffer]:
+            plan.execute()
         self._pressure_ready = False
 
     def pressure(self, rho: float) -> np.ndarray:
