@@ -79,9 +79,15 @@ class Projector:
         h = grid.h
         self.grid = grid
         flag = plans.flag(effort)
-        if wisdom is not None:
+        estimate = flag == "FFTW_ESTIMATE"
+        if estimate:
+            # FFTW's estimate alone, no machine's timings: FFTW would plan from any wisdom it holds,
+            # so the process's wisdom is set aside for the planning and given back after it
+            held = pyfftw.export_wisdom()
+            pyfftw.forget_wisdom()
+        elif wisdom is not None:
             pyfftw.import_wisdom(wisdom)
-        elif flag != "FFTW_ESTIMATE":
+        else:
             plans.load_cached()
         before = pyfftw.export_wisdom()
         # two velocity buffers: the right-hand side is built from one into the other, so the
@@ -131,7 +137,10 @@ class Projector:
         self.phi_hat[:] = 0.0
         self._pressure_ready = False
         self.wisdom = pyfftw.export_wisdom()
-        if wisdom is None and self.wisdom != before:
+        if estimate:
+            pyfftw.forget_wisdom()
+            pyfftw.import_wisdom(held)
+        elif wisdom is None and self.wisdom != before:
             plans.store_cached()
 
         # k h per axis: x is the full complex axis, y the halved real one; with nx != ny the two

@@ -23,6 +23,36 @@ def test_resume_is_bit_for_bit(scene, tmp_path):
     assert np.array_equal(resumed.pressure(), reference.pressure())
 
 
+def _twin(sim: Simulation, **changes) -> Simulation:
+    """The same scene (structures copied) with other solver settings."""
+    import copy
+
+    return Simulation(sim.grid, sim.fluid, sim.dt, copy.deepcopy(sim.bodies), copy.deepcopy(sim.rigids), sim.fringe,
+                      **changes)
+
+
+def test_estimated_plans_repeat_without_wisdom_and_resume_bit_for_bit(scene, tmp_path):
+    import pyfftw
+
+    base = scene()
+    u0, v0 = base.u.copy(), base.v.copy()
+    first = _twin(base, fft_effort="estimate")
+    first.set_velocity(u0, v0, project=False)
+    first.run(20)
+    path = first.save(tmp_path / "state.npz")
+    first.run(20)
+    pyfftw.forget_wisdom()  # a fresh process on another machine holds no wisdom: the estimate needs none
+    second = _twin(base, fft_effort="estimate")
+    second.set_velocity(u0, v0, project=False)
+    second.run(40)
+    resumed = Simulation.load(path)
+    resumed.run(20)
+    for other in (second, resumed):
+        assert other.fft_effort == "estimate"
+        assert np.array_equal(other.u, first.u) and np.array_equal(other.v, first.v)
+        assert np.array_equal(other.bodies[0].points, first.bodies[0].points)
+
+
 def test_checkpoint_is_written_atomically(scene, tmp_path):
     sim = scene()
     sim.run(2)

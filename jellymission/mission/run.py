@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import multiprocessing
 import shutil
 import sys
 import time
@@ -52,7 +53,12 @@ def make_body(scene: Scene):
     from solvers import RigidBoundary
 
     rigids = [RigidBoundary("world", scene.markers)] if len(scene.markers) else []
-    return FluidBody(Swimmer(scene.start - scene.origin, scene.heading, scene.flow, rigids=rigids), scene.origin)
+    solver = scene.spec.solver
+    # a worker of a pool shares the cores with its siblings: FFTW threads would wait for each other
+    threads = solver.threads if multiprocessing.parent_process() is None else 1
+    swimmer = Swimmer(scene.start - scene.origin, scene.heading, scene.flow, rigids=rigids, threads=threads,
+                      fft_plan=solver.fft_plan)
+    return FluidBody(swimmer, scene.origin)
 
 
 def load_body(scene: Scene, path: Path):

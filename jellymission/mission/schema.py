@@ -73,6 +73,14 @@ class Solver(Section):
         1.0, description="strength of the walls' short-range repulsion on the bell's markers within 3 cells "
         "of a rigid boundary, in units of the bell's largest marker force (0: off); without it a bell whose "
         "kernels overlap a wall's is held by the wall")
+    threads: Annotated[Int, Field(ge=1)] = Field(
+        1, description="FFTW threads of this run's fluid solve; inside a worker pool (evaluate, collect, "
+        "finetune) a run always uses 1. More threads plan other transforms, so the bits differ from a "
+        "1-thread run")
+    fft_plan: Literal["measure", "estimate"] = Field(
+        "measure", description="how FFTW picks its transforms, no unit: 'measure' times candidates on this "
+        "machine (remembered in ~/.cache/jellymission); 'estimate' plans without timing, the same "
+        "plan on every machine, so that a run can be repeated bit for bit elsewhere")
 
 
 class SwimmerSpec(Section):

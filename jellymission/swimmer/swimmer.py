@@ -131,7 +131,8 @@ ROW_FIELDS = ("time", "quarter", "action", "chosen", "left_x", "left_y", "apex_x
 class Swimmer:
     def __init__(self, centre=(0.8, 0.6), heading: float = np.pi / 2, flow: FlowParameters = FlowParameters(),
                  bell: BellParameters = BellParameters(), rigids: list[RigidBoundary] = (), regulation: bool = True,
-                 skin_every: float = 0.005, trace_every: float = 0.0, threads: int = 1) -> None:
+                 skin_every: float = 0.005, trace_every: float = 0.0, threads: int = 1,
+                 fft_plan: str = "measure") -> None:
         self.flow = flow
         grid = flow.grid()
         self.bell = Bell(grid.h, centre, heading, bell)
@@ -141,7 +142,7 @@ class Swimmer:
                 raise ConfigError(f"swimmer: the bell is {gap / D0:.3g} d0 from rigid '{wall.name}', "
                                   f"closer than the kernel width 2h = {2 * grid.h / D0:.3g} d0")
         self.sim = Simulation(grid, Fluid(RHO, flow.mu), flow.step, [self.bell.body], list(rigids), threads=threads,
-                              coupling=flow.coupling_scheme, contact=flow.contact)
+                              fft_effort=fft_plan, coupling=flow.coupling_scheme, contact=flow.contact)
         self.regulation = regulation
         self.steps_per_quarter = int(round(QUARTER / flow.step))
         # the pressure-skin average and the trace sample every so many periods, whatever dt is
@@ -240,7 +241,8 @@ class Swimmer:
         # attribute the constructor sets exists; then the loaded simulation and its bell take over.
         self = cls(sim.bodies[0].points.mean(axis=0), 0.0, flow, bell, regulation=bool(own["regulation"]),
                    skin_every=int(own["skin_every_steps"]) * step / PERIOD,
-                   trace_every=int(own["trace_every_steps"]) * step / PERIOD, threads=sim.threads)
+                   trace_every=int(own["trace_every_steps"]) * step / PERIOD, threads=sim.threads,
+                   fft_plan=sim.fft_effort)
         self.sim = sim
         self.bell.body = sim.bodies[0]
         self.skin_every, self.trace_every = int(own["skin_every_steps"]), int(own["trace_every_steps"])
