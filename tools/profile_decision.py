@@ -1,6 +1,8 @@
-"""Where a decision's time goes: cProfile of `bench --decision`'s scene, grouped by job.
+"""Where a decision's time goes: cProfile of `bench --decision`'s scene, grouped by job; or, with
+--mission, a mission's first periods as `run` runs them, timed job by job (no profiler).
 
     python tools/profile_decision.py [--box 1.6] [--stepping fast] [--decisions 8]
+    python tools/profile_decision.py --mission missions/quickstart.yaml [--periods 3]
 
 Shares are of the profiled time (cProfile adds a little to each Python call, so the Python
 overhead is over- rather than under-stated); absolute times come from `jellymission bench
@@ -11,27 +13,39 @@ from __future__ import annotations
 
 import argparse
 import cProfile
+import json
 import pstats
 
-from jellymission.studies.bench import decision_scene
+from jellymission.studies.bench import decision_scene, mission_split
 from jellymission.swimmer.actions import Action
 
 GROUPS = {  # (file suffix, function) -> job
     ("poisson.py", "solve"): "FFT viscous solve and projection",
     ("poisson.py", "_project"): "FFT viscous solve and projection",
-    ("flow.py", "momentum_rhs"): "advection and viscous right-hand side",
+    ("flow.py", "momentum_rhs"): "advection and viscous right-hand side (with the blow-up check)",
+    ("flow.py", "_momentum_rhs_square"): "advection and viscous right-hand side (with the blow-up check)",
+    ("flow.py", "_momentum_rhs_box"): "advection and viscous right-hand side (with the blow-up check)",
+    ("flow.py", "_largest"): "advection and viscous right-hand side (with the blow-up check)",
     ("poisson.py", "pressure"): "pressure for the skin sensor (one inverse FFT)",
-    ("metrics.py", "traction_force_torque"): "skin sensor sampling",
-    ("metrics.py", "_stress_samples"): "skin sensor sampling",
-    ("bell.py", "outer_face"): "skin sensor sampling",
+    ("metrics.py", "traction_force_torque"): "sensors",
+    ("metrics.py", "_stress_samples"): "sensors",
+    ("metrics.py", "_traction"): "sensors",
+    ("metrics.py", "lagrangian_force_torque"): "sensors",
+    ("metrics.py", "_lagrangian"): "sensors",
+    ("bell.py", "outer_face"): "sensors",
+    ("bell.py", "_outer_face"): "sensors",
     ("coupling.py", "gram"): "implicit coupling: mobility bound and system",
     ("coupling.py", "_system"): "implicit coupling: mobility bound and system",
     ("coupling.py", "_terms"): "implicit coupling: mobility bound and system",
     ("coupling.py", "_minus_h"): "implicit coupling: mobility bound and system",
-    ("_linalg.py", "solve"): "implicit coupling: dense solve",
+    ("coupling.py", "_banded"): "implicit coupling: banded or dense solve",
+    ("_linalg.py", "solve"): "implicit coupling: banded or dense solve",
     ("delta.py", "spread"): "spread and interpolate (bell and rigid markers)",
     ("delta.py", "interpolate"): "spread and interpolate (bell and rigid markers)",
-    ("rigid.py", "feedback"): "rigid feedback",
+    ("delta.py", "spread_known"): "spread and interpolate (bell and rigid markers)",
+    ("structure.py", "advance"): "spread and interpolate (bell and rigid markers)",
+    ("rigid.py", "_feedback"): "rigid feedback",
+    ("structure.py", "elastic_forces"): "bell forces (springs, hinges, muscles)",
 }
 
 
@@ -40,7 +54,12 @@ def main() -> None:
     p.add_argument("--box", type=float, default=1.6)
     p.add_argument("--stepping", default="fast")
     p.add_argument("--decisions", type=int, default=8)
+    p.add_argument("--mission", default=None, help="time this mission's decisions as `run` runs them instead")
+    p.add_argument("--periods", type=float, default=3.0, help="with --mission: how many periods to run")
     a = p.parse_args()
+    if a.mission is not None:
+        print(json.dumps(mission_split(a.mission, a.periods), indent=1))
+        return
     swimmer = decision_scene(a.box, a.stepping)
     for _ in range(2):
         swimmer.decide(Action.FORWARD)

@@ -10,14 +10,18 @@ the ratio survives a noisy machine.
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import ctypes.util
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 import scipy.fft
 
 from solvers import Fluid, Grid, RigidBoundary, Simulation
+from solvers.coupling import ImplicitElastic
 
 from ..errors import ConfigError
 from ..geometry import World, random_cave
@@ -230,6 +234,9 @@ def bench_decision_mission(path, decisions: int = 6, warmup: int = 2, against=No
             "seconds_per_period": s * PERIOD / QUARTER,
         })
     out = results[0]
+    # where a decision goes as `run` runs this mission: its first 2 periods with every job of the loop
+    split = mission_split(path)
+    out.update(split, split_fft_pairs={k: v / out["fft_pair_ms"] for k, v in split["split_ms"].items()})
     if against is not None:
         out["against"] = results[1]
         out["ratio_to_against"] = out["seconds_per_decision"] / results[1]["seconds_per_decision"]
@@ -256,6 +263,85 @@ def estimate_cpu_seconds(cells: int, markers: int, steps_per_decision: int, peri
     return START_S + periods * 4 * (fluid + DECISION_S)
 
 
+SPLIT = ("fluid", "coupling", "sensing", "planning", "control", "recording")
+
+
+@contextlib.contextmanager
+def _timed(methods: dict):
+    """Time every call of the given class methods ({(class, name): key}) while the block runs; yields the
+    seconds and calls per key. The classes are restored after."""
+    seconds = {key: 0.0 for key in methods.values()}
+    calls = {key: 0 for key in methods.values()}
+    first = {}
+    originals = {}
+    for (cls, name), key in methods.items():
+        fn = originals[cls, name] = getattr(cls, name)
+
+        def timed(*args, _fn=fn, _key=key, **kwargs):
+            t0 = time.perf_counter()
+            first.setdefault(_key, t0)
+            try:
+                return _fn(*args, **kwargs)
+            finally:
+                seconds[_key] += time.perf_counter() - t0
+                calls[_key] += 1
+        setattr(cls, name, timed)
+    try:
+        yield seconds, calls, first
+    finally:
+        for (cls, name), fn in originals.items():
+            setattr(cls, name, fn)
+
+
+_SWIMMER_JOBS = {(Swimmer, "decide"): "decide", (Simulation, "step"): "step", (ImplicitElastic, "force"): "coupling"}
+
+
+def _swimmer_split(seconds: dict, decisions: int) -> dict:
+    """fluid (the step less the coupling), coupling, sensing (the decision less its steps), ms a decision."""
+    return {"fluid": (seconds["step"] - seconds["coupling"]) * 1e3 / decisions,
+            "coupling": seconds["coupling"] * 1e3 / decisions,
+            "sensing": (seconds["decide"] - seconds["step"]) * 1e3 / decisions}
+
+
+def decision_split(swimmer: Swimmer, decisions: int = 4) -> dict:
+    """Where a decision of the bench scene goes, ms a decision: fluid, coupling and sensing (the scene
+    has no navigator, controller or recording: those are 0 here; `mission_split` times them)."""
+    with _timed(_SWIMMER_JOBS) as (seconds, _, _):
+        for _ in range(decisions):
+            swimmer.decide(Action.FORWARD)
+    return {**_swimmer_split(seconds, decisions), "planning": 0.0, "control": 0.0, "recording": 0.0}
+
+
+def mission_split(path, periods: float = 2.0) -> dict:
+    """Where a decision goes as `run` runs the mission (navigator, controller, recording, checkpoints,
+    outputs) for its first `periods`, ms a decision: fluid, coupling, sensing (the sensors and the
+    decision's records), planning (the navigator), control (the controller) and recording (the log,
+    the watch, checkpoints and vorticity frames). Start-up (kernels, FFTW plans, the scene) and the
+    outputs written once at the end (summary, trajectory, recording.rrd, map.png) are given apart, in
+    seconds."""
+    from ..episode import Episode
+    from ..mission import Mission
+    from ..mission.run import MissionRun
+
+    mission = Mission.from_yaml(path)
+    spec = mission.spec
+    mission = Mission(spec.model_copy(update={"limits": spec.limits.model_copy(update={"periods": periods})}),
+                      mission.base_dir)
+    jobs = {**_SWIMMER_JOBS, (Episode, "sense"): "planning", (Episode, "control"): "control",
+            (MissionRun, "_finish"): "outputs"}
+    with tempfile.TemporaryDirectory() as tmp, _timed(jobs) as (seconds, calls, first):
+        t0 = time.perf_counter()
+        mission.run(Path(tmp) / "out", progress=False)
+        total = time.perf_counter() - t0
+    n = max(calls["decide"], 1)
+    startup = first.get("planning", t0) - t0
+    recording = total - startup - seconds["outputs"] - seconds["decide"] - seconds["planning"] - seconds["control"]
+    split = {**_swimmer_split(seconds, n), "planning": seconds["planning"] * 1e3 / n,
+             "control": seconds["control"] * 1e3 / n, "recording": recording * 1e3 / n}
+    return {"split_ms": split, "split_decisions": n, "startup_seconds": startup,
+            "outputs_seconds": seconds["outputs"]}
+
+
 def bench_decision(box: float = 1.6, stepping: str = "fast", decisions: int = 6, warmup: int = 2) -> dict:
     """Seconds per decision (T/4) and the same in yardstick FFT pairs of the decision's grid.
 
@@ -278,6 +364,7 @@ def bench_decision(box: float = 1.6, stepping: str = "fast", decisions: int = 6,
         pair_ms += _interleaved_medians_ms([pair], 20, block=20)
     seconds = float(np.median(decision_s))
     fft_ms = float(np.median(pair_ms))
+    split = decision_split(swimmer)
     flow = swimmer.flow
     return {
         "box": box,
@@ -295,4 +382,8 @@ def bench_decision(box: float = 1.6, stepping: str = "fast", decisions: int = 6,
         "decision_in_fft_pairs": seconds * 1e3 / fft_ms,
         "step_ms": seconds * 1e3 / swimmer.steps_per_quarter,
         "seconds_per_period": seconds * PERIOD / QUARTER,
+        # where a decision goes, ms (further decisions, timed job by job; the scene has no navigator,
+        # controller or recording), and the same in yardstick pairs
+        "split_ms": split,
+        "split_fft_pairs": {k: v / fft_ms for k, v in split.items()},
     }
