@@ -21,8 +21,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
 
+from ._jit import njit
 from .delta import interpolate, interpolate_known, spread_known, stencils
 from .errors import SolverInputError
 
