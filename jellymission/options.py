@@ -119,4 +119,6 @@ class FinetuneOptions(Settings):
     workers: int | None = Field(None, description="worker processes (default finetune.episodes)", ge=1)
     cluster: str | None = Field(None, description="a Dask scheduler address instead of local workers")
     resume: bool = Field(False, description="go on from OUT.fluid.h5 and OUT.state.pt")
+    campaigns: Path = Field(Path("missions") / "campaigns", description="where the campaigns the policy was trained "
+                            "on are, where its card's paths do not hold them (relative to the current folder)")
     progress: bool = _progress()

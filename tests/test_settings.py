@@ -96,8 +96,7 @@ def test_the_parser_builds_without_torch_numba_pyfftw_or_dask():
 
 
 def test_seed_ranges_do_not_overlap_and_the_suites_keep_to_them():
-    from jellymission.suites import load_suite
-    from jellymission.suites.schema import SPLITS
+    from jellymission.suites.schema import SPLITS, load_suite
 
     ranges = sorted(seeds.RANGES.items(), key=lambda kv: kv[1].start)
     for (a, ra), (b, rb) in zip(ranges, ranges[1:]):

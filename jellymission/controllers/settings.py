@@ -10,7 +10,7 @@ from ..config import Settings
 from ..scales import D0
 
 # the heading rule's turning threshold and lookahead, chosen once on the four tuning layouts of
-# tools/tune_heading.py (seeds 10000-10003; docs/heading-tuning/runs.jsonl has the runs)
+# tools/tune_heading.py at a1102b0 (seeds 10000-10003; docs/heading-tuning/runs.jsonl has the runs)
 THRESHOLD_DEG = 10.0
 LOOKAHEAD = 16
 WALL_INPUTS = 3  # with map.walls: the nearest boundary point's distance and bearing in the bell's frame
