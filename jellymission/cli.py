@@ -281,10 +281,10 @@ def _run(args: argparse.Namespace) -> int:
     mission = _mission(args.mission)
     if args.seed is not None:
         mission = mission.with_seed(args.seed)
-    summary = mission.validate().run(args.out, resume=args.resume, progress=not args.no_progress)
-    keys = ("mission", "status", "reached", "t_over_T", "path_length_d0", "min_wall_distance_d0", "coverage",
-            "returned_home", "actions", "wall_seconds")
-    print(json.dumps({k: summary[k] for k in keys}))
+    summary = mission.validate().run(args.out, resume=args.resume, force=args.force, progress=not args.no_progress)
+    from .mission.summary import STDOUT
+
+    print(json.dumps({k: summary[k] for k in STDOUT}))
     if summary["status"] == "blew_up":
         print(f"error: {summary.get('message', 'the fluid blew up')}", file=sys.stderr)
         return 1
@@ -375,11 +375,13 @@ def _run_parser(sub) -> None:
     r.add_argument("--seed", type=int, default=None, help="replace the mission's seed")
     r.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     r.add_argument("--resume", action="store_true", help="continue the run checkpointed in --out")
+    r.add_argument("--force", action="store_true", help="replace the run (finished or not) in --out; without it "
+                   "a folder holding a finished run is refused")
     r.set_defaults(func=_run)
 
 
 def _validate_parser(sub) -> None:
-    v = sub.add_parser("validate", help="check a mission file: exit 0, or 2 with one 'field.path: message' line each")
+    v = sub.add_parser("validate", help="check a mission file: exit 0, or 2 with one 'error: field.path: message' line per problem")
     v.add_argument("mission", type=Path)
     v.set_defaults(func=_validate)
 
@@ -487,7 +489,7 @@ def main(argv: list[str] | None = None) -> int:
             return args.func(args)
     except MissionError as e:  # one line per problem, each naming the field or the file
         for line in e.lines:
-            print(line, file=sys.stderr)
+            print(f"error: {line}", file=sys.stderr)
         return 2
     except BAD_INPUT as e:
         print(f"error: {e}", file=sys.stderr)

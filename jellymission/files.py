@@ -119,11 +119,36 @@ def read_format(path: Path, format: str, what: str) -> dict:
         payload = read_torch(path)
     except FileNotFoundError:
         raise ConfigError(f"policy: {path}: no such file") from None
-    except Exception as e:  # torch reports a bad or unsafe pickle in many ways; all mean "not such a file"
-        raise ConfigError(f"policy: {path}: not a {what} file ({type(e).__name__})") from None
+    except Exception:  # torch reports a bad or unsafe pickle in many ways; all mean "not such a file"
+        raise ConfigError(f"policy: {path}: not a {what} file, {file_kind(path)}") from None
     if not isinstance(payload, dict) or payload.get("format") != format:
-        raise ConfigError(f"policy: {path}: not a {format} file")
+        found = payload.get("format") if isinstance(payload, dict) else None
+        held = f"a {found} file" if isinstance(found, str) else \
+            "a torch file without a jellymission format" if isinstance(payload, dict) else \
+            f"a torch file holding a {type(payload).__name__}"
+        raise ConfigError(f"policy: {path}: not a {format} file but {held}")
     return payload
+
+
+def file_kind(path: Path) -> str:
+    """What a file that torch could not read is, from its first bytes: for a message to its owner."""
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(512)
+    except OSError as e:
+        return f"unreadable ({e.strerror})"
+    if not head:
+        return "an empty file"
+    signatures = {b"\x89HDF": "an HDF5 file (a dataset, for train or fit-map)", b"PK\x03\x04": "a zip archive",
+                  b"\x80": "a pickle with objects that weights_only loading refuses", b"\x89PNG": "a PNG image"}
+    for magic, kind in signatures.items():
+        if head.startswith(magic):
+            return kind
+    try:
+        first = head.decode("utf-8").strip().splitlines()[0][:40]
+    except (UnicodeDecodeError, IndexError):
+        return "binary data that is no torch file"
+    return f"a text file (it begins {first!r})"
 
 
 def read_torch(path: Path):

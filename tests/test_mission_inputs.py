@@ -1,5 +1,6 @@
-"""Bad mission files are refused at the door: one line naming the field (or the file), exit code 2,
-and no output folder. Random documents never end in a traceback."""
+"""Bad mission files are refused at the door: one line `error: field.path: message` naming the field (or
+the file), exit code 2, and no output folder; a close name is offered where one exists. Random documents
+never end in a traceback."""
 
 from __future__ import annotations
 
@@ -52,6 +53,7 @@ CASES = [
     ("bad name", tiny(name="../escape"), "name:"),
     ("navigate without target", tiny(target=None), "target:"),
     ("explore with a target", tiny(kind="explore"), "target:"),
+    ("explore without a cave", tiny(kind="explore", target=None), "world.cave:"),
     ("obstacle of two kinds", tiny(world={"obstacles": [{"circle": {"centre": [0.4, 0.45], "radius": 0.06},
                                                           "box": [0.1, 0.1, 0.2, 0.2]}]}), "world.obstacles.0:"),
     ("polygon of two points", tiny(world={"obstacles": [{"polygon": [[0.1, 0.1], [0.2, 0.2]]}]}),
@@ -105,7 +107,7 @@ def test_malformed_mission_one_line_exit_2_no_output(case, content, field, tmp_p
         lines = captured.err.strip().splitlines()
         assert code == 2, (case, captured.err)
         assert len(lines) == 1, (case, lines)
-        expected = str(path) if field == "FILE" else field
+        expected = "error: " + (str(path) if field == "FILE" else field)
         assert lines[0].startswith(expected), (case, lines[0])
         assert len(lines[0]) > len(expected) + 5  # says what is wrong, not only where
         assert captured.out == ""
@@ -191,4 +193,53 @@ def test_a_refused_mission_prints_only_our_line(tmp_path):
         p = cli("validate", path)
         assert p.returncode == 2
         (line,) = p.stderr.strip().splitlines()
-        assert line.startswith(f"{field}:"), p.stderr
+        assert line.startswith(f"error: {field}:"), p.stderr
+
+
+# (case, mission, the one error line, whole): a misspelt name is answered with the name meant
+CLOSE_NAMES = [
+    ("misspelt section", {**tiny(swimmer=None), "swimer": tiny()["swimmer"]}, "error: swimer: unknown key; did you mean 'swimmer'?"),
+    ("misspelt key", tiny(limits={"period": 3}), "error: limits.period: unknown key; did you mean 'periods'?"),
+    ("misspelt obstacle key", tiny(world={"obstacles": [{"circle": {"centre": [0.4, 0.45], "radius": 0.06, "radus": 1}}]}),
+     "error: world.obstacles.0.circle.radus: unknown key; did you mean 'radius'?"),
+    ("misspelt kind", tiny(kind="navigat"), "error: kind: must be one of navigate, explore, got 'navigat'; "
+     "did you mean 'navigate'?"),
+    ("misspelt sensor", tiny(swimmer__sensor="presure_skin"), "error: swimmer.sensor: must be one of lagrangian, "
+     "pressure_skin, got 'presure_skin'; did you mean 'pressure_skin'?"),
+    ("misspelt policy", tiny(policy="mcp"), "did you mean 'mpc'?"),
+]
+
+
+@pytest.mark.parametrize("case, content, expected", CLOSE_NAMES, ids=[c[0] for c in CLOSE_NAMES])
+def test_a_close_name_is_offered(case, content, expected, tmp_path, capsys):
+    path = _write_case(tmp_path, content)
+    assert main(["validate", str(path)]) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert line == expected if expected.startswith("error:") else expected in line, line
+
+
+def test_an_unknown_key_far_from_any_lists_the_keys_there(tmp_path, capsys):
+    path = _write_case(tmp_path, tiny(solver__xyzzy=1))
+    assert main(["validate", str(path)]) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert line.startswith("error: solver.xyzzy: unknown key (the keys here: box, ") and "did you mean" not in line
+
+
+def test_file_errors_say_what_a_relative_path_is_relative_to(tmp_path, capsys):
+    (tmp_path / "caves").mkdir()
+    (tmp_path / "caves" / "old.pt").write_text("not a policy\n")
+    for content, words in [(tiny(world={"cave": "missions/caves/fork.geojson"}),
+                            f"is relative to the mission file's folder, {tmp_path}"),
+                           (tiny(policy="policies/p.pt"), f"is relative to the mission file's folder, {tmp_path}"),
+                           (tiny(policy="caves/old.pt"), "not a policy file, a text file (it begins 'not a policy')")]:
+        assert main(["validate", str(_write_case(tmp_path, content))]) == 2
+        (line,) = capsys.readouterr().err.strip().splitlines()
+        assert words in line, line
+
+
+def test_suite_show_names_its_own_flag_and_the_family_meant(capsys):
+    from mission_helpers import ROOT
+
+    assert main(["suite", "show", str(ROOT / "missions" / "suites" / "navigation.yaml"), "--family", "pasage"]) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert line.startswith("error: --family: no family 'pasage' in the suite; did you mean 'passage'?"), line

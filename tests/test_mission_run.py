@@ -224,7 +224,7 @@ def test_a_learned_policy_file_drives_a_mission_and_its_sensor_must_match(tmp_pa
     other = write(tmp_path / "l.yaml", {**mission, "swimmer": {**mission["swimmer"], "sensor": "lagrangian"}})
     assert main(["validate", str(other)]) == 2
     (line,) = capsys.readouterr().err.strip().splitlines()
-    assert line.startswith("policy:") and "lagrangian" in line
+    assert line.startswith("error: policy:") and "lagrangian" in line
 
 
 def test_a_run_resumed_with_a_later_period_limit_equals_an_unbroken_one(tmp_path):
@@ -276,3 +276,23 @@ def test_every_shipped_controller_saves_and_restores_its_checkpoint_state(name):
     state = controller.state()
     assert isinstance(state, dict)
     controller.restore(state)
+
+
+def test_a_finished_run_is_refused_unless_forced(tmp_path, capsys):
+    """A second run into a finished run's folder changes nothing and says how to go on; --force replaces it."""
+    mission = write(tmp_path / "m.yaml", tiny(limits={"periods": 1}, output={"record": False, "map": False}))
+    out = tmp_path / "out"
+    assert main(["run", str(mission), "--out", str(out), "--no-progress"]) == 0
+    capsys.readouterr()
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    lines = []
+    for extra in ([], ["--resume", "--force"]):
+        assert main(["run", str(mission), "--out", str(out), "--no-progress", *extra]) == 2
+        lines += capsys.readouterr().err.strip().splitlines()
+        assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert lines == [f"error: --out {out}: holds a finished run (mission 'tiny', period_limit at 1 T); pass --force "
+                     "to replace it, or give another --out",
+                     "error: --resume, --force: give one (--resume continues a checkpointed run, --force replaces it)"]
+    assert main(["run", str(mission), "--out", str(out), "--no-progress", "--force"]) == 0
+    assert json.loads(capsys.readouterr().out)["status"] == "period_limit"
+    assert json.loads((out / "summary.json").read_text())["wall_seconds"] != json.loads(before["summary.json"])["wall_seconds"]

@@ -118,7 +118,7 @@ def test_a_bad_suite_is_one_line_naming_the_field(tmp_path, change, field):
     if change.get("familes") is None and "jiter" not in str(change):
         return  # the command line's answer is checked on two of them (a fresh interpreter costs seconds)
     result = cli("suite", "show", path)
-    assert result.returncode == 2 and result.stderr.strip().startswith(field) and len(result.stderr.splitlines()) == 1
+    assert result.returncode == 2 and result.stderr.strip().startswith(f"error: {field}") and len(result.stderr.splitlines()) == 1
     result = cli("evaluate", "--suite", path, "heading", "--out", tmp_path / "out", "--no-progress")
     assert result.returncode == 2 and len(result.stderr.splitlines()) == 1 and not (tmp_path / "out").exists()
 

@@ -94,20 +94,24 @@ class Mission:
                   "# (jellymission run on this file repeats the run).\n")
         return header + yaml.safe_dump(data, sort_keys=False, default_flow_style=None)
 
-    def run(self, out: str | Path | None = None, *, resume: bool = False, progress: bool = False) -> dict:
-        """Run the mission into `out` (default out/<name>); returns the summary (also in out/summary.json)."""
+    def run(self, out: str | Path | None = None, *, resume: bool = False, force: bool = False,
+            progress: bool = False) -> dict:
+        """Run the mission into `out` (default out/<name>); returns the summary (also in out/summary.json).
+        A folder holding a finished run is refused unless `force` (replace it); `resume` continues the
+        run checkpointed there."""
         from ..files import write_text
         from ..rundir import check_out
-        from .run import MissionRun
+        from .run import MissionRun, refuse_finished
 
         self.validate()
         out = check_out(Path(out) if out is not None else Path("out") / self.spec.name)
+        refuse_finished(out, resume, force)
         cave_file = None
         if self.cave_shape is not None:
             # a cave given as a shape is kept beside the outputs, so the resolved mission can be rerun
             out.mkdir(parents=True, exist_ok=True)
             cave_file = write_text(out / "cave.wkt", self.scene.world.cave.wkt + "\n").resolve()
-        return MissionRun(self.scene, self.controller, out, self.resolved(cave_file), progress).execute(resume)
+        return MissionRun(self.scene, self.controller, out, self.resolved(cave_file), progress).execute(resume, force)
 
     def swim(self, checkpoints: str | Path | None = None):
         """Run the mission in memory, writing nothing: (summary, the MissionRun with its episode and log).

@@ -19,9 +19,9 @@ def map_png(path: Path, world, track: np.ndarray, seen_points: np.ndarray, start
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7.4, 6))
-    for line in world.boundary_lines:
+    for i, line in enumerate(world.boundary_lines):
         xy = np.asarray(line.coords)
-        ax.plot(xy[:, 0], xy[:, 1], color="0.6", lw=1.2, zorder=1)
+        ax.plot(xy[:, 0], xy[:, 1], color="0.6", lw=1.2, zorder=1, label="boundary (grey where unseen)" if i == 0 else None)
     if len(seen_points):
         ax.scatter(seen_points[:, 0], seen_points[:, 1], s=1.5, color="tab:blue", zorder=2, label="seen boundary")
     ax.plot(track[:, 0], track[:, 1], color="tab:red", lw=1.2, zorder=3, label="trajectory")

@@ -3,7 +3,9 @@ few periods, so that a killed run resumed with --resume ends exactly as an unbro
 
 A run's folder holds, while it runs, `.checkpoint/` (the last two checkpoint generations and the
 vorticity frames for the recording), `.lock` (one run at a time) and `mission.resolved.yaml`; the
-other outputs are written at the end.
+other outputs are written at the end. A folder holding a finished run (its summary.json) or an
+unfinished one (a checkpoint) is refused unless the run is told to resume it or, with `force`, to
+replace it.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from ..swimmer.state import COL
 from ..swimmer.swimmer import Swimmer
 from . import outputs
 from .scene import Scene
+from .summary import coverage_text
 
 CHECKPOINT = ".checkpoint"
 OUTPUTS = ("summary.json", "trajectory.csv", "recording.rrd", "map.png")
@@ -36,6 +39,21 @@ OUTPUTS = ("summary.json", "trajectory.csv", "recording.rrd", "map.png")
 
 class RunError(ConfigError):
     """A run that cannot start in this output folder (exit code 2, like bad input)."""
+
+
+def refuse_finished(out: Path, resume: bool, force: bool) -> None:
+    """Before anything is written: a finished run in `out` is replaced only with `force`."""
+    if resume and force:
+        raise RunError("--resume, --force: give one (--resume continues a checkpointed run, --force replaces it)")
+    summary = Path(out) / "summary.json"
+    if force or resume or not summary.is_file():
+        return
+    try:
+        done = json.loads(summary.read_text())
+        what = f"mission '{done['mission']}', {done['status']} at {done['t_over_T']:g} T"
+    except (OSError, ValueError, KeyError, TypeError):
+        what = "its summary.json"
+    raise RunError(f"--out {out}: holds a finished run ({what}); pass --force to replace it, or give another --out")
 
 
 def mission_hash(resolved: str) -> str:
@@ -89,16 +107,19 @@ class MissionRun:
         return self.episode.log
 
     # --- the run ------------------------------------------------------------------------------
-    def execute(self, resume: bool = False) -> dict:
+    def execute(self, resume: bool = False, force: bool = False) -> dict:
         check_out(self.out)
+        refuse_finished(self.out, resume, force)
         with hold(self.out, f"jellymission run {self.spec.name}"):
             self.segment_start = time.perf_counter()
-            self._prepare_folder(resume)
+            self._prepare_folder(resume, force)
             self.saved_at = self._load() if resume else self._fresh()
             bar = self._bar()
             try:
                 status = self.episode.run(before=self._checkpoint, sensed=self._frame,
                                           swum=None if bar is None else self._progress(bar))
+                if bar is not None:  # the last line says what the map's title and the summary say
+                    bar.set_postfix_str(f"{status}, {coverage_text(self.episode.navigator.seen.coverage)}")
             finally:
                 if bar is not None:
                     bar.close()
@@ -135,13 +156,16 @@ class MissionRun:
         self.wall_before = 0.0
         return 0
 
-    def _prepare_folder(self, resume: bool) -> None:
+    def _prepare_folder(self, resume: bool, force: bool = False) -> None:
+        refuse_finished(self.out, resume, force)  # again under the lock: another run may have just finished
         generations = self.checkpoints.generations()
         if resume and not generations:
             raise RunError(f"--resume: {self.out} holds no checkpoint to resume")
-        if not resume and generations:
-            raise RunError(f"--out {self.out} holds an unfinished run (checkpoint at decision {generations[0]}); "
-                           "pass --resume to continue it, or remove the folder")
+        if not resume and generations and not force:
+            raise RunError(f"--out {self.out}: holds an unfinished run (checkpoint at decision {generations[0]}); "
+                           "pass --resume to continue it, --force to start afresh, or give another --out")
+        if force:
+            shutil.rmtree(self.out / CHECKPOINT, ignore_errors=True)
         self.frames_dir.mkdir(parents=True, exist_ok=True)
         if not resume:
             for name in OUTPUTS:  # a finished run's outputs in this folder are replaced, never mixed
@@ -191,16 +215,18 @@ class MissionRun:
             return None
         from tqdm import tqdm
 
+        # the bar and its time left count to the period limit: a mission that arrives or comes home ends sooner
         return tqdm(total=self.spec.limits.periods, initial=self.episode.body.time / PERIOD, unit="T",
-                    file=sys.stderr, desc=self.spec.name, dynamic_ncols=True, leave=False,
-                    bar_format="{desc}: {n:.1f}/{total:.0f} T |{bar}| {elapsed}<{remaining}{postfix}")
+                    file=sys.stderr, desc=self.spec.name, dynamic_ncols=True, leave=True,
+                    bar_format="{desc}: {n:.1f} of at most {total:g} T |{bar}| {elapsed}, "
+                               "to the limit {remaining}{postfix}")
 
     @staticmethod
     def _progress(bar):
         def update(episode: Episode, decision, action: int) -> None:
             bar.update(episode.body.time / PERIOD - bar.n)
             bar.set_postfix_str(f"{decision.mode}, {f'A{action}' if action >= 0 else 'kinematic'}, "
-                                f"coverage {decision.coverage:.0%}", refresh=False)
+                                f"{coverage_text(decision.coverage)}", refresh=False)
         return update
 
     # --- the end ------------------------------------------------------------------------------
@@ -213,7 +239,7 @@ class MissionRun:
         write_csv(self.out / "trajectory.csv", trajectory_columns(self))
         if self.spec.output.map:
             track = np.array(self.log.rows)[:, [COL["centre_x"], COL["centre_y"]]]
-            title = (f"{self.spec.name}: {status}, {summary['t_over_T']:.1f} T, coverage {summary['coverage']:.0%}")
+            title = f"{self.spec.name}: {status}, {summary['t_over_T']:.1f} T, {coverage_text(summary['coverage'])}"
             outputs.map_png(self.out / "map.png", self.scene.world, track, self.seen_points(),
                             self.scene.start, self.scene.target, title, not self.fluid)
         if self.spec.output.record:

@@ -70,6 +70,10 @@ def build(spec: MissionSpec, base_dir: Path, cave_shape=None) -> Scene:
     """`cave_shape` (a Shapely polygon or a list of points) stands in for a cave file, for missions built in Python."""
     base_dir = Path(base_dir)
     drawn, cave_path = _drawn(spec, base_dir, cave_shape)
+    if spec.kind == "explore" and drawn.cave is None:
+        raise _fail("world.cave", "an explore mission needs a cave (world.cave, world.random_cave, or a cave shape "
+                    "given in Python): it explores until the cave's whole boundary is seen; for open water use "
+                    "kind: navigate with a target")
     domain = spec.world.domain or drawn.domain
     if domain is None:
         box = spec.solver.box
@@ -149,7 +153,8 @@ def _drawn(spec: MissionSpec, base_dir: Path, cave_shape) -> tuple[_Drawn, Path 
         return _Drawn(), None
     cave_path = (base_dir / w.cave).resolve()
     if not cave_path.is_file():
-        raise _fail("world.cave", f"file not found: {cave_path}")
+        relative = "" if Path(w.cave).is_absolute() else f" ({w.cave} is relative to the mission file's folder, {base_dir.resolve()})"
+        raise _fail("world.cave", f"file not found: {cave_path}{relative}")
     try:
         drawn = World.from_file(cave_path, domain=w.domain)
     except GeometryError as e:

@@ -9,8 +9,10 @@ relative to the mission file.
 from __future__ import annotations
 
 import copy
+import difflib
 import math
-from typing import Annotated, Any, Literal
+import re
+from typing import Annotated, Any, Literal, get_args
 
 from pydantic import (
     BaseModel,
@@ -257,8 +259,33 @@ def json_schema() -> dict:
     return schema
 
 
-def error_lines(error: ValidationError) -> list[str]:
-    """One 'field.path: message' line per problem."""
+def did_you_mean(word: object, choices, cutoff: float = 0.6) -> str:
+    """'; did you mean 'x'?' when `word` is close to one of `choices`, else ''."""
+    close = difflib.get_close_matches(str(word), [str(c) for c in choices], n=1, cutoff=cutoff)
+    return f"; did you mean '{close[0]}'?" if close else ""
+
+
+def _models(annotation) -> list[type[BaseModel]]:
+    """The models an annotation may hold (through Optional, unions, lists, tuples and Annotated)."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return [annotation]
+    return [m for arg in get_args(annotation) for m in _models(arg)]
+
+
+def keys_at(loc, model: type[BaseModel] | None = None) -> list[str]:
+    """The keys a mapping at `loc` (a pydantic error's path, less its last key) may hold."""
+    models = [model or MissionSpec]
+    for part in loc:
+        if isinstance(part, int):
+            continue
+        inner = [m for model in models if part in model.model_fields for m in _models(model.model_fields[part].annotation)]
+        if inner:  # else a union's tag (obstacles.0.circle.circle): the models stay
+            models = inner
+    return sorted({k for model in models for k in model.model_fields})
+
+
+def error_lines(error: ValidationError, model: type[BaseModel] | None = None) -> list[str]:
+    """One 'field.path: message' line per problem (`model`: the one validated, default MissionSpec)."""
     lines = []
     for e in error.errors(include_url=False):
         loc = [str(p) for p in e["loc"] if not (isinstance(p, str) and p in ("circle", "polygon", "box", "random")
@@ -267,7 +294,14 @@ def error_lines(error: ValidationError) -> list[str]:
         loc = [p for i, p in enumerate(loc) if not (i > 0 and p == loc[i - 1])]
         message = e["msg"]
         if e["type"] == "extra_forbidden":
-            message = "unknown key (misspelt? see `jellymission schema`)"
+            known = keys_at(e["loc"][:-1], model)
+            hint = did_you_mean(e["loc"][-1], known, cutoff=0.75)  # keys are short: 'start' is not 'target'
+            message = "unknown key" + (hint or f" (the keys here: {', '.join(known)})")
+        elif e["type"] == "literal_error":
+            expected = e.get("ctx", {}).get("expected", "")
+            choices = re.findall(r"'([^']*)'", expected) or re.split(r", | or ", expected)
+            message = (f"must be one of {', '.join(choices)}, got {e['input']!r}"
+                       f"{did_you_mean(e['input'], choices)}")
         elif e["type"] == "missing" and e["loc"] and isinstance(e["loc"][-1], int):
             loc, message = loc[:-1], "too few values (a point is [x, y], bounds are [xmin, ymin, xmax, ymax])"
         elif e["type"] == "missing":

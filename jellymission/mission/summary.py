@@ -1,8 +1,10 @@
-"""What a finished run reports: summary.json (the keys docs/design.md promises, and the run's provenance)
-and the columns of trajectory.csv, both from the episode's log."""
+"""What a finished run reports: summary.json (the promised keys and the run's provenance), the columns of
+trajectory.csv and the one-line JSON `jellymission run` prints, all from the episode's log. Each key and
+column is declared once below with what it means; docs/outputs-reference.md is generated from these."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict
 
 import numpy as np
@@ -11,8 +13,105 @@ from ..files import versions
 from ..scales import D0, PERIOD
 from ..swimmer.state import COL, rewards
 
+# summary.json: every key in every run (null where it does not apply), in this order
+SUMMARY = {
+    "mission": "the mission's name",
+    "kind": "navigate or explore",
+    "dynamics": "fluid, or kinematic (a planning preview without any fluid)",
+    "preview_only": "true for a kinematic preview: its times and paths are the planner's, not a swimmer's",
+    "status": "why the run ended: one of the statuses below",
+    "reached": "navigate: arrived at the target; explore: the whole boundary seen and home again",
+    "t_over_T": "simulated time at the end (arrival, home or the limit), in periods T",
+    "path_length_d0": "length of the mass centre's track, in bell diameters d0",
+    "min_wall_distance_d0": "least distance from the mass centre to any boundary over the run, d0 (null in open "
+                            "water)",
+    "min_bell_wall_gap_d0": "least distance from any marker of the bell to any boundary marker, d0 (null in open "
+                            "water and in a kinematic preview, which has no bell)",
+    "coverage": "share of the boundary's sensor markers seen at the end, 0..1 (1 in a world without boundaries)",
+    "returned_home": "explore: back at the start after exploring; navigate: false",
+    "explored_at_T": "time the whole boundary had been seen, in T (null if it never was)",
+    "actions": "how many decisions applied each action A0 (forward), A1 (right), A2 (left), A3 (drift), after "
+               "the regulation that turns a stroke in quarters 1 and 3 into a glide; zeros in a kinematic preview",
+    "chosen_actions": "how many decisions the controller asked for each action, before regulation (zeros in a "
+                      "kinematic preview)",
+    "decisions": "decisions taken, one every T/4",
+    "wall_seconds": "wall-clock seconds of the run (all segments of a resumed run together)",
+    "wall_seconds_per_period": "wall_seconds per simulated period",
+    "contact_steps": "fluid time steps in which the walls' short-range repulsion (solver.contact) acted on the "
+                     "bell (null in a kinematic preview)",
+    "crossings": "kinematic preview: sub-steps whose straight move would have crossed a wall, slid or refused "
+                 "(null in a fluid run)",
+    "contacts": "kinematic preview: sub-steps refused because the point would have pressed into a wall (null in a "
+                "fluid run)",
+    "seed": "the mission's seed (after --seed)",
+    "start": "the start of the mass centre [x, y], domain units",
+    "target": "the target [x, y] (null for explore)",
+    "final_position": "the mass centre [x, y] at the end",
+    "policy": "the controller: its name and settings (spec: the mission's policy value, when it differs)",
+    "sensor": "the force sensor the controller reads",
+    "solver": "the fluid as run: box, grid, box_rule, h, resolution, reynolds, stepping, coupling, dt, origin (the "
+              "world point at the box's corner), flow (every parameter); null in a kinematic preview",
+    "boundary_markers": "rigid markers of every boundary in the fluid (0 in open water or a preview)",
+    "versions": "versions of jellymission and the libraries that make the numbers",
+    "note": "what a kinematic preview is (null in a fluid run)",
+    "message": "what stopped a run that left the fluid box or blew up (null otherwise)",
+}
+
+# how a run ends (summary.json's status)
+STATUSES = {
+    "arrived": "navigate: the mass centre came within the planner's arrival radius of the target",
+    "home": "explore: the whole boundary was seen and the swimmer came back to its start",
+    "unreachable": "the planner found no way to the target (or home) through what it has seen",
+    "period_limit": "limits.periods was reached first",
+    "left_box": "the bell came within the kernel width of the periodic fluid box's edge (message says where)",
+    "blew_up": "the fluid solution stopped being finite (message says when); the command exits 1",
+}
+
+# the one line `jellymission run` prints on stdout: these summary.json keys as one JSON object
+STDOUT = ("mission", "status", "reached", "t_over_T", "path_length_d0", "min_wall_distance_d0", "coverage",
+          "returned_home", "actions", "wall_seconds")
+
+# trajectory.csv: one row per state k (the start, then the end of every decision), in this order
+COLUMNS = {
+    "decision": "k: the state's index, 0 the start",
+    "t_over_T": "time t_k, in periods T (k / 4)",
+    "x": "mass centre x at t_k, domain units",
+    "y": "mass centre y at t_k",
+    "heading_deg": "direction of the bell's axis (mass centre to apex), degrees counter-clockwise from +x",
+    "mode": "the navigator's mode for the decision taken at t_k: target, explore, home, arrived, unreachable "
+            "(empty on the last row, where no decision follows)",
+    "pilot_x": "the pilot point the decision at t_k steers for (empty where none)",
+    "pilot_y": "",
+    "goal_x": "the goal of the decision at t_k: the target, a frontier, or home",
+    "goal_y": "",
+    "coverage": "share of the boundary seen when the decision at t_k was taken, 0..1",
+    "distance_to_goal_d0": "distance from the mass centre to that goal, d0",
+    "wall_distance_d0": "distance from the mass centre to the nearest boundary, d0 (inf in open water)",
+    "quarter": "the quarter of the period (0..3) in which the decision that led to state k was taken (the start "
+               "row: 3, as if a drift had just ended); the action of this row is taken in the next quarter. "
+               "Empty in a kinematic preview",
+    "action": "the action applied from t_k to t_k+1 (A0 forward, A1 right, A2 left, A3 drift), after regulation "
+              "(empty on the last row and in a kinematic preview)",
+    "chosen": "the action the controller asked for at t_k, before regulation turned a stroke in quarters 1 and 3 "
+              "into a glide",
+    "reward": "the paper's reward of the transition from state k-1 to k towards the pilot of decision k-1 (empty on "
+              "the start row and in a kinematic preview)",
+    "fx": "x force the swimmer's sensor (swimmer.sensor) measured over the quarter that ended at t_k (the start "
+          "row: at t_0)",
+    "fy": "y force, the same",
+    "torque": "torque about the mass centre, the same",
+    "bell_wall_gap_d0": "least distance from any bell marker to any boundary marker at t_k, d0 (empty in a "
+                        "kinematic preview or open water)",
+}
+
 PREVIEW_NOTE = ("dynamics: kinematic is a planning preview without any fluid: a point that swims 0.45 d0/T and "
                 "turns at most 4.5 degrees per T/4; no actions, forces or flow")
+
+
+def coverage_text(coverage: float) -> str:
+    """Coverage as the progress line and the map's title print it: whole percent, rounded down, so that
+    100% means the whole boundary was seen."""
+    return f"coverage {math.floor(100 * coverage + 1e-9):d}%"
 
 
 def summarise(run, status: str, message: str | None, wall_seconds: float) -> dict:
@@ -43,6 +142,7 @@ def summarise(run, status: str, message: str | None, wall_seconds: float) -> dic
         "t_over_T": periods,
         "path_length_d0": path / D0,
         "min_wall_distance_d0": float(min(wall)) / D0 if np.isfinite(min(wall)) else None,
+        "min_bell_wall_gap_d0": None,
         "coverage": coverage,
         "returned_home": bool(returned_home),
         "explored_at_T": None if np.isnan(log.explored_at) else log.explored_at,
@@ -51,6 +151,9 @@ def summarise(run, status: str, message: str | None, wall_seconds: float) -> dic
         "decisions": len(rows) - 1,
         "wall_seconds": wall_seconds,
         "wall_seconds_per_period": wall_seconds / periods if periods > 0 else None,
+        "contact_steps": None,
+        "crossings": None,
+        "contacts": None,
         "seed": spec.seed,
         "start": [float(v) for v in scene.start],
         "target": None if scene.target is None else [float(v) for v in scene.target],
@@ -60,6 +163,8 @@ def summarise(run, status: str, message: str | None, wall_seconds: float) -> dic
         "solver": _solver(run),
         "boundary_markers": len(scene.markers),
         "versions": versions(),
+        "note": None,
+        "message": message,
     }
     if run.fluid:
         gaps = _bell_gaps(log)
@@ -69,8 +174,6 @@ def summarise(run, status: str, message: str | None, wall_seconds: float) -> dic
         summary["note"] = PREVIEW_NOTE
         summary["crossings"] = int(run.episode.body.swimmer.crossings)
         summary["contacts"] = int(run.episode.body.swimmer.contacts)
-    if message is not None:
-        summary["message"] = message
     return summary
 
 

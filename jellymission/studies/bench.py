@@ -236,24 +236,53 @@ def bench_decision_mission(path, decisions: int = 6, warmup: int = 2, against=No
     return out
 
 
-# CPU-time model of a mission (validate's estimate): seconds = periods x 4 x steps_per_decision x
-# (cells x CELL_NS + markers x MARKER_NS) x 1e-9: a step's FFTs and Numba passes grow with the cells
-# (up to log N), the spreading, interpolation and feedback of every rigid and bell marker with the
-# markers. Fitted to `python tools/coupling_cost.py` (the fork cave's scene, d0/16, fast: the one-solve
-# coupling, dt = 5e-3, 100 steps a decision; one process, decisions alternating): 1.45 s a decision on
-# 375 x 480 and 1.93 s on 512^2, both with 3242 wall markers and the bell's 162, on 2 cores shared with
-# two other jobs. On top: START_S of start-up (imports, loading the compiled kernels, FFTW plans) and
-# DECISION_S a decision for sensing, planning and the controller, fitted to the CPU time of the three
-# shipped navigate missions under the same load (docs/solver.md: the estimate's error).
+# CPU-time model of a mission (validate's estimate): seconds = START_S + decisions x (steps_per_decision x
+# (cells x CELL_NS + markers x MARKER_NS) x 1e-9 + DECISION_S), four decisions a period. A step's FFTs and
+# Numba passes grow with the cells (up to log N), the spreading, interpolation and feedback of every rigid
+# and bell marker with the markers; DECISION_S is a decision's sensing, planning and controller; START_S
+# the imports, the compiled kernels' loading, the FFTW plans and the outputs written at the end. A
+# kinematic preview has no fluid: START_S + decisions x KINEMATIC_DECISION_S. The inputs are the ones
+# `bench_decision_mission` reports (mission_cost_terms; tests/test_inputs.py checks they agree). Fitted by
+# `python tools/estimate_check.py --fit` (CPU time of twelve runs of 3 to 60 periods, boxes of 128^2 to
+# 512^2 and 375 x 480, 80 to 3400 markers; the table is in docs/outputs-reference.md).
 CELL_NS = 60.0
 MARKER_NS = 1150.0
 START_S = 10.0
 DECISION_S = 0.1
+KINEMATIC_DECISION_S = 0.1
+
+
+def mission_cost_terms(scene) -> dict:
+    """The model's inputs for a mission's scene, as the run's swimmer will have them: the fluid grid's
+    cells, every marker (the bell's and the world's rigid ones) and the solver steps per decision
+    (T/4 over dt); zeros for a kinematic preview."""
+    flow = scene.flow
+    if flow is None:
+        return {"grid": None, "cells": 0, "markers": 0, "steps_per_decision": 0}
+    from ..swimmer.bell import body_frame_points
+
+    grid = flow.grid()
+    return {"grid": [grid.nx, grid.ny], "cells": grid.nx * grid.ny,
+            "markers": len(scene.markers) + len(body_frame_points(grid.h)),
+            "steps_per_decision": int(round(QUARTER / flow.step))}
 
 
 def estimate_cpu_seconds(cells: int, markers: int, steps_per_decision: int, periods: float) -> float:
+    """CPU seconds of a mission of `periods` periods (cells = 0: a kinematic preview)."""
+    decisions = periods * PERIOD / QUARTER
+    if cells == 0:
+        return START_S + decisions * KINEMATIC_DECISION_S
     fluid = steps_per_decision * (cells * CELL_NS + markers * MARKER_NS) * 1e-9
-    return START_S + periods * 4 * (fluid + DECISION_S)
+    return START_S + decisions * (fluid + DECISION_S)
+
+
+def format_seconds(seconds: float) -> str:
+    """A duration as a person reads it: 40 s, 3.5 min, 2.1 h."""
+    if seconds < 90:
+        return f"{seconds:.0f} s"
+    if seconds < 90 * 60:
+        return f"{seconds / 60:.1f} min"
+    return f"{seconds / 3600:.1f} h"
 
 
 def bench_decision(box: float = 1.6, stepping: str = "fast", decisions: int = 6, warmup: int = 2) -> dict:

@@ -28,7 +28,7 @@ from pydantic import Field, ValidationError, model_validator
 from ..errors import ConfigError
 from ..mission.document import read_document
 from ..mission.mission import Mission, MissionError
-from ..mission.schema import FiniteFloat, Int, MissionSpec, Section, error_lines
+from ..mission.schema import FiniteFloat, Int, MissionSpec, Section, did_you_mean, error_lines
 from .families import GENERATORS
 
 SPLITS = ("tuning", "held_out", "test")
@@ -123,7 +123,7 @@ class Suite:
             try:
                 self.params[name] = model.model_validate(family.jitter)
             except ValidationError as e:
-                lines += [f"families.{name}.jitter.{line}" for line in error_lines(e)]
+                lines += [f"families.{name}.jitter.{line}" for line in error_lines(e, model)]
         if lines:
             raise MissionError(lines)
         for name in spec.families:  # a template that cannot make a mission is refused here, not half way
@@ -149,24 +149,29 @@ class Suite:
         except ValidationError as e:
             # a check across fields names its own field first; the rest have their path
             raise MissionError([line.removeprefix("mission: ") if line.startswith("mission: families.")
-                                else line.replace("mission:", "suite:", 1) for line in error_lines(e)]) from None
+                                else line.replace("mission:", "suite:", 1) for line in error_lines(e, SuiteSpec)]) from None
         return cls(spec, base_dir, path)
 
     @property
     def families(self) -> list[str]:
         return list(self.spec.families)
 
+    def _check_family(self, family: str, flag: str) -> None:
+        if family not in self.spec.families:
+            raise MissionError([f"{flag}: no family {family!r} in the suite{did_you_mean(family, self.families)} "
+                                f"(it has {', '.join(self.families)})"])
+
     def seeds(self, family: str, split: str) -> range:
         split = split.replace("-", "_")
         if split not in SPLITS:
             raise MissionError([f"--split: {split!r} is not one of tuning, held-out, test"])
-        if family not in self.spec.families:
-            raise MissionError([f"--families: no family {family!r} in the suite (it has {', '.join(self.families)})"])
+        self._check_family(family, "--families")
         f = self.spec.families[family]
         return (getattr(f.splits, split) or getattr(self.spec.splits, split)).seeds
 
     def instance(self, family: str, split: str, index: int) -> dict:
         """The mission dict of instance `index` of the split: an ordinary mission (jellymission run runs it)."""
+        self._check_family(family, "--family")
         seeds = self.seeds(family, split)
         if not 0 <= index < len(seeds):
             raise MissionError([f"--index: {index} is outside 0-{len(seeds) - 1} ({family}, {split})"])
