@@ -248,25 +248,22 @@ def _mission(path: Path):
 
 
 def _validate(args: argparse.Namespace) -> int:
-    mission = _mission(args.mission).validate()
-    scene = mission.scene
-    flow = scene.flow
-    if flow is None:
-        where = ""
-    else:
-        from .scales import QUARTER
-        from .studies.bench import estimate_cpu_seconds
-        from .swimmer.bell import body_frame_points
+    from .studies.bench import estimate_cpu_seconds, format_seconds, mission_cost_terms
 
-        grid = flow.grid()
+    mission = _mission(args.mission).validate()
+    scene, periods = mission.scene, mission.spec.limits.periods
+    flow = scene.flow
+    terms = mission_cost_terms(scene)
+    cpu = estimate_cpu_seconds(terms["cells"], terms["markers"], terms["steps_per_decision"], periods)
+    where = ""
+    if flow is not None:
         lx, ly = flow.lengths
+        nx, ny = terms["grid"]
         box = f"{lx:g}" if flow.square else f"{lx:g} x {ly:g}"
-        cells = f"{grid.nx}^2" if grid.square else f"{grid.nx} x {grid.ny}"
-        markers = len(scene.markers) + len(body_frame_points(grid.h))
-        cpu = estimate_cpu_seconds(grid.nx * grid.ny, markers, int(round(QUARTER / flow.step)), mission.spec.limits.periods)
-        where = (f", box {box} ({cells} at d0/{flow.resolution}, {scene.box_rule}); "
-                 f"about {cpu / 60:.3g} CPU minutes for {mission.spec.limits.periods:g} periods at most")
-    print(f"{args.mission}: valid {mission.spec.kind} mission '{mission.spec.name}' ({mission.spec.dynamics}{where})")
+        cells = f"{nx}^2" if nx == ny else f"{nx} x {ny}"
+        where = f", box {box} ({cells} at d0/{flow.resolution}, {scene.box_rule})"
+    print(f"{args.mission}: valid {mission.spec.kind} mission '{mission.spec.name}' ({mission.spec.dynamics}{where}); "
+          f"about {format_seconds(cpu)} of CPU time for {periods:g} periods at most")
     return 0
 
 
@@ -363,7 +360,8 @@ def _collect_parser(sub) -> None:
     where = c.add_mutually_exclusive_group()
     where.add_argument("--workers", type=int, default=None, help="local processes (default: one per core)")
     where.add_argument("--cluster", default=None, help="address of a Dask scheduler to run the episodes on")
-    c.add_argument("--resume", action="store_true", help="continue (or grow) a campaign already on disk")
+    c.add_argument("--resume", action="store_true", help="continue (or grow) a campaign already on disk: finished "
+                   "episodes are kept, the rest run; without it an OUT that exists is refused")
     c.add_argument("--no-progress", action="store_true")
     c.set_defaults(func=_collect)
 
@@ -450,7 +448,9 @@ def _evaluate_parser(sub) -> None:
     e.add_argument("policies", nargs="+", help="policy files (.pt), shipped names (force15, baseline12, ...) or heading")
     e.add_argument("--layouts", type=int, default=10)
     e.add_argument("--out", type=Path, default=Path("out/evaluation"),
-                   help="runs go to OUT/runs/, summary and figures to OUT/ (default out/evaluation)")
+                   help="runs go to OUT/runs/, summary and figures to OUT/ (default out/evaluation); the same "
+                   "command again keeps the finished runs there and runs only the missing ones, so an interrupted "
+                   "evaluation continues; another OUT starts afresh")
     e.add_argument("--periods", type=float, default=60.0, help="period limit of a run")
     e.add_argument("--resolution", type=int, default=16)
     e.add_argument("--first-seed", type=int, default=1000, help="layout k has seed first_seed + k")

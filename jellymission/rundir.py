@@ -47,6 +47,14 @@ from .files import write_bytes, write_text
 LOCK = ".lock"
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, what shells report for Ctrl-C
 EXIT_TERMINATED = 128 + signal.SIGTERM  # 143
+# the exit status of every command (docs/outputs-reference.md)
+EXIT_CODES = {
+    0: "done (for run: whatever the status, including period_limit and left_box)",
+    1: "the fluid blew up (run, swim, ...: one 'error:' line says when), or stdout was closed early (a pipe into head)",
+    2: "bad input or an unusable --out: one 'error: field.path: message' line per problem; nothing was written",
+    EXIT_INTERRUPTED: "interrupted (Ctrl-C): what was done stays; the line on stderr says how to continue",
+    EXIT_TERMINATED: "terminated (SIGTERM), the same as Ctrl-C",
+}
 _CHUNK = 1 << 20
 
 

@@ -28,3 +28,10 @@ def test_nothing_points_outside_the_repository():
              *(ROOT / "solvers").glob("*.py"), *(ROOT / "tools").rglob("*.py"), *(ROOT / "missions").rglob("*.yaml")]
     for path in texts:
         assert not re.search(r"DESIGN(\.md| section)|\.\./shared", path.read_text()), path
+
+
+def test_the_outputs_reference_is_generated_from_the_current_code():
+    made = subprocess.run([sys.executable, str(ROOT / "tools" / "outputs_reference.py")], capture_output=True,
+                          text=True, check=True, env={"PYTHONPATH": str(ROOT)}).stdout
+    assert made == (ROOT / "docs" / "outputs-reference.md").read_text(), \
+        "docs/outputs-reference.md is stale: rerun tools/outputs_reference.py"

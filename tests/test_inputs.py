@@ -66,3 +66,27 @@ def test_cli_bench_json_fields():
         assert key in out
     assert out["grid"] == 64 and out["step_ms"] > 0
     assert out["seconds_per_period"] == pytest.approx(out["step_ms"] * 2.0, rel=1e-9)
+
+
+@pytest.mark.parametrize("mission", ["quickstart.yaml", "cave_exploration.yaml"])
+def test_the_estimates_terms_are_what_bench_measures(mission):
+    """validate's CPU-time model takes the cells, markers and steps per decision that `bench --decision
+    --mission` reports for the swimmer the run builds (not a timing: the inputs must be the same)."""
+    from pathlib import Path
+
+    from jellymission.mission import Mission
+    from jellymission.studies.bench import estimate_cpu_seconds, mission_cost_terms, mission_swimmer
+
+    path = Path(__file__).resolve().parents[1] / "missions" / mission
+    terms = mission_cost_terms(Mission.from_yaml(path).validate().scene)
+    swimmer, _ = mission_swimmer(path)
+    grid = swimmer.sim.grid
+    assert terms == {"grid": [grid.nx, grid.ny], "cells": grid.nx * grid.ny,
+                     "markers": len(swimmer.bell.points) + sum(len(w.points) for w in swimmer.sim.rigids),
+                     "steps_per_decision": swimmer.steps_per_quarter}
+    # seconds grow with every term, and a kinematic preview (no cells) costs start-up and planning only
+    base = estimate_cpu_seconds(terms["cells"], terms["markers"], terms["steps_per_decision"], 10)
+    assert base < estimate_cpu_seconds(terms["cells"] * 2, terms["markers"], terms["steps_per_decision"], 10)
+    assert base < estimate_cpu_seconds(terms["cells"], terms["markers"] * 2, terms["steps_per_decision"], 10)
+    assert base < estimate_cpu_seconds(terms["cells"], terms["markers"], terms["steps_per_decision"], 20)
+    assert 0 < estimate_cpu_seconds(0, 0, 0, 10) < base

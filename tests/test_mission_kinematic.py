@@ -12,6 +12,7 @@ from mission_helpers import write
 
 from jellymission.cli import main
 from jellymission.geometry import World
+from jellymission.mission.summary import SUMMARY
 
 DATA = Path(__file__).resolve().parent / "data"
 
@@ -51,6 +52,9 @@ def test_a_mission_built_in_python_around_a_shapely_polygon(tmp_path):
                                  "output": {"record": False, "map": False}}, cave=cave)
     summary = mission.run(out=tmp_path / "out")
     assert summary["reached"] and summary["coverage"] == 1.0 and summary["returned_home"]
+    # the keys of a fluid run's summary, those of the fluid only null
+    assert list(summary) == list(SUMMARY)
+    assert summary["min_bell_wall_gap_d0"] is None and summary["contact_steps"] is None and summary["solver"] is None
     # the cave is kept beside the outputs, and the resolved mission reruns from the files alone
     assert (tmp_path / "out" / "cave.wkt").is_file()
     assert main(["validate", str(tmp_path / "out" / "mission.resolved.yaml")]) == 0

@@ -22,6 +22,7 @@ from jellymission.controllers.load import NAMES
 from jellymission.mission import Mission
 from jellymission.mission.recording import APPLICATION
 from jellymission.mission.run import MissionRun
+from jellymission.mission.summary import COLUMNS, SUMMARY
 
 SUMMARY_KEYS = {"reached", "t_over_T", "path_length_d0", "min_wall_distance_d0", "coverage", "returned_home",
                 "actions", "wall_seconds"}
@@ -49,11 +50,14 @@ def test_outputs_are_written_and_consistent(finished):
     on_disk = json.loads((out / "summary.json").read_text())
     assert on_disk == json.loads(json.dumps(summary))
     assert SUMMARY_KEYS <= set(on_disk)
+    assert list(on_disk) == list(SUMMARY)  # every key, in the order the outputs reference gives
+    assert on_disk["crossings"] is None and on_disk["note"] is None and on_disk["min_bell_wall_gap_d0"] > 0
     assert on_disk["solver"]["stepping"] == "fast" and on_disk["solver"]["grid"] == 64
     assert on_disk["solver"]["coupling"] == "predicted" and on_disk["solver"]["dt"] == pytest.approx(1e-2)
     assert on_disk["t_over_T"] == pytest.approx(3.0)  # the period limit: 3 T do not reach this target
     with open(out / "trajectory.csv") as fh:
         rows = list(csv.DictReader(fh))
+    assert list(rows[0]) == list(COLUMNS)
     assert len(rows) == on_disk["decisions"] + 1 == 13
     assert sum(on_disk["actions"].values()) == on_disk["decisions"]
     # the trajectory's path length is the summary's
@@ -80,6 +84,32 @@ def test_recording_reads_back_with_its_entities_and_timelines(finished):
     for entity, archetype in ENTITIES.items():
         assert archetype in found.get(entity, set()), f"{entity} has no {archetype}: {found.get(entity)}"
     assert {"decision", "sim_time"} <= timelines
+
+
+def test_the_recording_gives_every_view_what_it_needs(finished):
+    """What rerun's viewer needs to show each panel: no entity with both static and timed rows (its text-log
+    view then shows nothing), every panel's entities present with timed rows, the vorticity drawn under
+    the map's lines with its own draw order, the events at their decisions."""
+    from rerun.chunk import RrdReader
+
+    from jellymission.mission.recording import SERIES, VORTICITY
+
+    out, _ = finished
+    static, timed, columns, events = set(), set(), {}, []
+    for chunk in RrdReader(out / "recording.rrd").stream():
+        if chunk.entity_path.startswith("/__"):
+            continue
+        (static if chunk.is_static else timed).add(chunk.entity_path)
+        batch = chunk.to_record_batch()
+        columns.setdefault(chunk.entity_path, set()).update(batch.schema.names)
+        if chunk.entity_path == "/log/events":
+            events += list(zip(batch.column("decision").to_pylist(), batch.column("TextLog:text").to_pylist()))
+    assert not static & timed, f"entities with static and timed rows: {static & timed}"
+    for entity in [e.removesuffix("/**") for contents in SERIES.values() for e in contents] + ["/log/events"]:
+        assert any(t == entity or t.startswith(entity + "/") for t in timed), entity
+    assert {e for e in VORTICITY if "*" not in e and e != "/map"} <= static | timed
+    assert "EncodedImage:draw_order" in columns["/map/vorticity"]
+    assert (0, "target at 0.00 T") in events and any(text.startswith("force arrows") for _, text in events)
 
 
 def test_an_unfinished_run_is_not_overwritten_without_resume(tmp_path, capsys):

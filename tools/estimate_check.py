@@ -45,6 +45,9 @@ CASES = [
     ("cave_loop-8T", "missions/cave_loop.yaml", {"limits": {"periods": 8}}),
     ("cave_exploration-3T", "missions/cave_exploration.yaml", {"limits": {"periods": 3}}),
     ("cave_exploration-6T", "missions/cave_exploration.yaml", {"limits": {"periods": 6}}),
+    ("quickstart", "missions/quickstart.yaml", {}),
+    ("single_obstacle", "missions/single_obstacle.yaml", {}),
+    ("external_flow", "missions/external_flow.yaml", {}),
     ("kinematic-60T", "missions/cave_exploration_kinematic.yaml", {"limits": {"periods": 60}}),
     ("kinematic-full", "missions/cave_exploration_kinematic.yaml", {}),
 ]

@@ -12,12 +12,18 @@ Entities (all under /map share the world's coordinates, y up):
   /map/swimmer/force                        the sensed force on the swimmer (Arrows2D, scaled to show)
   /map/vorticity                            the vorticity, colour-mapped, every output.vorticity_every decisions
   /series/{action,reward,distance_d0,coverage,torque,force/fx,force/fy}   time series
-  /log/events                               mode changes, full coverage; /summary the final summary
+  /log/events                               mode changes, full coverage, the force arrows' scale; /summary the final summary
 Timelines: `decision` (sequence) and `sim_time` (simulated time, seconds; T = 2 s).
+
+The default layout (PANELS): the map, the vorticity beside it (with the boundary, track and bell), one
+time-series panel per unit (distance, action, force, torque, reward, coverage), the events and the
+summary. Rerun's text-log view shows nothing for an entity that mixes static and timed rows, so every
+entity is one or the other (tests/test_mission_run.py reads the recording back and checks it).
 """
 
 from __future__ import annotations
 
+import io
 import os
 from pathlib import Path
 
@@ -34,19 +40,36 @@ ORANGE, MAGENTA, GREEN, GOLD = (255, 150, 30), (220, 40, 220), (40, 180, 60), (2
 MAZE_COLOURS = np.array([[0, 0, 0, 0], [200, 230, 255, 90], [40, 40, 60, 200]], dtype=np.uint8)
 
 
-def blueprint(domain):
+# the panels of the default layout: (name, view, the entities it shows)
+MAP = ["/map/**", "- /map/vorticity"]
+VORTICITY = ["/map", "/map/vorticity", "/map/world/**", "/map/trajectory", "/map/swimmer/bell", "/map/start",
+             "/map/target"]
+SERIES = {"distance to the goal (d0)": ["/series/distance_d0"],
+          "action (0 A0 forward, 1 A1 right, 2 A2 left, 3 A3 drift)": ["/series/action"],
+          "force on the swimmer (fx, fy)": ["/series/force/**"],
+          "torque about the mass centre": ["/series/torque"],
+          "reward": ["/series/reward"],
+          "coverage (0..1)": ["/series/coverage"]}
+
+
+def blueprint(domain, fluid: bool = True):
     import rerun.blueprint as rrb
 
     xmin, ymin, xmax, ymax = domain
+    bounds = rrb.VisualBounds2D(x_range=[xmin, xmax], y_range=[-ymax, -ymin])
+    maps = [rrb.Spatial2DView(name="map", origin="/", contents=MAP, visual_bounds=bounds)]
+    if fluid:
+        maps.append(rrb.Spatial2DView(name="vorticity", origin="/", contents=VORTICITY, visual_bounds=bounds))
+    series = [rrb.TimeSeriesView(name=name, origin="/", contents=contents) for name, contents in SERIES.items()
+              if fluid or name.startswith(("distance", "coverage"))]
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Spatial2DView(name="map", origin="/", contents=["/map/**"],
-                              visual_bounds=rrb.VisualBounds2D(x_range=[xmin, xmax], y_range=[-ymax, -ymin])),
+            rrb.Vertical(*maps),
             rrb.Vertical(
-                rrb.TimeSeriesView(name="action, reward, distance, forces", origin="/series"),
+                *series[:3],
+                rrb.Tabs(*series[3:]),
                 rrb.Tabs(rrb.TextLogView(name="events", origin="/log"),
                          rrb.TextDocumentView(name="summary", origin="/summary")),
-                row_shares=[3, 1],
             ),
             column_shares=[3, 2],
         ),
@@ -64,7 +87,7 @@ def write_recording(run, path: Path, summary: dict) -> Path:
     spec, scene = run.spec, run.scene
     world = scene.world
     rec = rr.RecordingStream(APPLICATION, recording_id=f"{spec.name}-seed{spec.seed}")
-    rec.save(tmp, default_blueprint=blueprint(world.domain))
+    rec.save(tmp, default_blueprint=blueprint(world.domain, run.fluid))
     try:
         # the rerun 2D view draws y downwards; one flip at the root puts the world's y up
         rec.log("map", rr.Transform3D(scale=[1.0, -1.0, 1.0]), static=True)
@@ -155,11 +178,15 @@ def _log_run(rec, run) -> None:
             rec.log("log/events", rr.TextLog(text, level=rr.TextLogLevel.INFO))
         if k in frames:
             _log_frame(rec, run.scene, frames[k], limit)
+    # notes at the first decision (timed, as every row of /log/events must be for the text-log view)
+    rec.set_time("decision", sequence=0)
+    rec.set_time("sim_time", duration=float(rows[0, COL["time"]]))
     if not run.fluid:
         rec.log("log/events", rr.TextLog("dynamics: kinematic - a planning preview without any fluid",
                                          level=rr.TextLogLevel.WARN))
-    rec.log("log/events", rr.TextLog(f"force arrows: 1 d0 per {typical:.3g} force units", level=rr.TextLogLevel.DEBUG),
-            static=True)
+    else:
+        rec.log("log/events", rr.TextLog(f"force arrows: 1 d0 per {typical:.3g} force units",
+                                         level=rr.TextLogLevel.DEBUG))
 
 
 def _frames(folder: Path, states: int) -> tuple[dict[int, Path], float]:
@@ -178,10 +205,14 @@ def _frames(folder: Path, states: int) -> tuple[dict[int, Path], float]:
 
 def _log_frame(rec, scene, file: Path, limit: float) -> None:
     import matplotlib
+    import matplotlib.image
     import rerun as rr
 
     w = np.load(file).astype(np.float32)
     colours = matplotlib.colormaps["RdBu_r"]((np.clip(w / limit, -1, 1) + 1) / 2)[..., :3]
-    image = rr.Image((colours * 255).astype(np.uint8), color_model="RGB", draw_order=-10.0).compress(jpeg_quality=85)
+    jpeg = io.BytesIO()  # rr.Image.compress would drop the draw order, and the image would hide the map
+    matplotlib.image.imsave(jpeg, (colours * 255).astype(np.uint8), format="jpeg", origin="upper",
+                            pil_kwargs={"quality": 85})
+    image = rr.EncodedImage(contents=jpeg.getvalue(), media_type="image/jpeg", draw_order=-10.0)
     pixel = scene.flow.lengths[1] / w.shape[0]  # rows are y
     rec.log("map/vorticity", image, rr.Transform3D(translation=[*scene.origin, 0.0], scale=[pixel, pixel, 1.0]))

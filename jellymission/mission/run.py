@@ -35,6 +35,19 @@ from .summary import coverage_text
 
 CHECKPOINT = ".checkpoint"
 OUTPUTS = ("summary.json", "trajectory.csv", "recording.rrd", "map.png")
+# what a run's folder holds (docs/outputs-reference.md)
+FILES = {
+    "summary.json": "the run's result and provenance (written last: a folder with it holds a finished run)",
+    "trajectory.csv": "one row per state, the columns below",
+    "recording.rrd": "the rerun recording (output.record): open it with `rerun recording.rrd`",
+    "map.png": "the final map (output.map): boundary, what was seen, track, start and target",
+    "mission.resolved.yaml": "the mission as run, every default filled in and paths made absolute; `jellymission "
+                             "run` on it repeats the run",
+    "cave.wkt": "only for a cave given as a shape in Python: the cave, which the resolved mission names",
+    ".checkpoint/": "while the run goes, its last two checkpoints and the vorticity frames; removed at the end",
+    ".lock": "the lock that keeps a second run out while one runs; empty when nobody holds it, and kept (deleting it "
+             "could let two runs in at once)",
+}
 
 
 class RunError(ConfigError):

@@ -60,7 +60,8 @@ SUMMARY = {
 # how a run ends (summary.json's status)
 STATUSES = {
     "arrived": "navigate: the mass centre came within the planner's arrival radius of the target",
-    "home": "explore: the whole boundary was seen and the swimmer came back to its start",
+    "home": "explore: the swimmer came back to its start after exploring (`reached` says whether it saw the whole "
+            "boundary first)",
     "unreachable": "the planner found no way to the target (or home) through what it has seen",
     "period_limit": "limits.periods was reached first",
     "left_box": "the bell came within the kernel width of the periodic fluid box's edge (message says where)",

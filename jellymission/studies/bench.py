@@ -245,11 +245,11 @@ def bench_decision_mission(path, decisions: int = 6, warmup: int = 2, against=No
 # `bench_decision_mission` reports (mission_cost_terms; tests/test_inputs.py checks they agree). Fitted by
 # `python tools/estimate_check.py --fit` (CPU time of twelve runs of 3 to 60 periods, boxes of 128^2 to
 # 512^2 and 375 x 480, 80 to 3400 markers; the table is in docs/outputs-reference.md).
-CELL_NS = 60.0
-MARKER_NS = 1150.0
-START_S = 10.0
-DECISION_S = 0.1
-KINEMATIC_DECISION_S = 0.1
+CELL_NS = 47.0
+MARKER_NS = 64.0
+START_S = 5.0
+DECISION_S = 0.07
+KINEMATIC_DECISION_S = 0.0076
 
 
 def mission_cost_terms(scene) -> dict:
@@ -281,7 +281,7 @@ def format_seconds(seconds: float) -> str:
     if seconds < 90:
         return f"{seconds:.0f} s"
     if seconds < 90 * 60:
-        return f"{seconds / 60:.1f} min"
+        return f"{seconds / 60:.1f} min" if seconds < 600 else f"{seconds / 60:.0f} min"
     return f"{seconds / 3600:.1f} h"
 
 
