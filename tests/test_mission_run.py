@@ -103,7 +103,8 @@ def test_the_recording_gives_every_view_what_it_needs(finished):
         batch = chunk.to_record_batch()
         columns.setdefault(chunk.entity_path, set()).update(batch.schema.names)
         if chunk.entity_path == "/log/events":
-            events += list(zip(batch.column("decision").to_pylist(), batch.column("TextLog:text").to_pylist()))
+            events += [(k, text[0]) for k, text in zip(batch.column("decision").to_pylist(),
+                                                       batch.column("TextLog:text").to_pylist())]
     assert not static & timed, f"entities with static and timed rows: {static & timed}"
     for entity in [e.removesuffix("/**") for contents in SERIES.values() for e in contents] + ["/log/events"]:
         assert any(t == entity or t.startswith(entity + "/") for t in timed), entity

@@ -4,7 +4,7 @@ resumed run's recording is the same as an unbroken one's.
 Entities (all under /map share the world's coordinates, y up):
   /map/world/boundary, /map/world/domain   every boundary (grey) and the domain's edge, static
   /map/seen                                 the boundary points seen so far (blue)
-  /map/maze                                 maze occupancy: blocked (dark), observed free (light), unknown (clear)
+  /map/maze                                 maze occupancy: blocked (dark), observed free (light blue), unknown (white)
   /map/path, /map/pilot, /map/goal          the planned path, the pilot point and the goal of each decision
   /map/start, /map/target                   static
   /map/trajectory                           the mass centre's track so far (red)
@@ -37,7 +37,8 @@ APPLICATION = "jellymission"
 REFRESH = 4  # decisions between updates of the seen boundary, the maze and the track (each update is a full copy)
 GREY, BLUE, RED = (150, 150, 150), (40, 110, 230), (220, 40, 40)
 ORANGE, MAGENTA, GREEN, GOLD = (255, 150, 30), (220, 40, 220), (40, 180, 60), (240, 200, 30)
-MAZE_COLOURS = np.array([[0, 0, 0, 0], [200, 230, 255, 90], [40, 40, 60, 200]], dtype=np.uint8)
+# opaque: rerun 0.47's web viewer showed the transparent pixels of an RGBA image black
+MAZE_COLOURS = np.array([[255, 255, 255], [200, 230, 255], [90, 90, 110]], dtype=np.uint8)
 
 
 # the panels of the default layout: (name, view, the entities it shows)
@@ -143,7 +144,7 @@ def _log_run(rec, run) -> None:
             rec.log("map/seen", rr.Points2D(markers[(log.seen_at >= 0) & (log.seen_at <= k)], colors=BLUE,
                                             radii=D0 / 40))
             state = np.where(blocked_at <= k, 2, np.where(observed_at <= k, 1, 0)).reshape(maze.ny, maze.nx)
-            rec.log("map/maze", rr.Image(MAZE_COLOURS[state], color_model="RGBA", draw_order=-5.0),
+            rec.log("map/maze", rr.Image(MAZE_COLOURS[state], color_model="RGB", draw_order=-5.0),
                     rr.Transform3D(translation=[*maze.origin, 0.0], scale=[maze.cell, maze.cell, 1.0]))
         shape = log.shapes[k]
         if len(shape) > 1:
