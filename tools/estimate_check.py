@@ -6,8 +6,8 @@ Runs each case below (a shipped mission, its period limit cut to a few periods, 
 with `jellymission run` as a child process, one at a time, and measures the child's CPU time (user +
 sys, from getrusage of the children: the machine may be shared, so wall time would measure the
 neighbours). Each case's record (the model's inputs from `mission_cost_terms`, the decisions swum, the
-CPU seconds) is appended to OUT/runs.jsonl; the table (Markdown) compares each with
-`estimate_cpu_seconds`. With --fit, the model's coefficients are refitted on the records by least squares
+CPU seconds) is appended to OUT/runs.jsonl; the table (Markdown) compares each case's median CPU time
+with `estimate_cpu_seconds`. With --fit, the model's coefficients are refitted on the records by least squares
 and printed, to be copied into jellymission/studies/bench.py.
 
 A navigate case whose bell arrives before its limit is compared with the estimate for the periods it
@@ -107,15 +107,16 @@ def fit(records: list[dict]) -> dict:
 
 
 def table(records: list[dict]) -> str:
-    from jellymission.studies.bench import estimate_cpu_seconds, format_seconds
+    from jellymission.studies.bench import estimate_cpu_seconds
 
-    lines = ["| case | box (cells) | markers | periods | CPU measured | estimate | error |",
+    lines = ["| case | box (cells) | markers | periods | CPU measured (runs: range) | estimate | error |",
              "|---|---|---|---|---|---|---|"]
     for r in records:
         est = estimate_cpu_seconds(r["cells"], r["markers"], r["steps_per_decision"], r["periods"])
         cells = f"{r['grid'][0]} x {r['grid'][1]}" if r["cells"] else "kinematic"
-        lines.append(f"| {r['case']} | {cells} | {r['markers']} | {r['periods']:g} | {format_seconds(r['cpu_seconds'])} "
-                     f"| {format_seconds(est)} | {100 * (est / r['cpu_seconds'] - 1):+.0f}% |")
+        spread = f" ({r['runs']}: {r['cpu_range'][0]:.1f}-{r['cpu_range'][1]:.1f} s)" if r.get("runs", 1) > 1 else ""
+        lines.append(f"| {r['case']} | {cells} | {r['markers']} | {r['periods']:g} | {r['cpu_seconds']:.1f} s{spread} "
+                     f"| {est:.1f} s | {100 * (est / r['cpu_seconds'] - 1):+.0f}% |")
     return "\n".join(lines)
 
 
@@ -137,13 +138,17 @@ def main() -> int:
                 with log.open("a") as fh:
                     fh.write(json.dumps(record) + "\n")
                 print(json.dumps(record), flush=True)
-    records = {}
-    for line in log.read_text().splitlines():  # the latest record of each case
+    runs: dict[str, list[dict]] = {}
+    for line in log.read_text().splitlines():
         r = json.loads(line)
-        records[r["case"]] = r
-    print(table(list(records.values())))
+        runs.setdefault(r["case"], []).append(r)
+    # a case run more than once: the median CPU time (a shared machine moves it by a fifth either way)
+    records = [{**rs[-1], "cpu_seconds": float(np.median([r["cpu_seconds"] for r in rs])),
+                "cpu_range": [min(r["cpu_seconds"] for r in rs), max(r["cpu_seconds"] for r in rs)], "runs": len(rs)}
+               for rs in runs.values()]
+    print(table(records))
     if a.fit:
-        print(json.dumps(fit(list(records.values())), indent=1))
+        print(json.dumps(fit(records), indent=1))
     return 0
 
 

@@ -15,6 +15,7 @@ from jellymission.mission import recording
 from jellymission.mission.run import FILES
 from jellymission.mission.summary import COLUMNS, STATUSES, STDOUT, SUMMARY
 from jellymission.rundir import EXIT_CODES
+from jellymission.studies import bench
 
 HEADER = """# Outputs reference
 
@@ -49,6 +50,14 @@ def render() -> str:
             "stderr (`--no-progress` turns it off); its time left counts to the period limit, so a mission that "
             "arrives or comes home ends sooner. Its last line and the map's title give the coverage alike "
             "(whole percent, rounded down).", ""]
+    out += ["## The line validate prints", "",
+            "`jellymission validate MISSION.yaml` prints one line: the kind, name and dynamics, the fluid box (its "
+            "cells and how it was chosen), and an estimate of the run's CPU time for its period limit (a mission "
+            f"that arrives earlier uses less): {bench.START_S:g} s of start-up, plus for each decision (four a "
+            f"period) the fluid's steps at {bench.CELL_NS:g} ns a cell and {bench.MARKER_NS:g} ns a marker "
+            f"(the bell's and every boundary's) each, plus {bench.DECISION_S:g} s of sensing, planning and "
+            f"control; a kinematic preview {bench.KINEMATIC_DECISION_S:g} s a decision. The estimate against "
+            "measured runs: [missions/estimate.md](missions/estimate.md).", ""]
     out += ["## Statuses", "", "`summary.json`'s `status`: why the run ended.", ""]
     out += _table(("status", "meaning"), STATUSES.items())
     out += ["", "## Exit codes", "", "The same for every command.", ""]

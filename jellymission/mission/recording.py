@@ -15,7 +15,7 @@ Entities (all under /map share the world's coordinates, y up):
   /log/events                               mode changes, full coverage, the force arrows' scale; /summary the final summary
 Timelines: `decision` (sequence) and `sim_time` (simulated time, seconds; T = 2 s).
 
-The default layout (PANELS): the map, the vorticity beside it (with the boundary, track and bell), one
+The default layout (`blueprint`): the map, the vorticity beside it (with the boundary, track and bell), one
 time-series panel per unit (distance, action, force, torque, reward, coverage), the events and the
 summary. Rerun's text-log view shows nothing for an entity that mixes static and timed rows, so every
 entity is one or the other (tests/test_mission_run.py reads the recording back and checks it).

@@ -243,13 +243,15 @@ def bench_decision_mission(path, decisions: int = 6, warmup: int = 2, against=No
 # the imports, the compiled kernels' loading, the FFTW plans and the outputs written at the end. A
 # kinematic preview has no fluid: START_S + decisions x KINEMATIC_DECISION_S. The inputs are the ones
 # `bench_decision_mission` reports (mission_cost_terms; tests/test_inputs.py checks they agree). Fitted by
-# `python tools/estimate_check.py --fit` (CPU time of twelve runs of 3 to 60 periods, boxes of 128^2 to
-# 512^2 and 375 x 480, 80 to 3400 markers; the table is in docs/outputs-reference.md).
-CELL_NS = 47.0
-MARKER_NS = 64.0
-START_S = 5.0
-DECISION_S = 0.07
-KINEMATIC_DECISION_S = 0.0076
+# `python tools/estimate_check.py --fit` on the CPU time (user + sys) of 16 runs: the shipped missions cut
+# to 3-12 periods and whole, boxes of 128^2 to 512^2, 375 x 480 and 432 x 441, 200 to 4600 markers, and
+# the kinematic preview; the median where a case ran more than once, on 2 cores shared with other jobs.
+# Every case within 25% (docs/missions/estimate.md has the table).
+CELL_NS = 43.0
+MARKER_NS = 430.0
+START_S = 5.3
+DECISION_S = 0.09
+KINEMATIC_DECISION_S = 0.007
 
 
 def mission_cost_terms(scene) -> dict:
