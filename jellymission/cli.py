@@ -270,25 +270,22 @@ def _mission(path: Path):
 
 
 def _validate(args: argparse.Namespace) -> int:
-    mission = _mission(args.mission).validate()
-    scene = mission.scene
-    flow = scene.flow
-    if flow is None:
-        where = ""
-    else:
-        from .scales import QUARTER
-        from .studies.bench import estimate_cpu_seconds
-        from .swimmer.bell import body_frame_points
+    from .studies.bench import estimate_cpu_seconds, format_seconds, mission_cost_terms
 
-        grid = flow.grid()
+    mission = _mission(args.mission).validate()
+    scene, periods = mission.scene, mission.spec.limits.periods
+    flow = scene.flow
+    terms = mission_cost_terms(scene)
+    cpu = estimate_cpu_seconds(terms["cells"], terms["markers"], terms["steps_per_decision"], periods)
+    where = ""
+    if flow is not None:
         lx, ly = flow.lengths
+        nx, ny = terms["grid"]
         box = f"{lx:g}" if flow.square else f"{lx:g} x {ly:g}"
-        cells = f"{grid.nx}^2" if grid.square else f"{grid.nx} x {grid.ny}"
-        markers = len(scene.markers) + len(body_frame_points(grid.h))
-        cpu = estimate_cpu_seconds(grid.nx * grid.ny, markers, int(round(QUARTER / flow.step)), mission.spec.limits.periods)
-        where = (f", box {box} ({cells} at d0/{flow.resolution}, {scene.box_rule}); "
-                 f"about {cpu / 60:.3g} CPU minutes for {mission.spec.limits.periods:g} periods at most")
-    print(f"{args.mission}: valid {mission.spec.kind} mission '{mission.spec.name}' ({mission.spec.dynamics}{where})")
+        cells = f"{nx}^2" if nx == ny else f"{nx} x {ny}"
+        where = f", box {box} ({cells} at d0/{flow.resolution}, {scene.box_rule})"
+    print(f"{args.mission}: valid {mission.spec.kind} mission '{mission.spec.name}' ({mission.spec.dynamics}{where}); "
+          f"about {format_seconds(cpu)} of CPU time for {periods:g} periods at most")
     return 0
 
 
@@ -303,10 +300,10 @@ def _run(args: argparse.Namespace) -> int:
     mission = _mission(args.mission)
     if args.seed is not None:
         mission = mission.with_seed(args.seed)
-    summary = mission.validate().run(args.out, resume=args.resume, progress=not args.no_progress)
-    keys = ("mission", "status", "reached", "t_over_T", "path_length_d0", "min_wall_distance_d0", "coverage",
-            "returned_home", "actions", "wall_seconds")
-    print(json.dumps({k: summary[k] for k in keys}))
+    summary = mission.validate().run(args.out, resume=args.resume, force=args.force, progress=not args.no_progress)
+    from .mission.summary import STDOUT
+
+    print(json.dumps({k: summary[k] for k in STDOUT}))
     if summary["status"] == "blew_up":
         print(f"error: {summary.get('message', 'the fluid blew up')}", file=sys.stderr)
         return 1
@@ -356,11 +353,13 @@ def _run_parser(sub) -> None:
     r.add_argument("--seed", type=int, default=None, help="replace the mission's seed")
     r.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     r.add_argument("--resume", action="store_true", help="continue the run checkpointed in --out")
+    r.add_argument("--force", action="store_true", help="replace the run (finished or not) in --out; without it "
+                   "a folder holding a finished run is refused")
     r.set_defaults(func=_run)
 
 
 def _validate_parser(sub) -> None:
-    v = sub.add_parser("validate", help="check a mission file: exit 0, or 2 with one 'field.path: message' line each")
+    v = sub.add_parser("validate", help="check a mission file: exit 0, or 2 with one 'error: field.path: message' line per problem")
     v.add_argument("mission", type=Path)
     v.set_defaults(func=_validate)
 
@@ -445,7 +444,7 @@ def main(argv: list[str] | None = None) -> int:
             return args.func(args)
     except MissionError as e:  # one line per problem, each naming the field or the file
         for line in e.lines:
-            print(line, file=sys.stderr)
+            print(f"error: {line}", file=sys.stderr)
         return 2
     except BAD_INPUT as e:
         print(f"error: {e}", file=sys.stderr)

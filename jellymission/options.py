@@ -85,7 +85,8 @@ class CollectOptions(Settings):
                                 json_schema_extra={"group": "where"})
     cluster: str | None = Field(None, description="address of a Dask scheduler to run the episodes on",
                                 json_schema_extra={"group": "where"})
-    resume: bool = Field(False, description="continue (or grow) a campaign already on disk")
+    resume: bool = Field(False, description="continue (or grow) a campaign already on disk: finished "
+                         "episodes are kept, the rest run; without it an OUT that exists is refused")
     progress: bool = _progress()
 
 

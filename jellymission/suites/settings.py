@@ -79,7 +79,9 @@ class EvaluateOptions(Evaluation):
 
     policies: list[str] = Field(description="policy files (.pt), shipped names (mpc, route, force15, ...) or heading",
                                 min_length=1, json_schema_extra={"positional": "+"})
-    out: Path = Field(Path("out/evaluation"), description="runs go to OUT/runs/, summary and figures to OUT/")
+    out: Path = Field(Path("out/evaluation"), description="runs go to OUT/runs/, summary and figures to OUT/; the "
+                     "same command again keeps the finished runs there and runs only the missing ones, so an "
+                     "interrupted evaluation continues; another OUT starts afresh")
     progress: bool = Field(True, description="no progress bar on stderr")
 
     def evaluation(self) -> Evaluation:
