@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -313,8 +314,35 @@ def _run(args: argparse.Namespace) -> int:
 
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's refusals in the shape of every other one: `error: --flag: message`, one line, exit 2."""
+
+    def error(self, message: str):
+        raise ConfigError(_argparse_line(message))
+
+
+def _argparse_line(message: str) -> str:
+    """argparse's message as `--flag: message`, with the close name where a choice or a flag was misspelt."""
+    from .errors import did_you_mean
+
+    if m := re.fullmatch(r"argument (\S+?)(?:/\S+)?: invalid choice: '?(.*?)'? \(choose from (.*)\)", message):
+        flag, word, choices = m.groups()
+        names = [c.strip(" '") for c in choices.split(",")]
+        return f"{flag}: must be one of {', '.join(names)}, got '{word}'{did_you_mean(word, names)}"
+    if m := re.fullmatch(r"argument (\S+?)(?:/\S+)?: (.*)", message):
+        return f"{m[1]}: {m[2]}"
+    if m := re.fullmatch(r"the following arguments are required: (.*)", message):
+        return f"{m[1].split(', ')[0]}: required (see --help)"
+    if m := re.fullmatch(r"unrecognized arguments: (.*)", message):
+        flags = [a for parser in _parser()._subparsers._group_actions[0].choices.values()
+                 for action in parser._actions for a in action.option_strings]
+        word = m[1].split()[0]
+        return f"{word}: unknown option{did_you_mean(word.split('=')[0], flags) or ' (--help lists them)'}"
+    return message
+
+
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="jellymission", description=__doc__)
+    p = _Parser(prog="jellymission", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
     for add in (_bench_parser, _swim_parser, _wall_study_parser, _collect_parser, _run_parser, _validate_parser, _schema_parser, _train_parser, _fit_map_parser, _finetune_parser, _evaluate_parser, _suite_parser, _ship_parser):
         add(sub)
@@ -438,8 +466,9 @@ def _ship_parser(sub) -> None:
 def main(argv: list[str] | None = None) -> int:
     from .errors import MissionError
 
-    args = _parser().parse_args(argv)
+    args = None
     try:
+        args = _parser().parse_args(argv)
         with terminate_as_interrupt():
             return args.func(args)
     except MissionError as e:  # one line per problem, each naming the field or the file
@@ -453,7 +482,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {e}", file=sys.stderr)
         return 1
     except KeyboardInterrupt as e:  # Ctrl-C or SIGTERM: what is done stays done; say how to go on
-        print(f"{'terminated' if isinstance(e, Terminated) else 'interrupted'}{_resume_hint(args)}", file=sys.stderr)
+        print(f"{'terminated' if isinstance(e, Terminated) else 'interrupted'}{_resume_hint(args) if args else ''}", file=sys.stderr)
         return exit_code(e)
     except BrokenPipeError:  # output piped into `head` and the like: stop quietly, as Unix tools do
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

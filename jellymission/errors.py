@@ -1,5 +1,7 @@
 """The one exception for bad input: a one-line message naming the file or field and the problem."""
 
+import difflib
+
 
 class GeometryError(ValueError):
     """Bad geometry or position given by the user; the CLI maps it to exit code 2."""
@@ -23,3 +25,9 @@ class MissionError(ConfigError):
     def __init__(self, lines: list[str]):
         self.lines = [" ".join(line.split()) for line in lines]
         super().__init__("\n".join(self.lines))
+
+
+def did_you_mean(word: object, choices, cutoff: float = 0.6) -> str:
+    """'; did you mean 'x'?' when `word` is close to one of `choices`, else ''."""
+    close = difflib.get_close_matches(str(word), [str(c) for c in choices], n=1, cutoff=cutoff)
+    return f"; did you mean '{close[0]}'?" if close else ""

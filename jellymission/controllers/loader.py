@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import difflib
 from pathlib import Path
 
-from ..errors import ConfigError
+from ..errors import ConfigError, did_you_mean
 from ..files import read_torch
 from .base import Controller
 from .heading import HeadingController
@@ -55,10 +54,8 @@ def _load(spec: str, base_dir: Path | None, sensor: str | None) -> Controller:
     if not path.is_absolute() and base_dir is not None:
         path = Path(base_dir) / path
     if path.suffix != ".pt":
-        close = difflib.get_close_matches(spec, NAMES, n=1, cutoff=0.6)
-        hint = f"did you mean '{close[0]}'? " if close else ""
-        raise ConfigError(f"{spec!r} is neither heading, a shipped controller nor a .pt file; {hint}"
-                          f"the names: {', '.join(NAMES)}")
+        raise ConfigError(f"{spec!r} is neither heading, a shipped controller nor a .pt file"
+                          f"{did_you_mean(spec, NAMES) or ';'} the names: {', '.join(NAMES)}")
     if not path.exists() and not Path(spec).is_absolute():
         where = "the mission file's folder" if base_dir is not None else "the working directory"
         raise ConfigError(f"{path}: no such file ({spec} is relative to {where}, {Path(base_dir or '.').resolve()})")

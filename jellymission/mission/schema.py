@@ -9,7 +9,6 @@ relative to the mission file.
 from __future__ import annotations
 
 import copy
-import difflib
 import math
 import re
 from typing import Annotated, Any, Literal, get_args
@@ -26,6 +25,7 @@ from pydantic import (
     model_validator,
 )
 
+from ..errors import did_you_mean
 from ..planning.navigator import PLANNER_KEYS, SENSING_KEYS
 from ..scales import D0
 from ..swimmer.stepping import PRESETS, RESOLUTIONS
@@ -269,12 +269,6 @@ def json_schema() -> dict:
     schema["$schema"] = "https://json-schema.org/draft/2020-12/schema"
     schema["title"] = "jellymission mission file"
     return schema
-
-
-def did_you_mean(word: object, choices, cutoff: float = 0.6) -> str:
-    """'; did you mean 'x'?' when `word` is close to one of `choices`, else ''."""
-    close = difflib.get_close_matches(str(word), [str(c) for c in choices], n=1, cutoff=cutoff)
-    return f"; did you mean '{close[0]}'?" if close else ""
 
 
 def _models(annotation) -> list[type[BaseModel]]:

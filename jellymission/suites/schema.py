@@ -27,10 +27,10 @@ from typing import Annotated, Any, Literal
 from pydantic import Field, ValidationError, model_validator
 
 from .. import seeds
-from ..errors import ConfigError
+from ..errors import ConfigError, did_you_mean
 from ..mission.document import read_document
 from ..mission.mission import Mission, MissionError
-from ..mission.schema import FiniteFloat, Int, MissionSpec, Section, did_you_mean, error_lines
+from ..mission.schema import FiniteFloat, Int, MissionSpec, Section, error_lines
 from .families import GENERATORS
 
 SPLITS = ("tuning", "held_out", "test")
