@@ -1,6 +1,6 @@
 """Rerun the shipped missions and rewrite what the docs show of them.
 
-    python tools/shipped_missions.py [--only NAME ...] [--runs K] [--out DIR]
+    python tools/shipped_missions.py [--only NAME ...] [--runs K] [--workers N] [--out DIR]
     python tools/shipped_missions.py --check        # exit 1 if README.md or docs/results.md is not current
 
 For each mission file in missions/ (or those named by --only), K runs: run 0 from the file's own start
@@ -76,33 +76,42 @@ def jittered(document: dict, start, heading: float, k: int) -> dict:
     return {**document, "swimmer": swimmer}
 
 
-def run_mission(name: str, runs: int, out: Path) -> dict:
+def run_one(item: tuple[str, int, str]) -> dict:
+    """Run k of mission `name` into OUT/NAME/run-K, and its record (a job for a process pool)."""
     from jellymission.mission import Mission
 
+    name, k, out = item
     path = MISSIONS / f"{name}.yaml"
     document = yaml.safe_load(path.read_text())
     shipped = Mission.from_yaml(path)
-    start, heading = shipped.scene.start, shipped.spec.swimmer.heading
+    folder = Path(out) / name / f"run-{k}"
+    shutil.rmtree(folder, ignore_errors=True)  # this tool's own scratch folder
+    mission = Mission.from_dict(jittered(document, shipped.scene.start, shipped.spec.swimmer.heading, k),
+                                base_dir=path.parent)
+    cpu, wall = time.process_time(), time.perf_counter()
+    summary = mission.run(out=folder, progress=False)
+    cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
+    record = {"run": k, "start": [float(v) for v in mission.scene.start],
+              "heading": float(mission.spec.swimmer.heading),
+              **{key: summary.get(key) for key in KEPT}, "cpu_seconds": cpu}
+    print(f"{name} run {k}: {outcome(record)} ({cpu:.0f} s CPU, {wall:.0f} s wall)", flush=True)
+    return record
+
+
+def run_mission(name: str, runs: int, out: Path, workers: int = 1) -> dict:
+    from jellymission.runs import run_jobs
+
+    made_at = commit()  # the code the runs start from, whatever changes while they go
     records = []
-    for k in range(runs):
-        folder = out / name / f"run-{k}"
-        shutil.rmtree(folder, ignore_errors=True)  # this tool's own scratch folder
-        doc = jittered(document, start, heading, k)
-        mission = Mission.from_dict(doc, base_dir=path.parent)
-        cpu, wall = time.process_time(), time.perf_counter()
-        summary = mission.run(out=folder)
-        cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
-        record = {"run": k, "start": [float(v) for v in mission.scene.start],
-                  "heading": float(mission.spec.swimmer.heading),
-                  **{key: summary.get(key) for key in KEPT}, "cpu_seconds": cpu}
-        records.append(record)
-        print(f"{name} run {k}: {outcome(record)} ({cpu:.0f} s CPU, {wall:.0f} s wall)", flush=True)
+    run_jobs(run_one, [(name, k, str(out)) for k in range(runs)], records.append, workers=workers)
+    records.sort(key=lambda r: r["run"])
     DOCS.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(out / name / "run-0" / "summary.json", DOCS / f"{name}.summary.json")
     if (out / name / "run-0" / "map.png").exists():
         shutil.copyfile(out / name / "run-0" / "map.png", DOCS / f"{name}.png")
     command = "python tools/shipped_missions.py --only " + name + (f" --runs {runs}" if runs > 1 else "")
-    entry = {"mission": name, "commit": commit(), "command": command,
+    command += f" --workers {workers}" if workers > 1 else ""
+    entry = {"mission": name, "commit": made_at, "command": command,
              "date": datetime.now(timezone.utc).strftime("%Y-%m-%d"),
              "machine": f"{platform.machine()}, {os.cpu_count()} cores",
              "jitter": {"start_d0": JITTER_D0, "heading_deg": JITTER_DEG, "seed": "numpy default_rng(run)"},
@@ -227,6 +236,7 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--only", nargs="+", metavar="NAME", help="missions to rerun (default: every file in missions/)")
     p.add_argument("--runs", type=int, default=1, help="runs per mission; run 0 as written, the others jittered")
+    p.add_argument("--workers", type=int, default=1, help="runs at once, each in its own process (bits as one by one)")
     p.add_argument("--out", type=Path, default=ROOT / "out" / "shipped", help="where the runs' outputs go")
     p.add_argument("--tables", action="store_true", help="only rewrite the tables from the committed records")
     p.add_argument("--check", action="store_true", help="exit 1 if a table is not what the records give")
@@ -239,7 +249,7 @@ def main(argv: list[str] | None = None) -> int:
             if not (MISSIONS / f"{name}.yaml").exists():
                 p.error(f"--only: no mission missions/{name}.yaml")
         for name in names:
-            run_mission(name, args.runs, args.out)
+            run_mission(name, args.runs, args.out, args.workers)
     return tables(args.check)
 
 
