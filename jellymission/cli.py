@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -170,7 +171,7 @@ def _finetune(args: argparse.Namespace) -> int:
         settings["decisions"] = o.decisions
     result = finetune(o.policy, o.suite, o.out, config.build(FinetuneConfig, settings, "finetune"),
                       o.families, o.workers, o.cluster, o.resume,
-                      progress=_progress_bar("finetune", o.progress, "decision"))
+                      progress=_progress_bar("finetune", o.progress, "decision"), campaigns=o.campaigns)
     print(json.dumps({k: result[k] for k in ("fluid_episodes", "fluid_decisions", "arrived", "real_decisions",
                                              "gradient_steps_more", "seconds", "decisions_per_minute")}))
     return 0
@@ -188,33 +189,22 @@ def _fit_map(args: argparse.Namespace) -> int:
 
 
 def _evaluate(args: argparse.Namespace) -> int:
-    if args.suite is not None:
-        from .suites.evaluate import evaluate_suite
+    from .suites.evaluate import evaluate
+    from .suites.settings import EvaluateOptions
 
-        summary = evaluate_suite(args.suite, args.split or "test", args.policies, args.out, families=args.families,
-                                 workers=args.workers, cluster=args.cluster, baseline=args.baseline or "heading",
-                                 progress=_progress_bar("evaluate", not args.no_progress, "run"))
-        print(json.dumps({family: {name: {k: e[k] for k in ("successes", "runs", "time_capped_mean_T",
-                                                             "time_median_T", "contact_runs")}
-                                          for name, e in f["controllers"].items()}
-                          for family, f in summary["families"].items()}, indent=1))
-        return 0
-    if args.families or args.split is not None:
-        raise ConfigError("--split and --families: only with --suite")
-    from .learning.evaluate import evaluate
-
-    summary = evaluate(args.policies, args.out, layouts=args.layouts, periods=args.periods,
-                       resolution=args.resolution, first_seed=args.first_seed, workers=args.workers,
-                       cluster=args.cluster, baseline=args.baseline or "baseline12",
-                       progress=_progress_bar("evaluate", not args.no_progress, "run"))
-    print(json.dumps(summary["controllers"], indent=1))
+    o = config.options(EvaluateOptions, args)
+    summary = evaluate(o.policies, o.out, o.evaluation(), progress=_progress_bar("evaluate", o.progress, "run"))
+    print(json.dumps({family: {name: {k: e[k] for k in ("successes", "runs", "time_capped_mean_T",
+                                                         "time_median_T", "contact_runs")}
+                                      for name, e in f["controllers"].items()}
+                      for family, f in summary["families"].items()}, indent=1))
     return 0
 
 
 def _suite(args: argparse.Namespace) -> int:
     import yaml
 
-    from .suites import load_suite
+    from .suites.schema import load_suite
 
     suite = load_suite(args.suite)
     if args.family is None:  # the families and their seed ranges
@@ -227,6 +217,29 @@ def _suite(args: argparse.Namespace) -> int:
     if args.check:
         suite.build(document).validate()
     print(yaml.safe_dump(document, sort_keys=False, default_flow_style=None), end="")
+    return 0
+
+
+def _ship(args: argparse.Namespace) -> int:
+    from .controllers.loader import SHIPPED_DIR
+    from .suites.ship import ship
+
+    folders, policies = [], {}
+    for item in args.items:
+        name, sep, path = item.partition("=")
+        if sep:
+            if not name or not path:
+                raise ConfigError(f"ship: {item!r} is not NAME=POLICY.pt")
+            policies[name] = Path(path)
+        else:
+            folders.append(Path(item))
+    if not folders or not policies:
+        raise ConfigError("ship: give one or more evaluation folders and one or more NAME=POLICY.pt")
+    for s in ship(folders, policies, args.into or SHIPPED_DIR, args.note):
+        got = "; ".join(f"{e['split']} ({e['folder']}): " + ", ".join(f"{f} {c['successes']}/{c['runs']}"
+                                                                     for f, c in e["families"].items())
+                        for e in s.card["evaluations"])
+        print(f"{s.name}: {got}")
     return 0
 
 
@@ -258,25 +271,22 @@ def _mission(path: Path):
 
 
 def _validate(args: argparse.Namespace) -> int:
-    mission = _mission(args.mission).validate()
-    scene = mission.scene
-    flow = scene.flow
-    if flow is None:
-        where = ""
-    else:
-        from .scales import QUARTER
-        from .studies.bench import estimate_cpu_seconds
-        from .swimmer.shape import body_frame_points
+    from .studies.bench import estimate_cpu_seconds, format_seconds, mission_cost_terms
 
-        grid = flow.grid()
+    mission = _mission(args.mission).validate()
+    scene, periods = mission.scene, mission.spec.limits.periods
+    flow = scene.flow
+    terms = mission_cost_terms(scene)
+    cpu = estimate_cpu_seconds(terms["cells"], terms["markers"], terms["steps_per_decision"], periods)
+    where = ""
+    if flow is not None:
         lx, ly = flow.lengths
+        nx, ny = terms["grid"]
         box = f"{lx:g}" if flow.square else f"{lx:g} x {ly:g}"
-        cells = f"{grid.nx}^2" if grid.square else f"{grid.nx} x {grid.ny}"
-        markers = len(scene.markers) + len(body_frame_points(grid.h))
-        cpu = estimate_cpu_seconds(grid.nx * grid.ny, markers, int(round(QUARTER / flow.step)), mission.spec.limits.periods)
-        where = (f", box {box} ({cells} at d0/{flow.resolution}, {scene.box_rule}); "
-                 f"about {cpu / 60:.3g} CPU minutes for {mission.spec.limits.periods:g} periods at most")
-    print(f"{args.mission}: valid {mission.spec.kind} mission '{mission.spec.name}' ({mission.spec.dynamics}{where})")
+        cells = f"{nx}^2" if nx == ny else f"{nx} x {ny}"
+        where = f", box {box} ({cells} at d0/{flow.resolution}, {scene.box_rule})"
+    print(f"{args.mission}: valid {mission.spec.kind} mission '{mission.spec.name}' ({mission.spec.dynamics}{where}); "
+          f"about {format_seconds(cpu)} of CPU time for {periods:g} periods at most")
     return 0
 
 
@@ -291,10 +301,10 @@ def _run(args: argparse.Namespace) -> int:
     mission = _mission(args.mission)
     if args.seed is not None:
         mission = mission.with_seed(args.seed)
-    summary = mission.validate().run(args.out, resume=args.resume, progress=not args.no_progress)
-    keys = ("mission", "status", "reached", "t_over_T", "path_length_d0", "min_wall_distance_d0", "coverage",
-            "returned_home", "actions", "wall_seconds")
-    print(json.dumps({k: summary[k] for k in keys}))
+    summary = mission.validate().run(args.out, resume=args.resume, force=args.force, progress=not args.no_progress)
+    from .mission.summary import STDOUT
+
+    print(json.dumps({k: summary[k] for k in STDOUT}))
     if summary["status"] == "blew_up":
         print(f"error: {summary.get('message', 'the fluid blew up')}", file=sys.stderr)
         return 1
@@ -304,10 +314,37 @@ def _run(args: argparse.Namespace) -> int:
 
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's refusals in the shape of every other one: `error: --flag: message`, one line, exit 2."""
+
+    def error(self, message: str):
+        raise ConfigError(_argparse_line(message))
+
+
+def _argparse_line(message: str) -> str:
+    """argparse's message as `--flag: message`, with the close name where a choice or a flag was misspelt."""
+    from .errors import did_you_mean
+
+    if m := re.fullmatch(r"argument (\S+?)(?:/\S+)?: invalid choice: '?(.*?)'? \(choose from (.*)\)", message):
+        flag, word, choices = m.groups()
+        names = [c.strip(" '") for c in choices.split(",")]
+        return f"{flag}: must be one of {', '.join(names)}, got '{word}'{did_you_mean(word, names)}"
+    if m := re.fullmatch(r"argument (\S+?)(?:/\S+)?: (.*)", message):
+        return f"{m[1]}: {m[2]}"
+    if m := re.fullmatch(r"the following arguments are required: (.*)", message):
+        return f"{m[1].split(', ')[0]}: required (see --help)"
+    if m := re.fullmatch(r"unrecognized arguments: (.*)", message):
+        flags = [a for parser in _parser()._subparsers._group_actions[0].choices.values()
+                 for action in parser._actions for a in action.option_strings]
+        word = m[1].split()[0]
+        return f"{word}: unknown option{did_you_mean(word.split('=')[0], flags) or ' (--help lists them)'}"
+    return message
+
+
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="jellymission", description=__doc__)
+    p = _Parser(prog="jellymission", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
-    for add in (_bench_parser, _swim_parser, _wall_study_parser, _collect_parser, _run_parser, _validate_parser, _schema_parser, _train_parser, _fit_map_parser, _finetune_parser, _evaluate_parser, _suite_parser):
+    for add in (_bench_parser, _swim_parser, _wall_study_parser, _collect_parser, _run_parser, _validate_parser, _schema_parser, _train_parser, _fit_map_parser, _finetune_parser, _evaluate_parser, _suite_parser, _ship_parser):
         add(sub)
     return p
 
@@ -344,11 +381,13 @@ def _run_parser(sub) -> None:
     r.add_argument("--seed", type=int, default=None, help="replace the mission's seed")
     r.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     r.add_argument("--resume", action="store_true", help="continue the run checkpointed in --out")
+    r.add_argument("--force", action="store_true", help="replace the run (finished or not) in --out; without it "
+                   "a folder holding a finished run is refused")
     r.set_defaults(func=_run)
 
 
 def _validate_parser(sub) -> None:
-    v = sub.add_parser("validate", help="check a mission file: exit 0, or 2 with one 'field.path: message' line each")
+    v = sub.add_parser("validate", help="check a mission file: exit 0, or 2 with one 'error: field.path: message' line per problem")
     v.add_argument("mission", type=Path)
     v.set_defaults(func=_validate)
 
@@ -392,27 +431,11 @@ def _fit_map_parser(sub) -> None:
 
 
 def _evaluate_parser(sub) -> None:
-    e = sub.add_parser("evaluate", help="controllers on the single-obstacle task (paper figure 8), seeded layouts, "
-                       "or on a suite's families (--suite)")
-    e.add_argument("policies", nargs="+", help="policy files (.pt), shipped names (force15, baseline12, ...) or heading")
-    e.add_argument("--layouts", type=int, default=10)
-    e.add_argument("--out", type=Path, default=Path("out/evaluation"),
-                   help="runs go to OUT/runs/, summary and figures to OUT/ (default out/evaluation)")
-    e.add_argument("--periods", type=float, default=60.0, help="period limit of a run")
-    e.add_argument("--resolution", type=int, default=16)
-    e.add_argument("--first-seed", type=int, default=1000, help="layout k has seed first_seed + k")
-    e.add_argument("--baseline", default=None, help="controller name the paired differences are against "
-                   "(default baseline12; with --suite, heading)")
-    e.add_argument("--suite", type=Path, default=None, help="a suite file (missions/suites/): run its instances as "
-                   "missions instead of the single-obstacle layouts (--layouts, --first-seed, --periods and "
-                   "--resolution do not apply)")
-    e.add_argument("--split", default=None, choices=["tuning", "held-out", "held_out", "test"],
-                   help="with --suite: which seed range (default test)")
-    e.add_argument("--families", nargs="+", default=None, help="with --suite: these families only (default all)")
-    where = e.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=int, default=None, help="local processes (default 1)")
-    where.add_argument("--cluster", default=None, help="address of a Dask scheduler")
-    e.add_argument("--no-progress", action="store_true")
+    from .suites.settings import EvaluateOptions
+
+    e = sub.add_parser("evaluate", help="controllers on a suite's families, each run a mission (default: the "
+                       "navigation suite's single_obstacle family, the paper's figure 8)")
+    config.add_options(e, EvaluateOptions)
     e.set_defaults(func=_evaluate)
 
 
@@ -427,16 +450,30 @@ def _suite_parser(sub) -> None:
     s.set_defaults(func=_suite)
 
 
+def _ship_parser(sub) -> None:
+    s = sub.add_parser("ship", help="copy a controller into the package with the evaluations it was chosen on on "
+                       "its card", description="jellymission ship DIR [DIR ...] NAME=POLICY.pt [NAME=POLICY.pt ...]: "
+                       "POLICY.pt (its curves, its card) becomes the shipped controller NAME; the card's `evaluations` "
+                       "is one entry per evaluation folder DIR that holds its runs, its summary of every family")
+    s.add_argument("items", nargs="+", metavar="DIR | NAME=POLICY.pt",
+                   help="evaluation folders (jellymission evaluate --out) and the controllers to ship")
+    s.add_argument("--note", default=None, help="a note for the card: how the controller was chosen")
+    s.add_argument("--into", type=Path, default=None,
+                   help="the folder to ship into (default the package's controllers/shipped)")
+    s.set_defaults(func=_ship)
+
+
 def main(argv: list[str] | None = None) -> int:
     from .errors import MissionError
 
-    args = _parser().parse_args(argv)
+    args = None
     try:
+        args = _parser().parse_args(argv)
         with terminate_as_interrupt():
             return args.func(args)
     except MissionError as e:  # one line per problem, each naming the field or the file
         for line in e.lines:
-            print(line, file=sys.stderr)
+            print(f"error: {line}", file=sys.stderr)
         return 2
     except BAD_INPUT as e:
         print(f"error: {e}", file=sys.stderr)
@@ -445,7 +482,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {e}", file=sys.stderr)
         return 1
     except KeyboardInterrupt as e:  # Ctrl-C or SIGTERM: what is done stays done; say how to go on
-        print(f"{'terminated' if isinstance(e, Terminated) else 'interrupted'}{_resume_hint(args)}", file=sys.stderr)
+        print(f"{'terminated' if isinstance(e, Terminated) else 'interrupted'}{_resume_hint(args) if args else ''}", file=sys.stderr)
         return exit_code(e)
     except BrokenPipeError:  # output piped into `head` and the like: stop quietly, as Unix tools do
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

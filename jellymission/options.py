@@ -85,7 +85,8 @@ class CollectOptions(Settings):
                                 json_schema_extra={"group": "where"})
     cluster: str | None = Field(None, description="address of a Dask scheduler to run the episodes on",
                                 json_schema_extra={"group": "where"})
-    resume: bool = Field(False, description="continue (or grow) a campaign already on disk")
+    resume: bool = Field(False, description="continue (or grow) a campaign already on disk: finished "
+                         "episodes are kept, the rest run; without it an OUT that exists is refused")
     progress: bool = _progress()
 
 
@@ -119,4 +120,6 @@ class FinetuneOptions(Settings):
     workers: int | None = Field(None, description="worker processes (default finetune.episodes)", ge=1)
     cluster: str | None = Field(None, description="a Dask scheduler address instead of local workers")
     resume: bool = Field(False, description="go on from OUT.fluid.h5 and OUT.state.pt")
+    campaigns: Path = Field(Path("missions") / "campaigns", description="where the campaigns the policy was trained "
+                            "on are, where its card's paths do not hold them (relative to the current folder)")
     progress: bool = _progress()

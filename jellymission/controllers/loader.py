@@ -9,7 +9,7 @@ import json
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ..errors import ConfigError
+from ..errors import ConfigError, did_you_mean
 from ..files import read_torch
 
 if TYPE_CHECKING:
@@ -17,7 +17,7 @@ if TYPE_CHECKING:
 
 SHIPPED_DIR = Path(__file__).parent / "shipped"
 # shipped names -> files in SHIPPED_DIR. `force15` is the force15 policy of the sensor that feels walls:
-# twenty layouts do not separate the two sensors (docs/learning-results.md), and the lagrangian sum of a
+# twenty layouts do not separate the two sensors (docs/history.md), and the lagrangian sum of a
 # massless bell is minus its own muscle loads.
 SHIPPED = {"force15": "force15-pressure_skin.pt", "baseline12": "baseline12.pt",
            "force15-lagrangian": "force15-lagrangian.pt", "force15-pressure_skin": "force15-pressure_skin.pt",
@@ -81,7 +81,11 @@ def _load(spec: str, base_dir: Path | None, sensor: str | None) -> Controller:
     if not path.is_absolute() and base_dir is not None:
         path = Path(base_dir) / path
     if path.suffix != ".pt":
-        raise ConfigError(f"{spec!r} is neither heading, a shipped controller ({', '.join(SHIPPED)}) nor a .pt file")
+        raise ConfigError(f"{spec!r} is neither heading, a shipped controller nor a .pt file"
+                          f"{did_you_mean(spec, NAMES) or ';'} the names: {', '.join(NAMES)}")
+    if not path.exists() and not Path(spec).is_absolute():
+        where = "the mission file's folder" if base_dir is not None else "the working directory"
+        raise ConfigError(f"{path}: no such file ({spec} is relative to {where}, {Path(base_dir or '.').resolve()})")
     return _load_file(path, sensor)
 
 

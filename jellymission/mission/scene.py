@@ -70,6 +70,10 @@ def build(spec: MissionSpec, base_dir: Path, cave_shape=None) -> Scene:
     """`cave_shape` (a Shapely polygon or a list of points) stands in for a cave file, for missions built in Python."""
     base_dir = Path(base_dir)
     drawn, cave_path = _drawn(spec, base_dir, cave_shape)
+    if spec.kind == "explore" and drawn.cave is None:
+        raise _fail("world.cave", "an explore mission needs a cave (world.cave, world.random_cave, or a cave shape "
+                    "given in Python): it explores until the cave's whole boundary is seen; for open water use "
+                    "kind: navigate with a target")
     domain = spec.world.domain or drawn.domain
     if domain is None:
         box = spec.solver.box
@@ -149,7 +153,8 @@ def _drawn(spec: MissionSpec, base_dir: Path, cave_shape) -> tuple[_Drawn, Path 
         return _Drawn(), None
     cave_path = (base_dir / w.cave).resolve()
     if not cave_path.is_file():
-        raise _fail("world.cave", f"file not found: {cave_path}")
+        relative = "" if Path(w.cave).is_absolute() else f" ({w.cave} is relative to the mission file's folder, {base_dir.resolve()})"
+        raise _fail("world.cave", f"file not found: {cave_path}{relative}")
     try:
         drawn = World.from_file(cave_path, domain=w.domain)
     except GeometryError as e:
@@ -195,7 +200,7 @@ def grid_size(box: float, resolution: int) -> float:
 #   KERNEL_CELLS cells: the 4-point delta reaches 2h, so a wall and its periodic image across the box
 #     edge (2 x 3h apart) never spread into or read from one node; and
 #   WALL_MARGIN of rock outside the wall, which the wall's boundary layer and the pressure it holds
-#     lean on. Measured with tools/box_margin.py: the fork cave (missions/caves/fork.geojson, d0/16,
+#     lean on. Measured with tools/box_margin.py (a1102b0): the fork cave (missions/caves/fork.geojson, d0/16,
 #     fast), the bell swimming A0 for 1 T from the cave's start, against the 3.2 box (512^2) on the
 #     same lattice. Margin 0 / 0.25 / 0.5 / 1 d0 (grids 350x450, 360x480, 375x480, 384x486): the bell's
 #     centre within 1.8e-6 / 3.3e-7 / 2.0e-7 / 1.5e-7 d0 and its heading within 6e-6 degrees for all,

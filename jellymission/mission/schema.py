@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import copy
 import math
-from typing import Annotated, Any, Literal
+import re
+from typing import Annotated, Any, Literal, get_args
 
 from pydantic import (
     BaseModel,
@@ -24,6 +25,7 @@ from pydantic import (
     model_validator,
 )
 
+from ..errors import did_you_mean
 from ..planning.settings import PLANNER_KEYS, SENSING_KEYS
 from ..scales import D0
 from ..swimmer.stepping import PRESETS, RESOLUTIONS
@@ -73,6 +75,14 @@ class Solver(Section):
         1.0, description="strength of the walls' short-range repulsion on the bell's markers within 3 cells "
         "of a rigid boundary, in units of the bell's largest marker force (0: off); without it a bell whose "
         "kernels overlap a wall's is held by the wall")
+    threads: Annotated[Int, Field(ge=1)] = Field(
+        1, description="FFTW threads of this run's fluid solve; inside a worker pool (evaluate, collect, "
+        "finetune) a run always uses 1. More threads plan other transforms, so the bits differ from a "
+        "1-thread run")
+    fft_plan: Literal["measure", "estimate"] = Field(
+        "measure", description="how FFTW picks its transforms, no unit: 'measure' times candidates on this "
+        "machine (remembered in ~/.cache/jellymission); 'estimate' plans without timing, the same "
+        "plan on every machine, so that a run can be repeated bit for bit elsewhere")
 
 
 class SwimmerSpec(Section):
@@ -208,6 +218,10 @@ PlannerSpec = _section("PlannerSpec", "Maze, A*, pilot and frontier settings.", 
 class Limits(Section):
     periods: Annotated[FiniteFloat, Field(gt=0, le=10_000)] = Field(
         60.0, description="the run stops after this many periods T if the mission has not ended")
+    contact_ends: Bool = Field(
+        False, description="the run ends when the bell comes within 2 cells of a boundary (status contact) or "
+        "within 1 d0 of the fluid box's edge (status box), as campaign episodes end; false: it swims on through "
+        "contact")
 
 
 class Output(Section):
@@ -257,8 +271,27 @@ def json_schema() -> dict:
     return schema
 
 
-def error_lines(error: ValidationError) -> list[str]:
-    """One 'field.path: message' line per problem."""
+def _models(annotation) -> list[type[BaseModel]]:
+    """The models an annotation may hold (through Optional, unions, lists, tuples and Annotated)."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return [annotation]
+    return [m for arg in get_args(annotation) for m in _models(arg)]
+
+
+def keys_at(loc, model: type[BaseModel] | None = None) -> list[str]:
+    """The keys a mapping at `loc` (a pydantic error's path, less its last key) may hold."""
+    models = [model or MissionSpec]
+    for part in loc:
+        if isinstance(part, int):
+            continue
+        inner = [m for model in models if part in model.model_fields for m in _models(model.model_fields[part].annotation)]
+        if inner:  # else a union's tag (obstacles.0.circle.circle): the models stay
+            models = inner
+    return sorted({k for model in models for k in model.model_fields})
+
+
+def error_lines(error: ValidationError, model: type[BaseModel] | None = None) -> list[str]:
+    """One 'field.path: message' line per problem (`model`: the one validated, default MissionSpec)."""
     lines = []
     for e in error.errors(include_url=False):
         loc = [str(p) for p in e["loc"] if not (isinstance(p, str) and p in ("circle", "polygon", "box", "random")
@@ -267,7 +300,14 @@ def error_lines(error: ValidationError) -> list[str]:
         loc = [p for i, p in enumerate(loc) if not (i > 0 and p == loc[i - 1])]
         message = e["msg"]
         if e["type"] == "extra_forbidden":
-            message = "unknown key (misspelt? see `jellymission schema`)"
+            known = keys_at(e["loc"][:-1], model)
+            hint = did_you_mean(e["loc"][-1], known, cutoff=0.75)  # keys are short: 'start' is not 'target'
+            message = "unknown key" + (hint or f" (the keys here: {', '.join(known)})")
+        elif e["type"] == "literal_error":
+            expected = e.get("ctx", {}).get("expected", "")
+            choices = re.findall(r"'([^']*)'", expected) or re.split(r", | or ", expected)
+            message = (f"must be one of {', '.join(choices)}, got {e['input']!r}"
+                       f"{did_you_mean(e['input'], choices)}")
         elif e["type"] == "missing" and e["loc"] and isinstance(e["loc"][-1], int):
             loc, message = loc[:-1], "too few values (a point is [x, y], bounds are [xmin, ymin, xmax, ymax])"
         elif e["type"] == "missing":

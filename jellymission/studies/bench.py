@@ -10,9 +10,12 @@ the ratio survives a noisy machine.
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import ctypes.util
+import tempfile
 import time
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -241,30 +244,150 @@ def bench_decision_mission(path, decisions: int = 6, warmup: int = 2, against=No
             "seconds_per_period": s * PERIOD / QUARTER,
         })
     out = results[0]
+    # where a decision goes as `run` runs this mission: its first 2 periods with every job of the loop
+    split = mission_split(path)
+    out.update(split, split_fft_pairs={k: v / out["fft_pair_ms"] for k, v in split["split_ms"].items()})
     if against is not None:
         out["against"] = results[1]
         out["ratio_to_against"] = out["seconds_per_decision"] / results[1]["seconds_per_decision"]
     return out
 
 
-# CPU-time model of a mission (validate's estimate): seconds = periods x 4 x steps_per_decision x
-# (cells x CELL_NS + markers x MARKER_NS) x 1e-9: a step's FFTs and Numba passes grow with the cells
-# (up to log N), the spreading, interpolation and feedback of every rigid and bell marker with the
-# markers. Fitted to `python tools/coupling_cost.py` (the fork cave's scene, d0/16, fast: the one-solve
-# coupling, dt = 5e-3, 100 steps a decision; one process, decisions alternating): 1.45 s a decision on
-# 375 x 480 and 1.93 s on 512^2, both with 3242 wall markers and the bell's 162, on 2 cores shared with
-# two other jobs. On top: START_S of start-up (imports, loading the compiled kernels, FFTW plans) and
-# DECISION_S a decision for sensing, planning and the controller, fitted to the CPU time of the three
-# shipped navigate missions under the same load (docs/solver.md: the estimate's error).
-CELL_NS = 60.0
-MARKER_NS = 1150.0
-START_S = 10.0
-DECISION_S = 0.1
+# CPU-time model of a mission (validate's estimate): seconds = START_S + decisions x (steps_per_decision x
+# (cells x CELL_NS + markers x MARKER_NS) x 1e-9 + DECISION_S), four decisions a period. A step's FFTs and
+# Numba passes grow with the cells (up to log N), the spreading, interpolation and feedback of every rigid
+# and bell marker with the markers; DECISION_S is a decision's sensing, planning and controller; START_S
+# the imports, the compiled kernels' loading, the FFTW plans and the outputs written at the end. A
+# kinematic preview has no fluid: START_S + decisions x KINEMATIC_DECISION_S. The inputs are the ones
+# `bench_decision_mission` reports (mission_cost_terms; tests/test_inputs.py checks they agree). Fitted by
+# `python tools/estimate_check.py --fit` on the CPU time (user + sys) of 16 runs: the shipped missions cut
+# to 3-12 periods and whole, boxes of 128^2 to 512^2, 375 x 480 and 432 x 441, 200 to 4600 markers, and
+# the kinematic preview; the median where a case ran more than once, on 2 cores shared with other jobs.
+# Every case within 25% (docs/missions/estimate.md has the table).
+CELL_NS = 43.0
+MARKER_NS = 430.0
+START_S = 5.3
+DECISION_S = 0.09
+KINEMATIC_DECISION_S = 0.007
+
+
+def mission_cost_terms(scene) -> dict:
+    """The model's inputs for a mission's scene, as the run's swimmer will have them: the fluid grid's
+    cells, every marker (the bell's and the world's rigid ones) and the solver steps per decision
+    (T/4 over dt); zeros for a kinematic preview."""
+    flow = scene.flow
+    if flow is None:
+        return {"grid": None, "cells": 0, "markers": 0, "steps_per_decision": 0}
+    from ..swimmer.shape import body_frame_points
+
+    grid = flow.grid()
+    return {"grid": [grid.nx, grid.ny], "cells": grid.nx * grid.ny,
+            "markers": len(scene.markers) + len(body_frame_points(grid.h)),
+            "steps_per_decision": int(round(QUARTER / flow.step))}
 
 
 def estimate_cpu_seconds(cells: int, markers: int, steps_per_decision: int, periods: float) -> float:
+    """CPU seconds of a mission of `periods` periods (cells = 0: a kinematic preview)."""
+    decisions = periods * PERIOD / QUARTER
+    if cells == 0:
+        return START_S + decisions * KINEMATIC_DECISION_S
     fluid = steps_per_decision * (cells * CELL_NS + markers * MARKER_NS) * 1e-9
-    return START_S + periods * 4 * (fluid + DECISION_S)
+    return START_S + decisions * (fluid + DECISION_S)
+
+
+def format_seconds(seconds: float) -> str:
+    """A duration as a person reads it: 40 s, 3.5 min, 2.1 h."""
+    if seconds < 90:
+        return f"{seconds:.0f} s"
+    if seconds < 90 * 60:
+        return f"{seconds / 60:.1f} min" if seconds < 600 else f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"
+
+
+SPLIT = ("fluid", "coupling", "sensing", "planning", "control", "recording")
+
+
+@contextlib.contextmanager
+def _timed(methods: dict):
+    """Time every call of the given class methods ({(class, name): key}) while the block runs; yields the
+    seconds and calls per key. The classes are restored after."""
+    seconds = {key: 0.0 for key in methods.values()}
+    calls = {key: 0 for key in methods.values()}
+    first = {}
+    originals = {}
+    for (cls, name), key in methods.items():
+        fn = originals[cls, name] = getattr(cls, name)
+
+        def timed(*args, _fn=fn, _key=key, **kwargs):
+            t0 = time.perf_counter()
+            first.setdefault(_key, t0)
+            try:
+                return _fn(*args, **kwargs)
+            finally:
+                seconds[_key] += time.perf_counter() - t0
+                calls[_key] += 1
+        setattr(cls, name, timed)
+    try:
+        yield seconds, calls, first
+    finally:
+        for (cls, name), fn in originals.items():
+            setattr(cls, name, fn)
+
+
+def _swimmer_jobs() -> dict:
+    """The swimmer's and the solver's methods a split times."""
+    from solvers import Simulation
+    from solvers.coupling import ImplicitElastic
+
+    from ..swimmer.swimmer import Swimmer
+
+    return {(Swimmer, "decide"): "decide", (Simulation, "step"): "step", (ImplicitElastic, "force"): "coupling"}
+
+
+def _swimmer_split(seconds: dict, decisions: int) -> dict:
+    """fluid (the step less the coupling), coupling, sensing (the decision less its steps), ms a decision."""
+    return {"fluid": (seconds["step"] - seconds["coupling"]) * 1e3 / decisions,
+            "coupling": seconds["coupling"] * 1e3 / decisions,
+            "sensing": (seconds["decide"] - seconds["step"]) * 1e3 / decisions}
+
+
+def decision_split(swimmer: Swimmer, decisions: int = 4) -> dict:
+    """Where a decision of the bench scene goes, ms a decision: fluid, coupling and sensing (the scene
+    has no navigator, controller or recording: those are 0 here; `mission_split` times them)."""
+    with _timed(_swimmer_jobs()) as (seconds, _, _):
+        for _ in range(decisions):
+            swimmer.decide(Action.FORWARD)
+    return {**_swimmer_split(seconds, decisions), "planning": 0.0, "control": 0.0, "recording": 0.0}
+
+
+def mission_split(path, periods: float = 2.0) -> dict:
+    """Where a decision goes as `run` runs the mission (navigator, controller, recording, checkpoints,
+    outputs) for its first `periods`, ms a decision: fluid, coupling, sensing (the sensors and the
+    decision's records), planning (the navigator), control (the controller) and recording (the log,
+    the watch, checkpoints and vorticity frames). Start-up (kernels, FFTW plans, the scene) and the
+    outputs written once at the end (summary, trajectory, recording.rrd, map.png) are given apart, in
+    seconds."""
+    from ..episode import Episode
+    from ..mission import Mission
+    from ..mission.run import MissionRun
+
+    mission = Mission.from_yaml(path)
+    spec = mission.spec
+    mission = Mission(spec.model_copy(update={"limits": spec.limits.model_copy(update={"periods": periods})}),
+                      mission.base_dir)
+    jobs = {**_swimmer_jobs(), (Episode, "sense"): "planning", (Episode, "control"): "control",
+            (MissionRun, "_finish"): "outputs"}
+    with tempfile.TemporaryDirectory() as tmp, _timed(jobs) as (seconds, calls, first):
+        t0 = time.perf_counter()
+        mission.run(Path(tmp) / "out", progress=False)
+        total = time.perf_counter() - t0
+    n = max(calls["decide"], 1)
+    startup = first.get("planning", t0) - t0
+    recording = total - startup - seconds["outputs"] - seconds["decide"] - seconds["planning"] - seconds["control"]
+    split = {**_swimmer_split(seconds, n), "planning": seconds["planning"] * 1e3 / n,
+             "control": seconds["control"] * 1e3 / n, "recording": recording * 1e3 / n}
+    return {"split_ms": split, "split_decisions": n, "startup_seconds": startup,
+            "outputs_seconds": seconds["outputs"]}
 
 
 def bench_decision(box: float = 1.6, stepping: str = "fast", decisions: int = 6, warmup: int = 2) -> dict:
@@ -289,6 +412,7 @@ def bench_decision(box: float = 1.6, stepping: str = "fast", decisions: int = 6,
         pair_ms += _interleaved_medians_ms([pair], 20, block=20)
     seconds = float(np.median(decision_s))
     fft_ms = float(np.median(pair_ms))
+    split = decision_split(swimmer)
     flow = swimmer.flow
     return {
         "box": box,
@@ -306,4 +430,8 @@ def bench_decision(box: float = 1.6, stepping: str = "fast", decisions: int = 6,
         "decision_in_fft_pairs": seconds * 1e3 / fft_ms,
         "step_ms": seconds * 1e3 / swimmer.steps_per_quarter,
         "seconds_per_period": seconds * PERIOD / QUARTER,
+        # where a decision goes, ms (further decisions, timed job by job; the scene has no navigator,
+        # controller or recording), and the same in yardstick pairs
+        "split_ms": split,
+        "split_fft_pairs": {k: v / fft_ms for k, v in split.items()},
     }

@@ -33,6 +33,7 @@ from typing import Literal
 import numpy as np
 
 from solvers import ElasticBody, Loads
+from solvers._jit import njit
 
 from ..errors import ConfigError
 from ..scales import PERIOD
@@ -49,7 +50,7 @@ class BellParameters:
     muscle_fraction: float = 0.25  # of each half, next to the tip
     # from each tip towards the opposite flank, aimed at the marker this fraction of the way from
     # the other tip to the apex: 0.25 points 17 degrees above the chord, as the paper's figure 1(c)
-    # draws its muscle forces (see README for the other directions measured)
+    # draws its muscle forces (see docs/swimmer.md for the other directions measured)
     muscle_direction: MuscleDirection = "aim"
     muscle_aim: float = 0.25
     # "pull": F max(sin(2 pi f t), 0), a muscle that contracts the bell and lets it recoil; "sine":
@@ -60,7 +61,7 @@ class BellParameters:
     force_scale: float = 0.8
     # the paper's loads act on the bell from outside: their net force (and, for A1 and A2, torque)
     # tows it. True takes that resultant back evenly over the bell, so only its deformation can
-    # propel it (see README, "Towed, not self-propelled")
+    # propel it (see docs/swimmer.md, "Towed, not self-propelled")
     self_propelled: bool = False
 
     def __post_init__(self) -> None:
@@ -85,6 +86,33 @@ def muscle_weights(ds: float, fraction: float) -> np.ndarray:
     start = np.where(k == 0, lo, np.maximum(k * ds - ds / 2, lo))
     w = (np.minimum(k * ds + ds / 2, hi) - start) / DS_REF
     return w[w > 1e-12]
+
+
+@njit(cache=True)
+def _outer_face(p, offset, points, normal, lengths):
+    """Bell.outer_face in one pass, numpy's arithmetic to the bit: np.gradient's central differences
+    (one-sided at the tips), the tangents normalised, the arc shared half and half between markers."""
+    n = p.shape[0]
+    for k in range(n):
+        if k == 0:
+            tx, ty = (p[1, 0] - p[0, 0]) / 1.0, (p[1, 1] - p[0, 1]) / 1.0
+        elif k == n - 1:
+            tx, ty = (p[n - 1, 0] - p[n - 2, 0]) / 1.0, (p[n - 1, 1] - p[n - 2, 1]) / 1.0
+        else:
+            tx, ty = (p[k + 1, 0] - p[k - 1, 0]) / 2.0, (p[k + 1, 1] - p[k - 1, 1]) / 2.0
+        norm = np.sqrt(tx * tx + ty * ty)
+        tx, ty = tx / norm, ty / norm
+        normal[k, 0] = -ty
+        normal[k, 1] = tx
+        points[k, 0] = p[k, 0] + offset * normal[k, 0]
+        points[k, 1] = p[k, 1] + offset * normal[k, 1]
+        lengths[k] = 0.0
+    for k in range(n - 1):
+        dx = p[k + 1, 0] - p[k, 0]
+        dy = p[k + 1, 1] - p[k, 1]
+        half = np.sqrt(dx * dx + dy * dy) / 2
+        lengths[k] += half
+        lengths[k + 1] += half
 
 
 class Bell:
@@ -158,11 +186,6 @@ class Bell:
         the arc length each stands for. Markers run left -> apex -> right, clockwise over the top,
         so the outside lies to the left of the tangent."""
         p = self.body.points
-        t = np.gradient(p, axis=0)
-        t /= np.linalg.norm(t, axis=1, keepdims=True)
-        normal = np.c_[-t[:, 1], t[:, 0]]
-        seg = np.linalg.norm(np.diff(p, axis=0), axis=1)
-        lengths = np.zeros(len(p))
-        lengths[:-1] += seg / 2
-        lengths[1:] += seg / 2
-        return p + offset * normal, normal, lengths
+        points, normal, lengths = np.empty_like(p), np.empty_like(p), np.empty(len(p))
+        _outer_face(p, float(offset), points, normal, lengths)
+        return points, normal, lengths

@@ -5,6 +5,7 @@
 #
 #   jellymission suite show missions/suites/navigation.yaml --family passage --split test --index 0
 #   jellymission evaluate --suite missions/suites/navigation.yaml --split tuning heading mpc --out DIR
+#   jellymission evaluate heading mpc --out DIR      # this suite's single_obstacle family, test split
 name: navigation
 description: where a controller and the planner succeed or fail, family by family, d0/16 fast stepping
 defaults:
@@ -19,7 +20,7 @@ splits:
   test: {first: 1000, count: 10}
 families:
   single_obstacle:
-    description: the paper's figure 8, today's evaluation layouts (learning.evaluate.layout) as missions
+    description: the paper's figure 8, a cylinder between start and target (`jellymission evaluate` without --suite)
     generator: single_obstacle
     template: {limits: {periods: 50}}
     splits: {test: {first: 1000, count: 20}}
@@ -39,7 +40,7 @@ families:
     # 30 test instances: on the first 10, mpc - heading was -11.0 T (failures at the limit) with an
     # interval from -25 to +2. The 32 tuning passages put the paired differences' spread at 16.5 T,
     # too wide for 10 to show a 10 T gain, so seeds 1010-1029 were added afterwards, a fresh sample run
-    # with the controllers unchanged (docs/suites.md, "Passage: a fresh test sample")
+    # with the controllers unchanged (docs/results.md, "Passage: a fresh test sample")
     splits: {tuning: {first: 10000, count: 32}, test: {first: 1000, count: 30}}
   along_wall:
     description: a target along a straight wall, the straight line 0.75-1.5 d0 from it
