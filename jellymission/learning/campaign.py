@@ -153,6 +153,9 @@ class Campaign(_Strict):
                 fields["actions"].pop(key)
         if self.solver.contact == 0:
             fields["solver"].pop("contact")
+        for key, default in (("threads", 1), ("fft_plan", "measure")):
+            if fields["solver"].get(key) == default:
+                fields["solver"].pop(key)
         # the preset's resolved step too: a preset whose dt changes must not grow an old dataset
         flow = self.solver.flow()
         fields["resolved_stepping"] = list(resolved or (flow.coupling_scheme, flow.step))
