@@ -3,6 +3,7 @@ around your own cave polygon. The command line (`jellymission run | validate | s
 
 from __future__ import annotations
 
+import sys
 from functools import cached_property
 from pathlib import Path
 
@@ -105,6 +106,9 @@ class Mission:
         self.validate()
         out = check_out(Path(out) if out is not None else Path("out") / self.spec.name)
         refuse_finished(out, resume, force)
+        if progress:  # torch, the solver and the plans take seconds to load: say at once that the run has begun
+            print(f"{self.spec.name}: {'resuming' if resume else 'starting'} in {out} ({self.spec.dynamics}, "
+                  f"policy {self.spec.policy}): loading the controller and the fluid", file=sys.stderr, flush=True)
         cave_file = None
         if self.cave_shape is not None:
             # a cave given as a shape is kept beside the outputs, so the resolved mission can be rerun
