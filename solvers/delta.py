@@ -50,29 +50,12 @@ def wrap(i, n):
 @njit(cache=True, inline="always")
 def _interp_component(f, sx, sy, wx, wy):
     """sum of f over the 4x4 stencil at grid coordinates (sx, sy) of f's own lattice."""
-    nx, ny = f.shape
-    bx = _weights(sx, wx)
-    by = _weights(sy, wy)
-    acc = 0.0
-    for a in range(4):
-        i = wrap(bx + a, nx)
-        row = 0.0
-        for b in range(4):
-            row += wy[b] * f[i, wrap(by + b, ny)]
-        acc += wx[a] * row
-    return acc
+    return _interp_known(f, _weights(sx, wx), _weights(sy, wy), wx, wy)
 
 
 @njit(cache=True, inline="always")
 def _spread_component(f, sx, sy, value, wx, wy):
-    nx, ny = f.shape
-    bx = _weights(sx, wx)
-    by = _weights(sy, wy)
-    for a in range(4):
-        i = wrap(bx + a, nx)
-        wa = wx[a] * value
-        for b in range(4):
-            f[i, wrap(by + b, ny)] += wa * wy[b]
+    _spread_known(f, _weights(sx, wx), _weights(sy, wy), value, wx, wy)
 
 
 @njit(cache=True)

@@ -7,16 +7,11 @@
 The names below load their modules on first use, so that importing a light part (controllers.settings,
 say) does not load torch."""
 
-from importlib import import_module
+from ..lazy import lazy_names
 
 _WHERE = {"Controller": ".base", "HeadingController": ".heading", "NAMES": ".loader", "SHIPPED": ".loader",
           "SHIPPED_DIR": ".loader", "load": ".loader", "shipped_fits": ".loader", "MPCController": ".mpc",
           "Search": ".settings", "EnsembleController": ".policy", "PolicyController": ".policy"}
 __all__ = sorted(_WHERE)
 
-
-def __getattr__(name: str):
-    if name in _WHERE:
-        value = globals()[name] = getattr(import_module(_WHERE[name], __name__), name)
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = lazy_names(__name__, _WHERE)

@@ -3,14 +3,9 @@
 The names below load their modules on first use: `jellymission schema` reads the schema without loading
 the solver."""
 
-from importlib import import_module
+from ..lazy import lazy_names
 
 _WHERE = {"Mission": ".mission", "MissionError": ".mission", "MissionSpec": ".schema", "json_schema": ".schema"}
 __all__ = sorted(_WHERE)
 
-
-def __getattr__(name: str):
-    if name in _WHERE:
-        value = globals()[name] = getattr(import_module(_WHERE[name], __name__), name)
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = lazy_names(__name__, _WHERE)

@@ -5,16 +5,11 @@ mission schema) does not load networkx and scipy.ndimage. The functions astar an
 which share their modules' names, are imported from those modules (a loaded submodule is an attribute of
 its package and would stand in for them)."""
 
-from importlib import import_module
+from ..lazy import lazy_names
 
 _WHERE = {"CostConfig": ".settings", "FrontierConfig": ".settings", "MazeConfig": ".settings",
           "NavigationConfig": ".settings", "penalty": ".astar", "Maze": ".maze", "Decision": ".navigator",
           "Navigator": ".navigator", "line_of_sight": ".pilot"}
 __all__ = sorted(_WHERE)
 
-
-def __getattr__(name: str):
-    if name in _WHERE:
-        value = globals()[name] = getattr(import_module(_WHERE[name], __name__), name)
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = lazy_names(__name__, _WHERE)
