@@ -19,8 +19,12 @@ from .options import (
     CollectOptions,
     FinetuneOptions,
     FitMapOptions,
+    RunOptions,
+    ShipOptions,
+    SuiteOptions,
     SwimOptions,
     TrainOptions,
+    ValidateOptions,
     WallStudyOptions,
 )
 from .rundir import Terminated, exit_code, terminate_as_interrupt
@@ -301,7 +305,7 @@ def _run(args: argparse.Namespace) -> int:
     mission = _mission(args.mission)
     if args.seed is not None:
         mission = mission.with_seed(args.seed)
-    summary = mission.validate().run(args.out, resume=args.resume, force=args.force, progress=not args.no_progress)
+    summary = mission.validate().run(args.out, resume=args.resume, force=args.force, progress=args.progress)
     from .mission.summary import STDOUT
 
     print(json.dumps({k: summary[k] for k in STDOUT}))
@@ -376,19 +380,13 @@ def _collect_parser(sub) -> None:
 
 def _run_parser(sub) -> None:
     r = sub.add_parser("run", help="run a mission file: summary.json, trajectory.csv, recording.rrd, map.png")
-    r.add_argument("mission", type=Path, help="the mission YAML file")
-    r.add_argument("--out", type=Path, default=None, help="output folder (default: out/<mission name>)")
-    r.add_argument("--seed", type=int, default=None, help="replace the mission's seed")
-    r.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
-    r.add_argument("--resume", action="store_true", help="continue the run checkpointed in --out")
-    r.add_argument("--force", action="store_true", help="replace the run (finished or not) in --out; without it "
-                   "a folder holding a finished run is refused")
+    config.add_options(r, RunOptions)
     r.set_defaults(func=_run)
 
 
 def _validate_parser(sub) -> None:
     v = sub.add_parser("validate", help="check a mission file: exit 0, or 2 with one 'error: field.path: message' line per problem")
-    v.add_argument("mission", type=Path)
+    config.add_options(v, ValidateOptions)
     v.set_defaults(func=_validate)
 
 
@@ -441,12 +439,7 @@ def _evaluate_parser(sub) -> None:
 
 def _suite_parser(sub) -> None:
     s = sub.add_parser("suite", help="a suite file's families, or one instance as a mission file")
-    s.add_argument("action", choices=["show"], help="show: list the families, or print one instance's mission")
-    s.add_argument("suite", type=Path, help="the suite YAML file (missions/suites/)")
-    s.add_argument("--family", default=None, help="the family (without it: list the families and their seeds)")
-    s.add_argument("--split", default="test", choices=["tuning", "held-out", "held_out", "test"])
-    s.add_argument("--index", type=int, default=0, help="instance index within the split (its seed: first + index)")
-    s.add_argument("--check", action="store_true", help="also build the instance's world, as run would")
+    config.add_options(s, SuiteOptions)
     s.set_defaults(func=_suite)
 
 
@@ -455,11 +448,7 @@ def _ship_parser(sub) -> None:
                        "its card", description="jellymission ship DIR [DIR ...] NAME=POLICY.pt [NAME=POLICY.pt ...]: "
                        "POLICY.pt (its curves, its card) becomes the shipped controller NAME; the card's `evaluations` "
                        "is one entry per evaluation folder DIR that holds its runs, its summary of every family")
-    s.add_argument("items", nargs="+", metavar="DIR | NAME=POLICY.pt",
-                   help="evaluation folders (jellymission evaluate --out) and the controllers to ship")
-    s.add_argument("--note", default=None, help="a note for the card: how the controller was chosen")
-    s.add_argument("--into", type=Path, default=None,
-                   help="the folder to ship into (default the package's controllers/shipped)")
+    config.add_options(s, ShipOptions)
     s.set_defaults(func=_ship)
 
 

@@ -123,3 +123,34 @@ class FinetuneOptions(Settings):
     campaigns: Path = Field(Path("missions") / "campaigns", description="where the campaigns the policy was trained "
                             "on are, where its card's paths do not hold them (relative to the current folder)")
     progress: bool = _progress()
+
+
+class RunOptions(Settings):
+    mission: Path = Field(description="the mission YAML file", json_schema_extra=POSITIONAL)
+    out: Path | None = Field(None, description="output folder (default: out/<mission name>)")
+    seed: int | None = Field(None, description="replace the mission's seed")
+    progress: bool = _progress()
+    resume: bool = Field(False, description="continue the run checkpointed in --out")
+    force: bool = Field(False, description="replace the run (finished or not) in --out; without it a folder "
+                        "holding a run is refused")
+
+
+class ValidateOptions(Settings):
+    mission: Path = Field(description="the mission YAML file", json_schema_extra=POSITIONAL)
+
+
+class SuiteOptions(Settings):
+    action: Literal["show"] = Field(description="show: list the families, or print one instance's mission",
+                                    json_schema_extra=POSITIONAL)
+    suite: Path = Field(description="the suite YAML file (missions/suites/)", json_schema_extra=POSITIONAL)
+    family: str | None = Field(None, description="the family (without it: list the families and their seeds)")
+    split: Literal["tuning", "held-out", "held_out", "test"] = Field("test", description="which seed range")
+    index: int = Field(0, description="instance index within the split (its seed: first + index)", ge=0)
+    check: bool = Field(False, description="also build the instance's world, as run would")
+
+
+class ShipOptions(Settings):
+    items: list[str] = Field(description="evaluation folders (jellymission evaluate --out) and the controllers to "
+                             "ship", json_schema_extra={"positional": True, "metavar": "DIR | NAME=POLICY.pt"})
+    note: str | None = Field(None, description="a note for the card: how the controller was chosen")
+    into: Path | None = Field(None, description="the folder to ship into (default the package's controllers/shipped)")
