@@ -2,11 +2,14 @@
 --mission, a mission's first periods as `run` runs them, timed job by job (no profiler).
 
     python tools/profile_decision.py [--box 1.6] [--stepping fast] [--decisions 8]
+    python tools/profile_decision.py --timed [--box 1.6] [--decisions 8]
     python tools/profile_decision.py --mission missions/quickstart.yaml [--periods 3]
 
 Shares are of the profiled time (cProfile adds a little to each Python call, so the Python
 overhead is over- rather than under-stated); absolute times come from `jellymission bench
---decision`, not from here.
+--decision`, not from here. --timed runs without the profiler: a clock round each kernel and FFTW
+transform only (a microsecond or so each, some 25 a step), in yardstick pairs timed between the
+decisions; what the clocks do not see is the Python between the kernels.
 """
 
 from __future__ import annotations
@@ -15,8 +18,12 @@ import argparse
 import cProfile
 import json
 import pstats
+import time
+from collections import Counter
 
-from jellymission.studies.bench import decision_scene, mission_split
+import numpy as np
+
+from jellymission.studies.bench import decision_scene, mission_split, yardstick
 from jellymission.swimmer.actions import Action
 
 GROUPS = {  # (file suffix, function) -> job
@@ -49,6 +56,91 @@ GROUPS = {  # (file suffix, function) -> job
 }
 
 
+# the kernels a fast step calls, by the module that calls them: (module, names)
+TIMED = (
+    ("solvers.simulation", ("momentum_rhs", "interpolate", "spread", "advance")),
+    ("solvers.poisson", ("_project",)),
+    ("solvers.coupling", ("gram", "_system", "_banded", "_terms", "_minus_h", "_drift_rhs", "_add_elastic")),
+    ("solvers.rigid", ("_feedback",)),
+    ("solvers.structure", ("elastic_forces",)),
+    ("solvers.metrics", ("_stress_samples", "_traction", "_lagrangian")),
+)
+
+
+class _Clocked:
+    """An FFTW plan, or LAPACK's module, with a clock round the one call a step makes of it."""
+
+    def __init__(self, inner, name, label, spent):
+        self._inner, self._name, self._label, self._spent = inner, name, label, spent
+
+    def __getattr__(self, attr):
+        target = getattr(self._inner, attr)
+        if attr != self._name:
+            return target
+
+        def clocked(*args, **kw):
+            t = time.perf_counter()
+            out = target(*args, **kw)
+            self._spent[self._label] += time.perf_counter() - t
+            return out
+        return clocked
+
+
+def timed_split(box: float, stepping: str, decisions: int) -> None:
+    """Each kernel's and transform's share of a decision in yardstick pairs, without the profiler."""
+    import importlib
+
+    spent: Counter = Counter()
+
+    def clock(module, name):
+        f = getattr(module, name)
+
+        def clocked(*args, **kw):
+            t = time.perf_counter()
+            out = f(*args, **kw)
+            spent[name] += time.perf_counter() - t
+            return out
+        setattr(module, name, clocked)
+
+    for module_name, names in TIMED:
+        module = importlib.import_module(module_name)
+        for name in names:
+            clock(module, name)
+    coupling = importlib.import_module("solvers.coupling")
+    coupling.lapack = _Clocked(coupling.lapack, "dgbsv", "banded solve (dgbsv)", spent)
+    linalg = _Clocked(np.linalg, "solve", "dense solve (fallback)", spent)
+
+    class NumpyWithClockedSolve:
+        def __getattr__(self, attr):
+            return linalg if attr == "linalg" else getattr(np, attr)
+    coupling.np = NumpyWithClockedSolve()
+    swimmer = decision_scene(box, stepping)
+    projector = swimmer.sim._projector
+    for plans, label in ((projector._forward, "FFTW forward"), (projector._backward, "FFTW backward")):
+        for per_buffer in plans:
+            per_buffer[:] = [_Clocked(plan, "execute", label, spent) for plan in per_buffer]
+    projector._pressure = _Clocked(projector._pressure, "execute", "FFTW pressure (skin sensor)", spent)
+    for _ in range(2):
+        swimmer.decide(Action.FORWARD)
+    spent.clear()
+    pair = yardstick(*swimmer.sim.grid.shape)
+    total = pairs = 0.0
+    for _ in range(decisions):
+        t = time.perf_counter()
+        swimmer.decide(Action.FORWARD)
+        total += time.perf_counter() - t
+        t = time.perf_counter()
+        for _ in range(10):
+            pair()
+        pairs += (time.perf_counter() - t) / 10
+    pair_s = pairs / decisions
+    print(f"box {box:g}, grid {swimmer.sim.grid.shape}, {stepping}: {total / decisions * 1e3:.1f} ms a decision, "
+          f"{total / decisions / pair_s:.0f} yardstick pairs of {pair_s * 1e3:.3f} ms")
+    for label, seconds in sorted(spent.items(), key=lambda kv: -kv[1]):
+        print(f"  {seconds / decisions / pair_s:6.1f} pairs  {label}")
+    print(f"  {(total - sum(spent.values())) / decisions / pair_s:6.1f} pairs  the rest (Python and numpy between them)")
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--box", type=float, default=1.6)
@@ -56,7 +148,11 @@ def main() -> None:
     p.add_argument("--decisions", type=int, default=8)
     p.add_argument("--mission", default=None, help="time this mission's decisions as `run` runs them instead")
     p.add_argument("--periods", type=float, default=3.0, help="with --mission: how many periods to run")
+    p.add_argument("--timed", action="store_true", help="clocks round the kernels instead of the profiler")
     a = p.parse_args()
+    if a.timed:
+        timed_split(a.box, a.stepping, a.decisions)
+        return
     if a.mission is not None:
         print(json.dumps(mission_split(a.mission, a.periods), indent=1))
         return
