@@ -2,7 +2,7 @@
 --mission, a mission's first periods as `run` runs them, timed job by job (no profiler).
 
     python tools/profile_decision.py [--box 1.6] [--stepping fast] [--decisions 8]
-    python tools/profile_decision.py --timed [--box 1.6] [--decisions 8]
+    python tools/profile_decision.py --timed [--box 1.6 | --mission FILE] [--decisions 8]
     python tools/profile_decision.py --mission missions/quickstart.yaml [--periods 3]
 
 Shares are of the profiled time (cProfile adds a little to each Python call, so the Python
@@ -23,7 +23,7 @@ from collections import Counter
 
 import numpy as np
 
-from jellymission.studies.bench import decision_scene, mission_split, yardstick
+from jellymission.studies.bench import decision_scene, mission_split, mission_swimmer, yardstick
 from jellymission.swimmer.actions import Action
 
 GROUPS = {  # (file suffix, function) -> job
@@ -86,8 +86,9 @@ class _Clocked:
         return clocked
 
 
-def timed_split(box: float, stepping: str, decisions: int) -> None:
-    """Each kernel's and transform's share of a decision in yardstick pairs, without the profiler."""
+def timed_split(box: float, stepping: str, decisions: int, mission: str | None = None) -> None:
+    """Each kernel's and transform's share of a decision in yardstick pairs, without the profiler: in
+    the bench scene of `box`, or in the mission's scene (its box, grid, walls and start)."""
     import importlib
 
     spent: Counter = Counter()
@@ -114,7 +115,7 @@ def timed_split(box: float, stepping: str, decisions: int) -> None:
         def __getattr__(self, attr):
             return linalg if attr == "linalg" else getattr(np, attr)
     coupling.np = NumpyWithClockedSolve()
-    swimmer = decision_scene(box, stepping)
+    swimmer = decision_scene(box, stepping) if mission is None else mission_swimmer(mission)[0]
     projector = swimmer.sim._projector
     for plans, label in ((projector._forward, "FFTW forward"), (projector._backward, "FFTW backward")):
         for per_buffer in plans:
@@ -134,7 +135,7 @@ def timed_split(box: float, stepping: str, decisions: int) -> None:
             pair()
         pairs += (time.perf_counter() - t) / 10
     pair_s = pairs / decisions
-    print(f"box {box:g}, grid {swimmer.sim.grid.shape}, {stepping}: {total / decisions * 1e3:.1f} ms a decision, "
+    print(f"{mission or f'box {box:g}'}, grid {swimmer.sim.grid.shape}, {swimmer.flow.stepping}: {total / decisions * 1e3:.1f} ms a decision, "
           f"{total / decisions / pair_s:.0f} yardstick pairs of {pair_s * 1e3:.3f} ms")
     for label, seconds in sorted(spent.items(), key=lambda kv: -kv[1]):
         print(f"  {seconds / decisions / pair_s:6.1f} pairs  {label}")
@@ -151,7 +152,7 @@ def main() -> None:
     p.add_argument("--timed", action="store_true", help="clocks round the kernels instead of the profiler")
     a = p.parse_args()
     if a.timed:
-        timed_split(a.box, a.stepping, a.decisions)
+        timed_split(a.box, a.stepping, a.decisions, a.mission)
         return
     if a.mission is not None:
         print(json.dumps(mission_split(a.mission, a.periods), indent=1))
