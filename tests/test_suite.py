@@ -23,7 +23,8 @@ from jellymission.swimmer.swimmer import FlowParameters
 
 NAVIGATION = ROOT / "missions" / "suites" / "navigation.yaml"
 TINY = ROOT / "tests" / "data" / "suites" / "tiny.yaml"
-FAMILIES = ["single_obstacle", "obstacle_field", "passage", "along_wall", "open_water", "cave_navigate", "explore"]
+FAMILIES = ["single_obstacle", "obstacle_field", "external_flow", "passage", "along_wall", "open_water", "cave_navigate",
+            "explore"]
 
 
 @pytest.fixture(scope="module")
@@ -77,6 +78,15 @@ def test_generated_worlds_follow_the_issue(suite):
         assert 0.75 * D0 - 1e-6 <= wall.distance(line) and line.hausdorff_distance(wall) > 0
         assert max(wall.distance(LineString([w.start, w.start])), wall.distance(LineString([w.target] * 2))) \
             <= 1.5 * D0 + 1e-6
+    # external flow: the paper's figure 11, a field as the mission's (4-8 blobs) across a diagonal crossing of
+    # some 15 d0, every corner used
+    corners = set()
+    for i in range(10):
+        e = Mission.from_dict(suite.instance("external_flow", "test", i), base_dir=suite.base_dir).scene
+        assert 4 <= len(e.world.obstacles) <= 8 and e.flow.box == 1.6
+        assert 13 * D0 <= np.hypot(*(e.target - e.start)) <= 17 * D0
+        corners.add((bool(e.start[0] > 0.8), bool(e.start[1] > 0.8)))
+    assert len(corners) == 4
     # open water: the bearings from the start heading cover the circle, behind included
     bearings = []
     for i in range(10):

@@ -48,6 +48,21 @@ class ObstacleField(Params):
     heading_jitter: float = Field(30.0, ge=0, description="start heading: towards the target +- this, degrees")
 
 
+class ExternalFlow(Params):
+    """The paper's figure 11 as missions/external_flow.yaml draws it: a diagonal crossing of the box,
+    some 15 d0, through a seeded field of unknown irregular blobs of that mission's sizes and count."""
+
+    count: int = Field(8, ge=1, description="irregular blobs asked for, as the mission asks; fewer come back where "
+                       "no more fit at min_gap (4 to 6 in the 1.6 box, as in the mission)")
+    least: int = Field(4, ge=1, description="a field with fewer blobs than this is drawn again")
+    radius: Range = Field((0.07, 0.13), description="mean radius of a blob, domain units")
+    min_gap: float = Field(0.3, ge=0, description="least distance between two blobs, domain units")
+    clearance: float = Field(0.3, ge=0, description="least distance from the start and the target to a blob")
+    inset: Range = Field((0.2, 0.3), description="start and target lie this far (x and y) inside opposite "
+                         "corners of the box, domain units")
+    heading_jitter: float = Field(15.0, ge=0, description="start heading: towards the target +- this, degrees")
+
+
 class Passage(Params):
     gap_d0: Range = Field((2.5, 4.0), description="width of the gap, d0")
     thickness: Range = Field((0.1, 0.15), description="thickness of the two obstacles, domain units")
@@ -124,6 +139,28 @@ def obstacle_field(seed: int, p: ObstacleField, s: float) -> dict:
         blobs = random_obstacles(rng, region, count, tuple(p.radius), p.min_gap, [start, target], p.clearance,
                                  attempts=4000)
         if len(blobs) >= p.count[0]:
+            break
+    obstacles = [{"polygon": [_pt(v, s) for v in np.asarray(b.exterior.coords)[:-1]]} for b in blobs]
+    return {"kind": "navigate", "solver": {"box": box * s},
+            "swimmer": {"start": _pt(start, s), "heading": round(float(heading), 4)},
+            "world": {"obstacles": obstacles}, "target": _pt(target, s)}
+
+
+def external_flow(seed: int, p: ExternalFlow, s: float) -> dict:
+    rng = np.random.default_rng(seed)
+    box = 1.6
+    corner = int(rng.integers(4))  # which diagonal, and which way along it
+    near = np.array([rng.uniform(*p.inset), rng.uniform(*p.inset)])
+    far = box - np.array([rng.uniform(*p.inset), rng.uniform(*p.inset)])
+    flip = np.array([corner in (1, 2), corner in (2, 3)])  # mirror the crossing into the drawn corner
+    start, target = np.where(flip, box - near, near), np.where(flip, box - far, far)
+    towards = np.degrees(np.arctan2(*(target - start)[::-1]))
+    heading = towards + rng.uniform(-p.heading_jitter, p.heading_jitter)
+    blobs = []
+    for _ in range(20):  # a field that came out short of the least count is drawn again
+        blobs = random_obstacles(rng, (0.15, 0.15, box - 0.15, box - 0.15), p.count, tuple(p.radius), p.min_gap,
+                                 [start, target], p.clearance)
+        if len(blobs) >= p.least:
             break
     obstacles = [{"polygon": [_pt(v, s) for v in np.asarray(b.exterior.coords)[:-1]]} for b in blobs]
     return {"kind": "navigate", "solver": {"box": box * s},
@@ -253,6 +290,7 @@ def explore(seed: int, p: Explore, s: float) -> dict:
 GENERATORS: dict[str, tuple[type[Params], Callable[[int, Params, float], dict], bool]] = {
     "single_obstacle": (SingleObstacle, single_obstacle, True),
     "obstacle_field": (ObstacleField, obstacle_field, True),
+    "external_flow": (ExternalFlow, external_flow, True),
     "passage": (Passage, passage, True),
     "along_wall": (AlongWall, along_wall, True),
     "open_water": (OpenWater, open_water, True),

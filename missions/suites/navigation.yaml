@@ -1,4 +1,4 @@
-# navigation: the benchmark suite of jellymission (docs/suites.md). Seven families of seeded missions,
+# navigation: the benchmark suite of jellymission (docs/suites.md). Eight families of seeded missions,
 # each with disjoint seed ranges for tuning (choose settings), held-out (choose between variants) and
 # test (report, once). Instance i of a split has the seed first + i; its mission is the defaults, then
 # the family's template, then what the generator draws from the seed.
@@ -30,6 +30,12 @@ families:
     jitter: {count: [5, 8], radius: [0.05, 0.1], min_gap: 0.25, clearance: 0.25}
     template: {planner: {penalty_radius: 0.3, penalty_weight: 12}, limits: {periods: 90}}
     splits: {tuning: {first: 10000, count: 12}}   # 12: the contact faults are rarer than 1 in 4
+  external_flow:
+    description: the paper's figure 11, a diagonal crossing of the 1.6 box through a field of unknown irregular
+      blobs drawn as missions/external_flow.yaml draws its own (8 asked for, 4-6 fit), start and target by opposite corners
+    generator: external_flow
+    template: {planner: {penalty_radius: 0.3, penalty_weight: 12}, limits: {periods: 120}}
+    splits: {tuning: {first: 10000, count: 6}}
   passage:
     description: a gap 2.5-4 d0 wide between two obstacles or two wall ends, the target beyond it
     generator: passage
