@@ -264,11 +264,11 @@ def bench_decision_mission(path, decisions: int = 6, warmup: int = 2, against=No
 # to 3-12 periods and whole, boxes of 128^2 to 512^2, 375 x 480 and 432 x 441, 200 to 4600 markers, and
 # the kinematic preview; the median where a case ran more than once, on 2 cores shared with other jobs.
 # Every case within 25% (docs/missions/estimate.md has the table).
-CELL_NS = 36.0
-MARKER_NS = 550.0
-START_S = 7.5
-DECISION_S = 0.016
-KINEMATIC_DECISION_S = 0.005
+CELL_NS = 18.1
+MARKER_NS = 464.0
+START_S = 3.4
+DECISION_S = 0.0069
+KINEMATIC_DECISION_S = 0.0033
 
 
 def mission_cost_terms(scene) -> dict:
