@@ -290,7 +290,7 @@ def _validate(args: argparse.Namespace) -> int:
         cells = f"{nx}^2" if nx == ny else f"{nx} x {ny}"
         where = f", box {box} ({cells} at d0/{flow.resolution}, {scene.box_rule})"
     print(f"{args.mission}: valid {mission.spec.kind} mission '{mission.spec.name}' ({mission.spec.dynamics}{where}); "
-          f"about {format_seconds(cpu)} of CPU time for {periods:g} periods at most")
+          f"about {format_seconds(cpu)} of CPU time for {periods:g} periods at most, on a machine to itself")
     return 0
 
 

@@ -52,8 +52,9 @@ def render() -> str:
             "(whole percent, rounded down).", ""]
     out += ["## The line validate prints", "",
             "`jellymission validate MISSION.yaml` prints one line: the kind, name and dynamics, the fluid box (its "
-            "cells and how it was chosen), and an estimate of the run's CPU time for its period limit (a mission "
-            f"that arrives earlier uses less): {bench.START_S:g} s of start-up, plus for each decision (four a "
+            "cells and how it was chosen), and an estimate of the run's CPU time for its period limit on a machine "
+            f"to itself (a mission that arrives earlier uses less; with both cores busy a run takes up to twice "
+            f"the CPU time): {bench.START_S:g} s of start-up, plus for each decision (four a "
             f"period) the fluid's steps at {bench.CELL_NS:g} ns a cell and {bench.MARKER_NS:g} ns a marker "
             f"(the bell's and every boundary's) each, plus {bench.DECISION_S:g} s of sensing, planning and "
             f"control; a kinematic preview {bench.KINEMATIC_DECISION_S:g} s a decision. The estimate against "
