@@ -8,7 +8,7 @@ its package and would stand in for them)."""
 from ..lazy import lazy_names
 
 _WHERE = {"CostConfig": ".settings", "FrontierConfig": ".settings", "MazeConfig": ".settings",
-          "NavigationConfig": ".settings", "penalty": ".astar", "Maze": ".maze", "Decision": ".navigator",
+          "NavigationConfig": ".settings", "TeamConfig": ".settings", "Team": ".team", "penalty": ".astar", "Maze": ".maze", "Decision": ".navigator",
           "Navigator": ".navigator", "line_of_sight": ".pilot"}
 __all__ = sorted(_WHERE)
 

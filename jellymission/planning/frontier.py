@@ -82,9 +82,44 @@ def frontiers(maze: Maze, costs: np.ndarray, excluded: np.ndarray, goal_clearanc
     return found
 
 
-def best(found: list[Frontier], config: FrontierConfig) -> Frontier | None:
-    """The reachable frontier with the lowest cost - gain_weight * gain."""
+@dataclass(frozen=True)
+class Claims:
+    """Goal cells other bells of a team hold (coordinated exploration, Burgard et al. 2005)."""
+
+    cells: tuple[int, ...]
+    radius: float  # a cluster's gain is discounted within this distance of a claimed goal, domain units
+
+    def __bool__(self) -> bool:
+        return bool(self.cells)
+
+
+def best(found: list[Frontier], config: FrontierConfig, claims: Claims | None = None,
+         centres: np.ndarray | None = None) -> Frontier | None:
+    """The reachable frontier with the lowest cost - gain_weight * gain.
+
+    With claims (other bells' goals; `centres` the maze's cell centres) a cluster holding a claimed cell is
+    not eligible, and a cluster's gain is discounted near the claimed goals: utility = gain_weight * gain *
+    (1 - max P(d)), P(d) = max(0, 1 - d / claims.radius), d from the cluster's goal to a claimed goal."""
     reachable = [f for f in found if np.isfinite(f.cost)]
-    if not reachable:
+    if not claims:
+        if not reachable:
+            return None
+        return min(reachable, key=lambda f: f.cost - config.gain_weight * f.gain)
+    held = np.asarray(claims.cells, dtype=np.int64)
+    eligible = [f for f in reachable if not np.isin(held, f.cells).any()]
+    if not eligible:
         return None
-    return min(reachable, key=lambda f: f.cost - config.gain_weight * f.gain)
+    points = centres[held]
+
+    def score(f: Frontier) -> float:
+        d = np.sqrt(np.sum((points - centres[f.goal]) ** 2, axis=1))
+        overlap = np.max(np.maximum(0.0, 1.0 - d / claims.radius)) if claims.radius > 0 else 0.0
+        return f.cost - config.gain_weight * f.gain * (1.0 - overlap)
+    return min(eligible, key=score)
+
+
+def cluster_labels(maze: Maze, excluded: np.ndarray) -> np.ndarray:
+    """Label (int per cell, 0: none) of the frontier cluster each cell belongs to, as frontiers() clusters."""
+    mask = frontier_cells(maze) & ~excluded
+    labels, _ = ndimage.label(mask.reshape(maze.ny, maze.nx), structure=EIGHT)
+    return labels.ravel()

@@ -66,6 +66,8 @@ class Navigator:
         self.chased = 0  # decisions since the path to the goal last got shorter
         self.closest = np.inf  # shortest path to the goal so far, in cells
         self.exhausted = False  # exploration ended because no reachable frontier was left
+        # home for this decision only: every reachable frontier is claimed by another bell of the team
+        self.waiting = False
         self.followed: list[int] = []  # the path being followed, its goal cell last
         xmin, ymin, xmax, ymax = world.domain
         c = self.maze.centres
@@ -86,9 +88,15 @@ class Navigator:
         self.sense(position)
         return self.plan(position)
 
-    def plan(self, position: np.ndarray) -> Decision:
-        """Goal, A* path and pilot from what has been seen so far."""
+    def plan(self, position: np.ndarray, claims: frontiers.Claims | None = None) -> Decision:
+        """Goal, A* path and pilot from what has been seen so far. `claims`: the frontier goals other bells
+        of a team hold (frontier.best); a bell alone has none.
+
+        A bell whose reachable frontiers are all claimed goes home for this decision (`waiting`; hovering
+        at home once there) and explores again at a later decision when a frontier is free."""
         position = np.asarray(position, dtype=float)
+        if self.waiting:
+            self.mode, self.waiting = "explore", False
         if self.mode == "explore" and self.seen.complete:
             self.mode = "home"
         here = int(self.maze.index(position))
@@ -96,13 +104,15 @@ class Navigator:
         cell_penalty = penalty(self.maze, self.config.cost) + self.edge_cost
 
         if self.mode == "explore":
-            path = self._explore(position, here, passable, cell_penalty)
+            path = self._explore(position, here, passable, cell_penalty, claims)
             if path is None:
-                self.exhausted = True
+                self.exhausted = not self.waiting
                 self.mode = "home"
         if self.mode in ("target", "home"):
             goal = self.target if self.mode == "target" else self.start
             if np.hypot(*(goal - position)) <= self.config.goal_tolerance:
+                if self.waiting:
+                    return self._hover(position)
                 return self._end("arrived", goal)
             path = astar(self.maze, here, int(self.maze.index(goal)), passable, cell_penalty)
             if path is None:
@@ -176,8 +186,21 @@ class Navigator:
         self.followed = []
         return Decision(mode, None, goal, np.zeros((0, 2)), self.seen.coverage)
 
-    def _explore(self, position, here, passable, cell_penalty) -> list[int] | None:
-        """Path to the current frontier goal, choosing a new one when it is cleared, reached or stale."""
+    def _hover(self, position: np.ndarray) -> Decision:
+        """A waiting bell at home: it keeps there, the pilot on its start."""
+        self.followed = []
+        home = self.start.copy()
+        radius = self.config.pilot_radius or max(self.config.sensing.radius, 4 * D0)
+        nearest = self.seen.nearest_within(position, radius + 2 * D0)
+        return Decision("home", home, home, home[None], self.seen.coverage, self.clearance_at,
+                        np.vstack([position, home]), nearest)
+
+    def _explore(self, position, here, passable, cell_penalty, claims=None) -> list[int] | None:
+        """Path to the current frontier goal, choosing a new one when it is cleared, reached or stale.
+
+        With claims, the goal is also dropped when its cluster holds a claimed goal (two clusters merged:
+        claims are made in bell order, so of the two bells the one planning later keeps its goal), and
+        when every reachable frontier is claimed the bell waits (None, `waiting` set)."""
         config = self.config.frontier
         is_frontier = frontiers.frontier_cells(self.maze)
         costs = None
@@ -189,15 +212,20 @@ class Navigator:
                     self._blacklist(goal)
                 if not is_frontier[goal] or self.excluded[goal]:
                     goal = None
+                elif claims:
+                    labels = frontiers.cluster_labels(self.maze, self.excluded)
+                    if np.isin(labels[list(claims.cells)], labels[goal]).any():
+                        goal = None
             if goal is None:
                 if costs is None:
                     costs = frontiers.path_costs(self.maze, here, passable, cell_penalty)
                 found = frontiers.frontiers(self.maze, costs, self.excluded, config.goal_clearance)
                 for unreachable in (f for f in found if not np.isfinite(f.cost)):
                     self.excluded[unreachable.cells] = True
-                choice = frontiers.best(found, config)
+                choice = frontiers.best(found, config, claims, self.maze.centres)
                 if choice is None:
                     self.goal_cell = None
+                    self.waiting = bool(claims) and any(np.isfinite(f.cost) for f in found)
                     return None
                 goal = choice.goal
                 self.chased, self.closest = 0, np.inf
@@ -222,7 +250,7 @@ class Navigator:
             "excluded": self.excluded.copy(), "goal_cell": np.array(-1 if self.goal_cell is None else self.goal_cell),
             "chased": np.array(self.chased), "closest": np.array(self.closest, dtype=float),
             "exhausted": np.array(self.exhausted), "mode": np.array(self.mode),
-            "followed": np.array(self.followed, dtype=np.int64),
+            "followed": np.array(self.followed, dtype=np.int64), "waiting": np.array(self.waiting),
         }
 
     def restore(self, state: dict[str, np.ndarray]) -> None:
@@ -243,6 +271,7 @@ class Navigator:
         self.exhausted = bool(state["exhausted"])
         self.mode = str(state["mode"])
         self.followed = [int(c) for c in state.get("followed", ())]
+        self.waiting = bool(state.get("waiting", False))
 
 
 def lead_on(route: np.ndarray, lead: float) -> np.ndarray:

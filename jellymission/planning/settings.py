@@ -4,6 +4,8 @@ graph and image libraries (networkx, scipy.ndimage)."""
 
 from __future__ import annotations
 
+from typing import Literal
+
 from pydantic import BaseModel, ConfigDict, Field
 
 from ..geometry.sensing import SensingConfig
@@ -98,6 +100,23 @@ class NavigationConfig(BaseModel):
             return model(**{k: v for k, v in planner.items() if PLANNER_KEYS.get(k) is model})
         return cls(sensing=SensingConfig(**sensing), maze=pick(MazeConfig), cost=pick(CostConfig),
                    frontier=pick(FrontierConfig), **{k: v for k, v in planner.items() if PLANNER_KEYS.get(k) is cls})
+
+
+class TeamConfig(BaseModel):
+    """How the bells of a team share what they see and split the frontiers among themselves."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    communication_range: float | None = Field(
+        None, gt=0, description="bells pool their maps and their frontier claims with the bells within this "
+        "distance of their mass centre, and with those bells' own partners in turn; domain units; "
+        "none: every bell with every other, wherever they are")
+    discount_radius: float | None = Field(
+        None, ge=0, description="a frontier's gain is discounted for a bell by the nearness of the goals other "
+        "bells hold, linearly from all of it at a claimed goal to none at this distance, so that bells spread "
+        "out; domain units; none: the sensing radius")
+    finish: Literal["all", "any"] = Field(
+        "all", description="the mission ends when every bell is home (all) or when the first bell is (any)")
 
 
 # the planner settings a mission file may set, each declared once in the model that owns it

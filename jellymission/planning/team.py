@@ -1,0 +1,133 @@
+"""A team of bells exploring together: one navigator per bell, maps pooled among the bells that can talk,
+and the frontiers split among them (coordinated exploration, Burgard et al. 2005)."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from ..geometry import World
+from ..scales import D0
+from .frontier import Claims
+from .navigator import Decision, Navigator
+from .settings import NavigationConfig, TeamConfig
+
+
+class Team:
+    """The navigators of N bells. At every decision each bell senses into its own map; the maps of the
+    bells that can talk (within communication_range of each other, directly or through others) are pooled;
+    then the active bells plan in bell order, bell 0 first, each with the frontier goals held by the other
+    bells it can talk to as claims: those the earlier bells chose at this decision and those the later
+    bells hold from the last one. A claimed cluster is not eligible and its neighbours' gain is discounted
+    (frontier.best); of two bells whose goals come to lie in one cluster, the later keeps its goal.
+
+    The other bells are moving obstacles for a controller's clearance, not walls for the maze."""
+
+    def __init__(self, world: World, starts: list[np.ndarray], targets: list[np.ndarray | None] | None = None,
+                 config: NavigationConfig = NavigationConfig(), team: TeamConfig = TeamConfig()):
+        if not 1 <= len(starts) <= 8:
+            raise ValueError(f"team: {len(starts)} bells, expected 1 to 8")
+        targets = [None] * len(starts) if targets is None else list(targets)
+        if len(targets) != len(starts):
+            raise ValueError(f"team: {len(targets)} targets for {len(starts)} bells")
+        self.world = world
+        self.config = team
+        self.navigators = [Navigator(world, start, target, config) for start, target in zip(starts, targets)]
+        self.discount_radius = config.sensing.radius if team.discount_radius is None else team.discount_radius
+
+    def __len__(self) -> int:
+        return len(self.navigators)
+
+    def groups(self, positions: list[np.ndarray]) -> np.ndarray:
+        """The group (int per bell, the lowest bell index in it) of bells that can talk to each other."""
+        group = np.arange(len(self))
+        reach = self.config.communication_range
+        if reach is None:
+            return np.zeros(len(self), dtype=np.int64)
+        xy = np.asarray(positions, dtype=float)
+        near = np.sum((xy[:, None] - xy[None]) ** 2, axis=2) <= reach * reach
+        changed = True
+        while changed:  # spread the lowest index through the links (N <= 8)
+            spread = np.where(near, group[None, :], len(self)).min(axis=1)
+            changed = bool((spread != group).any())
+            group = spread
+        return group
+
+    def decide(self, positions: list[np.ndarray], active: list[bool]) -> list[Decision | None]:
+        """One decision for every bell: sense (all bells), pool, plan (active bells; None for the others)."""
+        positions = [np.asarray(p, dtype=float) for p in positions]
+        if len(positions) != len(self) or len(active) != len(self):
+            raise ValueError(f"team: {len(positions)} positions and {len(active)} flags for {len(self)} bells")
+        for navigator, position in zip(self.navigators, positions):
+            navigator.sense(position)
+        group = self.groups(positions)
+        for label in np.unique(group):
+            self._pool([self.navigators[i] for i in np.flatnonzero(group == label)])
+        decisions: list[Decision | None] = [None] * len(self)
+        for i, navigator in enumerate(self.navigators):
+            if not active[i]:
+                continue
+            held = tuple(other.goal_cell for j, other in enumerate(self.navigators)
+                         if j != i and group[j] == group[i] and active[j] and other.mode == "explore"
+                         and other.goal_cell is not None)
+            decision = navigator.plan(positions[i], Claims(held, self.discount_radius) if held else None)
+            if len(self) > 1:
+                others = np.array([p for j, p in enumerate(positions) if j != i])
+                decision = replace(decision, clearance=_keep_off(navigator.clearance_at, others))
+            decisions[i] = decision
+        return decisions
+
+    @staticmethod
+    def _pool(navigators: list[Navigator]) -> None:
+        if len(navigators) < 2:
+            return
+        seen = np.logical_or.reduce([n.seen.seen for n in navigators])
+        blocked = np.logical_or.reduce([n.maze.blocked for n in navigators])
+        observed = np.logical_or.reduce([n.maze.observed for n in navigators])
+        for n in navigators:
+            if not np.array_equal(n.maze.blocked, blocked):
+                n.maze._clearance = None
+            n.seen.seen[:] = seen
+            n.maze.blocked[:] = blocked
+            n.maze.observed[:] = observed
+
+    # --- what the team has seen ------------------------------------------------------------------
+    def seen_union(self) -> np.ndarray:
+        """bool per boundary marker: seen by any bell."""
+        return np.logical_or.reduce([n.seen.seen for n in self.navigators])
+
+    @property
+    def coverage(self) -> float:
+        """Fraction of the boundary length seen by any bell, 0..1."""
+        weights = self.navigators[0].sensor.markers.weights
+        total = weights.sum()
+        return float(weights[self.seen_union()].sum() / total) if total > 0 else 1.0
+
+    @property
+    def complete(self) -> bool:
+        return bool(self.seen_union().all())
+
+    # --- checkpoint --------------------------------------------------------------------------
+    def state(self) -> dict[str, np.ndarray]:
+        """Every navigator's state, its keys prefixed bell0., bell1., ..."""
+        return {f"bell{i}.{k}": v for i, n in enumerate(self.navigators) for k, v in n.state().items()}
+
+    def restore(self, state: dict[str, np.ndarray]) -> None:
+        """Continue from state(): the next decide() gives what it would have given without the stop."""
+        for i, navigator in enumerate(self.navigators):
+            prefix = f"bell{i}."
+            mine = {k[len(prefix):]: v for k, v in state.items() if k.startswith(prefix)}
+            if not mine:
+                raise ValueError(f"team state: no entries for bell {i}")
+            navigator.restore(mine)
+
+
+def _keep_off(clearance, others: np.ndarray):
+    """The clearance function with the other bells as obstacles: the distance to the nearest other bell's
+    mass centre less one bell diameter (two bells touch when their centres are D0 apart), at least 0."""
+    def combined(xy: np.ndarray) -> np.ndarray:
+        xy = np.asarray(xy, dtype=float)
+        gap = np.sqrt(np.min(np.sum((xy[..., None, :] - others) ** 2, axis=-1), axis=-1)) - D0
+        return np.minimum(clearance(xy), np.maximum(gap, 0.0))
+    return combined
