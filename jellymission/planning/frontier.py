@@ -105,17 +105,19 @@ def best(found: list[Frontier], config: FrontierConfig, claims: Claims | None = 
         if not reachable:
             return None
         return min(reachable, key=lambda f: f.cost - config.gain_weight * f.gain)
-    held = np.asarray(claims.cells, dtype=np.int64)
-    eligible = [f for f in reachable if not np.isin(held, f.cells).any()]
+    eligible = [f for f in reachable if not np.isin(claims.cells, f.cells).any()]
     if not eligible:
         return None
-    points = centres[held]
+    return min(eligible, key=lambda f: score(f, config, claims, centres))
 
-    def score(f: Frontier) -> float:
-        d = np.sqrt(np.sum((points - centres[f.goal]) ** 2, axis=1))
-        overlap = np.max(np.maximum(0.0, 1.0 - d / claims.radius)) if claims.radius > 0 else 0.0
-        return f.cost - config.gain_weight * f.gain * (1.0 - overlap)
-    return min(eligible, key=score)
+
+def score(f: Frontier, config: FrontierConfig, claims: Claims, centres: np.ndarray) -> float:
+    """cost - utility of a frontier with claims (best): lower is better."""
+    overlap = 0.0
+    if claims.cells and claims.radius > 0:
+        d = np.sqrt(np.sum((centres[list(claims.cells)] - centres[f.goal]) ** 2, axis=1))
+        overlap = float(np.max(np.maximum(0.0, 1.0 - d / claims.radius)))
+    return f.cost - config.gain_weight * f.gain * (1.0 - overlap)
 
 
 def cluster_labels(maze: Maze, excluded: np.ndarray) -> np.ndarray:

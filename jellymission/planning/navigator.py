@@ -205,23 +205,11 @@ class Navigator:
         is_frontier = frontiers.frontier_cells(self.maze)
         costs = None
         while True:
-            goal = self.goal_cell
-            if goal is not None:
-                reached = np.hypot(*(self.maze.centres[goal] - position)) <= config.arrive_radius
-                if is_frontier[goal] and (reached or self.chased >= config.patience):
-                    self._blacklist(goal)
-                if not is_frontier[goal] or self.excluded[goal]:
-                    goal = None
-                elif claims:
-                    labels = frontiers.cluster_labels(self.maze, self.excluded)
-                    if np.isin(labels[list(claims.cells)], labels[goal]).any():
-                        goal = None
+            goal = self._review(position, is_frontier, claims)
             if goal is None:
                 if costs is None:
                     costs = frontiers.path_costs(self.maze, here, passable, cell_penalty)
-                found = frontiers.frontiers(self.maze, costs, self.excluded, config.goal_clearance)
-                for unreachable in (f for f in found if not np.isfinite(f.cost)):
-                    self.excluded[unreachable.cells] = True
+                found = self._frontiers(costs)
                 choice = frontiers.best(found, config, claims, self.maze.centres)
                 if choice is None:
                     self.goal_cell = None
@@ -237,6 +225,50 @@ class Navigator:
                     self.chased, self.closest = 0, len(path)
                 return path
             self._blacklist(goal)
+
+    def _review(self, position, is_frontier, claims) -> int | None:
+        """The goal cell still worth chasing, or None: blacklisted when reached or stale, dropped when
+        cleared, excluded or (with claims) in a cluster holding a claimed goal."""
+        goal = self.goal_cell
+        if goal is None:
+            return None
+        config = self.config.frontier
+        reached = np.hypot(*(self.maze.centres[goal] - position)) <= config.arrive_radius
+        if is_frontier[goal] and (reached or self.chased >= config.patience):
+            self._blacklist(goal)
+        if not is_frontier[goal] or self.excluded[goal]:
+            return None
+        if claims:
+            labels = frontiers.cluster_labels(self.maze, self.excluded)
+            if np.isin(labels[list(claims.cells)], labels[goal]).any():
+                return None
+        return goal
+
+    def _frontiers(self, costs: np.ndarray) -> list[frontiers.Frontier]:
+        """The frontier clusters with their goals and costs; unreachable ones are excluded for good."""
+        found = frontiers.frontiers(self.maze, costs, self.excluded, self.config.frontier.goal_clearance)
+        for unreachable in (f for f in found if not np.isfinite(f.cost)):
+            self.excluded[unreachable.cells] = True
+        return found
+
+    # --- for a team's allocation (planning.team) ------------------------------------------------
+    def review(self, position: np.ndarray, claims: frontiers.Claims | None = None) -> int | None:
+        """Keep or drop the frontier goal as the next plan() would (its goal_cell afterwards)."""
+        self.goal_cell = self._review(np.asarray(position, dtype=float), frontiers.frontier_cells(self.maze), claims)
+        return self.goal_cell
+
+    def options(self, position: np.ndarray) -> list[frontiers.Frontier]:
+        """The reachable frontier clusters, priced by the path from `position` as plan() prices them."""
+        here = int(self.maze.index(np.asarray(position, dtype=float)))
+        passable = self.maze.passable(unknown_free=False)
+        cell_penalty = penalty(self.maze, self.config.cost) + self.edge_cost
+        costs = frontiers.path_costs(self.maze, here, passable, cell_penalty)
+        return [f for f in self._frontiers(costs) if np.isfinite(f.cost)]
+
+    def assign(self, cell: int) -> None:
+        """Take `cell` as the new frontier goal (a team's allocation chose it)."""
+        self.goal_cell = int(cell)
+        self.chased, self.closest = 0, np.inf
 
     def _blacklist(self, cell: int) -> None:
         self.excluded[cell] = True

@@ -9,18 +9,27 @@ import numpy as np
 
 from ..geometry import World
 from ..scales import D0
+from . import frontier as frontiers
 from .frontier import Claims
 from .navigator import Decision, Navigator
 from .settings import NavigationConfig, TeamConfig
 
 
 class Team:
-    """The navigators of N bells. At every decision each bell senses into its own map; the maps of the
-    bells that can talk (within communication_range of each other, directly or through others) are pooled;
-    then the active bells plan in bell order, bell 0 first, each with the frontier goals held by the other
-    bells it can talk to as claims: those the earlier bells chose at this decision and those the later
-    bells hold from the last one. A claimed cluster is not eligible and its neighbours' gain is discounted
-    (frontier.best); of two bells whose goals come to lie in one cluster, the later keeps its goal.
+    """The navigators of N bells. At every decision each bell senses into its own map, and the maps of the
+    bells that can talk (within communication_range of each other, directly or through others) are pooled.
+    Then, in each group of bells that can talk, the frontiers are allocated (Burgard et al. 2005):
+
+    1. every exploring bell, in bell order, keeps or drops its goal as a lone bell does (cleared, reached,
+       stale), and drops it too when its cluster holds another bell's goal: of two bells whose clusters
+       merged, the one later in order keeps its goal;
+    2. the bells left without a goal take new ones greedily: of all (bell, cluster) pairs, the one with
+       the lowest path cost - utility (frontier.score) first, the lower bell index on a tie; a cluster
+       holding a goal already held is not eligible, and a cluster's gain is discounted near the goals
+       held (frontier.best); a bell for which no eligible cluster is left waits at home for this decision.
+
+    Last, the active bells plan in bell order, each with the goals the others of its group hold as claims.
+    A bell alone, or a team of one, plans exactly as a Navigator does.
 
     The other bells are moving obstacles for a controller's clearance, not walls for the maze."""
 
@@ -64,19 +73,51 @@ class Team:
         group = self.groups(positions)
         for label in np.unique(group):
             self._pool([self.navigators[i] for i in np.flatnonzero(group == label)])
+            members = [int(i) for i in np.flatnonzero(group == label) if active[i]]
+            if len(members) > 1:
+                self._allocate(members, positions)
         decisions: list[Decision | None] = [None] * len(self)
         for i, navigator in enumerate(self.navigators):
             if not active[i]:
                 continue
-            held = tuple(other.goal_cell for j, other in enumerate(self.navigators)
-                         if j != i and group[j] == group[i] and active[j] and other.mode == "explore"
-                         and other.goal_cell is not None)
+            held = self._held([j for j in range(len(self)) if j != i and group[j] == group[i] and active[j]])
             decision = navigator.plan(positions[i], Claims(held, self.discount_radius) if held else None)
             if len(self) > 1:
                 others = np.array([p for j, p in enumerate(positions) if j != i])
                 decision = replace(decision, clearance=_keep_off(navigator.clearance_at, others))
             decisions[i] = decision
         return decisions
+
+    def _held(self, bells: list[int]) -> tuple[int, ...]:
+        """The frontier goals these bells hold (exploring, or about to explore again)."""
+        return tuple(self.navigators[j].goal_cell for j in bells if self.navigators[j].goal_cell is not None
+                     and (self.navigators[j].mode == "explore" or self.navigators[j].waiting))
+
+    def _allocate(self, members: list[int], positions: list[np.ndarray]) -> None:
+        """Steps 1 and 2 of the class docstring for one group of active bells."""
+        explorers = [i for i in members if (self.navigators[i].mode == "explore" or self.navigators[i].waiting)
+                     and not self.navigators[i].seen.complete]
+        for i in explorers:
+            held = self._held([j for j in explorers if j != i])
+            self.navigators[i].review(positions[i], Claims(held, self.discount_radius) if held else None)
+        needing = [i for i in explorers if self.navigators[i].goal_cell is None]
+        options = {i: self.navigators[i].options(positions[i]) for i in needing}
+        centres = self.navigators[0].maze.centres
+        config = self.navigators[0].config.frontier
+        while needing:
+            claims = Claims(self._held(explorers), self.discount_radius)
+            pick = None
+            for i in needing:
+                choice = frontiers.best(options[i], config, claims, centres)
+                if choice is not None:
+                    value = frontiers.score(choice, config, claims, centres)
+                    if pick is None or value < pick[0]:
+                        pick = (value, i, choice)
+            if pick is None:
+                return
+            _, i, choice = pick
+            self.navigators[i].assign(choice.goal)
+            needing.remove(i)
 
     @staticmethod
     def _pool(navigators: list[Navigator]) -> None:
