@@ -144,6 +144,24 @@ def test_team_restored_from_its_state_decides_as_an_unbroken_run(fork):
         assert np.array_equal(a, b)
 
 
+def test_team_state_of_another_size_is_refused(fork):
+    state = Team(fork, [np.array(s) for s in TRUNK]).state()
+    with pytest.raises(ValueError, match="bell2"):
+        Team(fork, [np.array(s) for s in TRUNK[:2]]).restore(state)
+
+
+def test_a_team_with_targets_goes_to_them():
+    world = World(domain=(0.0, 0.0, 2.0, 2.0))
+    starts = [np.array([0.3, 0.3]), np.array([0.3, 1.7])]
+    targets = [np.array([1.7, 1.7]), np.array([1.7, 0.3])]  # crossing paths
+    team = Team(world, starts, targets)
+    bodies = [KinematicSwimmer(world, s) for s in starts]
+    run = drive(team, bodies, limit=400)
+    assert run.decisions < 400 and all(n.mode == "arrived" for n in team.navigators)
+    for body, target in zip(bodies, targets):
+        assert np.hypot(*(body.position - target)) <= D0
+
+
 def test_maps_are_pooled_only_within_the_communication_range(fork):
     starts = [np.array(TRUNK[0]), np.array([2.2, 2.5])]  # the trunk and the far end of the long branch
     assert np.hypot(*(starts[1] - starts[0])) > 2.5

@@ -156,12 +156,12 @@ class Team:
 
     def restore(self, state: dict[str, np.ndarray]) -> None:
         """Continue from state(): the next decide() gives what it would have given without the stop."""
+        bells = {k.split(".", 1)[0] for k in state}
+        if bells != {f"bell{i}" for i in range(len(self))}:
+            raise ValueError(f"team state: entries for {', '.join(sorted(bells))}; expected bell0 to bell{len(self) - 1}")
         for i, navigator in enumerate(self.navigators):
             prefix = f"bell{i}."
-            mine = {k[len(prefix):]: v for k, v in state.items() if k.startswith(prefix)}
-            if not mine:
-                raise ValueError(f"team state: no entries for bell {i}")
-            navigator.restore(mine)
+            navigator.restore({k[len(prefix):]: v for k, v in state.items() if k.startswith(prefix)})
 
 
 def _keep_off(clearance, others: np.ndarray):
