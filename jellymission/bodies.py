@@ -1,6 +1,7 @@
-"""What swims in an episode, behind one interface: the bell in the fluid, or the kinematic preview.
+"""What swims in an episode, behind one interface: the bells in the fluid, or the kinematic preview.
 
-Both report in the world's coordinates; the fluid box's frame differs from the world's by `origin`
+Either is a team of n >= 1 bells that decide together each quarter: one row, one shape and one action
+a bell. Both report in the world's coordinates; the fluid box's frame differs from the world's by `origin`
 (the world point at the box's (0, 0)), and only this module crosses between the two.
 """
 
@@ -15,6 +16,7 @@ from solvers import vorticity
 from .files import write_npz
 from .geometry import World
 from .planning.kinematic import KinematicSwimmer
+from .scales import QUARTER
 from .swimmer.swimmer import ROW_FIELDS, Swimmer
 
 # columns of a ROW_FIELDS row that hold x or y coordinates: shifted between the box's and the world's frame
@@ -31,7 +33,7 @@ def to_world(row: np.ndarray, origin: np.ndarray) -> np.ndarray:
 
 
 class FluidBody:
-    """The bell in the immersed-boundary solver, one decision (T/4) per step()."""
+    """The bells (one or a team) in the immersed-boundary solver, one decision (T/4) per step()."""
 
     kind = "fluid"
 
@@ -39,23 +41,33 @@ class FluidBody:
         self.swimmer = swimmer
         self.origin = np.asarray(origin, dtype=float)  # the world point at the fluid box's (0, 0)
 
-    def first_row(self) -> np.ndarray:
-        return to_world(self.swimmer.record_now().as_row(), self.origin)
+    @property
+    def n(self) -> int:
+        return len(self.swimmer.bells)
 
-    def step(self, action: int, pilot: np.ndarray) -> np.ndarray:
-        return to_world(self.swimmer.decide(action).as_row(), self.origin)
+    def first_rows(self) -> list[np.ndarray]:
+        return [to_world(self.swimmer.record_now(k).as_row(), self.origin) for k in range(self.n)]
+
+    def step(self, actions, pilots) -> list[np.ndarray]:
+        return [to_world(r.as_row(), self.origin) for r in self.swimmer.decide_all(actions)]
 
     @property
     def time(self) -> float:
         return self.swimmer.sim.time
 
     @property
-    def contact_steps(self) -> int:
-        """Time steps in which the walls' repulsion pushed the bell (solver.contact); 0: it changed nothing."""
-        return self.swimmer.sim.contact_steps
+    def contact_steps(self) -> np.ndarray:
+        """Per bell: time steps in which the walls' or another bell's repulsion pushed it (solver.contact);
+        0: it changed nothing."""
+        return self.swimmer.sim.body_contact_steps
 
-    def shape(self) -> np.ndarray:
-        return self.swimmer.bell.points + self.origin
+    @property
+    def between_steps(self) -> int:
+        """Time steps in which two bells pushed each other apart."""
+        return self.swimmer.sim.between_steps
+
+    def shapes(self) -> list[np.ndarray]:
+        return [b.points + self.origin for b in self.swimmer.bells]
 
     def vorticity(self) -> np.ndarray:
         """Vorticity at the cell corners as [row = y, col = x], at most MAX_FRAME pixels a side, float16."""
@@ -73,15 +85,27 @@ class FluidBody:
 
 
 class KinematicBody:
-    """The kinematic preview: a point that turns and swims towards the pilot, no fluid and no actions."""
+    """The kinematic preview: points that turn and swim towards their pilots, no fluid and no actions
+    (nor any effect of one point on another)."""
 
     kind = "kinematic"
 
-    def __init__(self, world: World, start: np.ndarray, heading: float):
-        self.swimmer = KinematicSwimmer(world, start, heading)
+    def __init__(self, world: World, starts, headings):
+        starts = np.atleast_2d(np.asarray(starts, dtype=float))
+        headings = np.broadcast_to(np.asarray(headings, dtype=float), (len(starts),))
+        self.swimmers = [KinematicSwimmer(world, s, float(a)) for s, a in zip(starts, headings)]
 
-    def _row(self) -> np.ndarray:
-        s = self.swimmer
+    @property
+    def n(self) -> int:
+        return len(self.swimmers)
+
+    @property
+    def swimmer(self) -> KinematicSwimmer:
+        """The first point (a team of one's only one)."""
+        return self.swimmers[0]
+
+    @staticmethod
+    def _row(s: KinematicSwimmer) -> np.ndarray:
         row = np.full(len(ROW_FIELDS), np.nan)
         row[ROW_FIELDS.index("time")] = s.time
         row[ROW_FIELDS.index("centre_x")], row[ROW_FIELDS.index("centre_y")] = s.position
@@ -90,36 +114,45 @@ class KinematicBody:
         row[ROW_FIELDS.index("apex_x")], row[ROW_FIELDS.index("apex_y")] = apex
         return row
 
-    def first_row(self) -> np.ndarray:
-        return self._row()
+    def first_rows(self) -> list[np.ndarray]:
+        return [self._row(s) for s in self.swimmers]
 
-    def step(self, action: int, pilot: np.ndarray) -> np.ndarray:
-        self.swimmer.advance(pilot)
-        return self._row()
+    def step(self, actions, pilots) -> list[np.ndarray]:
+        for s, pilot in zip(self.swimmers, pilots):
+            if pilot is None or np.isnan(pilot).any():  # a point whose trip is over stays where it is,
+                for _ in range(s.config.substeps):    # its clock ticking as a swimming one's does
+                    s.time += QUARTER / s.config.substeps
+                    s.track.append(s.position.copy())
+            else:
+                s.advance(pilot)
+        return self.first_rows()
 
     @property
     def time(self) -> float:
-        return self.swimmer.time
+        return self.swimmers[0].time
 
-    def shape(self) -> np.ndarray:
-        return self.swimmer.position[None, :].copy()
+    def shapes(self) -> list[np.ndarray]:
+        return [s.position[None, :].copy() for s in self.swimmers]
 
     def vorticity(self) -> None:
         return None
 
     def save(self, path: Path) -> None:
-        s = self.swimmer
-        write_npz(path, position=s.position, heading=np.array(s.heading), time=np.array(s.time),
-                  crossings=np.array(s.crossings), contacts=np.array(s.contacts), track=np.asarray(s.track))
+        arrays = {}
+        for k, s in enumerate(self.swimmers):
+            arrays.update({f"{k}.position": s.position, f"{k}.heading": np.array(s.heading),
+                           f"{k}.time": np.array(s.time), f"{k}.crossings": np.array(s.crossings),
+                           f"{k}.contacts": np.array(s.contacts), f"{k}.track": np.asarray(s.track)})
+        write_npz(path, **arrays)
 
     @classmethod
-    def load(cls, path: Path, world: World, start: np.ndarray, heading: float) -> KinematicBody:
-        body = cls(world, start, heading)
+    def load(cls, path: Path, world: World, starts, headings) -> KinematicBody:
+        body = cls(world, starts, headings)
         z = np.load(path, allow_pickle=False)
-        s = body.swimmer
-        s.position = z["position"].copy()
-        s.heading = float(z["heading"])
-        s.time = float(z["time"])
-        s.crossings, s.contacts = int(z["crossings"]), int(z["contacts"])
-        s.track = [p.copy() for p in z["track"]]
+        for k, s in enumerate(body.swimmers):
+            s.position = z[f"{k}.position"].copy()
+            s.heading = float(z[f"{k}.heading"])
+            s.time = float(z[f"{k}.time"])
+            s.crossings, s.contacts = int(z[f"{k}.crossings"]), int(z[f"{k}.contacts"])
+            s.track = [p.copy() for p in z[f"{k}.track"]]
         return body

@@ -19,6 +19,12 @@ flows, Glowinski et al. 2001, here scaled by the body's largest marker force at 
 full overlap the wall pushes as hard as the body's strongest spring or muscle load pulls, on any grid
 and in any phase of the stroke). The reaction on the rigid boundary is not spread: its feedback
 forcing holds its fluid still whatever is added there. Beyond d_c nothing changes, bit for bit.
+
+Between two elastic bodies (a team of bells in one fluid) the same overlap holds both: each moves
+with fluid the other's kernels drag along, and two bells that touched would swim as one. The same
+repulsion acts between them (`push_apart`), each marker pushed from the other body's nearest marker
+with the strength of its own body's largest force; both reactions go into the fluid, as each body
+spreads its own forces.
 """
 
 from __future__ import annotations
@@ -28,6 +34,8 @@ from scipy.spatial import cKDTree
 
 from ._jit import njit
 from .errors import SolverInputError
+
+CELLS = 3.0  # the repulsion's reach, in grid cells: beyond the two 4-point kernels' overlap (2h)
 
 
 @njit(cache=True)
@@ -46,10 +54,45 @@ def _maybe_near(points, occupied, origin, inv_cell):
     return False
 
 
+@njit(cache=True)
+def push_apart(a, b, forces_a, forces_b, reach, strength):
+    """The repulsion between the markers of two elastic bodies, added to both bodies' forces; returns
+    (markers of a pushed, markers of b pushed). Apart by more than the reach (their bounding boxes),
+    it reads each marker once and changes nothing."""
+    lo_a0, lo_a1, hi_a0, hi_a1 = a[:, 0].min(), a[:, 1].min(), a[:, 0].max(), a[:, 1].max()
+    if (b[:, 0].max() < lo_a0 - reach or b[:, 0].min() > hi_a0 + reach or b[:, 1].max() < lo_a1 - reach
+            or b[:, 1].min() > hi_a1 + reach):
+        return 0, 0
+    scale_a = strength * np.abs(forces_a).max()
+    scale_b = strength * np.abs(forces_b).max()
+    pushed_a = _push_from(a, b, forces_a, reach, scale_a)
+    pushed_b = _push_from(b, a, forces_b, reach, scale_b)
+    return pushed_a, pushed_b
+
+
+@njit(cache=True)
+def _push_from(points, others, forces, reach, scale):
+    pushed = 0
+    for k in range(points.shape[0]):
+        best, nearest = reach * reach, -1
+        for m in range(others.shape[0]):
+            dx, dy = points[k, 0] - others[m, 0], points[k, 1] - others[m, 1]
+            d2 = dx * dx + dy * dy
+            if d2 < best:
+                best, nearest = d2, m
+        if nearest >= 0 and best > 0.0:
+            d = np.sqrt(best)
+            push = scale * (1.0 - d / reach) ** 2 / d
+            forces[k, 0] += push * (points[k, 0] - others[nearest, 0])
+            forces[k, 1] += push * (points[k, 1] - others[nearest, 1])
+            pushed += 1
+    return pushed
+
+
 class Contact:
     """The repulsion of the rigid markers `walls` ((n, 2), fixed) on bodies' markers, grid spacing h."""
 
-    def __init__(self, walls: np.ndarray, h: float, strength: float, cells: float = 3.0) -> None:
+    def __init__(self, walls: np.ndarray, h: float, strength: float, cells: float = CELLS) -> None:
         if not (np.isfinite(strength) and strength > 0):
             raise SolverInputError(f"contact: the strength must be positive, got {strength!r}")
         self.walls = np.ascontiguousarray(walls, dtype=np.float64)

@@ -2,7 +2,8 @@
 
 A step from t^n to t^{n+1} = t^n + dt:
   1. elastic bodies compute their spring, hinge and load forces at X^n, and, with contact on, the
-     rigid boundaries' short-range repulsion on markers within a few cells of them (contact.py);
+     rigid boundaries' short-range repulsion on markers within a few cells of them and the same
+     repulsion between two bodies (contact.py);
   2. rigid boundaries compute their feedback forces from u^n at their markers;
   3. one fused pass builds r = u^n + dt (-AB2 advection + nu/2 L u^n + fringe);
   4. all Lagrangian forces are spread into r (times dt/rho); with coupling="predicted" the elastic
@@ -33,7 +34,8 @@ from typing import Callable, Sequence
 import numpy as np
 
 from . import plans
-from .contact import Contact
+from .contact import CELLS as CONTACT_CELLS
+from .contact import Contact, push_apart
 from .coupling import ImplicitElastic
 from .delta import interpolate, spread
 from .errors import BlowUpError, LeftBoxError, SolverInputError
@@ -143,6 +145,13 @@ class Simulation:
         self.contact_steps = 0  # steps in which the repulsion pushed a marker: 0 means it changed no bit
         self._contact = (Contact(np.vstack([w.points for w in self.rigids]), grid.h, self.contact)
                          if self.contact > 0 and self.rigids and self.bodies else None)
+        # bodies repel each other as walls repel them (a team of bells); the counts are per body
+        n = len(self.bodies)
+        self._pairs = [(i, j) for i in range(n) for j in range(i + 1, n)] if self.contact > 0 else []
+        self._reach = CONTACT_CELLS * grid.h
+        self._pushed = np.zeros(n, dtype=bool)  # this step: was body k pushed (by a wall or a body)?
+        self.body_contact_steps = np.zeros(n, dtype=np.int64)  # steps in which body k was pushed
+        self.between_steps = 0  # steps in which two bodies pushed each other apart
 
     # --- state -----------------------------------------------------------------------------
     @property
@@ -179,11 +188,18 @@ class Simulation:
         u, v = self.u, self.v
         # 1. elastic forces at X^n (one kernel: springs, hinges and muscle loads), then contact
         pushed = 0
-        for b in self.bodies:
+        self._pushed[:] = False
+        for k, b in enumerate(self.bodies):
             b.compute_forces(t)
             if self._contact is not None:
-                pushed += self._contact.add(b.points, b.forces)
+                near = self._contact.add(b.points, b.forces)
+                pushed += near
+                self._pushed[k] = near > 0
+        if self._pairs:
+            self._push_bodies_apart()
+            pushed += self._pushed.any()
         self.contact_steps += pushed > 0
+        self.body_contact_steps += self._pushed
         # 2. rigid feedback from u^n at the rigid markers
         for w in self.rigids:
             w.feedback(u, v, h, dt, rho)
@@ -218,6 +234,17 @@ class Simulation:
             self._check_body(b, speed, inside)
             b.points[:] = moved
         self.step_index += 1
+
+    def _push_bodies_apart(self) -> None:
+        """Step 1's repulsion between every two bodies within reach (contact.py), pair by pair in order."""
+        met = False
+        for i, j in self._pairs:
+            a, b = self.bodies[i], self.bodies[j]
+            na, nb = push_apart(a.points, b.points, a.forces, b.forces, self._reach, self.contact)
+            self._pushed[i] |= na > 0
+            self._pushed[j] |= nb > 0
+            met |= (na + nb) > 0
+        self.between_steps += met
 
     def _spread(self, s, forces: np.ndarray, r: np.ndarray) -> None:
         """r += dt / rho times the structure's forces spread; a rigid boundary's stencils are fixed."""
@@ -300,6 +327,7 @@ class Simulation:
             "dt": np.array(self.dt), "threads": np.array(self.threads), "cfl_limit": np.array(self.cfl_limit),
             "fft_effort": np.array(self.fft_effort), "coupling": np.array(self.coupling), "fftw_wisdom": plans.pack(self._projector.wisdom),
             "contact": np.array(self.contact), "contact_steps": np.array(self.contact_steps),
+            "body_contact_steps": self.body_contact_steps, "between_steps": np.array(self.between_steps),
             "step_index": np.array(self.step_index),
             "u": self.u, "v": self.v, "nold_u": self.nold_u, "nold_v": self.nold_v,
         }
@@ -366,4 +394,6 @@ class Simulation:
         sim.nold_v[:] = z["nold_v"]
         sim.step_index = int(z["step_index"])
         sim.contact_steps = int(z.get("contact_steps", 0))
+        sim.body_contact_steps[:] = z.get("body_contact_steps", np.zeros(len(bodies), dtype=np.int64))
+        sim.between_steps = int(z.get("between_steps", 0))
         return sim

@@ -57,7 +57,7 @@ def test_outputs_are_written_and_consistent(finished):
     assert on_disk["t_over_T"] == pytest.approx(3.0)  # the period limit: 3 T do not reach this target
     with open(out / "trajectory.csv") as fh:
         rows = list(csv.DictReader(fh))
-    assert list(rows[0]) == list(COLUMNS)
+    assert list(rows[0]) == [c for c in COLUMNS if c != "swimmer"]  # a team of one has no swimmer column
     assert len(rows) == on_disk["decisions"] + 1 == 13
     assert sum(on_disk["actions"].values()) == on_disk["decisions"]
     # the trajectory's path length is the summary's

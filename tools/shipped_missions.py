@@ -49,9 +49,11 @@ SHOWS = {
     "cave_exploration": "the paper's figure 13: explore the fork cave and come home",
     "cave_exploration_kinematic": "the same as a kinematic preview (no fluid)",
     "cave_loop": "explore the loop cave (a corridor round a pillar) and come home",
+    "cave_team": "three bells in one fluid explore the fork cave together and come home",
+    "cave_team_kinematic": "the same as a kinematic preview (no fluid)",
 }
-KEPT = ("status", "reached", "t_over_T", "explored_at_T", "coverage", "returned_home", "path_length_d0",
-        "min_wall_distance_d0", "min_bell_wall_gap_d0", "contact_steps", "wall_seconds")
+KEPT = ("status", "reached", "t_over_T", "explored_at_T", "coverage_T90", "coverage", "returned_home", "path_length_d0",
+        "min_wall_distance_d0", "min_bell_wall_gap_d0", "contact_steps", "min_bell_spacing_d0", "wall_seconds")
 
 
 def git(*args: str) -> str:
@@ -64,16 +66,20 @@ def commit() -> str:
     return git("rev-parse", "--short", "HEAD") + ("+changes" if changed else "")
 
 
-def jittered(document: dict, start, heading: float, k: int) -> dict:
-    """The mission with run k's start and heading: run 0 as written, the others moved a little."""
+def jittered(document: dict, starts, headings, k: int) -> dict:
+    """The mission with run k's starts and headings: run 0 as written, the others moved a little (every
+    bell of a team, each by its own draw)."""
     if k == 0:
         return document
     rng = np.random.default_rng(k)
-    radius, angle = JITTER_D0 * D0 * np.sqrt(rng.uniform()), rng.uniform(0.0, 2.0 * np.pi)
-    moved = [float(start[0] + radius * np.cos(angle)), float(start[1] + radius * np.sin(angle))]
-    swimmer = {**document.get("swimmer", {}), "start": moved,
-               "heading": float(heading + rng.uniform(-JITTER_DEG, JITTER_DEG))}
-    return {**document, "swimmer": swimmer}
+    moved = []
+    for start, heading in zip(starts, headings):
+        radius, angle = JITTER_D0 * D0 * np.sqrt(rng.uniform()), rng.uniform(0.0, 2.0 * np.pi)
+        moved.append({"start": [float(start[0] + radius * np.cos(angle)), float(start[1] + radius * np.sin(angle))],
+                      "heading": float(heading + rng.uniform(-JITTER_DEG, JITTER_DEG))})
+    if "swimmers" in document:
+        return {**document, "swimmers": [{**bell, **m} for bell, m in zip(document["swimmers"], moved)]}
+    return {**document, "swimmer": {**document.get("swimmer", {}), **moved[0]}}
 
 
 def run_one(item: tuple[str, int, str]) -> dict:
@@ -86,13 +92,15 @@ def run_one(item: tuple[str, int, str]) -> dict:
     shipped = Mission.from_yaml(path)
     folder = Path(out) / name / f"run-{k}"
     shutil.rmtree(folder, ignore_errors=True)  # this tool's own scratch folder
-    mission = Mission.from_dict(jittered(document, shipped.scene.start, shipped.spec.swimmer.heading, k),
+    mission = Mission.from_dict(jittered(document, shipped.scene.starts, [b.heading for b in shipped.spec.bells], k),
                                 base_dir=path.parent)
     cpu, wall = time.process_time(), time.perf_counter()
     summary = mission.run(out=folder, progress=False)
     cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
-    record = {"run": k, "start": [float(v) for v in mission.scene.start],
-              "heading": float(mission.spec.swimmer.heading),
+    team = mission.spec.swimmers is not None
+    record = {"run": k, "start": [[float(v) for v in s] for s in mission.scene.starts] if team
+              else [float(v) for v in mission.scene.start],
+              "heading": [b.heading for b in mission.spec.bells] if team else float(mission.spec.swimmer.heading),
               **{key: summary.get(key) for key in KEPT}, "cpu_seconds": cpu}
     print(f"{name} run {k}: {outcome(record)} ({cpu:.0f} s CPU, {wall:.0f} s wall)", flush=True)
     return record

@@ -52,15 +52,28 @@ class Mission:
     def scene(self) -> scenes.Scene:
         try:
             return scenes.build(self.spec, self.base_dir, self.cave_shape)
+        except MissionError:
+            raise
         except (ConfigError, GeometryError) as e:
             raise MissionError([str(e)]) from None
 
     @cached_property
     def controller(self):
-        try:
-            return controllers.load(self.spec.policy, self.base_dir, self.spec.swimmer.sensor)
-        except ConfigError as e:
-            raise MissionError([str(e)]) from None
+        """The first bell's controller (a team of one's only one)."""
+        return self.controllers[0]
+
+    @cached_property
+    def controllers(self) -> list:
+        """One controller a bell, each with its own state: a team's bells may fly different policies."""
+        spec, loaded = self.spec, []
+        for k, bell in enumerate(spec.bells):
+            try:
+                loaded.append(controllers.load(spec.policy_of(k), self.base_dir, bell.sensor))
+            except ConfigError as e:
+                where = f"swimmers.{k}.policy" if spec.swimmers is not None and bell.policy else "policy"
+                message = str(e)
+                raise MissionError([message if message.startswith(("policy", "swimmers")) else f"{where}: {message}"]) from None
+        return loaded
 
     def validate(self) -> Mission:
         """Everything a run checks before it writes anything: schema, files, geometry, box, policy. A shipped
@@ -68,11 +81,12 @@ class Mission:
         loaded here (only its contents say whether it is a policy)."""
         self.scene  # noqa: B018
         try:
-            fits = controllers.shipped_fits(self.spec.policy, self.spec.swimmer.sensor)
+            fits = all(controllers.shipped_fits(self.spec.policy_of(k), bell.sensor)
+                       for k, bell in enumerate(self.spec.bells))
         except ConfigError as e:
             raise MissionError([str(e)]) from None
         if not fits:
-            self.controller  # noqa: B018
+            self.controllers  # noqa: B018
         return self
 
     def resolved(self, cave_file: Path | None = None) -> str:
@@ -84,9 +98,18 @@ class Mission:
         elif cave_file is not None:
             data["world"]["cave"] = str(cave_file)
         data["world"]["domain"] = list(scene.world.domain)
-        data["swimmer"]["start"] = [float(v) for v in scene.start]
-        if scene.target is not None:
-            data["target"] = [float(v) for v in scene.target]
+        if self.spec.swimmers is None:  # a team of one: its file reads as it always has
+            data.pop("swimmers")
+            data["swimmer"]["start"] = [float(v) for v in scene.start]
+            if data["team"] == type(self.spec.team)().model_dump(mode="json"):
+                data.pop("team")
+            if scene.target is not None:
+                data["target"] = [float(v) for v in scene.target]
+        else:  # a team: every bell's start and target as resolved
+            data.pop("swimmer")
+            for bell, start, target in zip(data["swimmers"], scene.starts, scene.targets):
+                bell["start"] = [float(v) for v in start]
+                bell["target"] = None if target is None else [float(v) for v in target]
         if scene.flow is not None:
             box = scene.flow.box
             data["solver"]["box"] = box if np.isscalar(box) else [float(v) for v in box]
@@ -114,7 +137,7 @@ class Mission:
             # a cave given as a shape is kept beside the outputs, so the resolved mission can be rerun
             out.mkdir(parents=True, exist_ok=True)
             cave_file = write_text(out / "cave.wkt", self.scene.world.cave.wkt + "\n").resolve()
-        return MissionRun(self.scene, self.controller, out, self.resolved(cave_file), progress).execute(resume, force)
+        return MissionRun(self.scene, self.controllers, out, self.resolved(cave_file), progress).execute(resume, force)
 
     def swim(self, checkpoints: str | Path | None = None, controller=None):
         """Run the mission in memory, writing nothing: (summary, the MissionRun with its episode and log).
@@ -125,7 +148,7 @@ class Mission:
 
         if controller is None:
             self.validate()
-            controller = self.controller
+            controller = self.controllers
         else:
             self.scene  # noqa: B018  (the world, the start and the box, checked before anything swims)
         run = MissionRun(self.scene, controller, checkpoints, self.resolved(), progress=False)

@@ -10,10 +10,10 @@ import numpy as np
 from ..files import write_bytes
 
 
-def map_png(path: Path, world, track: np.ndarray, seen_points: np.ndarray, start, target, title: str,
+def map_png(path: Path, world, tracks: list[np.ndarray], seen_points: np.ndarray, starts, targets, title: str,
             preview: bool) -> Path:
-    """The world's boundary (grey where unseen), the part the swimmer saw (blue), its track (red), start and target:
-    each with its legend entry."""
+    """The world's boundary (grey where unseen), the part the swimmers saw (blue), each bell's track (red for one
+    bell, a colour each in a team), the starts and targets: each with its legend entry."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -25,10 +25,18 @@ def map_png(path: Path, world, track: np.ndarray, seen_points: np.ndarray, start
         ax.plot(xy[:, 0], xy[:, 1], color="0.6", lw=1.2, zorder=1, label="unseen boundary" if i == 0 else None)
     if len(seen_points):
         ax.scatter(seen_points[:, 0], seen_points[:, 1], s=1.5, color="tab:blue", zorder=2, label="seen boundary")
-    ax.plot(track[:, 0], track[:, 1], color="tab:red", lw=1.2, zorder=3, label="trajectory")
-    ax.plot(*start, "o", color="tab:green", ms=6, zorder=4, label="start")
-    if target is not None:
-        ax.plot(*target, "*", color="gold", mec="k", ms=12, zorder=4, label="target")
+    team = len(tracks) > 1
+    # not blue (the seen boundary) nor green (the starts)
+    colours = ["tab:red", "tab:orange", "tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan", "black"]
+    for k, track in enumerate(tracks):
+        colour = colours[k % len(colours)] if team else "tab:red"
+        ax.plot(track[:, 0], track[:, 1], color=colour, lw=1.2, zorder=3, label=f"bell {k}" if team else "trajectory")
+    starts = np.atleast_2d(starts)
+    ax.plot(starts[:, 0], starts[:, 1], "o", color="tab:green", mec="k" if team else "tab:green", ms=6, zorder=4,
+            ls="none", label="starts" if team else "start")
+    shown = np.unique([t for t in targets if t is not None], axis=0) if any(t is not None for t in targets) else []
+    if len(shown):
+        ax.plot(shown[:, 0], shown[:, 1], "*", color="gold", mec="k", ms=12, zorder=4, ls="none", label="target")
     xmin, ymin, xmax, ymax = world.domain
     ax.set_xlim(xmin, xmax)
     ax.set_ylim(ymin, ymax)

@@ -13,6 +13,8 @@ Entities (all under /map share the world's coordinates, y up):
   /map/vorticity                            the vorticity, colour-mapped, every output.vorticity_every decisions
   /series/{action,reward,distance_d0,coverage,torque,force/fx,force/fy}   time series
   /log/events                               mode changes, full coverage, the force arrows' scale; /summary the final summary
+A team's bells each have their own trajectory, bell, force, path, pilot and goal under /map/bells/<k>/ and
+their series under /series/bells/<k>/, each bell in its own colour; the map, maze and coverage are shared.
 Timelines: `decision` (sequence) and `sim_time` (simulated time, seconds; T = 2 s).
 
 The default layout (`blueprint`): the map, the vorticity beside it (with the boundary, track and bell), one
@@ -38,6 +40,9 @@ REFRESH = 4  # decisions between updates of the seen boundary, the maze and the 
 GREY, BLUE, RED = (150, 150, 150), (40, 110, 230), (220, 40, 40)
 ORANGE, MAGENTA, GREEN, GOLD = (255, 150, 30), (220, 40, 220), (40, 180, 60), (240, 200, 30)
 # opaque: rerun 0.47's web viewer showed the transparent pixels of an RGBA image black
+# a team's bells, each in its own colour (matplotlib's tab10 without its grey)
+PALETTE = [(31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189), (140, 86, 75),
+           (227, 119, 194), (188, 189, 34)]
 MAZE_COLOURS = np.array([[255, 255, 255], [200, 230, 255], [90, 90, 110]], dtype=np.uint8)
 
 
@@ -53,16 +58,22 @@ SERIES = {"distance to the goal (d0)": ["/series/distance_d0"],
           "coverage (0..1)": ["/series/coverage"]}
 
 
-def blueprint(domain, fluid: bool = True):
+def blueprint(domain, fluid: bool = True, bells: int = 1):
     import rerun.blueprint as rrb
 
     xmin, ymin, xmax, ymax = domain
     bounds = rrb.VisualBounds2D(x_range=[xmin, xmax], y_range=[-ymax, -ymin])
     maps = [rrb.Spatial2DView(name="map", origin="/", contents=MAP, visual_bounds=bounds)]
+    vorticity = VORTICITY if bells == 1 else [*VORTICITY, "/map/bells/**"]
     if fluid:
-        maps.append(rrb.Spatial2DView(name="vorticity", origin="/", contents=VORTICITY, visual_bounds=bounds))
-    series = [rrb.TimeSeriesView(name=name, origin="/", contents=contents) for name, contents in SERIES.items()
-              if fluid or name.startswith(("distance", "coverage"))]
+        maps.append(rrb.Spatial2DView(name="vorticity", origin="/", contents=vorticity, visual_bounds=bounds))
+
+    def each_bell(contents):  # a team's series of one kind: every bell's
+        if bells == 1 or contents == SERIES["coverage (0..1)"]:
+            return contents
+        return [c.replace("/series/", f"/series/bells/{k}/") for c in contents for k in range(bells)]
+    series = [rrb.TimeSeriesView(name=name, origin="/", contents=each_bell(contents))
+              for name, contents in SERIES.items() if fluid or name.startswith(("distance", "coverage"))]
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Vertical(*maps),
@@ -88,7 +99,7 @@ def write_recording(run, path: Path, summary: dict) -> Path:
     spec, scene = run.spec, run.scene
     world = scene.world
     rec = rr.RecordingStream(APPLICATION, recording_id=f"{spec.name}-seed{spec.seed}")
-    rec.save(tmp, default_blueprint=blueprint(world.domain, run.fluid))
+    rec.save(tmp, default_blueprint=blueprint(world.domain, run.fluid, len(run.log.tracks)))
     try:
         # the rerun 2D view draws y downwards; one flip at the root puts the world's y up
         rec.log("map", rr.Transform3D(scale=[1.0, -1.0, 1.0]), static=True)
@@ -97,9 +108,14 @@ def write_recording(run, path: Path, summary: dict) -> Path:
         xmin, ymin, xmax, ymax = world.domain
         rec.log("map/world/domain", rr.LineStrips2D([[[xmin, ymin], [xmax, ymin], [xmax, ymax], [xmin, ymax],
                                                       [xmin, ymin]]], colors=(90, 90, 90), radii=D0 / 80), static=True)
-        rec.log("map/start", rr.Points2D([scene.start], colors=GREEN, radii=D0 / 4, labels=["start"]), static=True)
-        if scene.target is not None:
-            rec.log("map/target", rr.Points2D([scene.target], colors=GOLD, radii=D0 / 3, labels=["target"]), static=True)
+        team = len(scene.starts) > 1
+        rec.log("map/start", rr.Points2D(scene.starts, colors=GREEN, radii=D0 / 4,
+                                         labels=[f"start {k}" if team else "start" for k in range(len(scene.starts))]),
+                static=True)
+        targets = np.unique([t for t in scene.targets if t is not None], axis=0) if scene.target is not None else []
+        if len(targets):
+            rec.log("map/target", rr.Points2D(targets, colors=GOLD, radii=D0 / 3, labels=["target"] * len(targets)),
+                    static=True)
         rec.log("summary", rr.TextDocument(json.dumps(summary, indent=1), media_type="text/markdown"), static=True)
         _log_run(rec, run)
         rec.flush()
@@ -109,21 +125,22 @@ def write_recording(run, path: Path, summary: dict) -> Path:
     return path
 
 
+def _entities(bell: int, team: bool) -> dict[str, str]:
+    """Where bell `bell`'s entities go: a team of one's as they always were; a team's under bells/<k>."""
+    if not team:
+        return {"trajectory": "map/trajectory", "bell": "map/swimmer/bell", "force": "map/swimmer/force",
+                "path": "map/path", "pilot": "map/pilot", "goal": "map/goal", "series": "series"}
+    at = f"map/bells/{bell}"
+    return {"trajectory": f"{at}/trajectory", "bell": f"{at}/bell", "force": f"{at}/force", "path": f"{at}/path",
+            "pilot": f"{at}/pilot", "goal": f"{at}/goal", "series": f"series/bells/{bell}"}
+
+
 def _log_run(rec, run) -> None:
     import rerun as rr
 
     log, navigator = run.log, run.episode.navigator
-    rows = np.array(log.rows)
-    n = len(rows)
-    centres = rows[:, [COL["centre_x"], COL["centre_y"]]]
-    sensor = "lag" if run.spec.swimmer.sensor == "lagrangian" else "skin"
-    forces = rows[:, [COL[f"{sensor}_fx"], COL[f"{sensor}_fy"]]]
-    torque = rows[:, COL[f"{sensor}_m"]]
-    magnitude = np.hypot(*forces.T)
-    # arrows one d0 long at the run's median force, so that they read against the map
-    typical = np.nanmedian(magnitude[magnitude > 0]) if np.any(magnitude > 0) else 1.0
-    force_scale = D0 / typical
-    rewards, distances = transition_rewards(run), goal_distances(log)
+    team = len(log.tracks) > 1
+    n = len(log.rows)
     markers = navigator.sensor.markers.points
     maze = navigator.maze
     blocked_at = np.full(maze.size, np.iinfo(np.int64).max)
@@ -134,60 +151,89 @@ def _log_run(rec, run) -> None:
     events: dict[int, list[str]] = {}
     for k, text in log.events:
         events.setdefault(k, []).append(text)
-
+    bells = [_Bell(run, i, team) for i in range(len(log.tracks))]
     for k in range(n):
         rec.set_time("decision", sequence=k)
-        rec.set_time("sim_time", duration=float(rows[k, COL["time"]]))
+        rec.set_time("sim_time", duration=float(log.rows[k][COL["time"]]))
         last = k == n - 1
         if k % REFRESH == 0 or last:
-            rec.log("map/trajectory", rr.LineStrips2D([centres[:k + 1]], colors=RED, radii=D0 / 30))
             rec.log("map/seen", rr.Points2D(markers[(log.seen_at >= 0) & (log.seen_at <= k)], colors=BLUE,
                                             radii=D0 / 40))
             state = np.where(blocked_at <= k, 2, np.where(observed_at <= k, 1, 0)).reshape(maze.ny, maze.nx)
             rec.log("map/maze", rr.Image(MAZE_COLOURS[state], color_model="RGB", draw_order=-5.0),
                     rr.Transform3D(translation=[*maze.origin, 0.0], scale=[maze.cell, maze.cell, 1.0]))
-        shape = log.shapes[k]
-        if len(shape) > 1:
-            rec.log("map/swimmer/bell", rr.LineStrips2D([shape], colors=(30, 30, 30), radii=D0 / 60))
-        else:
-            rec.log("map/swimmer/bell", rr.Points2D(shape, colors=(30, 30, 30), radii=D0 / 5))
-        if np.all(np.isfinite(forces[k])):
-            rec.log("map/swimmer/force", rr.Arrows2D(origins=[centres[k]], vectors=[forces[k] * force_scale],
-                                                     colors=RED, radii=D0 / 50))
-            rec.log("series/force/fx", rr.Scalars([forces[k, 0]]))
-            rec.log("series/force/fy", rr.Scalars([forces[k, 1]]))
-            rec.log("series/torque", rr.Scalars([torque[k]]))
+        for bell in bells:
+            bell.log(rec, k, k % REFRESH == 0 or last)
         if k < len(log.modes):
-            path = log.paths[k]
-            if len(path) >= 2:
-                rec.log("map/path", rr.LineStrips2D([path], colors=ORANGE, radii=D0 / 40))
-            else:
-                rec.log("map/path", rr.Clear(recursive=False))
-            if np.all(np.isfinite(log.pilots[k])):
-                rec.log("map/pilot", rr.Points2D([log.pilots[k]], colors=MAGENTA, radii=D0 / 6, labels=["pilot"]))
-            if np.all(np.isfinite(log.goals[k])):
-                rec.log("map/goal", rr.Points2D([log.goals[k]], colors=GOLD, radii=D0 / 6, labels=[log.modes[k]]))
-            rec.log("series/coverage", rr.Scalars([log.coverages[k]]))
-        if np.isfinite(distances[k]):
-            rec.log("series/distance_d0", rr.Scalars([distances[k]]))
-        if np.isfinite(rewards[k]):
-            rec.log("series/reward", rr.Scalars([rewards[k]]))
-        if k + 1 < n and run.fluid:
-            # the action applied from this state to the next, drawn at this state
-            rec.log("series/action", rr.Scalars([rows[k + 1, COL["action"]]]))
+            rec.log("series/coverage", rr.Scalars([run.log.tracks[0].coverages[k]]))
         for text in events.get(k, []):
             rec.log("log/events", rr.TextLog(text, level=rr.TextLogLevel.INFO))
         if k in frames:
             _log_frame(rec, run.scene, frames[k], limit)
     # notes at the first decision (timed, as every row of /log/events must be for the text-log view)
     rec.set_time("decision", sequence=0)
-    rec.set_time("sim_time", duration=float(rows[0, COL["time"]]))
+    rec.set_time("sim_time", duration=float(log.rows[0][COL["time"]]))
     if not run.fluid:
         rec.log("log/events", rr.TextLog("dynamics: kinematic - a planning preview without any fluid",
                                          level=rr.TextLogLevel.WARN))
     else:
-        rec.log("log/events", rr.TextLog(f"force arrows: 1 d0 per {typical:.3g} force units",
+        rec.log("log/events", rr.TextLog(f"force arrows: 1 d0 per {bells[0].typical:.3g} force units",
                                          level=rr.TextLogLevel.DEBUG))
+
+
+class _Bell:
+    """What one bell's entities show at each state: its track, shape, sensed force, path, pilot and goal."""
+
+    def __init__(self, run, i: int, team: bool):
+        self.track = track = run.log.tracks[i]
+        self.at = _entities(i, team)
+        self.colour = PALETTE[i % len(PALETTE)] if team else RED
+        self.fluid = run.fluid
+        self.rows = rows = np.array(track.rows)
+        self.centres = rows[:, [COL["centre_x"], COL["centre_y"]]]
+        sensor = "lag" if run.spec.bells[i].sensor == "lagrangian" else "skin"
+        self.forces = rows[:, [COL[f"{sensor}_fx"], COL[f"{sensor}_fy"]]]
+        self.torque = rows[:, COL[f"{sensor}_m"]]
+        magnitude = np.hypot(*self.forces.T)
+        # arrows one d0 long at the run's median force, so that they read against the map
+        self.typical = np.nanmedian(magnitude[magnitude > 0]) if np.any(magnitude > 0) else 1.0
+        self.rewards, self.distances = transition_rewards(run, track), goal_distances(track)
+
+    def log(self, rec, k: int, refresh: bool) -> None:
+        import rerun as rr
+
+        at, track = self.at, self.track
+        if refresh:
+            rec.log(at["trajectory"], rr.LineStrips2D([self.centres[:k + 1]], colors=self.colour, radii=D0 / 30))
+        shape = track.shapes[k]
+        if len(shape) > 1:
+            rec.log(at["bell"], rr.LineStrips2D([shape], colors=(30, 30, 30), radii=D0 / 60))
+        else:
+            rec.log(at["bell"], rr.Points2D(shape, colors=self.colour, radii=D0 / 5))
+        series = at["series"]
+        if np.all(np.isfinite(self.forces[k])):
+            rec.log(at["force"], rr.Arrows2D(origins=[self.centres[k]], vectors=[self.forces[k] * D0 / self.typical],
+                                             colors=self.colour, radii=D0 / 50))
+            rec.log(f"{series}/force/fx", rr.Scalars([self.forces[k, 0]]))
+            rec.log(f"{series}/force/fy", rr.Scalars([self.forces[k, 1]]))
+            rec.log(f"{series}/torque", rr.Scalars([self.torque[k]]))
+        if k < len(track.modes):
+            path = track.paths[k]
+            if len(path) >= 2:
+                rec.log(at["path"], rr.LineStrips2D([path], colors=ORANGE, radii=D0 / 40))
+            else:
+                rec.log(at["path"], rr.Clear(recursive=False))
+            if np.all(np.isfinite(track.pilots[k])):
+                rec.log(at["pilot"], rr.Points2D([track.pilots[k]], colors=MAGENTA, radii=D0 / 6, labels=["pilot"]))
+            if np.all(np.isfinite(track.goals[k])):
+                rec.log(at["goal"], rr.Points2D([track.goals[k]], colors=GOLD, radii=D0 / 6, labels=[track.modes[k]]))
+        if np.isfinite(self.distances[k]):
+            rec.log(f"{series}/distance_d0", rr.Scalars([self.distances[k]]))
+        if np.isfinite(self.rewards[k]):
+            rec.log(f"{series}/reward", rr.Scalars([self.rewards[k]]))
+        if k + 1 < len(self.rows) and self.fluid:
+            # the action applied from this state to the next, drawn at this state
+            rec.log(f"{series}/action", rr.Scalars([self.rows[k + 1, COL["action"]]]))
 
 
 def _frames(folder: Path, states: int) -> tuple[dict[int, Path], float]:

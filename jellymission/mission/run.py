@@ -25,7 +25,7 @@ from ..bodies import FluidBody, KinematicBody
 from ..episode import Episode, Watch
 from ..errors import ConfigError
 from ..files import write_csv, write_json, write_npy, write_text
-from ..planning.navigator import Navigator
+from ..planning.team import Team
 from ..rundir import Checkpoints, check_out, hold
 from ..scales import PERIOD, QUARTER
 from ..swimmer.state import COL
@@ -79,30 +79,34 @@ def mission_hash(resolved: str) -> str:
 
 
 def make_body(scene: Scene):
+    """Every bell of the mission in one body: one fluid, or the kinematic preview."""
+    team = len(scene.starts) > 1
     if scene.flow is None:
-        return KinematicBody(scene.world, scene.start, scene.heading)
+        return KinematicBody(scene.world, scene.starts if team else scene.start, scene.headings if team else scene.heading)
     from solvers import RigidBoundary
 
     rigids = [RigidBoundary("world", scene.markers)] if len(scene.markers) else []
     solver = scene.spec.solver
     # a worker of a pool shares the cores with its siblings: FFTW threads would wait for each other
     threads = solver.threads if multiprocessing.parent_process() is None else 1
-    swimmer = Swimmer(scene.start - scene.origin, scene.heading, scene.flow, rigids=rigids, threads=threads,
-                      fft_plan=solver.fft_plan)
+    starts = scene.starts - scene.origin
+    swimmer = Swimmer(starts if team else starts[0], scene.headings if team else scene.heading, scene.flow,
+                      rigids=rigids, threads=threads, fft_plan=solver.fft_plan)
     return FluidBody(swimmer, scene.origin)
 
 
 def load_body(scene: Scene, path: Path):
     if scene.flow is None:
-        return KinematicBody.load(path, scene.world, scene.start, scene.heading)
+        return KinematicBody.load(path, scene.world, scene.starts, scene.headings)
     return FluidBody.load(path, scene.origin)
 
 
 class MissionRun:
     def __init__(self, scene: Scene, controller, out: Path | None, resolved: str, progress: bool = True):
+        """`controller`: one Controller (a team of one's), or one a bell."""
         self.scene = scene
         self.spec = scene.spec
-        self.controller = controller
+        self.controllers = list(controller) if isinstance(controller, (list, tuple)) else [controller]
         self.out = Path(out) if out is not None else Path(".")  # swim() writes nothing there
         self.resolved = resolved
         self.hash = mission_hash(resolved)
@@ -113,14 +117,20 @@ class MissionRun:
         self.checkpoint_decisions = max(1, int(round(self.spec.output.checkpoint_every * PERIOD / QUARTER)))
         self.episode: Episode | None = None
 
+    @property
+    def controller(self):
+        """The first bell's controller (a team of one's only one)."""
+        return self.controllers[0]
+
     def _episode(self, body) -> Episode:
         scene = self.scene
-        navigator = Navigator(scene.world, scene.start, scene.target, scene.navigation)
+        team = Team(scene.world, list(scene.starts), list(scene.targets), scene.navigation, scene.team)
         # the gap to the boundaries is measured; unless limits.contact_ends, a mission swims on through
         # contact and ends (left_box) only where the bell reaches the kernel width of the fluid box's edge
         watch = (Watch(scene.markers + scene.origin, scene.flow, scene.origin, ends=self.spec.limits.contact_ends)
                  if self.fluid else None)
-        return Episode(body, self.controller, navigator, watch=watch, periods=self.spec.limits.periods)
+        return Episode(body, self.controllers, team, watch=watch,
+                       periods=self.spec.limits.periods, finish=scene.team.finish)
 
     @property
     def log(self):
@@ -139,7 +149,7 @@ class MissionRun:
                 status = self.episode.run(before=self._checkpoint, sensed=self._frame,
                                           swum=None if bar is None else self._progress(bar))
                 if bar is not None:  # the last line says what the map's title and the summary say
-                    bar.set_postfix_str(f"{status}, {coverage_text(self.episode.navigator.seen.coverage)}")
+                    bar.set_postfix_str(f"{status}, {coverage_text(self.episode.team.coverage)}")
             finally:
                 if bar is not None:
                     bar.close()
@@ -243,10 +253,17 @@ class MissionRun:
 
     @staticmethod
     def _progress(bar):
-        def update(episode: Episode, decision, action: int) -> None:
+        def update(episode: Episode, decisions, actions) -> None:
             bar.update(episode.body.time / PERIOD - bar.n)
-            bar.set_postfix_str(f"{decision.mode}, {f'A{action}' if action >= 0 else 'kinematic'}, "
-                                f"{coverage_text(decision.coverage)}", refresh=False)
+            coverage = coverage_text(episode.team.coverage)
+            if episode.n == 1:
+                action = actions[0]
+                bar.set_postfix_str(f"{decisions[0].mode}, {f'A{action}' if action >= 0 else 'kinematic'}, {coverage}",
+                                    refresh=False)
+                return
+            # a team: each bell's mode in a word, then what they have seen together
+            modes = " ".join(t.status or (d.mode if d is not None else "") for t, d in zip(episode.log.tracks, decisions))
+            bar.set_postfix_str(f"{episode.n} bells: {modes}, {coverage}", refresh=False)
         return update
 
     # --- the end ------------------------------------------------------------------------------
@@ -258,10 +275,12 @@ class MissionRun:
         summary = summarise(self, status, message, wall)
         write_csv(self.out / "trajectory.csv", trajectory_columns(self))
         if self.spec.output.map:
-            track = np.array(self.log.rows)[:, [COL["centre_x"], COL["centre_y"]]]
-            title = f"{self.spec.name}: {status}, {summary['t_over_T']:.1f} T, {coverage_text(summary['coverage'])}"
-            outputs.map_png(self.out / "map.png", self.scene.world, track, self.seen_points(),
-                            self.scene.start, self.scene.target, title, not self.fluid)
+            tracks = [np.array(t.rows)[:, [COL["centre_x"], COL["centre_y"]]] for t in self.log.tracks]
+            team = f", {len(tracks)} bells" if len(tracks) > 1 else ""
+            title = (f"{self.spec.name}{team}: {status}, {summary['t_over_T']:.1f} T, "
+                     f"{coverage_text(summary['coverage'])}")
+            outputs.map_png(self.out / "map.png", self.scene.world, tracks, self.seen_points(),
+                            self.scene.starts, self.scene.targets, title, not self.fluid)
         if self.spec.output.record:
             write_recording(self, self.out / "recording.rrd", summary)
         write_json(self.out / "summary.json", summary)

@@ -17,16 +17,17 @@ from shapely.geometry import LineString
 
 from solvers.grid import fft_friendly, next_fft_friendly
 
-from ..errors import ConfigError, GeometryError
+from ..errors import ConfigError, GeometryError, MissionError
 from ..geometry import World, circle, random_cave, random_obstacles
 from ..geometry import box as box_shape
 from ..geometry.shapes import as_polygon
-from ..planning.settings import NavigationConfig
+from ..planning.settings import NavigationConfig, TeamConfig
 from ..scales import D0
 from ..swimmer.flow import FlowParameters
 from ..swimmer.shape import body_frame_points, place
 from .schema import BoxObstacle, CircleObstacle, MissionSpec, PolygonObstacle
 
+CONTACT_CELLS = 3.0  # solvers.contact.CELLS: validate does not load the solver
 DEFAULT_BOX = 1.6  # the 16 d0 box of the wall study, for worlds that give neither a domain nor a cave
 MAX_GRID = 2048  # 2048^2 cells: about 1 GB of fields, and some ten minutes a period on 2 cores
 MAX_MAZE_CELLS = 1000  # per side: the planner's grid graph grows as its square
@@ -37,15 +38,29 @@ class Scene:
     spec: MissionSpec
     base_dir: Path
     cave_path: Path | None
-    world: World  # world coordinates, with start and target
-    start: np.ndarray
-    heading: float  # radians, counter-clockwise from +x
-    target: np.ndarray | None
+    world: World  # world coordinates, with the first bell's start and target
+    starts: np.ndarray  # (n, 2): every bell's start (its home)
+    headings: np.ndarray  # (n,) radians, counter-clockwise from +x
+    targets: list  # every bell's target (None for explore)
     navigation: NavigationConfig
     flow: FlowParameters | None  # None for dynamics: kinematic
     origin: np.ndarray  # the world point at the fluid box's (0, 0)
     markers: np.ndarray  # (n, 2) rigid markers in the box's frame, at h/2 (empty without boundaries or fluid)
     box_rule: str | None = None  # how the fluid box was chosen, for the run's provenance
+    team: TeamConfig = TeamConfig()  # how a team shares its map, splits the frontiers and ends
+
+    # the first bell's (a team of one's only one)
+    @property
+    def start(self) -> np.ndarray:
+        return self.starts[0]
+
+    @property
+    def heading(self) -> float:
+        return float(self.headings[0])
+
+    @property
+    def target(self) -> np.ndarray | None:
+        return self.targets[0]
 
     @property
     def box(self) -> float | tuple[float, float] | None:
@@ -81,14 +96,23 @@ def build(spec: MissionSpec, base_dir: Path, cave_shape=None) -> Scene:
         domain = (0.0, 0.0, *sides)
     domain = tuple(float(v) for v in domain)
 
-    start = np.asarray(spec.swimmer.start, dtype=float) if spec.swimmer.start is not None else drawn.start
-    if start is None:
+    team = spec.swimmers is not None
+    where = [f"swimmers.{k}" if team else "swimmer" for k in range(len(spec.bells))]
+    starts = [np.asarray(b.start, dtype=float) if b.start is not None else drawn.start for b in spec.bells]
+    if starts[0] is None:
         raise _fail("swimmer.start", "required key is missing (the world has no start point)")
-    target = None
+    start = starts[0]
+    targets = [None] * len(starts)
     if spec.kind == "navigate":
-        target = np.asarray(spec.target, dtype=float) if spec.target is not None else drawn.target
-        if target is None:
-            raise _fail("target", "a navigate mission needs a target (here, or a target point in the cave file)")
+        shared = np.asarray(spec.target, dtype=float) if spec.target is not None else drawn.target
+        targets = [np.asarray(b.target, dtype=float) if getattr(b, "target", None) is not None else shared
+                   for b in spec.bells]
+        missing = [k for k, t in enumerate(targets) if t is None]
+        if missing:
+            raise _fail(f"{where[missing[0]]}.target" if team else "target", "a navigate mission needs a target "
+                        "(here, the mission's target shared by the team, or a target point in the cave file)"
+                        if team else "a navigate mission needs a target (here, or a target point in the cave file)")
+    target = targets[0]
 
     obstacles = list(drawn.obstacles)
     for i, item in enumerate(spec.world.obstacles):
@@ -102,23 +126,29 @@ def build(spec: MissionSpec, base_dir: Path, cave_shape=None) -> Scene:
 
     with _field("world"):
         shapes = World(domain, drawn.cave, obstacles, walls, source="world")
-    with _field("swimmer.start"):
-        start = shapes.check_position(start, "start")
-    if target is not None:
-        with _field("target"):
-            target = shapes.check_position(target, "target")
+    for k, name in enumerate(where):
+        with _field(f"{name}.start"):
+            starts[k] = shapes.check_position(starts[k], "start")
+        if targets[k] is not None:
+            with _field(f"{name}.target" if team and spec.bells[k].target is not None else "target"):
+                targets[k] = shapes.check_position(targets[k], "target")
+    start, target = starts[0], targets[0]
     with _field("world"):
         world = World(domain, drawn.cave, obstacles, walls, start=start, target=target, source="world")
 
     navigation = _navigation(spec, domain)
-    heading = float(np.radians(spec.swimmer.heading))
+    headings = np.radians([b.heading for b in spec.bells])
+    if team:
+        _check_team(np.array(starts), headings, spec.solver.resolution, where)
     origin = np.array(domain[:2], dtype=float)
     flow, markers, rule = None, np.zeros((0, 2)), None
     if spec.dynamics == "fluid":
         flow, origin, rule = _flow(spec, domain, world)
         markers = _markers(world, flow, origin)
-        _check_bell(start, heading, flow, origin, markers)
-    return Scene(spec, base_dir, cave_path, world, start, heading, target, navigation, flow, origin, markers, rule)
+        for k, name in enumerate(where):
+            _check_bell(starts[k], headings[k], flow, origin, markers, f"{name}.start")
+    return Scene(spec, base_dir, cave_path, world, np.array(starts), headings, targets, navigation, flow, origin,
+                 markers, rule, TeamConfig(**spec.team.model_dump()))
 
 
 @dataclass
@@ -302,12 +332,32 @@ def _markers(world: World, flow: FlowParameters, origin: np.ndarray) -> np.ndarr
     return np.ascontiguousarray(points[np.sort(keep)])
 
 
-def _check_bell(start, heading, flow: FlowParameters, origin, markers) -> None:
+def _check_team(starts: np.ndarray, headings: np.ndarray, resolution: int, where: list[str]) -> None:
+    """Every two bells of a team apart by more than the contact distance (3 cells: the two kernels'
+    overlap, 2 cells, and the repulsion's reach beyond it), one line per pair that is not."""
+    h = D0 / resolution
+    reach = CONTACT_CELLS * h
+    bells = [place(body_frame_points(h), s, a) for s, a in zip(starts, headings)]
+    problems = []
+    for j in range(len(bells)):
+        for i in range(j):
+            gap = float(np.sqrt(np.min(np.sum((bells[j][:, None, :] - bells[i][None, :, :]) ** 2, axis=2))))
+            if gap <= reach:
+                # mass centres closer than a bell's width: the two bells cross each other
+                crossed = np.hypot(*(starts[j] - starts[i])) < D0
+                what = "overlaps" if crossed else f"comes within {gap / D0:.3g} d0 of"
+                problems.append(f"{where[j]}.start: the bell at {_fmt(starts[j])} {what} bell {i}'s at {_fmt(starts[i])}, "
+                                f"closer than the contact distance 3h = {reach / D0:.3g} d0; move it away")
+    if problems:
+        raise MissionError(problems)
+
+
+def _check_bell(start, heading, flow: FlowParameters, origin, markers, name: str = "swimmer.start") -> None:
     grid = flow.grid()
     points = place(body_frame_points(grid.h), start - origin, heading)  # the bell's markers, as the run places them
     lx, ly = flow.lengths
     if points.min() < 0 or points[:, 0].max() >= lx or points[:, 1].max() >= ly:
-        raise _fail("swimmer.start", f"the bell at {_fmt(start)} reaches outside the fluid box "
+        raise _fail(name, f"the bell at {_fmt(start)} reaches outside the fluid box "
                     f"[{origin[0]:g}, {origin[0] + lx:g}) x [{origin[1]:g}, {origin[1] + ly:g})")
     # the nearest boundary marker among those within 2h of the bell's bounding box (a tree would load scipy,
     # slower to import than validate takes): any marker outside it is farther than 2h from every bell marker
@@ -316,7 +366,7 @@ def _check_bell(start, heading, flow: FlowParameters, origin, markers) -> None:
     if len(near):
         gap = float(np.sqrt(np.min(np.sum((near[:, None, :] - points[None, :, :]) ** 2, axis=2))))
         if gap <= reach:
-            raise _fail("swimmer.start", f"the bell at {_fmt(start)} comes within {gap / D0:.3g} d0 of a boundary, "
+            raise _fail(name, f"the bell at {_fmt(start)} comes within {gap / D0:.3g} d0 of a boundary, "
                         f"closer than the solver's kernel width 2h = {2 * grid.h / D0:.3g} d0; move it away")
 
 

@@ -26,7 +26,7 @@ from pydantic import (
 )
 
 from ..errors import did_you_mean
-from ..planning.settings import PLANNER_KEYS, SENSING_KEYS
+from ..planning.settings import PLANNER_KEYS, SENSING_KEYS, TEAM_KEYS
 from ..scales import D0
 from ..swimmer.stepping import PRESETS, RESOLUTIONS
 
@@ -93,6 +93,17 @@ class SwimmerSpec(Section):
     sensor: Literal["lagrangian", "pressure_skin"] = Field(
         "pressure_skin", description="force sensor the controller reads, no unit: 'pressure_skin' (traction on the "
         "outer face, sees walls) or 'lagrangian' (the authors' sum of marker forces)")
+
+
+class TeamMember(SwimmerSpec):
+    start: Point = Field(description="start of this bell's mass centre, domain units (its home in an explore mission)")
+    policy: Annotated[str, Field(strict=True, min_length=1)] | None = Field(
+        None, description="this bell's controller, as the mission's policy key; default: the mission's policy")
+    target: Point | None = Field(None, description="navigate: this bell's target, domain units; default: the "
+                                 "mission's target, shared")
+
+
+MAX_TEAM = 8
 
 
 class Circle(Section):
@@ -205,13 +216,15 @@ class WorldSpec(Section):
 def _section(name: str, doc: str, keys: dict[str, type[BaseModel]]) -> type[Section]:
     """A mission section whose keys are declared once, in the models that use them (default, bounds,
     description and unit); the file's values are checked strictly, as everywhere in the schema."""
-    strict = {float: FiniteFloat, int: Int}
-    fields = {key: (strict[model.model_fields[key].annotation], copy.deepcopy(model.model_fields[key]))
+    strict = {float: FiniteFloat, int: Int, float | None: FiniteFloat | None}
+    fields = {key: (strict.get(model.model_fields[key].annotation, model.model_fields[key].annotation),
+                    copy.deepcopy(model.model_fields[key]))
               for key, model in keys.items()}
     return create_model(name, __base__=Section, __doc__=doc, **fields)
 
 
 SensingSpec = _section("SensingSpec", "What the swimmer sees of the boundary.", SENSING_KEYS)
+TeamSpec = _section("TeamSpec", "How a team of bells shares its map, splits the frontiers and ends.", TEAM_KEYS)
 PlannerSpec = _section("PlannerSpec", "Maze, A*, pilot and frontier settings.", PLANNER_KEYS)
 
 
@@ -243,7 +256,12 @@ class MissionSpec(Section):
         "fluid", description="'fluid': the bell in the immersed-boundary solver; 'kinematic': a planning preview "
         "without any fluid (a point swimming 0.45 d0/T, turning 4.5 degrees per T/4)")
     solver: Solver = Field(Solver(), description="the fluid: box, grid, Reynolds number, time stepping")
-    swimmer: SwimmerSpec = Field(SwimmerSpec(), description="start, heading and force sensor")
+    swimmer: SwimmerSpec = Field(SwimmerSpec(), description="start, heading and force sensor of the one bell")
+    swimmers: list[TeamMember] | None = Field(
+        None, min_length=1, max_length=MAX_TEAM, description="a team of bells in one fluid instead of `swimmer`: "
+        "start, heading, sensor and optionally policy and target of each; they pool what they see and split "
+        "the frontiers between them")
+    team: TeamSpec = Field(TeamSpec(), description="a team's map sharing, frontier split and end")  # type: ignore[valid-type]
     world: WorldSpec = Field(WorldSpec(), description="domain, cave, obstacles and walls")
     target: Point | None = Field(None, description="where a navigate mission goes, domain units; default: the "
                                  "cave file's target point")
@@ -258,10 +276,21 @@ class MissionSpec(Section):
 
     @model_validator(mode="after")
     def _target_for_kind(self):
-        if self.kind == "explore" and self.target is not None:
+        if self.kind == "explore" and (self.target is not None or any(b.target is not None for b in self.swimmers or ())):
             raise ValueError("target: an explore mission has no target (it explores, then swims home); "
                              "use kind: navigate")
+        if self.swimmers is not None and "swimmer" in self.model_fields_set:
+            raise ValueError("swimmers: give swimmer (one bell) or swimmers (a team), not both")
         return self
+
+    @property
+    def bells(self) -> list[SwimmerSpec]:
+        """Every bell's spec: the team's, or the one swimmer as a team of one."""
+        return list(self.swimmers) if self.swimmers is not None else [self.swimmer]
+
+    def policy_of(self, k: int) -> str:
+        bell = self.bells[k]
+        return getattr(bell, "policy", None) or self.policy
 
 
 def json_schema() -> dict:
@@ -314,8 +343,9 @@ def error_lines(error: ValidationError, model: type[BaseModel] | None = None) ->
             message = "required key is missing"
         elif message.startswith("Value error, "):
             message = message[len("Value error, "):]
-        if message.startswith("target: ") and not loc:
-            loc, message = ["target"], message[len("target: "):]
+        for key in ("target", "swimmers"):  # a mission-wide check that is about one key
+            if message.startswith(f"{key}: ") and not loc:
+                loc, message = [key], message[len(f"{key}: "):]
         path = ".".join(loc) if loc else "mission"
         lines.append(f"{path}: {' '.join(message.split())}")
     return lines

@@ -126,3 +126,4 @@ PLANNER_KEYS = {"cell": MazeConfig, "penalty_weight": CostConfig, "penalty_radiu
                 "goal_tolerance": NavigationConfig, "edge_clearance": NavigationConfig,
                 "pilot_radius": NavigationConfig}
 SENSING_KEYS = {"radius": SensingConfig, "marker_spacing": SensingConfig, "touch": SensingConfig}
+TEAM_KEYS = {key: TeamConfig for key in TeamConfig.model_fields}

@@ -341,7 +341,7 @@ def _swimmer_jobs() -> dict:
 
     from ..swimmer.swimmer import Swimmer
 
-    return {(Swimmer, "decide"): "decide", (Simulation, "step"): "step", (ImplicitElastic, "force"): "coupling"}
+    return {(Swimmer, "decide_all"): "decide", (Simulation, "step"): "step", (ImplicitElastic, "force"): "coupling"}
 
 
 def _swimmer_split(seconds: dict, decisions: int) -> dict:
