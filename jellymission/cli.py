@@ -281,7 +281,7 @@ def _validate(args: argparse.Namespace) -> int:
     scene, periods = mission.scene, mission.spec.limits.periods
     flow = scene.flow
     terms = mission_cost_terms(scene)
-    cpu = estimate_cpu_seconds(terms["cells"], terms["markers"], terms["steps_per_decision"], periods)
+    cpu = estimate_cpu_seconds(terms["cells"], terms["markers"], terms["steps_per_decision"], periods, terms["bells"])
     where = ""
     if flow is not None:
         lx, ly = flow.lengths

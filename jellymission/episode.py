@@ -332,10 +332,10 @@ class Episode:
 
     def control(self, decisions: list[Decision | None]) -> list[int]:
         """Step 3: each bell's controller's action (-1 for the kinematic preview, which has no actions); a
-        bell whose trip is over drifts."""
+        bell whose trip is over (or ends at this decision while others swim on) drifts."""
         if self.body.kind == "kinematic":
             return [-1] * self.n
-        return [int(Action.DRIFT) if d is None or self._hovering(i, d) else c.steer(t.rows, d)
+        return [int(Action.DRIFT) if d is None or d.pilot is None or self._hovering(i, d) else c.steer(t.rows, d)
                 for i, (c, t, d) in enumerate(zip(self.controllers, self.log.tracks, decisions))]
 
     def _hovering(self, i: int, decision: Decision) -> bool:

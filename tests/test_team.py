@@ -158,3 +158,13 @@ def test_a_team_built_in_python_runs_in_a_cave_of_ones_own(tmp_path):
                                  "limits": {"periods": 200}, "output": {"record": False}}, cave=room)
     summary = mission.run(tmp_path / "out")
     assert summary["status"] == "home" and summary["coverage"] == 1.0 and summary["bells"] == 2
+
+
+def test_a_bell_whose_trip_ends_drifts_while_the_other_swims_on():
+    mission = team_mission(limits={"periods": 1.0})
+    mission["swimmers"][0]["target"] = [0.3, 0.33]  # within the goal tolerance: arrived at once
+    summary, run = Mission.from_dict(mission).swim()
+    first, second = summary["swimmers"]
+    assert first["status"] == "arrived" and first["t_over_T"] == 0.0
+    assert second["status"] == "period_limit" and summary["status"] == "period_limit"
+    assert set(run.log.tracks[0].modes) == {"arrived"} and first["actions"]["A3"] == 4  # drifting all along

@@ -13,7 +13,7 @@ import sys
 
 from jellymission.mission import recording
 from jellymission.mission.run import FILES
-from jellymission.mission.summary import COLUMNS, STATUSES, STDOUT, SUMMARY
+from jellymission.mission.summary import COLUMNS, STATUSES, STDOUT, SUMMARY, SWIMMER, SWIMMER_NOTE
 from jellymission.rundir import EXIT_CODES
 from jellymission.studies import bench
 
@@ -56,8 +56,8 @@ def render() -> str:
             f"to itself (a mission that arrives earlier uses less; with both cores busy a run takes up to twice "
             f"the CPU time): {bench.START_S:g} s of start-up, plus for each decision (four a "
             f"period) the fluid's steps at {bench.CELL_NS:g} ns a cell and {bench.MARKER_NS:g} ns a marker "
-            f"(the bell's and every boundary's) each, plus {bench.DECISION_S:g} s of sensing, planning and "
-            f"control; a kinematic preview {bench.KINEMATIC_DECISION_S:g} s a decision. The estimate against "
+            f"(every bell's and every boundary's) each, plus {bench.DECISION_S:g} s of sensing, planning and "
+            f"control a bell; a kinematic preview {bench.KINEMATIC_DECISION_S:g} s a decision. The estimate against "
             "measured runs: [missions/estimate.md](missions/estimate.md).", ""]
     out += ["## Statuses", "", "`summary.json`'s `status`: why the run ended.", ""]
     out += _table(("status", "meaning"), STATUSES.items())
@@ -67,6 +67,8 @@ def render() -> str:
             "Every key is present in every run, fluid or kinematic, in this order; `null` where it does not apply.",
             ""]
     out += _table(("key", "meaning"), SUMMARY.items())
+    out += ["", "A team's `swimmers` entries, one a bell (" + " ".join(SWIMMER_NOTE.split()) + "):", ""]
+    out += _table(("key", "meaning"), SWIMMER.items())
     out += ["", "## trajectory.csv", "",
             "One row per state k: the start (k = 0), then the end of every decision (T/4 each). Position and "
             "forces are at t_k; mode, pilot, goal and action are the decision taken at t_k. An empty cell is a "

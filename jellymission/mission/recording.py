@@ -13,6 +13,7 @@ Entities (all under /map share the world's coordinates, y up):
   /map/vorticity                            the vorticity, colour-mapped, every output.vorticity_every decisions
   /series/{action,reward,distance_d0,coverage,torque,force/fx,force/fy}   time series
   /log/events                               mode changes, full coverage, the force arrows' scale; /summary the final summary
+
 A team's bells each have their own trajectory, bell, force, path, pilot and goal under /map/bells/<k>/ and
 their series under /series/bells/<k>/, each bell in its own colour; the map, maze and coverage are shared.
 Timelines: `decision` (sequence) and `sim_time` (simulated time, seconds; T = 2 s).

@@ -66,9 +66,10 @@ SUMMARY = {
     "swimmers": "a team: one entry per bell with its own measures (the keys below); null for one bell",
 }
 
-# summary.json's `swimmers`: one bell's measures (a team's top-level keys above are the team's: every bell
-# home for returned_home, the union of what they saw for coverage, sums for paths, actions and contacts,
-# the first bell's for start, target, final_position and policy)
+# summary.json's `swimmers`: one bell's measures
+SWIMMER_NOTE = ("a team's top-level keys are the team's: every bell home for returned_home, the union of what they "
+                "saw for coverage, sums for path_length_d0, actions and contact_steps, the least over the bells for "
+                "the distances, the first bell's for start, target, final_position and policy")
 SWIMMER = {
     "status": "how this bell's trip ended: home, arrived, unreachable, or the team's status if it was still going",
     "reached": "navigate: this bell arrived; explore: it came home and the whole boundary was seen",

@@ -175,16 +175,24 @@ def decision_scene(box: float, stepping: str) -> Swimmer:
     return Swimmer(centre, np.pi / 2, flow, rigids=rigids)
 
 
-def mission_swimmer(path, box=None) -> tuple[Swimmer, object]:
-    """The bell as the mission's run builds it (FluidBody): its scene's fluid box, rigid markers and
-    start; `box` replaces the mission's solver.box (3.2, say, for the box a cave had before tight boxes)."""
+def mission_swimmer(path, box=None, alone: bool = False) -> tuple[Swimmer, object]:
+    """The bells as the mission's run builds them (FluidBody): its scene's fluid box, rigid markers and
+    starts; `box` replaces the mission's solver.box (3.2, say, for the box a cave had before tight boxes);
+    `alone`: a team's first bell without the others, in the same box."""
     from ..mission import Mission
     from ..mission.run import make_body
 
     mission = Mission.from_yaml(path)
-    if box is not None:
-        document = mission.spec.model_dump(mode="json")
-        document["solver"]["box"] = box
+    if box is not None or alone:
+        document = mission.spec.model_dump(mode="json", exclude_unset=True)
+        if box is not None:
+            document["solver"] = {**document.get("solver", {}), "box": box}
+        if alone:
+            box_as_run = mission.scene.flow.box
+            document["solver"] = {**document.get("solver", {}),
+                                  "box": box_as_run if np.isscalar(box_as_run) else list(box_as_run)}
+            document["swimmer"] = document.pop("swimmers")[0]
+            document["swimmer"].pop("policy", None), document["swimmer"].pop("target", None)
         mission = Mission.from_dict(document, base_dir=mission.base_dir)
     scene = mission.scene
     if scene.flow is None:
@@ -213,9 +221,12 @@ def bench_decision_mission(path, decisions: int = 6, warmup: int = 2, against=No
     the two, and `ratio_to_against` is this box's seconds per decision over that one's."""
     steady_allocator()
     runs = [mission_swimmer(path)] + ([mission_swimmer(path, against)] if against is not None else [])
+    team = len(runs[0][0].bells) > 1
+    if team:  # a team's decision against its first bell's alone, in the same box
+        runs.append(mission_swimmer(path, alone=True))
     for swimmer, _ in runs:
         for _ in range(warmup):
-            swimmer.decide(Action.FORWARD)
+            _forward(swimmer)
     pairs = [yardstick(*sw.sim.grid.shape) for sw, _ in runs]
     for pair in pairs:
         for _ in range(3):
@@ -225,7 +236,7 @@ def bench_decision_mission(path, decisions: int = 6, warmup: int = 2, against=No
     for _ in range(decisions):  # alternate, so a slow spell of a shared machine falls on both
         for k, (swimmer, _) in enumerate(runs):
             t0 = time.perf_counter()
-            swimmer.decide(Action.FORWARD)
+            _forward(swimmer)
             seconds[k].append(time.perf_counter() - t0)
             pair_ms[k] += _interleaved_medians_ms([pairs[k]], 20, block=20)
     results = []
@@ -237,7 +248,8 @@ def bench_decision_mission(path, decisions: int = 6, warmup: int = 2, against=No
             "grid": [grid.nx, grid.ny], "cells": grid.nx * grid.ny, "d0_over_h": flow.resolution,
             "stepping": flow.stepping, "coupling": flow.coupling_scheme, "dt": flow.step,
             "steps_per_decision": swimmer.steps_per_quarter,
-            "markers": len(swimmer.bell.points) + sum(len(w.points) for w in swimmer.sim.rigids),
+            "markers": sum(len(b.points) for b in swimmer.bells) + sum(len(w.points) for w in swimmer.sim.rigids),
+            "bells": len(swimmer.bells),
             "decisions_timed": decisions, "fft_pair_ms": fft_ms, "seconds_per_decision": s,
             "decision_in_fft_pairs": s * 1e3 / fft_ms, "step_ms": s * 1e3 / swimmer.steps_per_quarter,
             "ns_per_cell_step": s * 1e9 / swimmer.steps_per_quarter / (grid.nx * grid.ny),
@@ -250,7 +262,15 @@ def bench_decision_mission(path, decisions: int = 6, warmup: int = 2, against=No
     if against is not None:
         out["against"] = results[1]
         out["ratio_to_against"] = out["seconds_per_decision"] / results[1]["seconds_per_decision"]
+    if team:
+        out["one_bell"] = results[-1]
+        out["ratio_to_one_bell"] = out["seconds_per_decision"] / results[-1]["seconds_per_decision"]
     return out
+
+
+def _forward(swimmer: Swimmer) -> None:
+    """One A0 decision of every bell."""
+    swimmer.decide_all([Action.FORWARD] * len(swimmer.bells))
 
 
 # CPU-time model of a mission (validate's estimate): seconds = START_S + decisions x (steps_per_decision x
@@ -277,22 +297,23 @@ def mission_cost_terms(scene) -> dict:
     (T/4 over dt); zeros for a kinematic preview."""
     flow = scene.flow
     if flow is None:
-        return {"grid": None, "cells": 0, "markers": 0, "steps_per_decision": 0}
+        return {"grid": None, "cells": 0, "markers": 0, "steps_per_decision": 0, "bells": len(scene.starts)}
     from ..swimmer.shape import body_frame_points
 
     grid = flow.grid()
     return {"grid": [grid.nx, grid.ny], "cells": grid.nx * grid.ny,
-            "markers": len(scene.markers) + len(body_frame_points(grid.h)),
-            "steps_per_decision": int(round(QUARTER / flow.step))}
+            "markers": len(scene.markers) + len(scene.starts) * len(body_frame_points(grid.h)),
+            "steps_per_decision": int(round(QUARTER / flow.step)), "bells": len(scene.starts)}
 
 
-def estimate_cpu_seconds(cells: int, markers: int, steps_per_decision: int, periods: float) -> float:
-    """CPU seconds of a mission of `periods` periods (cells = 0: a kinematic preview)."""
+def estimate_cpu_seconds(cells: int, markers: int, steps_per_decision: int, periods: float, bells: int = 1) -> float:
+    """CPU seconds of a mission of `periods` periods (cells = 0: a kinematic preview); a team's bells each
+    sense, plan and steer."""
     decisions = periods * PERIOD / QUARTER
     if cells == 0:
-        return START_S + decisions * KINEMATIC_DECISION_S
+        return START_S + decisions * KINEMATIC_DECISION_S * bells
     fluid = steps_per_decision * (cells * CELL_NS + markers * MARKER_NS) * 1e-9
-    return START_S + decisions * (fluid + DECISION_S)
+    return START_S + decisions * (fluid + DECISION_S * bells)
 
 
 def format_seconds(seconds: float) -> str:

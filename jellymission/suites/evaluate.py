@@ -71,12 +71,10 @@ def swim_instance(job: tuple):
     summary, run = mission.swim(checkpoints)
     log = run.log
     rows = np.array(log.rows)
-    times = rows[:, COL["time"]] / PERIOD
-    gaps = np.array(log.gaps, dtype=float)
+    # a team's bells each count: a state in which any bell is within two cells of a wall is a contact state
+    gaps = np.min([np.array(t.gaps, dtype=float) for t in log.tracks], axis=0) if log.gaps else np.zeros(0)
     h = mission.scene.flow.grid().h if mission.scene.flow is not None else float("nan")
     contact = int(np.sum(gaps <= CONTACT_CELLS * h)) if len(gaps) else 0
-    coverages = np.array(log.coverages, dtype=float)
-    seen90 = np.flatnonzero(coverages >= 0.9 - 1e-12)
     explore = mission.spec.kind == "explore"
     record = {
         "controller": name, "spec": spec, "family": family, "split": split, "index": index, "seed": seed,
@@ -86,12 +84,15 @@ def swim_instance(job: tuple):
         "min_bell_wall_gap_d0": summary.get("min_bell_wall_gap_d0"),
         "contact_states": contact, "contact": contact > 0, "contact_steps": summary.get("contact_steps"),
         "coverage": float(summary["coverage"]),
-        "t90_T": float(times[seen90[0]]) if explore and len(seen90) else None,
+        "t90_T": summary["coverage_T90"] if explore else None,
         "explored_at_T": summary["explored_at_T"] if explore else None,
         "home_T": float(summary["t_over_T"]) if explore and summary["status"] == "home" else None,
         "actions": summary.get("actions"),
         "message": summary.get("message"),
         "track": np.round(rows[:, [COL["centre_x"], COL["centre_y"]]], 6).tolist(),
+        "bells": summary["bells"],
+        "tracks": [np.round(np.array(t.rows)[:, [COL["centre_x"], COL["centre_y"]]], 6).tolist()
+                   for t in log.tracks[1:]] or None,  # a team's other bells
         "seconds": time.perf_counter() - started, "wall_seconds": summary["wall_seconds"],
         "solver": {k: summary["solver"][k] for k in ("box", "grid", "resolution", "stepping", "coupling", "dt")}
         | {"contact": summary["solver"]["flow"]["contact"]}

@@ -9,6 +9,7 @@ fits a smaller box for tests; the cave families do not scale (their corridors ar
 from __future__ import annotations
 
 from collections.abc import Callable
+from pathlib import Path
 from typing import Annotated
 
 import numpy as np
@@ -102,7 +103,7 @@ def _pt(p, s: float = 1.0) -> list[float]:
     return [round(float(p[0]) * s, 6), round(float(p[1]) * s, 6)]
 
 
-def single_obstacle(seed: int, p: SingleObstacle, s: float) -> dict:
+def single_obstacle(seed: int, p: SingleObstacle, s: float, base_dir: Path) -> dict:
     """In the 1.6 box: start (0.8 +- 0.1, 0.25), heading 90 +- 10 degrees, a cylinder of radius 1 to 1.5 d0
     centred at (0.8 +- 0.1, 0.72 +- 0.05), target (0.8 +- 0.15, 1.25), as missions/single_obstacle.yaml
     places them. The draws are those of the first evaluator's layouts, in the same order: seed for seed,
@@ -124,7 +125,7 @@ def _side_point(side: int, along: float, edge: float, box: float) -> np.ndarray:
     return np.array([(along, edge), (box - edge, along), (along, box - edge), (edge, along)][side])
 
 
-def obstacle_field(seed: int, p: ObstacleField, s: float) -> dict:
+def obstacle_field(seed: int, p: ObstacleField, s: float, base_dir: Path) -> dict:
     rng = np.random.default_rng(seed)
     box = 1.6
     side = int(rng.integers(4))
@@ -146,7 +147,7 @@ def obstacle_field(seed: int, p: ObstacleField, s: float) -> dict:
             "world": {"obstacles": obstacles}, "target": _pt(target, s)}
 
 
-def external_flow(seed: int, p: ExternalFlow, s: float) -> dict:
+def external_flow(seed: int, p: ExternalFlow, s: float, base_dir: Path) -> dict:
     rng = np.random.default_rng(seed)
     box = 1.6
     corner = int(rng.integers(4))  # which diagonal, and which way along it
@@ -168,7 +169,7 @@ def external_flow(seed: int, p: ExternalFlow, s: float) -> dict:
             "world": {"obstacles": obstacles}, "target": _pt(target, s)}
 
 
-def passage(seed: int, p: Passage, s: float) -> dict:
+def passage(seed: int, p: Passage, s: float, base_dir: Path) -> dict:
     rng = np.random.default_rng(seed)
     box = 1.6
     y = rng.uniform(0.65, 0.85)
@@ -190,7 +191,7 @@ def passage(seed: int, p: Passage, s: float) -> dict:
             "target": _pt(target, s)}
 
 
-def along_wall(seed: int, p: AlongWall, s: float) -> dict:
+def along_wall(seed: int, p: AlongWall, s: float, base_dir: Path) -> dict:
     rng = np.random.default_rng(seed)
     box = 1.6
     x = rng.uniform(0.6, 1.0)
@@ -212,7 +213,7 @@ def along_wall(seed: int, p: AlongWall, s: float) -> dict:
             "world": {"walls": [[_pt(wall[0], s), _pt(wall[1], s)]]}, "target": _pt(target, s)}
 
 
-def open_water(seed: int, p: OpenWater, s: float) -> dict:
+def open_water(seed: int, p: OpenWater, s: float, base_dir: Path) -> dict:
     rng = np.random.default_rng(seed)
     box = 3.2
     start = np.array([box / 2, box / 2]) + rng.uniform(-p.start_jitter, p.start_jitter, 2)
@@ -230,6 +231,12 @@ def open_water(seed: int, p: OpenWater, s: float) -> dict:
 def far_end(polygon, start, spacing: float = D0 / 4, inset: float = D0) -> tuple[float, float]:
     """The point of the cave farthest from `start` along the cave (geodesic, on a grid of `spacing`),
     at least `inset` from its walls."""
+    return tuple(_geodesic(polygon, start, spacing, inset)[-1])
+
+
+def _geodesic(polygon, start, spacing: float = D0 / 4, inset: float = D0) -> np.ndarray:
+    """The shortest way inside the cave (on a grid of `spacing`, at least `inset` from its walls) from the
+    grid point nearest `start` to the point farthest from it along the cave, as (n, 2) points."""
     import shapely
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import dijkstra
@@ -254,13 +261,15 @@ def far_end(polygon, start, spacing: float = D0 / 4, inset: float = D0) -> tuple
     n = len(points)
     graph = coo_matrix((np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
     source = int(np.argmin(np.sum((points - np.asarray(start)) ** 2, axis=1)))
-    distance = dijkstra(graph, directed=False, indices=source)
+    distance, before = dijkstra(graph, directed=False, indices=source, return_predecessors=True)
     distance[~np.isfinite(distance)] = -1
-    far = points[int(np.argmax(distance))]
-    return float(far[0]), float(far[1])
+    way = [int(np.argmax(distance))]
+    while way[-1] != source:
+        way.append(int(before[way[-1]]))
+    return points[way[::-1]]
 
 
-def cave_navigate(seed: int, p: CaveNavigate, s: float) -> dict:
+def cave_navigate(seed: int, p: CaveNavigate, s: float, base_dir: Path) -> dict:
     rng = np.random.default_rng(seed)
     corridors = int(rng.integers(p.corridors[0], p.corridors[1] + 1))
     heading = rng.uniform(0.0, 360.0)
@@ -273,7 +282,7 @@ def cave_navigate(seed: int, p: CaveNavigate, s: float) -> dict:
 EXPLORE_CAVES = 1_000_000  # explore's random cave of seed s is random_cave(EXPLORE_CAVES + s)
 
 
-def explore(seed: int, p: Explore, s: float) -> dict:
+def explore(seed: int, p: Explore, s: float, base_dir: Path) -> dict:
     if seed in p.caves:
         return {"kind": "explore", "world": {"cave": p.caves[seed]}}
     rng = np.random.default_rng(seed)
@@ -286,8 +295,42 @@ def explore(seed: int, p: Explore, s: float) -> dict:
                                       "loop": loop}}}
 
 
+class ExploreTeam(Explore):
+    bells: int = Field(2, ge=1, le=8, description="bells in the team: the first as the explore family's instance "
+                       "of the same seed (its start and heading), the others behind it along the cave")
+    spacing_d0: float = Field(2.0, gt=1.2, description="centre distance between two bells in line, d0")
+
+
+def explore_team(seed: int, p: ExploreTeam, s: float, base_dir: Path) -> dict:
+    """The explore family's instance of this seed (the same cave, start and heading) with a team: the bells
+    after the first stand in line ahead of it along the cave's longest way from the start, spacing_d0
+    apart, each heading along the way."""
+    from ..geometry import World
+
+    single = explore(seed, p, s, base_dir)
+    world = single["world"]
+    if "cave" in world:
+        drawn = World.from_file(base_dir / world["cave"])
+        polygon, start = drawn.cave, np.asarray(drawn.start, float)
+    else:
+        r = world["random_cave"]
+        cave = random_cave(r["seed"], size=r["size"], corridors=r["corridors"], loop=r["loop"])
+        polygon, start = cave.polygon, np.asarray(cave.start, float)
+    way = _geodesic(polygon, start)
+    along = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(way, axis=0).T))])
+    heading = single.get("swimmer", {}).get("heading", 90.0)
+    bells = [{"start": _pt(start), "heading": heading}]
+    for k in range(1, p.bells):
+        i = min(int(np.searchsorted(along, k * p.spacing_d0 * D0)), len(way) - 1)
+        ahead = way[min(i + 2, len(way) - 1)] - way[max(i - 2, 0)]
+        bells.append({"start": _pt(way[i]), "heading": round(float(np.degrees(np.arctan2(ahead[1], ahead[0]))), 4)})
+    mission = {key: value for key, value in single.items() if key != "swimmer"}
+    return {**mission, "swimmers": bells}
+
+
 # generator name -> (its parameters, the function, whether it scales)
-GENERATORS: dict[str, tuple[type[Params], Callable[[int, Params, float], dict], bool]] = {
+# a generator gets the seed, its parameters, the scale and the suite file's folder (for the files it reads)
+GENERATORS: dict[str, tuple[type[Params], Callable[[int, Params, float, Path], dict], bool]] = {
     "single_obstacle": (SingleObstacle, single_obstacle, True),
     "obstacle_field": (ObstacleField, obstacle_field, True),
     "external_flow": (ExternalFlow, external_flow, True),
@@ -296,4 +339,5 @@ GENERATORS: dict[str, tuple[type[Params], Callable[[int, Params, float], dict], 
     "open_water": (OpenWater, open_water, True),
     "cave_navigate": (CaveNavigate, cave_navigate, False),
     "explore": (Explore, explore, False),
+    "explore_team": (ExploreTeam, explore_team, False),
 }

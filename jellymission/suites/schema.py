@@ -183,8 +183,11 @@ class Suite:
         hold, so that they stay valid in another checkout."""
         f = self.spec.families[family]
         _, generate, _ = GENERATORS[f.generator]
-        drawn = generate(seed, self.params[family], f.scale)
+        drawn = generate(seed, self.params[family], f.scale, self.base_dir)
         document = merge(merge(self.spec.defaults, f.template), drawn)
+        if "swimmers" in document:  # a team: what the defaults and template say of the one swimmer, each bell's
+            one = document.pop("swimmer", {})
+            document["swimmers"] = [{**one, **bell} for bell in document["swimmers"]]
         document.pop("name", None)
         first = {"name": f"{family}-{seed}", "kind": document.pop("kind", "navigate"), "seed": seed}
         document = {**first, **{k: v for k, v in document.items() if k != "seed"}}

@@ -1,4 +1,4 @@
-# navigation: the benchmark suite of jellymission (docs/suites.md). Eight families of seeded missions,
+# navigation: the benchmark suite of jellymission (docs/suites.md). Ten families of seeded missions,
 # each with disjoint seed ranges for tuning (choose settings), held-out (choose between variants) and
 # test (report, once). Instance i of a split has the seed first + i; its mission is the defaults, then
 # the family's template, then what the generator draws from the seed.
@@ -72,6 +72,33 @@ families:
       caves: {1000: ../caves/fork.geojson, 1001: ../caves/loop.geojson}
       corridors: [5, 7]
       loop: 0.5
+    template: {swimmer: {heading: 90}, limits: {periods: 800}}
+    splits:
+      tuning: {first: 10000, count: 2}
+      held_out: {first: 2000, count: 3}
+      test: {first: 1000, count: 5}
+  explore_team:
+    description: the explore family's caves (the same seeds, starts and headings) explored by a team of 2 bells in
+      one fluid, the second 2 d0 ahead of the first along the cave; against one bell on the same caves
+    generator: explore_team
+    jitter:
+      caves: {1000: ../caves/fork.geojson, 1001: ../caves/loop.geojson}
+      corridors: [5, 7]
+      loop: 0.5
+      bells: 2
+    template: {swimmer: {heading: 90}, limits: {periods: 800}}
+    splits:
+      tuning: {first: 10000, count: 2}
+      held_out: {first: 2000, count: 3}
+      test: {first: 1000, count: 5}
+  explore_team3:
+    description: the same with a team of 3 bells, 2 d0 apart
+    generator: explore_team
+    jitter:
+      caves: {1000: ../caves/fork.geojson, 1001: ../caves/loop.geojson}
+      corridors: [5, 7]
+      loop: 0.5
+      bells: 3
     template: {swimmer: {heading: 90}, limits: {periods: 800}}
     splits:
       tuning: {first: 10000, count: 2}
