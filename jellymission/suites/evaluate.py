@@ -41,7 +41,6 @@ from ..errors import ConfigError
 from ..files import write_csv, write_text
 from ..rundir import check_out, hold, read_verified, write_verified
 from ..runs import run_jobs
-from ..scales import PERIOD
 from ..stats import bootstrap, median_cell, paired, paired_cell, table
 from ..swimmer.state import COL
 from .schema import Suite, load_suite
