@@ -116,6 +116,12 @@ def test_the_kinematic_team_explores_the_fork_and_reports_each_bell(tmp_path):
     assert len(rows) == 3 * (summary["decisions"] + 1)
     resolved = (out / "mission.resolved.yaml").read_text()
     assert "swimmers:" in resolved and "\nswimmer:" not in resolved
+    from rerun.chunk import RrdReader
+
+    entities = {chunk.entity_path for chunk in RrdReader(out / "recording.rrd").stream()}
+    for k in range(3):
+        assert {f"/map/bells/{k}/trajectory", f"/map/bells/{k}/bell", f"/map/bells/{k}/goal"} <= entities
+    assert {"/map/seen", "/map/maze", "/series/coverage"} <= entities and "/map/trajectory" not in entities
 
 
 def checkpointed(out) -> list[int]:
