@@ -25,6 +25,7 @@ from .options import (
     SwimOptions,
     TrainOptions,
     ValidateOptions,
+    WakeStudyOptions,
     WallStudyOptions,
 )
 from .rundir import Terminated, exit_code, terminate_as_interrupt
@@ -95,6 +96,19 @@ def _wall_study(args: argparse.Namespace) -> int:
                         coupling=o.coupling, dt=o.dt, workers=o.workers, cluster=o.cluster, stepping=o.stepping,
                         progress=_progress_bar("wall study", o.progress, "case"))
     print(json.dumps({"out": str(o.out), "fig2b": summary["fig2b"]}, indent=1))
+    return 0
+
+
+def _wake_study(args: argparse.Namespace) -> int:
+    from .studies.wake import run_study
+
+    o = config.options(WakeStudyOptions, args)
+    summary = run_study(o.out, spacings=o.spacings, layouts=o.layouts, periods=o.periods, resolution=o.resolution,
+                        box=o.box, stepping=o.stepping, workers=o.workers, cluster=o.cluster,
+                        progress=_progress_bar("wake study", o.progress, "case"))
+    table = [{"layout": c["layout"], "spacing_d0": c["spacing_d0"],
+              **{b["role"]: round(b["late_speed_ratio"], 4) for b in c["bells"]}} for c in summary["cases"]]
+    print(json.dumps({"out": str(o.out), "alone": summary["alone"], "late_speed_ratio": table}, indent=1))
     return 0
 
 
@@ -348,7 +362,7 @@ def _argparse_line(message: str) -> str:
 def _parser() -> argparse.ArgumentParser:
     p = _Parser(prog="jellymission", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
-    for add in (_bench_parser, _swim_parser, _wall_study_parser, _collect_parser, _run_parser, _validate_parser, _schema_parser, _train_parser, _fit_map_parser, _finetune_parser, _evaluate_parser, _suite_parser, _ship_parser):
+    for add in (_bench_parser, _swim_parser, _wall_study_parser, _wake_study_parser, _collect_parser, _run_parser, _validate_parser, _schema_parser, _train_parser, _fit_map_parser, _finetune_parser, _evaluate_parser, _suite_parser, _ship_parser):
         add(sub)
     return p
 
@@ -369,6 +383,13 @@ def _wall_study_parser(sub) -> None:
     w = sub.add_parser("wall-study", help="swimming beside a wall: the paper's figures 2(b), 6 and 7")
     config.add_options(w, WallStudyOptions)
     w.set_defaults(func=_wall_study)
+
+
+def _wake_study_parser(sub) -> None:
+    w = sub.add_parser("wake-study", help="two bells in open water, in line and side by side, against a bell alone: "
+                       "each bell's speed and turn (wake.json, wake.png)")
+    config.add_options(w, WakeStudyOptions)
+    w.set_defaults(func=_wake_study)
 
 
 def _collect_parser(sub) -> None:
@@ -484,7 +505,7 @@ def _resume_hint(args: argparse.Namespace) -> str:
         return f"; continue with: jellymission run {args.mission} --resume" + (f" --out {args.out}" if args.out else "")
     if args.command == "collect":
         return f"; continue with: jellymission collect {args.campaign} --out {args.out} --resume"
-    if args.command in ("evaluate", "wall-study"):
+    if args.command in ("evaluate", "wall-study", "wake-study"):
         return f"; the same command again continues it (finished runs in {args.out} are kept)"
     return ""
 

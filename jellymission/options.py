@@ -78,6 +78,22 @@ class WallStudyOptions(Settings):
     progress: bool = _progress()
 
 
+class WakeStudyOptions(Settings):
+    spacings: list[float] = Field([1.5, 2.0, 3.0, 4.0], description="centre distances between the two bells, in d0")
+    layouts: list[Literal["in_line", "side_by_side"]] = Field(
+        ["in_line", "side_by_side"], description="in_line: the follower right behind the leader; side_by_side: "
+        "level, apart across")
+    periods: int = Field(10, description="periods each case swims from rest (A0 throughout); the late speed is "
+                         "taken over the last half", ge=1)
+    resolution: int = Field(16, description="grid cells per bell diameter", ge=1)
+    box: float = Field(1.6, description="side of the periodic fluid box (0.1 = 1 d0)", gt=0)
+    stepping: Stepping = Field("fast", description="a (coupling, dt) preset per resolution")
+    out: Path = Field(Path("out/wake-study"), description="output folder; a second run keeps its finished cases")
+    workers: int | None = Field(None, description="local processes (default: one per core)", ge=1)
+    cluster: str | None = Field(None, description="address of a Dask scheduler to run the cases on")
+    progress: bool = _progress()
+
+
 class CollectOptions(Settings):
     campaign: Path = Field(description="campaign YAML file (missions/campaigns/)", json_schema_extra=POSITIONAL)
     out: Path = Field(description="dataset file (.h5); finished episodes go to OUT.parts/")
