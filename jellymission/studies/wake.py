@@ -10,6 +10,11 @@ Per bell: distance swum, its speed over the late half of the run (the start-up l
 change (counter-clockwise positive) and lateral drift (+x, to the right of the start heading), and
 each against the alone bell (speeds and distances as ratios, turns and drifts as differences).
 
+The paper's loads tow the bell: their net force goes into the fluid, and the periodic box keeps that
+momentum as a mean flow that carries every bell in it, twice as fast with two bells as with one. So the
+late speed is also given through the box-mean flow (the displacement less what the mean flow carried),
+which tells the wake's share from the box's.
+
 Each case runs in its own process (a local pool, or a Dask cluster) and is written to DIR/cases/ with
 a sha256 sidecar as soon as it finishes, so a stopped study resumes where it stopped. wake.json (every
 case, with the comparison to the alone bell) and wake.png are made from all cases at the end.
@@ -32,7 +37,7 @@ from ..errors import ConfigError
 from ..files import versions, write_text
 from ..rundir import check_out, default_warn, hold, read_verified, write_verified
 from ..runs import flow_provenance, run_jobs
-from ..scales import D0
+from ..scales import D0, PERIOD
 from ..swimmer.actions import Action
 from ..swimmer.bell import Bell
 from ..swimmer.swimmer import FlowParameters, Swimmer
@@ -41,7 +46,7 @@ LAYOUTS = ("in_line", "side_by_side")
 ROLES = {"alone": ("alone",), "in_line": ("follower", "leader"), "side_by_side": ("left", "right")}
 START_Y = 0.15  # of the box: the rear bell's mass centre, so that a pair 4 d0 long has room ahead
 EDGE = 1.0  # d0: the least room between any marker and the box's edge, at the start and ahead of the run
-FASTEST = 0.75  # d0/T: the room ahead is reserved at this speed (the fastest bell measured swam 0.61)
+FASTEST = 0.75  # d0/T: the room ahead is reserved at this mean speed (the fastest bell measured: 0.64 over 10 T)
 CONTACT = 1.0  # the missions' default repulsion between bodies: two bells that touched would swim as one
 
 
@@ -119,12 +124,14 @@ def run_case(case: Case) -> dict:
     swimmer = Swimmer(centres, np.pi / 2, flow)
     n = len(centres)
     track = [[np.r_[b.centre(), b.heading()]] for b in swimmer.bells]
+    drift = [np.zeros(2)]  # the box-mean fluid velocity: the periodic box keeps the momentum the loads put in
     gap, edge = math.inf, math.inf
     try:
         for _ in range(4 * case.periods):
             swimmer.decide_all([Action.FORWARD] * n)
             for k, b in enumerate(swimmer.bells):
                 track[k].append(np.r_[b.centre(), b.heading()])
+            drift.append(np.array([swimmer.sim.u.mean(), swimmer.sim.v.mean()]))
             points = np.vstack([b.points for b in swimmer.bells])
             edge = min(edge, float(min(points.min(), case.box - points.max())))
             if n == 2:
@@ -132,20 +139,26 @@ def run_case(case: Case) -> dict:
     except BlowUpError as e:
         raise BlowUpError(f"case {case.key}: {e}", e.step, e.time) from None
     return {"case": asdict(case), "track": [np.array(t).tolist() for t in track],
+            "box_mean_velocity_d0_per_period": (np.array(drift) * PERIOD / D0).tolist(),
             "min_gap_d0": None if n == 1 else gap / D0, "min_edge_gap_d0": edge / D0,
             "contact_steps": swimmer.sim.body_contact_steps.tolist(), "applied_actions":
             [np.bincount([r.action for r in history], minlength=4).tolist() for history in swimmer.histories]}
 
 
-def measures(track: np.ndarray, periods: int) -> dict:
-    """One bell's motion from its per-decision track (x, y, heading): distance and speed in d0 and d0/T."""
+def measures(track: np.ndarray, drift: np.ndarray, periods: int) -> dict:
+    """One bell's motion from its per-decision track (x, y, heading) and the box-mean velocity (d0/T) at the
+    same instants: distance and speed in d0 and d0/T, and the late speed through the box's mean flow."""
     late = periods - periods // 2  # the late half, in whole periods (the last 5 of 10)
     xy = track[:, :2]
     moved = xy[-1] - xy[0]
     turned = np.unwrap(track[:, 2])
+    window = drift[-1 - 4 * late:]
+    carried = 0.25 * (window[1:] + window[:-1]).sum(axis=0) / 2  # trapezoid over quarters, in d0
+    swum = (xy[-1] - xy[-1 - 4 * late]) / D0
     return {"distance_d0": float(np.linalg.norm(moved) / D0),
             "axial_d0": float(moved[1] / D0),  # along the start heading, +y
-            "late_speed_d0_per_period": float(np.linalg.norm(xy[-1] - xy[-1 - 4 * late]) / D0 / late),
+            "late_speed_d0_per_period": float(np.linalg.norm(swum) / late),
+            "late_speed_through_box_mean_d0_per_period": float(np.linalg.norm(swum - carried) / late),
             "late_periods": late,
             "heading_change_deg": float(np.degrees(turned[-1] - turned[0])),
             "lateral_drift_d0": float(moved[0] / D0)}
@@ -187,20 +200,27 @@ def _stored(out: Path, case: Case) -> dict | None:
 def summarise(todo: list[Case], results: dict[str, dict]) -> dict:
     """Every case's bells measured, and against the alone bell."""
     alone_case = todo[0]
-    alone = measures(np.asarray(results[alone_case.key]["track"][0]), alone_case.periods)
+    def measured(r: dict, track) -> dict:
+        return measures(np.asarray(track), np.asarray(r["box_mean_velocity_d0_per_period"]), alone_case.periods)
+
+    first = results[alone_case.key]
+    alone = measured(first, first["track"][0])
     rows = []
     for case in todo:
         r = results[case.key]
         bells = []
         for role, track in zip(ROLES[case.layout], r["track"]):
-            m = measures(np.asarray(track), case.periods)
+            m = measured(r, track)
+            through = "late_speed_through_box_mean_d0_per_period"
             m.update(role=role,
                      distance_ratio=m["distance_d0"] / alone["distance_d0"],
                      late_speed_ratio=m["late_speed_d0_per_period"] / alone["late_speed_d0_per_period"],
+                     late_speed_through_box_mean_ratio=m[through] / alone[through],
                      heading_change_vs_alone_deg=m["heading_change_deg"] - alone["heading_change_deg"],
                      lateral_drift_vs_alone_d0=m["lateral_drift_d0"] - alone["lateral_drift_d0"])
             bells.append(m)
         rows.append({"layout": case.layout, "spacing_d0": case.spacing, "key": case.key, "bells": bells,
+                     "box_mean_velocity_end_d0_per_period": r["box_mean_velocity_d0_per_period"][-1],
                      "min_gap_d0": r["min_gap_d0"], "min_edge_gap_d0": r["min_edge_gap_d0"],
                      "contact_steps": r["contact_steps"], "applied_actions": r["applied_actions"]})
     flow = alone_case.flow
