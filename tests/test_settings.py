@@ -15,7 +15,7 @@ from jellymission.cli import _parser
 from jellymission.errors import ConfigError
 
 ROOT = Path(__file__).resolve().parents[1]
-GENERATED = ("bench", "swim", "wall-study", "collect", "train", "fit-map", "finetune", "evaluate", "run", "validate",
+GENERATED = ("bench", "swim", "wall-study", "wake-study", "collect", "train", "fit-map", "finetune", "evaluate", "run", "validate",
              "suite", "ship")
 
 
