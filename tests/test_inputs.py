@@ -68,7 +68,7 @@ def test_cli_bench_json_fields():
     assert out["seconds_per_period"] == pytest.approx(out["step_ms"] * 2.0, rel=1e-9)
 
 
-@pytest.mark.parametrize("mission", ["quickstart.yaml", "cave_exploration.yaml"])
+@pytest.mark.parametrize("mission", ["quickstart.yaml", "cave_exploration.yaml", "cave_team.yaml"])
 def test_the_estimates_terms_are_what_bench_measures(mission):
     """validate's CPU-time model takes the cells, markers and steps per decision that `bench --decision
     --mission` reports for the swimmer the run builds (not a timing: the inputs must be the same)."""
@@ -82,8 +82,8 @@ def test_the_estimates_terms_are_what_bench_measures(mission):
     swimmer, _ = mission_swimmer(path)
     grid = swimmer.sim.grid
     assert terms == {"grid": [grid.nx, grid.ny], "cells": grid.nx * grid.ny,
-                     "markers": len(swimmer.bell.points) + sum(len(w.points) for w in swimmer.sim.rigids),
-                     "steps_per_decision": swimmer.steps_per_quarter}
+                     "markers": sum(len(b.points) for b in swimmer.bells) + sum(len(w.points) for w in swimmer.sim.rigids),
+                     "steps_per_decision": swimmer.steps_per_quarter, "bells": len(swimmer.bells)}
     # seconds grow with every term, and a kinematic preview (no cells) costs start-up and planning only
     base = estimate_cpu_seconds(terms["cells"], terms["markers"], terms["steps_per_decision"], 10)
     assert base < estimate_cpu_seconds(terms["cells"] * 2, terms["markers"], terms["steps_per_decision"], 10)

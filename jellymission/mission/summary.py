@@ -83,7 +83,10 @@ SWIMMER = {
     "contact_steps": "time steps in which a wall's or another bell's repulsion pushed this bell",
     "crossings": "kinematic preview: this point's sub-steps that would have crossed a wall",
     "contacts": "kinematic preview: this point's sub-steps refused at a wall",
-    "start": "this bell's start (its home)",
+    "start": "this bell's start",
+    "home": "explore: where this bell came home to (or was going): the team's starts are its berths, and a bell "
+            "turning home takes the free one farthest from it along the way, so that it blocks none coming after "
+            "it (its own start for one bell)",
     "target": "this bell's target (null for explore)",
     "final_position": "this bell's mass centre at the end",
     "policy": "this bell's controller",
@@ -253,6 +256,7 @@ def _bell(run, k: int, status: str) -> dict:
         "crossings": None if run.fluid else int(run.episode.body.swimmers[k].crossings),
         "contacts": None if run.fluid else int(run.episode.body.swimmers[k].contacts),
         "start": [float(v) for v in scene.starts[k]],
+        "home": [float(v) for v in run.episode.team.navigators[k].home] if spec.kind == "explore" else None,
         "target": None if target is None else [float(v) for v in target],
         "final_position": [float(v) for v in centres[-1]],
         "policy": _policy(run, k),

@@ -17,7 +17,7 @@ from .maze import Maze
 from .pilot import pilot, taut
 from .settings import NavigationConfig
 
-Mode = Literal["target", "explore", "home", "arrived", "unreachable"]
+Mode = Literal["target", "explore", "follow", "home", "arrived", "unreachable"]
 
 # extra A* cost of a cell near the domain's edge, in cell steps: a path goes along the edge only where
 # there is no other way (the start or the goal is there)
@@ -56,6 +56,9 @@ class Navigator:
         self.world = world
         self.config = config
         self.start = world.check_position(start, "start")
+        # where "home" is: the start, or in a team the start it was given when it turned home (Team)
+        self.home = self.start.copy()
+        self.berth = -1  # which of a team's starts that is (-1: not given; a bell alone goes to its own)
         self.target = None if target is None else world.check_position(target, "target")
         self.sensor = Sensor(world, config.sensing)
         self.seen = SeenMap(self.sensor)
@@ -88,12 +91,16 @@ class Navigator:
         self.sense(position)
         return self.plan(position)
 
-    def plan(self, position: np.ndarray, claims: frontiers.Claims | None = None) -> Decision:
+    def plan(self, position: np.ndarray, claims: frontiers.Claims | None = None,
+             follow: tuple[np.ndarray, float] | None = None) -> Decision:
         """Goal, A* path and pilot from what has been seen so far. `claims`: the frontier goals other bells
         of a team hold (frontier.best); a bell alone has none.
 
-        A bell whose reachable frontiers are all claimed goes home for this decision (`waiting`; hovering
-        at home once there) and explores again at a later decision when a frontier is free."""
+        A bell whose reachable frontiers are all claimed waits for this decision (`waiting`) and explores
+        again at a later decision when a frontier is free. With `follow` (a point and a distance: the
+        nearest exploring bell of its team and how far behind it to keep) it waits behind that bell,
+        swimming after it while farther than the distance and hovering within it; without, it waits at
+        home (hovering once there)."""
         position = np.asarray(position, dtype=float)
         if self.waiting:
             self.mode, self.waiting = "explore", False
@@ -108,8 +115,12 @@ class Navigator:
             if path is None:
                 self.exhausted = not self.waiting
                 self.mode = "home"
+                if self.waiting and follow is not None:
+                    followed = self._follow(position, here, passable, cell_penalty, *follow)
+                    if followed is not None:
+                        return followed
         if self.mode in ("target", "home"):
-            goal = self.target if self.mode == "target" else self.start
+            goal = self.target if self.mode == "target" else self.home
             if np.hypot(*(goal - position)) <= self.config.goal_tolerance:
                 if self.waiting:
                     return self._hover(position)
@@ -124,6 +135,10 @@ class Navigator:
             path = self._keep(path, here, passable, cell_penalty)
             points = self.maze.centres[path]
             goal = points[-1]
+        return self._steer(position, points, goal, passable)
+
+    def _steer(self, position: np.ndarray, points: np.ndarray, goal: np.ndarray, passable: np.ndarray) -> Decision:
+        """The decision along a planned path: the pilot on it, the route pulled taut, the walls near."""
         radius = self.config.pilot_radius or max(self.config.sensing.radius, 4 * D0)
         walls = self.seen.walls_near(position, radius + self.config.sensing.marker_spacing)
         sight = self.config.cost.sight_clearance
@@ -186,10 +201,30 @@ class Navigator:
         self.followed = []
         return Decision(mode, None, goal, np.zeros((0, 2)), self.seen.coverage)
 
+    def _follow(self, position, here, passable, cell_penalty, leader: np.ndarray, distance: float) -> Decision | None:
+        """A waiting bell after the bell it follows: hovering within `distance` of it, else swimming towards it
+        (None where no way leads there: it waits at home instead)."""
+        leader = np.asarray(leader, dtype=float)
+        self.mode = "follow"
+        if np.hypot(*(leader - position)) <= distance:
+            self.followed = []
+            here_point = position.copy()
+            radius = self.config.pilot_radius or max(self.config.sensing.radius, 4 * D0)
+            return Decision("follow", here_point, leader, here_point[None], self.seen.coverage, self.clearance_at,
+                            np.vstack([position, leader]), self.seen.nearest_within(position, radius + 2 * D0))
+        path = astar(self.maze, here, int(self.maze.index(leader)), passable, cell_penalty)
+        if path is None:
+            self.mode = "home"
+            return None
+        path = self._keep(path, here, passable, cell_penalty)
+        points = self.maze.centres[path]
+        points[-1] = leader
+        return self._steer(position, points, leader, passable)
+
     def _hover(self, position: np.ndarray) -> Decision:
         """A waiting bell at home: it keeps there, the pilot on its start."""
         self.followed = []
-        home = self.start.copy()
+        home = self.home.copy()
         radius = self.config.pilot_radius or max(self.config.sensing.radius, 4 * D0)
         nearest = self.seen.nearest_within(position, radius + 2 * D0)
         return Decision("home", home, home, home[None], self.seen.coverage, self.clearance_at,
@@ -283,6 +318,7 @@ class Navigator:
             "chased": np.array(self.chased), "closest": np.array(self.closest, dtype=float),
             "exhausted": np.array(self.exhausted), "mode": np.array(self.mode),
             "followed": np.array(self.followed, dtype=np.int64), "waiting": np.array(self.waiting),
+            "home": self.home.copy(), "berth": np.array(self.berth),
         }
 
     def restore(self, state: dict[str, np.ndarray]) -> None:
@@ -301,6 +337,8 @@ class Navigator:
         self.chased = int(state["chased"])
         self.closest = float(state["closest"])
         self.exhausted = bool(state["exhausted"])
+        self.home = np.asarray(state["home"], dtype=float).copy() if "home" in state else self.start.copy()
+        self.berth = int(state.get("berth", -1))
         self.mode = str(state["mode"])
         self.followed = [int(c) for c in state.get("followed", ())]
         self.waiting = bool(state.get("waiting", False))

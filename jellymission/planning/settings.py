@@ -115,6 +115,10 @@ class TeamConfig(BaseModel):
         None, ge=0, description="a frontier's gain is discounted for a bell by the nearness of the goals other "
         "bells hold, linearly from all of it at a claimed goal to none at this distance, so that bells spread "
         "out; domain units; none: the sensing radius")
+    follow_distance: float | None = Field(
+        2.5 * D0, ge=0, description="a bell whose every reachable frontier another bell holds swims after the nearest "
+        "exploring bell and keeps within this distance of it (centre to centre), so that it is at hand when a "
+        "frontier opens (a fork); domain units; 0 or none: it waits at home")
     finish: Literal["all", "any"] = Field(
         "all", description="the mission ends when every bell is home (all) or when the first bell is (any)")
 

@@ -10,6 +10,7 @@ import numpy as np
 from ..geometry import World
 from ..scales import D0
 from . import frontier as frontiers
+from .astar import penalty
 from .frontier import Claims
 from .navigator import Decision, Navigator
 from .settings import NavigationConfig, TeamConfig
@@ -80,13 +81,47 @@ class Team:
         for i, navigator in enumerate(self.navigators):
             if not active[i]:
                 continue
-            held = self._held([j for j in range(len(self)) if j != i and group[j] == group[i] and active[j]])
-            decision = navigator.plan(positions[i], Claims(held, self.discount_radius) if held else None)
+            self._berth(i, positions[i])
+            mates = [j for j in range(len(self)) if j != i and group[j] == group[i] and active[j]]
+            held = self._held(mates)
+            decision = navigator.plan(positions[i], Claims(held, self.discount_radius) if held else None,
+                                      self._leader(i, mates, positions))
             if len(self) > 1:
                 others = np.array([p for j, p in enumerate(positions) if j != i])
                 decision = replace(decision, clearance=_keep_off(navigator.clearance_at, others))
             decisions[i] = decision
         return decisions
+
+    def _berth(self, i: int, position: np.ndarray) -> None:
+        """Bell i's home, given once, when it turns home from exploring: the team's starts are its berths,
+        and a bell coming home takes the free one farthest from it along the way. In a corridor the
+        first bell back then goes deepest and blocks none coming after it: with each bell sent to its own
+        start, a bell parked at its start in the fork cave's trunk (2.3 d0 wide) held the one whose start
+        lay beyond it for 46 T."""
+        navigator = self.navigators[i]
+        if len(self) == 1 or navigator.target is not None or navigator.berth >= 0:
+            return
+        if not (navigator.seen.complete or (navigator.mode == "home" and not navigator.waiting)):
+            return
+        taken = {n.berth for n in self.navigators if n.berth >= 0}
+        free = [b for b in range(len(self)) if b not in taken]
+        maze = navigator.maze
+        costs = frontiers.path_costs(maze, int(maze.index(position)), maze.passable(unknown_free=False),
+                                     penalty(maze, navigator.config.cost) + navigator.edge_cost)
+        berths = [self.navigators[b].start for b in free]
+        reach = [costs[int(maze.index(b))] for b in berths]
+        k = max(range(len(free)), key=lambda k: (np.isfinite(reach[k]), reach[k] if np.isfinite(reach[k]) else 0.0, -k))
+        navigator.berth, navigator.home = free[k], berths[k].copy()
+
+    def _leader(self, i: int, mates: list[int], positions: list[np.ndarray]) -> tuple[np.ndarray, float] | None:
+        """Whom bell i waits behind when every frontier it could reach is taken: the nearest teammate
+        exploring a frontier, and how far behind it to keep (None: it waits at home)."""
+        distance = self.config.follow_distance
+        exploring = [j for j in mates if self.navigators[j].mode == "explore" and self.navigators[j].goal_cell is not None]
+        if not distance or not exploring:
+            return None
+        j = min(exploring, key=lambda j: float(np.hypot(*(positions[j] - positions[i]))))
+        return positions[j], distance
 
     def _held(self, bells: list[int]) -> tuple[int, ...]:
         """The frontier goals these bells hold (exploring, or about to explore again)."""
