@@ -77,11 +77,11 @@ class Team:
             members = [int(i) for i in np.flatnonzero(group == label) if active[i]]
             if len(members) > 1:
                 self._allocate(members, positions)
+        self._berths(active, positions)
         decisions: list[Decision | None] = [None] * len(self)
         for i, navigator in enumerate(self.navigators):
             if not active[i]:
                 continue
-            self._berth(i, positions[i])
             mates = [j for j in range(len(self)) if j != i and group[j] == group[i] and active[j]]
             held = self._held(mates)
             decision = navigator.plan(positions[i], Claims(held, self.discount_radius) if held else None,
@@ -92,26 +92,32 @@ class Team:
             decisions[i] = decision
         return decisions
 
-    def _berth(self, i: int, position: np.ndarray) -> None:
-        """Bell i's home, given once, when it turns home from exploring: the team's starts are its berths,
-        and a bell coming home takes the free one farthest from it along the way. In a corridor the
-        first bell back then goes deepest and blocks none coming after it: with each bell sent to its own
-        start, a bell parked at its start in the fork cave's trunk (2.3 d0 wide) held the one whose start
-        lay beyond it for 46 T."""
-        navigator = self.navigators[i]
-        if len(self) == 1 or navigator.target is not None or navigator.berth >= 0:
+    def _berths(self, active: list[bool], positions: list[np.ndarray]) -> None:
+        """The homes of the bells going home. The team's starts are its berths. A bell going home heads for
+        the nearest berth no bell has taken; once within sight of it (the sensing radius) it takes the
+        free berth farthest from it along the way, and keeps it. In a corridor the first bell back then
+        goes deepest and none waits behind one parked in its way: sent each to its own start, the fork
+        cave's bells were held behind one parked at its start in the trunk (2.3 d0 wide) for 46 T, and
+        given berths in bell order as they turned home together, the nearest parked at the outermost and
+        held the others some 30 T; berths dealt afresh at every decision swapped back and forth and sent
+        bells across caves (kinematic, 3 bells: up to 60 T later home)."""
+        if len(self) == 1 or any(n.target is not None for n in self.navigators):
             return
-        if not (navigator.seen.complete or (navigator.mode == "home" and not navigator.waiting)):
-            return
-        taken = {n.berth for n in self.navigators if n.berth >= 0}
-        free = [b for b in range(len(self)) if b not in taken]
-        maze = navigator.maze
-        costs = frontiers.path_costs(maze, int(maze.index(position)), maze.passable(unknown_free=False),
-                                     penalty(maze, navigator.config.cost) + navigator.edge_cost)
-        berths = [self.navigators[b].start for b in free]
-        reach = [costs[int(maze.index(b))] for b in berths]
-        k = max(range(len(free)), key=lambda k: (np.isfinite(reach[k]), reach[k] if np.isfinite(reach[k]) else 0.0, -k))
-        navigator.berth, navigator.home = free[k], berths[k].copy()
+        for i, n in enumerate(self.navigators):
+            if not active[i] or n.berth >= 0 or not (n.seen.complete or (n.mode == "home" and not n.waiting)):
+                continue
+            free = [b for b in range(len(self)) if b not in {m.berth for m in self.navigators if m.berth >= 0}]
+            starts = np.array([self.navigators[b].start for b in free])
+            near = int(np.argmin(np.hypot(*(starts - positions[i]).T)))
+            if np.hypot(*(starts[near] - positions[i])) > n.config.sensing.radius:
+                n.home = starts[near].copy()  # on its way: towards the nearest free berth, not yet taken
+                continue
+            maze = n.maze
+            cost = frontiers.path_costs(maze, int(maze.index(positions[i])), maze.passable(unknown_free=False),
+                                        penalty(maze, n.config.cost) + n.edge_cost)
+            reach = [float(cost[int(maze.index(p))]) for p in starts]
+            k = max(range(len(free)), key=lambda k: (np.isfinite(reach[k]), reach[k] if np.isfinite(reach[k]) else 0.0, -k))
+            n.berth, n.home = free[k], starts[k].copy()
 
     def _leader(self, i: int, mates: list[int], positions: list[np.ndarray]) -> tuple[np.ndarray, float] | None:
         """Whom bell i waits behind when every frontier it could reach is taken: the nearest teammate
