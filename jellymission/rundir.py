@@ -175,6 +175,16 @@ def read_verified(path: Path) -> bytes | None:
     return data if hashlib.sha256(data).hexdigest() == recorded else None
 
 
+def stored_case(out: Path, key: str) -> dict | None:
+    """A study's finished case (OUT/cases/KEY.json, verified), or None if it must be run: missing, or
+    damaged (one warning line; it is then run again)."""
+    path = Path(out) / "cases" / f"{key}.json"
+    data = read_verified(path)
+    if data is None and path.exists():
+        default_warn(f"{path} is damaged or unrecorded (no matching {path.name}.sha256); running case {key} again")
+    return None if data is None else json.loads(data)
+
+
 # --- checkpoint generations -----------------------------------------------------------------------
 class Checkpoint(NamedTuple):
     generation: int

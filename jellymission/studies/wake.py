@@ -35,7 +35,7 @@ from solvers import BlowUpError
 
 from ..errors import ConfigError
 from ..files import versions, write_text
-from ..rundir import check_out, default_warn, hold, read_verified, write_verified
+from ..rundir import check_out, hold, stored_case, write_verified
 from ..runs import flow_provenance, run_jobs
 from ..scales import D0, PERIOD
 from ..swimmer.actions import Action
@@ -172,7 +172,7 @@ def run_study(out: Path, spacings=(1.5, 2.0, 3.0, 4.0), layouts=LAYOUTS, periods
     out = check_out(Path(out))
     with hold(out, "jellymission wake-study"):
         (out / "cases").mkdir(parents=True, exist_ok=True)
-        results = {c.key: r for c in todo_all if (r := _stored(out, c)) is not None}
+        results = {c.key: r for c in todo_all if (r := stored_case(out, c.key)) is not None}
         todo = [c for c in todo_all if c.key not in results]
 
         def store(result: dict) -> None:
@@ -186,15 +186,6 @@ def run_study(out: Path, spacings=(1.5, 2.0, 3.0, 4.0), layouts=LAYOUTS, periods
         write_text(out / "wake.json", json.dumps(summary, indent=1))
         plot(out / "wake.png", summary)
         return summary
-
-
-def _stored(out: Path, case: Case) -> dict | None:
-    """A finished case's result, or None if it must be run: missing, or damaged (it is then run again)."""
-    path = out / "cases" / f"{case.key}.json"
-    data = read_verified(path)
-    if data is None and path.exists():
-        default_warn(f"{path} is damaged or unrecorded (no matching {path.name}.sha256); running case {case.key} again")
-    return None if data is None else json.loads(data)
 
 
 def summarise(todo: list[Case], results: dict[str, dict]) -> dict:

@@ -32,7 +32,7 @@ from solvers import BlowUpError, RigidBoundary
 
 from ..errors import ConfigError
 from ..files import versions, write_text
-from ..rundir import check_out, default_warn, hold, read_verified, write_verified
+from ..rundir import check_out, hold, stored_case, write_verified
 from ..runs import run_jobs
 from ..scales import D0, PERIOD
 from ..swimmer.actions import Action
@@ -111,7 +111,7 @@ def run_study(out: Path, reynolds=(10.0, 100.0, 1000.0), distances=(1.0, 1.5, 2.
         (out / "cases").mkdir(parents=True, exist_ok=True)
         cases = [Case(float(re), dw, float(periods), resolution, coupling, dt, stepping)
                  for re in reynolds for dw in (None, *map(float, distances))]
-        results = {c.key: r for c in cases if (r := _stored(out, c)) is not None}
+        results = {c.key: r for c in cases if (r := stored_case(out, c.key)) is not None}
         todo = [c for c in cases if c.key not in results]
         done = len(results)
         if progress:
@@ -129,15 +129,6 @@ def run_study(out: Path, reynolds=(10.0, 100.0, 1000.0), distances=(1.0, 1.5, 2.
 
         run_jobs(run_case, todo, store, workers, cluster)
         return figures(out, cases, results)
-
-
-def _stored(out: Path, case: Case) -> dict | None:
-    """A finished case's result, or None if it must be run: missing, or damaged (it is then run again)."""
-    path = out / "cases" / f"{case.key}.json"
-    data = read_verified(path)
-    if data is None and path.exists():
-        default_warn(f"{path} is damaged or unrecorded (no matching {path.name}.sha256); running case {case.key} again")
-    return None if data is None else json.loads(data)
 
 
 def _trace(result: dict) -> dict[str, np.ndarray]:
