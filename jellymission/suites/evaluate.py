@@ -295,8 +295,11 @@ def figure(path: Path, family: str, controllers_: dict[str, dict[int, dict]], su
         if r is None:
             continue
         track = np.array(r["track"])
-        ax.plot(track[:, 0], track[:, 1], "-", lw=1.2,
-                label=f"{name}: {r['status']} at {r['t_over_T']:.1f} T")
+        line, = ax.plot(track[:, 0], track[:, 1], "-", lw=1.2,
+                        label=f"{name}: {r['status']} at {r['t_over_T']:.1f} T")
+        for other in r.get("tracks") or ():  # a team's other bells, in the same colour, dashed
+            other = np.array(other)
+            ax.plot(other[:, 0], other[:, 1], "--", lw=1.0, color=line.get_color())
     ax.plot(*start, "ks", ms=5)
     if target is not None:
         ax.plot(*target, "k*", ms=10)
