@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+import threading
+import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict
 from multiprocessing import get_context
@@ -40,7 +42,8 @@ def run_jobs(job: Callable[[Any], Any], todo: Sequence[Any], store: Callable[[An
             store(job(item))
         return
     # spawn, not fork: FFTW and Numba threads of the parent must not be copied mid-state
-    with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
+    with ProcessPoolExecutor(workers, mp_context=get_context("spawn"), initializer=_end_with,
+                             initargs=(os.getpid(),)) as pool:
         futures = [pool.submit(job, item) for item in todo]
         try:
             for future in as_completed(futures):
@@ -54,6 +57,17 @@ def run_jobs(job: Callable[[Any], Any], todo: Sequence[Any], store: Callable[[An
                 process.terminate()
             raise
 
+
+
+def _end_with(parent: int) -> None:
+    """A worker's first act: end when the process that started it does. A parent killed outright (SIGKILL,
+    or SIGTERM where no handler runs) cannot stop its workers, and an orphaned worker went on writing
+    a run's checkpoints and outputs into the folder a later command then reused (docs/how-to.md)."""
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(1.0)
+        os._exit(1)
+    threading.Thread(target=watch, name="end-with-parent", daemon=True).start()
 
 
 def flow_provenance(flow) -> dict:
