@@ -268,11 +268,6 @@ class Episode:
 
     # --- one decision -------------------------------------------------------------------------
     @property
-    def position(self) -> np.ndarray:
-        """The first bell's mass centre."""
-        return self.log.tracks[0].position
-
-    @property
     def going(self) -> list[bool]:
         """Per bell: whether its trip goes on."""
         return [not t.status for t in self.log.tracks]

@@ -187,19 +187,10 @@ class Simulation:
         t = self.time
         u, v = self.u, self.v
         # 1. elastic forces at X^n (one kernel: springs, hinges and muscle loads), then contact
-        pushed = 0
-        self._pushed[:] = False
-        for k, b in enumerate(self.bodies):
+        for b in self.bodies:
             b.compute_forces(t)
-            if self._contact is not None:
-                near = self._contact.add(b.points, b.forces)
-                pushed += near
-                self._pushed[k] = near > 0
-        if self._pairs:
-            self._push_bodies_apart()
-            pushed += self._pushed.any()
-        self.contact_steps += pushed > 0
-        self.body_contact_steps += self._pushed
+        if self._contact is not None or self._pairs:
+            self._repel()
         # 2. rigid feedback from u^n at the rigid markers
         for w in self.rigids:
             w.feedback(u, v, h, dt, rho)
@@ -235,8 +226,13 @@ class Simulation:
             b.points[:] = moved
         self.step_index += 1
 
-    def _push_bodies_apart(self) -> None:
-        """Step 1's repulsion between every two bodies within reach (contact.py), pair by pair in order."""
+    def _repel(self) -> None:
+        """Step 1's contact (contact.py): the walls' repulsion on each body, then every two bodies' within
+        reach, pair by pair in order; counted per body, and for the step."""
+        self._pushed[:] = False
+        if self._contact is not None:
+            for k, b in enumerate(self.bodies):
+                self._pushed[k] = self._contact.add(b.points, b.forces) > 0
         met = False
         for i, j in self._pairs:
             a, b = self.bodies[i], self.bodies[j]
@@ -245,6 +241,8 @@ class Simulation:
             self._pushed[j] |= nb > 0
             met |= (na + nb) > 0
         self.between_steps += met
+        self.contact_steps += self._pushed.any()
+        self.body_contact_steps += self._pushed
 
     def _spread(self, s, forces: np.ndarray, r: np.ndarray) -> None:
         """r += dt / rho times the structure's forces spread; a rigid boundary's stencils are fixed."""

@@ -141,6 +141,11 @@ def obstacle_field(seed: int, p: ObstacleField, s: float, base_dir: Path) -> dic
                                  attempts=4000)
         if len(blobs) >= p.count[0]:
             break
+    return _crossing(blobs, box, start, heading, target, s)
+
+
+def _crossing(blobs, box: float, start, heading: float, target, s: float) -> dict:
+    """A navigate mission across a field of blobs: the box, the start and heading, the blobs, the target."""
     obstacles = [{"polygon": [_pt(v, s) for v in np.asarray(b.exterior.coords)[:-1]]} for b in blobs]
     return {"kind": "navigate", "solver": {"box": box * s},
             "swimmer": {"start": _pt(start, s), "heading": round(float(heading), 4)},
@@ -163,10 +168,7 @@ def external_flow(seed: int, p: ExternalFlow, s: float, base_dir: Path) -> dict:
                                  [start, target], p.clearance)
         if len(blobs) >= p.least:
             break
-    obstacles = [{"polygon": [_pt(v, s) for v in np.asarray(b.exterior.coords)[:-1]]} for b in blobs]
-    return {"kind": "navigate", "solver": {"box": box * s},
-            "swimmer": {"start": _pt(start, s), "heading": round(float(heading), 4)},
-            "world": {"obstacles": obstacles}, "target": _pt(target, s)}
+    return _crossing(blobs, box, start, heading, target, s)
 
 
 def passage(seed: int, p: Passage, s: float, base_dir: Path) -> dict:
