@@ -141,7 +141,7 @@ class KinematicBody:
         arrays = {}
         for k, s in enumerate(self.swimmers):
             arrays.update({f"{k}.position": s.position, f"{k}.heading": np.array(s.heading),
-                           f"{k}.time": np.array(s.time), f"{k}.crossings": np.array(s.crossings),
+                           f"{k}.speed": np.array(s.speed), f"{k}.time": np.array(s.time), f"{k}.crossings": np.array(s.crossings),
                            f"{k}.contacts": np.array(s.contacts), f"{k}.track": np.asarray(s.track)})
         write_npz(path, **arrays)
 
@@ -152,6 +152,7 @@ class KinematicBody:
         for k, s in enumerate(body.swimmers):
             s.position = z[f"{k}.position"].copy()
             s.heading = float(z[f"{k}.heading"])
+            s.speed = float(z[f"{k}.speed"])
             s.time = float(z[f"{k}.time"])
             s.crossings, s.contacts = int(z[f"{k}.crossings"]), int(z[f"{k}.contacts"])
             s.track = [p.copy() for p in z[f"{k}.track"]]

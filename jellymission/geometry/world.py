@@ -181,6 +181,17 @@ class World:
     def wall_distance(self, point: Sequence[float]) -> float:
         return float(self._boundary.distance(Point(point))) if self.boundary_lines else float("inf")
 
+    def width_across(self, point: Sequence[float], heading: float, reach: float) -> float:
+        """The water's width through `point` square to `heading` (radians): the distance to the nearest
+        boundary on the left plus that on the right, each at most `reach`."""
+        across = reach * np.array([-np.sin(heading), np.cos(heading)])
+        here = Point(point)
+        width = 0.0
+        for side in (across, -across):
+            hit = self._boundary.intersection(LineString([point, np.asarray(point) + side]))
+            width += reach if hit.is_empty else float(here.distance(hit))
+        return width
+
     def check_position(self, point: Sequence[float], name: str) -> np.ndarray:
         """The point as an array, or a GeometryError saying why the swimmer cannot be there."""
         xy = np.asarray(point, dtype=float)

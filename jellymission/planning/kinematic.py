@@ -13,15 +13,30 @@ from pydantic import BaseModel, ConfigDict, Field
 from ..geometry import World
 from ..scales import D0, PERIOD, QUARTER
 
+# The bell's steady A0 speed along a straight corridor's centreline against the corridor's width, d0/16
+# (tools/corridor_speed.py at 20 T, the means of periods 10-20; 12 d0 stands for open water). Beside one
+# wall alone it keeps its open-water speed (0.657 d0/T with the wall 1.15 d0 away, in an 8 d0 channel
+# that gives 0.676 centred): what slows it is the channel, so the width counts both sides.
+CHANNEL_SPEEDS = ((2.3, 0.306), (3.0, 0.446), (4.0, 0.551), (6.0, 0.641), (8.0, 0.676), (12.0, 0.702))
+
 
 class KinematicConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     dynamics: Literal["kinematic"] = "kinematic"
-    speed_d0_per_period: float = Field(0.45, gt=0, description="forward speed; the authors' swimmer makes ~0.45 d0/T")
+    speeds: tuple[tuple[float, float], ...] = Field(
+        CHANNEL_SPEEDS, min_length=1,
+        description="(width of the water square to the heading, d0; steady forward speed, d0/T) pairs, widths "
+        "rising: the bell between two walls is slower the narrower the channel (tools/corridor_speed.py); "
+        "between the pairs the speed is interpolated, beyond the last it is the last's",
+    )
+    spin_up: float = Field(
+        3.0, gt=0, description="periods over which the speed relaxes to the steady one (the bell from rest reaches "
+        "nine tenths of its open-water speed in some 8 T)",
+    )
     turn_deg_per_decision: float = Field(
-        4.5, gt=0, description="largest heading change per quarter period; 4.5 deg gives the paper's U-turn "
-        "in ten periods",
+        3.2, gt=0, description="largest heading change per quarter period; the bell's U-turn under A1 from rest takes "
+        "some 14 periods",
     )
     substeps: int = Field(4, ge=1, description="integration steps per decision (T/4)")
     body_radius: float = Field(
@@ -30,10 +45,11 @@ class KinematicConfig(BaseModel):
 
 
 class KinematicSwimmer:
-    """Heading turns towards the pilot at a bounded rate; speed falls with the cosine of the heading
-    error (zero when the pilot is behind), so that the swimmer turns on the spot like the real one
-    drifting. A move that would cross a wall (counted in `crossings`) or bring the centre within the body
-    radius of one without moving away (counted in `contacts`) slides along one axis or is refused."""
+    """Heading turns towards the pilot at a bounded rate; the speed relaxes towards the bell's steady
+    speed in the channel it is in, times the cosine of the heading error (zero when the pilot is
+    behind), so that the swimmer slows as it turns, as the real one does. A move that would cross a
+    wall (counted in `crossings`) or bring the centre within the body radius of one without moving
+    away (counted in `contacts`) slides along one axis or is refused."""
 
     def __init__(self, world: World, position, heading: float = np.pi / 2,
                  config: KinematicConfig = KinematicConfig()):
@@ -41,6 +57,7 @@ class KinematicSwimmer:
         self.config = config
         self.position = world.check_position(position, "start").copy()
         self.heading = float(heading)
+        self.speed = 0.0  # forward, domain units per unit time: it lags the steady speed (spin_up)
         self.time = 0.0
         self.crossings = 0  # sub-steps whose straight move would have touched or crossed a wall
         self.contacts = 0  # sub-steps refused because the body would have pressed into a wall
@@ -50,15 +67,20 @@ class KinematicSwimmer:
         """Swim one decision interval T/4 towards `pilot`."""
         config = self.config
         dt = QUARTER / config.substeps
-        speed = config.speed_d0_per_period * D0 / PERIOD
+        widths, speeds = (np.array(column, dtype=float) for column in zip(*config.speeds))
+        reach = widths[-1] * D0 / 2
+        relax = 1.0 - np.exp(-dt / (config.spin_up * PERIOD))
         max_turn = np.radians(config.turn_deg_per_decision) / config.substeps
         for _ in range(config.substeps):
             offset = np.asarray(pilot, dtype=float) - self.position
             bearing = np.arctan2(offset[1], offset[0])
             self.heading += float(np.clip(_wrap(bearing - self.heading), -max_turn, max_turn))
             error = _wrap(bearing - self.heading)
+            width = self.world.width_across(self.position, self.heading, reach) / D0
+            steady = float(np.interp(width, widths, speeds)) * D0 / PERIOD * max(0.0, np.cos(error))
+            self.speed += relax * (steady - self.speed)
             # Never beyond the pilot: the swimmer would overshoot and turn back every step.
-            stride = min(speed * dt * max(0.0, np.cos(error)), float(np.hypot(*offset)))
+            stride = min(self.speed * dt, float(np.hypot(*offset)))
             self._move(stride * np.array([np.cos(self.heading), np.sin(self.heading)]))
             self.time += dt
             self.track.append(self.position.copy())
