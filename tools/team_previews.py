@@ -3,7 +3,8 @@ three (`explore_team3`) on the same seeds, as a markdown table (or JSON with --j
 
 Per cave and team size: the time the whole boundary was seen and the time every bell was home (periods T),
 and the team's home time over one bell's. A preview is the planner's plan, not a swimmer's: the points
-swim 0.45 d0/T and turn at most 4.5 degrees a decision, and they never meet.
+swim at the bell's speed for the channel they are in and turn at most 3.2 degrees a decision, and they
+never meet.
 
     python tools/team_previews.py [--split test] [--json]
 """
