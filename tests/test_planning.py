@@ -181,3 +181,39 @@ def test_frontier_goal_is_on_the_corridor_centreline_and_the_explore_route_leads
     led = lead_on(route, 0.5)
     assert np.array_equal(led[:3], route) and np.allclose(led[3], [1.0, 1.3])
     assert np.array_equal(lead_on(route[:1], 0.5), route[:1])
+
+
+@pytest.mark.parametrize("turn_cost, ahead", [(12.0, True), (0.0, False)])
+def test_a_new_frontier_goal_prices_the_turn_to_it(turn_cost, ahead):
+    """Down a corridor seen from column 6 to 26, with both ends unknown, a bell at column 14 swimming +x:
+    the open end behind it is the nearer (8 cells against 12), the one ahead is the one it is heading for.
+    With the turn priced (a U-turn 12 cells) it keeps on; without, it turns round."""
+    from jellymission.planning.settings import FrontierConfig, NavigationConfig
+
+    world = World(domain=(0.0, 0.0, 1.6, 1.6), walls=[shapely.LineString([(0.1, 1.4), (1.5, 1.4)])])
+    config = NavigationConfig(frontier=FrontierConfig(turn_cost=turn_cost, goal_clearance=0.0))
+    navigator = Navigator(world, (0.725, 0.375), config=config)
+    maze = navigator.maze
+    maze.blocked[[cell(maze, r, c) for r in (4, 10) for c in range(32)]] = True
+    maze.observed[[cell(maze, r, c) for r in range(4, 11) for c in range(6, 27)]] = True
+    maze._clearance = None
+    navigator.trail = np.array([[0.525, 0.375], [0.575, 0.375], [0.625, 0.375], [0.675, 0.375]])
+    decision = navigator.plan(np.array([0.725, 0.375]))
+    assert decision.mode == "explore"
+    assert (decision.goal[0] > 1.0) == ahead and (decision.goal[0] < 0.4) == (not ahead)
+
+
+def test_kinematic_point_pressed_against_a_wall_slides_along_it():
+    """A pilot just beyond a wall the point already touches: the straight move would press into the wall
+    and is refused; the point slides along the wall instead of standing still (it stood, for good, in
+    a team's tuning cave)."""
+    # the wall closes in along +x, so that a slide along x alone brings the point nearer it too
+    world = World(domain=(0.0, 0.0, 1.6, 1.6), walls=[shapely.LineString([(0.1, 0.56), (1.5, 0.54)])])
+    point = KinematicSwimmer(world, (0.5, 0.4), heading=0.0)
+    point.position = np.array([0.5, 0.5044])  # the wall a little less than the body radius (0.05) away
+    point.speed = 0.02
+    start = point.position.copy()
+    point.advance(np.array([1.0, 0.6]))
+    assert point.position[0] - start[0] > 0.003
+    assert world.wall_distance(point.position) >= world.wall_distance(start) - 1e-12
+    assert not world.crosses(start, point.position)

@@ -41,9 +41,11 @@ def main() -> None:
                      "min_wall_distance_d0": r.min_wall_distance_d0,
                      "boundary_length_d0": world.boundary_length / 0.1})
     random_rows = [r for r in rows if r["cave"].startswith("random")]
-    summary = {key: {"min": float(np.min([r[key] for r in random_rows])),
-                     "median": float(np.median([r[key] for r in random_rows])),
-                     "max": float(np.max([r[key] for r in random_rows]))}
+    def values(key):  # a cave never fully seen counts as never (inf)
+        return [np.inf if r[key] is None else r[key] for r in random_rows]
+
+    summary = {key: {"min": float(np.min(values(key))), "median": float(np.median(values(key))),
+                     "max": float(np.max(values(key)))}
                for key in ("explored_T", "home_T", "path_length_d0")} if random_rows else {}
     summary["all_complete_and_home"] = all(r["coverage"] == 1.0 and r["returned_home"] for r in rows)
     if args.json:
@@ -52,7 +54,7 @@ def main() -> None:
     print(f"{'cave':10s} {'seen at T':>9s} {'home at T':>9s} {'path d0':>8s} {'coverage':>8s} "
           f"{'cross':>5s} {'contact':>7s} {'min wall d0':>11s}")
     for r in rows:
-        print(f"{r['cave']:10s} {r['explored_T']:9.2f} {r['home_T']:9.2f} {r['path_length_d0']:8.1f} "
+        print(f"{r['cave']:10s} {r['explored_T'] or np.inf:9.2f} {r['home_T']:9.2f} {r['path_length_d0']:8.1f} "
               f"{r['coverage']:8.4f} {r['crossings']:5d} {r['contacts']:7d} {r['min_wall_distance_d0']:11.3f}")
     for key, stats in summary.items():
         print(f"random caves {key}: {stats}")

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import shapely
+import shapely.ops
 from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
@@ -180,6 +181,15 @@ class World:
 
     def wall_distance(self, point: Sequence[float]) -> float:
         return float(self._boundary.distance(Point(point))) if self.boundary_lines else float("inf")
+
+    def away_from_wall(self, point: Sequence[float]) -> np.ndarray | None:
+        """The unit vector from the nearest boundary point to `point`; None with no boundary or on it."""
+        if not self.boundary_lines:
+            return None
+        near, _ = shapely.ops.nearest_points(self._boundary, Point(point))
+        away = np.asarray(point, dtype=float) - np.array([near.x, near.y])
+        length = float(np.hypot(*away))
+        return away / length if length > 0 else None
 
     def width_across(self, point: Sequence[float], heading: float, reach: float) -> float:
         """The water's width through `point` square to `heading` (radians): the distance to the nearest

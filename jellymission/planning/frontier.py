@@ -38,8 +38,11 @@ def frontier_cells(maze: Maze) -> np.ndarray:
     return (free & ndimage.binary_dilation(unknown, structure=FOUR)).ravel()
 
 
-def path_costs(maze: Maze, source: int, passable: np.ndarray, cell_penalty: np.ndarray) -> np.ndarray:
-    """Cost (cell steps, same weights as A*) from `source` to every cell; inf where unreachable."""
+def path_costs(maze: Maze, source: int, passable: np.ndarray, cell_penalty: np.ndarray,
+               predecessors: bool = False) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
+    """Cost (cell steps, same weights as A*) from `source` to every cell; inf where unreachable. With
+    `predecessors`, also each cell's predecessor on its cheapest path (-9999 at the source and where
+    unreachable)."""
     ok = passable.copy()
     ok[source] = True
     grid = ok.reshape(maze.ny, maze.nx)
@@ -59,7 +62,20 @@ def path_costs(maze: Maze, source: int, passable: np.ndarray, cell_penalty: np.n
     cols = np.concatenate([b, a])
     weights = np.concatenate([step, step]) + cell_penalty[cols]
     graph = sparse.csr_matrix((weights, (rows, cols)), shape=(maze.size, maze.size))
-    return csgraph.dijkstra(graph, directed=True, indices=source)
+    return csgraph.dijkstra(graph, directed=True, indices=source, return_predecessors=predecessors)
+
+
+def way_out(predecessors: np.ndarray, goal: int, centres: np.ndarray, origin: np.ndarray, reach: float) -> np.ndarray | None:
+    """The point where the cheapest path to `goal` (path_costs' predecessors) first leaves `reach` of `origin`,
+    or its goal when it never does; None where the goal is unreachable or the origin's own cell."""
+    cells = [goal]
+    while predecessors[cells[-1]] >= 0:
+        cells.append(int(predecessors[cells[-1]]))
+    if len(cells) < 2:
+        return None
+    way = centres[cells[::-1]]
+    beyond = np.flatnonzero(np.sum((way - origin) ** 2, axis=1) > reach * reach)
+    return way[beyond[0]] if len(beyond) else way[-1]
 
 
 def frontiers(maze: Maze, costs: np.ndarray, excluded: np.ndarray, goal_clearance: float = 0.0) -> list[Frontier]:

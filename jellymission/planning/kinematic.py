@@ -97,9 +97,19 @@ class KinematicSwimmer:
             self.crossings += 1
         else:
             self.contacts += 1
+        # Slide along the wall (the step less its part towards the nearest boundary point, nudged off it),
+        # else along one axis. Axis slides alone held a point pressed against a wall at a shallow angle
+        # still for good (explore_team3 tuning cave 10001, 750 T).
+        slides = []
+        normal = self.world.away_from_wall(here)
+        if normal is not None:
+            tangent = step - min(0.0, float(step @ normal)) * normal
+            slides.append(tangent + 0.05 * np.hypot(*step) * normal)
         for axis in np.argsort(-np.abs(step)):
             slide = np.zeros(2)
             slide[axis] = step[axis]
+            slides.append(slide)
+        for slide in slides:
             if slide.any() and self._verdict(here, here + slide) == "free":
                 self.position = here + slide
                 return

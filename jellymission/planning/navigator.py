@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable, Literal
 
 import numpy as np
@@ -72,6 +72,7 @@ class Navigator:
         # home for this decision only: every reachable frontier is claimed by another bell of the team
         self.waiting = False
         self.followed: list[int] = []  # the path being followed, its goal cell last
+        self.trail = np.full((4, 2), np.nan)  # where the swimmer was at the last four decisions, oldest first
         xmin, ymin, xmax, ymax = world.domain
         c = self.maze.centres
         edge = np.minimum.reduce([c[:, 0] - xmin, c[:, 1] - ymin, xmax - c[:, 0], ymax - c[:, 1]])
@@ -91,6 +92,14 @@ class Navigator:
         self.sense(position)
         return self.plan(position)
 
+    def heading(self, position: np.ndarray) -> float | None:
+        """The direction the swimmer has moved in over the last period (radians), None before it has moved
+        a tenth of d0 in one."""
+        moved = np.asarray(position, dtype=float) - self.trail[0]
+        if not np.isfinite(moved).all() or np.hypot(*moved) < 0.1 * D0:
+            return None
+        return float(np.arctan2(moved[1], moved[0]))
+
     def plan(self, position: np.ndarray, claims: frontiers.Claims | None = None,
              follow: tuple[np.ndarray, float] | None = None) -> Decision:
         """Goal, A* path and pilot from what has been seen so far. `claims`: the frontier goals other bells
@@ -102,6 +111,8 @@ class Navigator:
         swimming after it while farther than the distance and hovering within it; without, it waits at
         home (hovering once there)."""
         position = np.asarray(position, dtype=float)
+        heading = self.heading(position)
+        self.trail = np.vstack([self.trail[1:], position])
         if self.waiting:
             self.mode, self.waiting = "explore", False
         if self.mode == "explore" and self.seen.complete:
@@ -111,7 +122,7 @@ class Navigator:
         cell_penalty = penalty(self.maze, self.config.cost) + self.edge_cost
 
         if self.mode == "explore":
-            path = self._explore(position, here, passable, cell_penalty, claims)
+            path = self._explore(position, here, passable, cell_penalty, claims, heading)
             if path is None:
                 self.exhausted = not self.waiting
                 self.mode = "home"
@@ -230,7 +241,7 @@ class Navigator:
         return Decision("home", home, home, home[None], self.seen.coverage, self.clearance_at,
                         np.vstack([position, home]), nearest)
 
-    def _explore(self, position, here, passable, cell_penalty, claims=None) -> list[int] | None:
+    def _explore(self, position, here, passable, cell_penalty, claims=None, heading=None) -> list[int] | None:
         """Path to the current frontier goal, choosing a new one when it is cleared, reached or stale.
 
         With claims, the goal is also dropped when its cluster holds a claimed goal (two clusters merged:
@@ -243,8 +254,8 @@ class Navigator:
             goal = self._review(position, is_frontier, claims)
             if goal is None:
                 if costs is None:
-                    costs = frontiers.path_costs(self.maze, here, passable, cell_penalty)
-                found = self._frontiers(costs)
+                    costs, before = frontiers.path_costs(self.maze, here, passable, cell_penalty, predecessors=True)
+                found = self._turned(self._frontiers(costs), before, position, heading)
                 choice = frontiers.best(found, config, claims, self.maze.centres)
                 if choice is None:
                     self.goal_cell = None
@@ -279,6 +290,22 @@ class Navigator:
                 return None
         return goal
 
+    def _turned(self, found: list[frontiers.Frontier], before: np.ndarray, position: np.ndarray,
+                heading: float | None) -> list[frontiers.Frontier]:
+        """The frontiers with the turn priced (FrontierConfig.turn_cost): the angle between the swimmer's
+        heading and its way to the goal, where that way first leaves 2 d0 of it."""
+        weight = self.config.frontier.turn_cost
+        if heading is None or weight == 0:
+            return found
+        priced = []
+        for f in found:
+            out = frontiers.way_out(before, f.goal, self.maze.centres, position, 2 * D0) if np.isfinite(f.cost) else None
+            if out is not None:
+                turn = abs(_wrap(np.arctan2(out[1] - position[1], out[0] - position[0]) - heading))
+                f = replace(f, cost=f.cost + weight * turn / np.pi)
+            priced.append(f)
+        return priced
+
     def _frontiers(self, costs: np.ndarray) -> list[frontiers.Frontier]:
         """The frontier clusters with their goals and costs; unreachable ones are excluded for good."""
         found = frontiers.frontiers(self.maze, costs, self.excluded, self.config.frontier.goal_clearance)
@@ -297,8 +324,10 @@ class Navigator:
         here = int(self.maze.index(np.asarray(position, dtype=float)))
         passable = self.maze.passable(unknown_free=False)
         cell_penalty = penalty(self.maze, self.config.cost) + self.edge_cost
-        costs = frontiers.path_costs(self.maze, here, passable, cell_penalty)
-        return [f for f in self._frontiers(costs) if np.isfinite(f.cost)]
+        costs, before = frontiers.path_costs(self.maze, here, passable, cell_penalty, predecessors=True)
+        found = self._turned(self._frontiers(costs), before, np.asarray(position, dtype=float),
+                             self.heading(position))
+        return [f for f in found if np.isfinite(f.cost)]
 
     def assign(self, cell: int) -> None:
         """Take `cell` as the new frontier goal (a team's allocation chose it)."""
@@ -318,7 +347,7 @@ class Navigator:
             "chased": np.array(self.chased), "closest": np.array(self.closest, dtype=float),
             "exhausted": np.array(self.exhausted), "mode": np.array(self.mode),
             "followed": np.array(self.followed, dtype=np.int64), "waiting": np.array(self.waiting),
-            "home": self.home.copy(), "berth": np.array(self.berth),
+            "home": self.home.copy(), "berth": np.array(self.berth), "trail": self.trail.copy(),
         }
 
     def restore(self, state: dict[str, np.ndarray]) -> None:
@@ -342,6 +371,7 @@ class Navigator:
         self.mode = str(state["mode"])
         self.followed = [int(c) for c in state.get("followed", ())]
         self.waiting = bool(state.get("waiting", False))
+        self.trail = np.asarray(state["trail"], dtype=float).copy() if "trail" in state else np.full((4, 2), np.nan)
 
 
 def lead_on(route: np.ndarray, lead: float) -> np.ndarray:
@@ -353,3 +383,7 @@ def lead_on(route: np.ndarray, lead: float) -> np.ndarray:
     if length == 0:
         return route
     return np.vstack([route, route[-1] + lead * leg / length])
+
+
+def _wrap(angle: float) -> float:
+    return float((angle + np.pi) % (2 * np.pi) - np.pi)

@@ -56,7 +56,8 @@ def pilot(
             return target
     fallback = path[min(1, len(path) - 1)]
     distance = np.sqrt(np.sum((path - eye) ** 2, axis=1))
-    candidates = np.flatnonzero(distance <= radius)
+    # not the swimmer's own cell: a pilot that near held the preview's point still against a wall for good
+    candidates = np.flatnonzero((distance <= radius) & (distance >= maze.cell))
     if len(candidates) == 0:
         return fallback
     visible = candidates[line_of_sight(maze, passable, eye, path[candidates], walls)]

@@ -66,6 +66,12 @@ class FrontierConfig(BaseModel):
         "straight along its last leg: a frontier recedes as it is approached and is no place to arrive at; "
         "domain units",
     )
+    turn_cost: float = Field(
+        12.0, ge=0,
+        description="cell steps a new frontier goal costs more when the way to it starts behind the bell (its "
+        "motion over the last period), in proportion to the turn: a U-turn takes the bell some 14-24 T, so "
+        "that a bell finishes the branch it is heading into before it turns to another; 0: turns are free",
+    )
     patience: int = Field(
         240, gt=0, description="decisions (T/4 each; 240 are 60 periods) a frontier goal may be chased without "
         "getting closer before it is dropped: the fluid bell needs some 24 T for a U-turn, and with 80 it dropped "
@@ -125,7 +131,7 @@ class TeamConfig(BaseModel):
 
 # the planner settings a mission file may set, each declared once in the model that owns it
 PLANNER_KEYS = {"cell": MazeConfig, "penalty_weight": CostConfig, "penalty_radius": CostConfig,
-                "sight_clearance": CostConfig, "route_clearance": CostConfig, "gain_weight": FrontierConfig, "patience": FrontierConfig,
+                "sight_clearance": CostConfig, "route_clearance": CostConfig, "gain_weight": FrontierConfig, "patience": FrontierConfig, "turn_cost": FrontierConfig,
                 "goal_clearance": FrontierConfig, "lead": FrontierConfig,
                 "goal_tolerance": NavigationConfig, "edge_clearance": NavigationConfig,
                 "pilot_radius": NavigationConfig}
