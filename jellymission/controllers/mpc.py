@@ -33,12 +33,15 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..scales import D0
+from ..swimmer.actions import Action
 from ..swimmer.state import COL, _wrap, axis_angle
 from .base import Controller
 from .heading import WINDOW, turn
 from .period_map import PeriodMap, features, history, load, periods, wall_inputs
 from .polyline import Polyline, gap_to_segment
 from .settings import Search
+
+REST = 1e-3 * D0  # travel over the last period below which the bell is at rest (domain units)
 
 
 class MPCController(Controller):
@@ -77,6 +80,12 @@ class MPCController(Controller):
         `along`: the bells' arc lengths on a path that does not start at them (the model world's courses)."""
         plans = np.vstack([np.full((1, self.search.free), -1), self.plans])  # row 0: the rule throughout
         cost, first = self.rollout(motion, past, psi, centre, target, plans, path, clearance, nearest, along)
+        # A massless bell at rest stays at rest under A3. From rest, a plan that drifts a period and then turns
+        # is priced from every period as it was from the one before, and near a wall (where turning now is
+        # priced by the berth) it won for ever: the explore family's tuning cave 10000 drifted 65 T at its
+        # start, its pilot behind it. The rule, row 0, never drifts.
+        resting = np.hypot(motion[:, -1, 1], motion[:, -1, 2]) < REST
+        cost = np.where(resting[:, None] & (first == int(Action.DRIFT)), np.inf, cost)
         best = np.argmin(cost[:, 1:], axis=1) + 1
         rows = np.arange(len(cost))
         take = cost[rows, best] < cost[:, 0] - self.search.margin
