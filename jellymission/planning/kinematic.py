@@ -49,12 +49,13 @@ class KinematicSwimmer:
     speed in the channel it is in, times the cosine of the heading error (zero when the pilot is
     behind), so that the swimmer slows as it turns, as the real one does. A move that would cross a
     wall (counted in `crossings`) or bring the centre within the body radius of one without moving
-    away (counted in `contacts`) slides along one axis or is refused."""
+    away (counted in `contacts`) slides along the wall, else along one axis, or is refused."""
 
     def __init__(self, world: World, position, heading: float = np.pi / 2,
                  config: KinematicConfig = KinematicConfig()):
         self.world = world
         self.config = config
+        self._widths, self._speeds = (np.array(column, dtype=float) for column in zip(*config.speeds))
         self.position = world.check_position(position, "start").copy()
         self.heading = float(heading)
         self.speed = 0.0  # forward, domain units per unit time: it lags the steady speed (spin_up)
@@ -67,8 +68,7 @@ class KinematicSwimmer:
         """Swim one decision interval T/4 towards `pilot`."""
         config = self.config
         dt = QUARTER / config.substeps
-        widths, speeds = (np.array(column, dtype=float) for column in zip(*config.speeds))
-        reach = widths[-1] * D0 / 2
+        reach = self._widths[-1] * D0 / 2
         relax = 1.0 - np.exp(-dt / (config.spin_up * PERIOD))
         max_turn = np.radians(config.turn_deg_per_decision) / config.substeps
         for _ in range(config.substeps):
@@ -77,7 +77,7 @@ class KinematicSwimmer:
             self.heading += float(np.clip(_wrap(bearing - self.heading), -max_turn, max_turn))
             error = _wrap(bearing - self.heading)
             width = self.world.width_across(self.position, self.heading, reach) / D0
-            steady = float(np.interp(width, widths, speeds)) * D0 / PERIOD * max(0.0, np.cos(error))
+            steady = float(np.interp(width, self._widths, self._speeds)) * D0 / PERIOD * max(0.0, np.cos(error))
             self.speed += relax * (steady - self.speed)
             # Never beyond the pilot: the swimmer would overshoot and turn back every step.
             stride = min(self.speed * dt, float(np.hypot(*offset)))

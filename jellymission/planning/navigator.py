@@ -13,6 +13,7 @@ from ..geometry.sensing import SeenMap, Sensor
 from ..scales import D0
 from . import frontier as frontiers
 from .astar import astar, path_cost, penalty
+from .kinematic import _wrap
 from .maze import Maze
 from .pilot import pilot, taut
 from .settings import NavigationConfig
@@ -384,6 +385,3 @@ def lead_on(route: np.ndarray, lead: float) -> np.ndarray:
         return route
     return np.vstack([route, route[-1] + lead * leg / length])
 
-
-def _wrap(angle: float) -> float:
-    return float((angle + np.pi) % (2 * np.pi) - np.pi)
