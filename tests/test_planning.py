@@ -65,6 +65,25 @@ def test_frontier_is_observed_free_space_next_to_unknown():
     assert front[5:8, 4].all() and front[7, 4:8].all() and not front[6, 6] and not front[4].any()
 
 
+def test_a_pocket_of_unknown_water_with_no_unseen_boundary_is_no_frontier():
+    """A dead end whose walls are all seen (blocked) but whose last cells are not yet observed: its edge is a
+    frontier by cells alone, none once the unseen boundary points are given (there are none in the pocket),
+    and a frontier again when an unseen point lies in it (a pillar in the dark)."""
+    maze = blank()
+    # a corridor along x, rows 5-7, walls in rows 4 and 8 and an end wall in column 12; observed to column 9
+    maze.blocked[[cell(maze, r, c) for r in (4, 8) for c in range(2, 13)]] = True
+    maze.blocked[[cell(maze, r, 12) for r in range(4, 9)]] = True
+    maze.blocked[[cell(maze, r, 2) for r in range(4, 9)]] = True
+    maze.observed[[cell(maze, r, c) for r in range(5, 8) for c in range(3, 10)]] = True
+    by_cells = frontier_cells(maze).reshape(maze.ny, maze.nx)
+    assert by_cells[5:8, 9].all() and by_cells.sum() == 3
+    assert not frontier_cells(maze, np.zeros((0, 2))).any()
+    pillar = maze.centres[[cell(maze, 6, 11)]]
+    assert np.array_equal(frontier_cells(maze, pillar), by_cells.ravel())
+    elsewhere = maze.centres[[cell(maze, 14, 14)]]  # outside the sealed corridor: no way there from it
+    assert not frontier_cells(maze, elsewhere).any()
+
+
 @pytest.mark.parametrize("seed", range(6))
 def test_random_field_reaches_target_without_entering_blocked_cells(seed):
     obstacles = random_obstacles(seed, FIELD, 25, keep_clear=[START, TARGET], min_gap=0.1)
@@ -194,7 +213,7 @@ def test_a_new_frontier_goal_prices_the_turn_to_it(turn_cost, ahead):
     config = NavigationConfig(frontier=FrontierConfig(turn_cost=turn_cost, goal_clearance=0.0))
     navigator = Navigator(world, (0.725, 0.375), config=config)
     maze = navigator.maze
-    maze.blocked[[cell(maze, r, c) for r in (4, 10) for c in range(32)]] = True
+    maze.blocked[[cell(maze, r, c) for r in (4, 10) for c in range(3, 30)]] = True  # open round its ends, to the wall above
     maze.observed[[cell(maze, r, c) for r in range(4, 11) for c in range(6, 27)]] = True
     maze._clearance = None
     navigator.trail = np.array([[0.525, 0.375], [0.575, 0.375], [0.625, 0.375], [0.675, 0.375]])
@@ -217,3 +236,38 @@ def test_kinematic_point_pressed_against_a_wall_slides_along_it():
     assert point.position[0] - start[0] > 0.003
     assert world.wall_distance(point.position) >= world.wall_distance(start) - 1e-12
     assert not world.crosses(start, point.position)
+
+
+@pytest.mark.parametrize("left_open", [False, True])
+def test_a_stale_frontier_goal_is_set_aside_not_given_up(left_open):
+    """A bell that cannot get nearer its frontier goal (it stands still here) drops it after `patience`
+    decisions. With another frontier left (the corridor's other end) it goes there and the stale one waits;
+    with none, the stale one is chased again rather than exploration ending with the rest of the cave unseen
+    (a test cave's bell, slow to turn out of its start room, was sent home with 35% of it seen)."""
+    from jellymission.planning.settings import FrontierConfig, NavigationConfig
+
+    world = World(domain=(0.0, 0.0, 1.6, 1.6), walls=[shapely.LineString([(0.1, 1.4), (1.5, 1.4)])])
+    config = NavigationConfig(frontier=FrontierConfig(patience=5, goal_clearance=0.0, turn_cost=0.0))
+    navigator = Navigator(world, (0.725, 0.375), config=config)
+    maze = navigator.maze
+    maze.blocked[[cell(maze, r, c) for r in (4, 10) for c in range(3, 30)]] = True
+    if not left_open:
+        maze.blocked[[cell(maze, r, 5) for r in range(4, 11)]] = True  # the corridor's left end is closed
+    maze.observed[[cell(maze, r, c) for r in range(4, 11) for c in range(6, 27)]] = True
+    maze._clearance = None
+    here = np.array([0.725, 0.375])
+    first = navigator.plan(here)
+    assert first.mode == "explore"
+    right = first.goal[0] > 1.0
+    goals = [navigator.plan(here) for _ in range(12)]
+    assert all(d.mode == "explore" for d in goals) and not navigator.exhausted
+    assert not navigator.excluded.any()  # nothing was given up for good
+    if left_open:
+        # the stale goal's end waits while the other end is chased
+        assert any((d.goal[0] > 1.0) != right for d in goals) and navigator.set_aside.any()
+    else:
+        assert all(d.goal[0] > 1.0 for d in goals)  # the one way on, chased again (its cells 1 d0 from the goal
+        assert np.array_equal(goals[-1].goal, first.goal)  # set aside first, then all of it come back)
+    again = Navigator(world, (0.725, 0.375), config=config)
+    again.restore(navigator.state())
+    assert np.array_equal(again.set_aside, navigator.set_aside)

@@ -26,14 +26,33 @@ class Frontier:
         return len(self.cells)
 
 
-def frontier_cells(maze: Maze) -> np.ndarray:
-    """bool per cell: observed, not blocked, and 4-adjacent to an unknown cell.
+def frontier_cells(maze: Maze, unseen: np.ndarray | None = None) -> np.ndarray:
+    """bool per cell: observed, not blocked, and 4-adjacent to an unknown cell; with `unseen` (the boundary
+    points not yet seen, (n, 2)), only where that unknown cell can lead to one of them.
 
     4-adjacency matters: a blocked chain of wall cells is only 8-connected, so an interior cell can touch
     the unknown outside of a cave diagonally through the chain.
+
+    What exploration maps is the boundary, and the swimmer sees a wall from R away but counts water as
+    observed only within R less observe_margin. So a bend or a side pocket whose walls are all seen can
+    still hold unknown water, sealed by the seen walls, and its frontier drew the swimmer on to look at
+    what it had seen (20 random caves' previews: home 5% sooner without it). A pocket of unknown cells (4-connected)
+    with no unseen boundary point within two cells has nothing left to show, and its edge is no frontier.
+    Where a wall crosses a cell without a point in it (a corner's tip) the pocket leaks into the unknown
+    outside the cave and stays a frontier, as without `unseen`.
     """
     shape = (maze.ny, maze.nx)
     unknown = maze.unknown.reshape(shape)
+    if unseen is not None:
+        pockets, _ = ndimage.label(unknown, structure=FOUR)
+        near = np.zeros(maze.size, dtype=bool)
+        near[maze.index(np.asarray(unseen, dtype=float).reshape(-1, 2))] = True
+        # within two cells every way: an unseen point sits in a wall's cell, often blocked by a point seen
+        # beside it, and at a corner the pocket it faces is only diagonal to that cell (a room's corner in
+        # a team's test). Generous is safe: a pocket counted wrongly keeps its frontier, as without `unseen`
+        near = ndimage.binary_dilation(near.reshape(shape), structure=EIGHT, iterations=2)
+        worth = np.unique(pockets[near & unknown])
+        unknown = np.isin(pockets, worth[worth > 0])
     free = (maze.observed & ~maze.blocked).reshape(shape)
     return (free & ndimage.binary_dilation(unknown, structure=FOUR)).ravel()
 
@@ -78,10 +97,12 @@ def way_out(predecessors: np.ndarray, goal: int, centres: np.ndarray, origin: np
     return way[beyond[0]] if len(beyond) else way[-1]
 
 
-def frontiers(maze: Maze, costs: np.ndarray, excluded: np.ndarray, goal_clearance: float = 0.0) -> list[Frontier]:
-    """Clusters (8-connected) of frontier cells not excluded, each with its goal: the cheapest of its
-    reachable cells whose clearance, capped at `goal_clearance`, is the cluster's largest."""
-    mask = frontier_cells(maze) & ~excluded
+def frontiers(maze: Maze, costs: np.ndarray, excluded: np.ndarray, goal_clearance: float = 0.0,
+              unseen: np.ndarray | None = None) -> list[Frontier]:
+    """Clusters (8-connected) of frontier cells (frontier_cells, with `unseen`) not excluded, each with its
+    goal: the cheapest of its reachable cells whose clearance, capped at `goal_clearance`, is the cluster's
+    largest."""
+    mask = frontier_cells(maze, unseen) & ~excluded
     labels, count = ndimage.label(mask.reshape(maze.ny, maze.nx), structure=EIGHT)
     labels = labels.ravel()
     room = np.minimum(maze.clearance(), goal_clearance)
@@ -136,8 +157,8 @@ def score(f: Frontier, config: FrontierConfig, claims: Claims, centres: np.ndarr
     return f.cost - config.gain_weight * f.gain * (1.0 - overlap)
 
 
-def cluster_labels(maze: Maze, excluded: np.ndarray) -> np.ndarray:
+def cluster_labels(maze: Maze, excluded: np.ndarray, unseen: np.ndarray | None = None) -> np.ndarray:
     """Label (int per cell, 0: none) of the frontier cluster each cell belongs to, as frontiers() clusters."""
-    mask = frontier_cells(maze) & ~excluded
+    mask = frontier_cells(maze, unseen) & ~excluded
     labels, _ = ndimage.label(mask.reshape(maze.ny, maze.nx), structure=EIGHT)
     return labels.ravel()

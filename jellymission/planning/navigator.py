@@ -65,7 +65,11 @@ class Navigator:
         self.seen = SeenMap(self.sensor)
         self.maze = Maze(world.domain, config.maze)
         self.mode: Mode = "explore" if target is None else "target"
-        self.excluded = np.zeros(self.maze.size, dtype=bool)
+        self.excluded = np.zeros(self.maze.size, dtype=bool)  # frontier cells given up for good
+        # frontier cells whose goal was chased `patience` decisions without getting closer: set aside while
+        # other frontiers are left, chased again once none is. Given up for good, the one way on out of a
+        # dead end where the fluid bell took long to turn round ended a test cave's exploration with 35% seen
+        self.set_aside = np.zeros(self.maze.size, dtype=bool)
         self.goal_cell: int | None = None
         self.chased = 0  # decisions since the path to the goal last got shorter
         self.closest = np.inf  # shortest path to the goal so far, in cells
@@ -249,7 +253,7 @@ class Navigator:
         claims are made in bell order, so of the two bells the one planning later keeps its goal), and
         when every reachable frontier is claimed the bell waits (None, `waiting` set)."""
         config = self.config.frontier
-        is_frontier = frontiers.frontier_cells(self.maze)
+        is_frontier = frontiers.frontier_cells(self.maze, self._unseen())
         costs = None
         while True:
             goal = self._review(position, is_frontier, claims)
@@ -257,6 +261,9 @@ class Navigator:
                 if costs is None:
                     costs, before = frontiers.path_costs(self.maze, here, passable, cell_penalty, predecessors=True)
                 found = self._turned(self._frontiers(costs), before, position, heading)
+                if not any(np.isfinite(f.cost) for f in found) and self.set_aside.any():
+                    self.set_aside[:] = False  # nothing else is left: try the frontiers set aside again
+                    found = self._turned(self._frontiers(costs), before, position, heading)
                 choice = frontiers.best(found, config, claims, self.maze.centres)
                 if choice is None:
                     self.goal_cell = None
@@ -271,22 +278,25 @@ class Navigator:
                 if len(path) < self.closest:
                     self.chased, self.closest = 0, len(path)
                 return path
-            self._blacklist(goal)
+            self._blacklist(goal, self.excluded)  # no path leads there
 
     def _review(self, position, is_frontier, claims) -> int | None:
-        """The goal cell still worth chasing, or None: blacklisted when reached or stale, dropped when
-        cleared, excluded or (with claims) in a cluster holding a claimed goal."""
+        """The goal cell still worth chasing, or None: given up when reached and set aside when stale (both with
+        the frontier cells near it), dropped when cleared, given up or set aside, or (with claims) in a cluster
+        holding a claimed goal."""
         goal = self.goal_cell
         if goal is None:
             return None
         config = self.config.frontier
-        reached = np.hypot(*(self.maze.centres[goal] - position)) <= config.arrive_radius
-        if is_frontier[goal] and (reached or self.chased >= config.patience):
-            self._blacklist(goal)
-        if not is_frontier[goal] or self.excluded[goal]:
+        if is_frontier[goal]:
+            if np.hypot(*(self.maze.centres[goal] - position)) <= config.arrive_radius:
+                self._blacklist(goal, self.excluded)
+            elif self.chased >= config.patience:
+                self._blacklist(goal, self.set_aside)
+        if not is_frontier[goal] or self.excluded[goal] or self.set_aside[goal]:
             return None
         if claims:
-            labels = frontiers.cluster_labels(self.maze, self.excluded)
+            labels = frontiers.cluster_labels(self.maze, self.excluded | self.set_aside, self._unseen())
             if np.isin(labels[list(claims.cells)], labels[goal]).any():
                 return None
         return goal
@@ -307,9 +317,15 @@ class Navigator:
             priced.append(f)
         return priced
 
+    def _unseen(self) -> np.ndarray:
+        """The boundary points not seen yet, (n, 2)."""
+        return self.sensor.markers.points[~self.seen.seen]
+
     def _frontiers(self, costs: np.ndarray) -> list[frontiers.Frontier]:
-        """The frontier clusters with their goals and costs; unreachable ones are excluded for good."""
-        found = frontiers.frontiers(self.maze, costs, self.excluded, self.config.frontier.goal_clearance)
+        """The frontier clusters not given up or set aside, with their goals and costs; unreachable ones are
+        given up for good."""
+        found = frontiers.frontiers(self.maze, costs, self.excluded | self.set_aside, self.config.frontier.goal_clearance,
+                                    self._unseen())
         for unreachable in (f for f in found if not np.isfinite(f.cost)):
             self.excluded[unreachable.cells] = True
         return found
@@ -317,7 +333,8 @@ class Navigator:
     # --- for a team's allocation (planning.team) ------------------------------------------------
     def review(self, position: np.ndarray, claims: frontiers.Claims | None = None) -> int | None:
         """Keep or drop the frontier goal as the next plan() would (its goal_cell afterwards)."""
-        self.goal_cell = self._review(np.asarray(position, dtype=float), frontiers.frontier_cells(self.maze), claims)
+        self.goal_cell = self._review(np.asarray(position, dtype=float),
+                                      frontiers.frontier_cells(self.maze, self._unseen()), claims)
         return self.goal_cell
 
     def options(self, position: np.ndarray) -> list[frontiers.Frontier]:
@@ -326,25 +343,29 @@ class Navigator:
         passable = self.maze.passable(unknown_free=False)
         cell_penalty = penalty(self.maze, self.config.cost) + self.edge_cost
         costs, before = frontiers.path_costs(self.maze, here, passable, cell_penalty, predecessors=True)
-        found = self._turned(self._frontiers(costs), before, np.asarray(position, dtype=float),
-                             self.heading(position))
-        return [f for f in found if np.isfinite(f.cost)]
+        position = np.asarray(position, dtype=float)
+        found = [f for f in self._frontiers(costs) if np.isfinite(f.cost)]
+        if not found and self.set_aside.any():
+            self.set_aside[:] = False  # as plan(): nothing else is left, so the frontiers set aside come back
+            found = [f for f in self._frontiers(costs) if np.isfinite(f.cost)]
+        return self._turned(found, before, position, self.heading(position))
 
     def assign(self, cell: int) -> None:
         """Take `cell` as the new frontier goal (a team's allocation chose it)."""
         self.goal_cell = int(cell)
         self.chased, self.closest = 0, np.inf
 
-    def _blacklist(self, cell: int) -> None:
-        self.excluded[cell] = True
-        self.excluded[self.maze.within(self.maze.centres[cell], self.config.frontier.blacklist_radius)] = True
+    def _blacklist(self, cell: int, mask: np.ndarray) -> None:
+        """Mark `cell` and the cells within blacklist_radius of it in `mask` (excluded or set_aside)."""
+        mask[cell] = True
+        mask[self.maze.within(self.maze.centres[cell], self.config.frontier.blacklist_radius)] = True
 
     # --- checkpoint --------------------------------------------------------------------------
     def state(self) -> dict[str, np.ndarray]:
         """Everything decide() reads that sensing and planning have changed, as arrays (for a checkpoint)."""
         return {
             "seen": self.seen.seen.copy(), "blocked": self.maze.blocked.copy(), "observed": self.maze.observed.copy(),
-            "excluded": self.excluded.copy(), "goal_cell": np.array(-1 if self.goal_cell is None else self.goal_cell),
+            "excluded": self.excluded.copy(), "set_aside": self.set_aside.copy(), "goal_cell": np.array(-1 if self.goal_cell is None else self.goal_cell),
             "chased": np.array(self.chased), "closest": np.array(self.closest, dtype=float),
             "exhausted": np.array(self.exhausted), "mode": np.array(self.mode),
             "followed": np.array(self.followed, dtype=np.int64), "waiting": np.array(self.waiting),
@@ -362,6 +383,8 @@ class Navigator:
         self.maze.observed = np.asarray(state["observed"], dtype=bool).copy()
         self.maze._clearance = None
         self.excluded = np.asarray(state["excluded"], dtype=bool).copy()
+        self.set_aside = (np.asarray(state["set_aside"], dtype=bool).copy() if "set_aside" in state
+                          else np.zeros_like(self.excluded))
         goal = int(state["goal_cell"])
         self.goal_cell = None if goal < 0 else goal
         self.chased = int(state["chased"])

@@ -74,9 +74,9 @@ class FrontierConfig(BaseModel):
     )
     patience: int = Field(
         240, gt=0, description="decisions (T/4 each; 240 are 60 periods) a frontier goal may be chased without "
-        "getting closer before it is dropped: the fluid bell needs some 24 T for a U-turn, and with 80 it dropped "
-        "a branch of the fork cave; the kinematic previews of the fork, loop and 20 random caves are the same "
-        "with 80 and 240"
+        "getting closer before it is set aside, with the frontier within 1 d0 of it, for the other frontiers; what "
+        "was set aside is chased again once no other frontier is left. Longer than the fluid bell's U-turn (some "
+        "24 T)"
     )
 
 
