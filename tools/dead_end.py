@@ -4,6 +4,12 @@ preview. One line of JSON per run: all seen and home (T), path (d0), turn stroke
 wall (d0), contact steps, and the heading every period (--trace).
 
     python tools/dead_end.py kinematic mpc '{"free": 3}' '{"margin": 1.0}' heading [--angles 35 80] [--trace]
+        [--width 3] [--bend DEG] [--runs K]
+
+--bend turns the corridor's second half by DEG degrees (left; a sharp outer corner, as the fork cave's),
+so that the bell rounds a corner on the way in and on the way back; --width is wall to wall, d0. --runs K
+runs each case K times: run 0 as written, the others from a start moved up to 0.05 d0 and a heading turned
+up to 2 degrees (tools/shipped_missions.py's jitter: one fluid run is one sample of a chaotic trip).
 
 A setting is a JSON object of mpc's `Search` fields (jellymission/controllers/settings.py); `mpc` is the
 shipped one unchanged; any other word is a controller name.
@@ -16,6 +22,7 @@ import json
 
 import numpy as np
 import shapely
+from shipped_missions import jittered  # tools/ is the script's own folder on sys.path
 
 from jellymission import controllers
 from jellymission.controllers.mpc import MPCController
@@ -25,16 +32,23 @@ from jellymission.swimmer.state import COL
 ANGLE, LENGTH, HALF_WIDTH = 35.0, 1.2, 0.15
 
 
-def corridor(angle: float = ANGLE) -> tuple[object, np.ndarray, np.ndarray]:
+def corridor(angle: float = ANGLE, half_width: float = HALF_WIDTH, bend: float = 0.0) -> tuple[object, np.ndarray, np.ndarray]:
     u = np.array([np.cos(np.radians(angle)), np.sin(np.radians(angle))])
     p0 = np.array([0.35, 0.35])
-    return shapely.LineString([p0, p0 + LENGTH * u]).buffer(HALF_WIDTH, cap_style="round"), p0, u
+    if bend == 0:
+        return shapely.LineString([p0, p0 + LENGTH * u]).buffer(half_width, cap_style="round"), p0, u
+    turned = np.array([np.cos(np.radians(angle + bend)), np.sin(np.radians(angle + bend))])
+    corner = p0 + LENGTH / 2 * u
+    line = shapely.LineString([p0, corner, corner + LENGTH / 2 * turned])
+    return line.buffer(half_width, cap_style="round", join_style="mitre"), p0, u
 
 
-def run(which: str, trace: bool, angle: float = ANGLE) -> dict:
-    cave, p0, u = corridor(angle)
+def run(which: str, trace: bool, angle: float = ANGLE, width: float = 2 * HALF_WIDTH / 0.1, bend: float = 0.0,
+        k: int = 0) -> dict:
+    cave, p0, u = corridor(angle, width * 0.1 / 2, bend)
     document = {"name": "dead_end", "kind": "explore", "swimmer": {"start": (p0 + 0.1 * u).tolist(), "heading": angle},
                 "limits": {"periods": 200}, "output": {"record": False, "map": False}}
+    document = jittered(document, [p0 + 0.1 * u], [angle], k)
     if which == "kinematic":
         summary, episode_run = Mission.from_dict({**document, "dynamics": "kinematic"}, cave=cave).swim()
     else:
@@ -45,7 +59,7 @@ def run(which: str, trace: bool, angle: float = ANGLE) -> dict:
             controller = controllers.load(which)
         summary, episode_run = Mission.from_dict(document, cave=cave).swim(controller=[controller])
     rows = np.array(episode_run.log.rows)
-    out = {"which": which, "angle": angle, "status": summary["status"], "seen_T": summary["explored_at_T"], "home_T": summary["t_over_T"],
+    out = {"which": which, "angle": angle, "width_d0": width, "bend": bend, "run": k, "status": summary["status"], "seen_T": summary["explored_at_T"], "home_T": summary["t_over_T"],
            "path_d0": round(summary["path_length_d0"], 2),
            "turns": int(np.sum(np.isin(rows[1:, COL["action"]], (1, 2)))) if which != "kinematic" else None,
            "gap_d0": summary["min_bell_wall_gap_d0"], "contact_steps": summary["contact_steps"]}
@@ -61,10 +75,14 @@ def main() -> None:
     p.add_argument("which", nargs="+", help="kinematic, mpc, a JSON object of mpc's search settings, or a controller")
     p.add_argument("--trace", action="store_true", help="also the heading and the distance along every period")
     p.add_argument("--angles", type=float, nargs="+", default=[ANGLE], help="the corridor's directions, degrees")
+    p.add_argument("--width", type=float, default=2 * HALF_WIDTH / 0.1, help="wall to wall, d0")
+    p.add_argument("--bend", type=float, default=0.0, help="the second half turned left by this much, degrees")
+    p.add_argument("--runs", type=int, default=1, help="runs of each case, the first as written, the others jittered")
     args = p.parse_args()
     for angle in args.angles:
         for which in args.which:
-            print(json.dumps(run(which, args.trace, angle)), flush=True)
+            for k in range(args.runs):
+                print(json.dumps(run(which, args.trace, angle, args.width, args.bend, k)), flush=True)
 
 
 if __name__ == "__main__":
