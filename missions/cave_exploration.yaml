@@ -2,9 +2,10 @@
 # (caves/fork.geojson: a narrow entrance, a fork, two dead-end branches) until it has seen the whole
 # closed boundary, then swims home to the start. The cave walls are rigid immersed boundaries.
 # d0/16, fast stepping, in the tight box solver.box: auto gives a closed cave (2.34 x 3.0, 375 x 480;
-# `jellymission validate` prints it with a CPU estimate), mpc and the planner's defaults: it saw the
-# whole boundary at 226.0 T and was home at 347.75 T, in 22 minutes of wall time beside one other
-# job; the heading rule looped along the corridors and was home at 724.75 T.
+# `jellymission validate` prints it with a CPU estimate), mpc and the planner's defaults: at 7f94e49 it
+# saw the whole boundary at 225.0 T and was home at 321.0 T, in 20 minutes of wall time with other
+# jobs beside it (docs/missions/cave_exploration.runs.json has three runs); the heading rule looped
+# along the corridors and was home at 724.75 T.
 # Its kinematic twin (cave_exploration_kinematic.yaml) previews the same plan in seconds.
 name: cave_exploration
 kind: explore
