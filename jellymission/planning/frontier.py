@@ -98,11 +98,11 @@ def way_out(predecessors: np.ndarray, goal: int, centres: np.ndarray, origin: np
 
 
 def frontiers(maze: Maze, costs: np.ndarray, excluded: np.ndarray, goal_clearance: float = 0.0,
-              unseen: np.ndarray | None = None) -> list[Frontier]:
-    """Clusters (8-connected) of frontier cells (frontier_cells, with `unseen`) not excluded, each with its
-    goal: the cheapest of its reachable cells whose clearance, capped at `goal_clearance`, is the cluster's
-    largest."""
-    mask = frontier_cells(maze, unseen) & ~excluded
+              is_frontier: np.ndarray | None = None) -> list[Frontier]:
+    """Clusters (8-connected) of frontier cells (`is_frontier`, default frontier_cells(maze)) not excluded, each
+    with its goal: the cheapest of its reachable cells whose clearance, capped at `goal_clearance`, is the
+    cluster's largest."""
+    mask = (frontier_cells(maze) if is_frontier is None else is_frontier) & ~excluded
     labels, count = ndimage.label(mask.reshape(maze.ny, maze.nx), structure=EIGHT)
     labels = labels.ravel()
     room = np.minimum(maze.clearance(), goal_clearance)
@@ -157,8 +157,8 @@ def score(f: Frontier, config: FrontierConfig, claims: Claims, centres: np.ndarr
     return f.cost - config.gain_weight * f.gain * (1.0 - overlap)
 
 
-def cluster_labels(maze: Maze, excluded: np.ndarray, unseen: np.ndarray | None = None) -> np.ndarray:
+def cluster_labels(maze: Maze, excluded: np.ndarray, is_frontier: np.ndarray | None = None) -> np.ndarray:
     """Label (int per cell, 0: none) of the frontier cluster each cell belongs to, as frontiers() clusters."""
-    mask = frontier_cells(maze, unseen) & ~excluded
+    mask = (frontier_cells(maze) if is_frontier is None else is_frontier) & ~excluded
     labels, _ = ndimage.label(mask.reshape(maze.ny, maze.nx), structure=EIGHT)
     return labels.ravel()

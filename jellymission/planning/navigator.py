@@ -253,17 +253,14 @@ class Navigator:
         claims are made in bell order, so of the two bells the one planning later keeps its goal), and
         when every reachable frontier is claimed the bell waits (None, `waiting` set)."""
         config = self.config.frontier
-        is_frontier = frontiers.frontier_cells(self.maze, self._unseen())
+        is_frontier = self._frontier_cells()
         costs = None
         while True:
             goal = self._review(position, is_frontier, claims)
             if goal is None:
                 if costs is None:
                     costs, before = frontiers.path_costs(self.maze, here, passable, cell_penalty, predecessors=True)
-                found = self._turned(self._frontiers(costs), before, position, heading)
-                if not any(np.isfinite(f.cost) for f in found) and self.set_aside.any():
-                    self.set_aside[:] = False  # nothing else is left: try the frontiers set aside again
-                    found = self._turned(self._frontiers(costs), before, position, heading)
+                found = self._turned(self._frontiers(costs, is_frontier), before, position, heading)
                 choice = frontiers.best(found, config, claims, self.maze.centres)
                 if choice is None:
                     self.goal_cell = None
@@ -296,7 +293,7 @@ class Navigator:
         if not is_frontier[goal] or self.excluded[goal] or self.set_aside[goal]:
             return None
         if claims:
-            labels = frontiers.cluster_labels(self.maze, self.excluded | self.set_aside, self._unseen())
+            labels = frontiers.cluster_labels(self.maze, self.excluded | self.set_aside, is_frontier)
             if np.isin(labels[list(claims.cells)], labels[goal]).any():
                 return None
         return goal
@@ -317,24 +314,27 @@ class Navigator:
             priced.append(f)
         return priced
 
-    def _unseen(self) -> np.ndarray:
-        """The boundary points not seen yet, (n, 2)."""
-        return self.sensor.markers.points[~self.seen.seen]
+    def _frontier_cells(self) -> np.ndarray:
+        """frontiers.frontier_cells of the maze, led to the boundary points not seen yet; the maze changes only
+        when the swimmer senses, so a decision computes it once."""
+        return frontiers.frontier_cells(self.maze, self.sensor.markers.points[~self.seen.seen])
 
-    def _frontiers(self, costs: np.ndarray) -> list[frontiers.Frontier]:
+    def _frontiers(self, costs: np.ndarray, is_frontier: np.ndarray) -> list[frontiers.Frontier]:
         """The frontier clusters not given up or set aside, with their goals and costs; unreachable ones are
-        given up for good."""
-        found = frontiers.frontiers(self.maze, costs, self.excluded | self.set_aside, self.config.frontier.goal_clearance,
-                                    self._unseen())
-        for unreachable in (f for f in found if not np.isfinite(f.cost)):
-            self.excluded[unreachable.cells] = True
-        return found
+        given up for good. With none reachable, what was set aside comes back."""
+        while True:
+            found = frontiers.frontiers(self.maze, costs, self.excluded | self.set_aside,
+                                        self.config.frontier.goal_clearance, is_frontier)
+            for unreachable in (f for f in found if not np.isfinite(f.cost)):
+                self.excluded[unreachable.cells] = True
+            if any(np.isfinite(f.cost) for f in found) or not self.set_aside.any():
+                return found
+            self.set_aside[:] = False  # nothing else is left: try the frontiers set aside again
 
     # --- for a team's allocation (planning.team) ------------------------------------------------
     def review(self, position: np.ndarray, claims: frontiers.Claims | None = None) -> int | None:
         """Keep or drop the frontier goal as the next plan() would (its goal_cell afterwards)."""
-        self.goal_cell = self._review(np.asarray(position, dtype=float),
-                                      frontiers.frontier_cells(self.maze, self._unseen()), claims)
+        self.goal_cell = self._review(np.asarray(position, dtype=float), self._frontier_cells(), claims)
         return self.goal_cell
 
     def options(self, position: np.ndarray) -> list[frontiers.Frontier]:
@@ -344,10 +344,7 @@ class Navigator:
         cell_penalty = penalty(self.maze, self.config.cost) + self.edge_cost
         costs, before = frontiers.path_costs(self.maze, here, passable, cell_penalty, predecessors=True)
         position = np.asarray(position, dtype=float)
-        found = [f for f in self._frontiers(costs) if np.isfinite(f.cost)]
-        if not found and self.set_aside.any():
-            self.set_aside[:] = False  # as plan(): nothing else is left, so the frontiers set aside come back
-            found = [f for f in self._frontiers(costs) if np.isfinite(f.cost)]
+        found = [f for f in self._frontiers(costs, self._frontier_cells()) if np.isfinite(f.cost)]
         return self._turned(found, before, position, self.heading(position))
 
     def assign(self, cell: int) -> None:
