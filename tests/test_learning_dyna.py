@@ -11,7 +11,7 @@ import torch
 from jellymission.cli import main
 from jellymission.controllers import SHIPPED_DIR
 from jellymission.controllers import load as load_controller
-from jellymission.controllers.period_map import history, load
+from jellymission.controllers.period_map import history, load, periods
 from jellymission.controllers.polyline import Polyline
 from jellymission.controllers.route import AHEAD, RoutePolicy, mirror_route_states, route_states, rule, state_size
 from jellymission.learning.dataset import load as load_dataset
@@ -245,3 +245,41 @@ def test_route_recipes_are_what_made_the_shipped_route_policies(name):
     assert card["real_decisions"] == 16759
     policy = load_controller(name)
     assert isinstance(policy, RoutePolicy) and (policy.prior_policy is not None) == (card.get("distil") is not None)
+
+
+def test_a_route_policy_with_the_search_on_top_takes_a_plan_only_where_it_beats_the_networks_own(tmp_path):
+    """A file made by with_rollout: mpc's search with the network in the plans' tails. Where no plan may beat
+    the network's own (an infinite margin) it swims the network's strokes; with the shipped margin it takes
+    another first stroke only where that plan's rollout costs less, and on the campaign sample's decisions it
+    does somewhere, so the search is what picks the stroke."""
+    from jellymission.controllers.route import load_route_policy, with_rollout
+    from jellymission.files import read_torch, write_torch
+    from jellymission.swimmer.state import axis_angle
+
+    path = write_torch(tmp_path / "rollout.pt", with_rollout(read_torch(SHIPPED_DIR / "route-mpc-near.pt"),
+                                                             read_torch(SHIPPED_DIR / "mpc.pt")))
+    policy, plain = load_route_policy(path), load_controller("route-mpc-near")
+    planner = policy.planner
+    assert planner.base is policy and "rollout" in json.loads(policy.meta["card"]["card"])
+    plans = np.vstack([np.full((1, planner.search.free), -1), planner.plans])  # row 0: the network's own plan
+    greedy = planner.search.model_copy(update={"margin": 1e9})
+    rows = load_dataset(SAMPLE).episodes[0].rows
+    rng = np.random.default_rng(0)
+    differ = 0
+    for k in np.flatnonzero(rows[:, COL["quarter"]] == 3)[2:] + 1:  # the period choices
+        here = rows[k - 1, [COL["centre_x"], COL["centre_y"]]]
+        bearing = rng.uniform(-np.pi, np.pi)
+        goal = here + 4 * D0 * np.array([np.cos(bearing), np.sin(bearing)])
+        line = np.array([here, goal])
+        own, stroke = plain.act(rows[:k], goal, line), policy.act(rows[:k], goal, line)
+        if stroke != own:
+            differ += 1
+            table = periods(rows[:k])
+            motion, past = history(table, len(table), planner.model.config.history)
+            cost, first = planner.rollout(motion[None], past[None], axis_angle(rows[k - 1:k]), here[None], goal[None],
+                                          plans, line)
+            assert first[0, 0] == own and cost[0].min() < cost[0, 0]
+        planner.search, shipped = greedy, planner.search
+        assert policy.act(rows[:k], goal, line) == own
+        planner.search = shipped
+    assert differ > 0

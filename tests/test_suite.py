@@ -335,3 +335,22 @@ def test_the_summary_pairs_against_heading_and_reports_exploration(tmp_path):
     text = (tmp_path / "summary.md").read_text()
     assert "## explore" in text and "T_90" in text and "| mpc | 2/3 |" in text
     assert (tmp_path / "trajectories_explore.png").is_file()
+
+
+def test_a_near_pass_is_a_target_come_within_1_5_d0_and_then_left_behind():
+    """passed_target on drawn tracks, and on two recorded runs of the held-out passage 2002: route-mpc-near
+    passed the target 1.07 d0 off, came about and arrived (docs/results.md), mpc went straight in."""
+    from jellymission.mission.summary import passed_target
+    from jellymission.suites.evaluate import near_pass, read_run
+
+    target = np.zeros(2)
+    line = lambda y0, y1, x: np.column_stack([np.full(40, x), np.linspace(y0, y1, 40)]) * D0
+    assert not passed_target(line(-8, -0.9, 0.0), target)  # straight in to arrival
+    assert passed_target(line(-8, 8, 1.1), target)  # abeam at 1.1 d0, and on
+    assert not passed_target(line(-8, 8, 1.6), target)  # never within 1.5 d0
+    angle = np.linspace(0, 4 * np.pi, 80)
+    circling = (1.2 + 0.1 * np.sin(5 * angle))[:, None] * np.column_stack([np.cos(angle), np.sin(angle)]) * D0
+    assert not passed_target(circling, target)  # round it, never 0.3 d0 farther than it had been
+    runs = ROOT / "docs" / "suite-runs" / "held-route-mpc-near" / "runs"
+    assert near_pass(read_run(runs / "passage__2002__route-mpc-near.json"))
+    assert not near_pass(read_run(runs / "passage__2002__mpc.json"))

@@ -32,12 +32,13 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ConfigError
+from ..files import read_format
 from ..scales import D0
 from ..swimmer.actions import Action
 from ..swimmer.state import COL, _wrap, axis_angle
 from .base import Controller
 from .heading import WINDOW, turn
-from .period_map import PeriodMap, features, history, load, periods, wall_inputs
+from .period_map import FORMAT, PeriodMap, features, from_payload, history, periods, wall_inputs
 from .polyline import Polyline, gap_to_segment
 from .settings import Search
 
@@ -47,8 +48,10 @@ REST = 1e-3 * D0  # travel over the last period below which the bell is at rest 
 class MPCController(Controller):
     follows_path = True
 
-    def __init__(self, model: PeriodMap, search: Search = Search(), name: str = "mpc"):
+    def __init__(self, model: PeriodMap, search: Search = Search(), name: str = "mpc", base=None):
         self.model, self.search, self.name = model, search, name
+        # base: a route policy whose strokes fill the plans' tails in place of the rule (None: the rule)
+        self.base = base
         self.plans = np.array(list(itertools.product(range(4), repeat=search.free)), dtype=int).reshape(
             4 ** search.free, search.free)
 
@@ -118,10 +121,13 @@ class MPCController(Controller):
         along = np.repeat(route.project(centre, high=2 * D0)[0] if along is None else np.asarray(along, float), p)
         first = None
         for k in range(search.horizon):
-            to = goal - position
-            # the rule's predicted error: Omega over the last period is its turn over four decisions
-            error = _wrap(np.arctan2(to[:, 1], to[:, 0]) - angle) - search.lookahead * motion[:, -1, 0] / WINDOW
-            action = turn(error, search.threshold_deg)
+            if self.base is None:
+                to = goal - position
+                # the rule's predicted error: Omega over the last period is its turn over four decisions
+                error = _wrap(np.arctan2(to[:, 1], to[:, 0]) - angle) - search.lookahead * motion[:, -1, 0] / WINDOW
+                action = turn(error, search.threshold_deg)
+            else:
+                action = self.base.strokes_on(motion, past, angle, position, along, route, clearance)
             if k < plans.shape[1]:
                 action = np.where(plans[:, k] >= 0, plans[:, k], action)
             if first is None:
@@ -155,12 +161,18 @@ class MPCController(Controller):
 
 
 def load_mpc(path: str | Path, name: str | None = None) -> MPCController:
-    model, search = load(path)
+    return mpc_from_payload(read_format(Path(path), FORMAT, "period-map"), path, name or Path(path).stem)
+
+
+def mpc_from_payload(payload: dict, where: str | Path, name: str = "mpc") -> MPCController:
+    """The mpc controller a map payload holds (a map file's, or the one a route policy hands over to);
+    `where` names it in the error a bad search record gives."""
+    model, search = from_payload(payload)
     try:
         settings = Search.from_record(search, "search")
     except ConfigError as e:
-        raise ConfigError(f"policy: {path}: {e}") from None
-    return MPCController(model, settings, name or Path(path).stem)
+        raise ConfigError(f"policy: {where}: {e}") from None
+    return MPCController(model, settings, name)
 
 
 def save_mpc(path: str | Path, model: PeriodMap, search: Search = Search()) -> Path:

@@ -213,7 +213,11 @@ class PeriodMap:
 
 def load(path: str | Path) -> tuple[PeriodMap, dict]:
     """A map file's map and its search settings; a file that is not one is a ConfigError naming it."""
-    payload = read_format(Path(path), FORMAT, "period-map")
+    return from_payload(read_format(Path(path), FORMAT, "period-map"))
+
+
+def from_payload(payload: dict) -> tuple[PeriodMap, dict]:
+    """load() of a payload already read (a map file's, or one another controller's file carries)."""
     config = MapConfig(**payload["config"])
     inputs = len(payload["x_mean"])
     nets = []

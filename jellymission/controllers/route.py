@@ -16,11 +16,20 @@ the prior (sac.py, "Prior") acts on log pi0(rule) + net(s): it starts as that ru
 where its critics rank another stroke higher. The prior may instead be another route policy's greedy
 stroke (learning/distil.py fits one to mpc's choices), kept inside the file.
 
+The search on top. A file may carry an mpc controller: then mpc's search picks the stroke, with this
+network's greedy strokes in its plans' tails in place of the heading rule, and the network's own plan one of
+the candidates (rollout policy improvement with the network as the base policy: in the map's world it does no
+worse than the network by mpc's cost). The network was trained to follow a route, not to stop on its end: on
+a final approach it turned too little, passed the target 1.1-1.2 d0 off and swam on (docs/results.md, "The
+near pass"); mpc's cost prices the arrival, every plan that passes within reach of the route's end having
+arrived.
+
 learning/dyna.py trains it in the period map's world; a file of this format is a controller.
 """
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -32,6 +41,7 @@ from ..swimmer.actions import MIRROR, N_ACTIONS
 from ..swimmer.state import COL, axis_angle
 from .base import Controller
 from .heading import LOOKAHEAD, THRESHOLD_DEG, WINDOW, turn
+from .mpc import mpc_from_payload
 from .networks import mlp, prior_logits
 from .period_map import history, periods
 from .polyline import Polyline
@@ -115,6 +125,10 @@ class RoutePolicy(Controller):
         self.prior = payload.get("prior_epsilon")  # None: no prior
         inner = payload.get("prior_policy")  # the prior's strokes: that policy's greedy ones, else the rule's
         self.prior_policy = None if inner is None else RoutePolicy(inner, f"{name}-prior")
+        over = payload.get("rollout")  # None: the network's greedy stroke; else mpc's search with it in the tails
+        self.planner = None if over is None else mpc_from_payload(over["mpc"], name, f"{name}-rollout")
+        if self.planner is not None:
+            self.planner.base = self
 
     def prior_strokes(self, states: np.ndarray) -> np.ndarray:
         """The prior's stroke at each raw route state (n, state_size)."""
@@ -123,6 +137,10 @@ class RoutePolicy(Controller):
     def strokes(self, states: np.ndarray) -> np.ndarray:
         """The greedy stroke at each raw route state (n, state_size), as act() takes it."""
         return self.logits(np.atleast_2d(states)).argmax(-1).numpy()
+
+    def strokes_on(self, motion, past, psi, centre, along, route: Polyline, clearance) -> np.ndarray:
+        """The greedy strokes of bells (motion (n, H, 3), past (n, H), psi, centre, arc length on `route`)."""
+        return self.strokes(route_states(motion, past, psi, centre, along, route, clearance))
 
     def state_at(self, rows: np.ndarray, target: np.ndarray, path: np.ndarray | None, clearance) -> np.ndarray:
         table = periods(rows)
@@ -138,6 +156,8 @@ class RoutePolicy(Controller):
         quarter = int(rows[-1, COL["quarter"]] + 1) % 4  # of the decision to make
         if quarter != 0:
             return int(rows[-quarter, COL["action"]])
+        if self.planner is not None:
+            return self.planner.act(rows, target, path, clearance, nearest)
         return int(torch.argmax(self.logits_at(self.state_at(rows, np.asarray(target, float), path, clearance))))
 
     def logits_at(self, state: np.ndarray) -> torch.Tensor:
@@ -170,6 +190,14 @@ def save_route_policy(path: str | Path, network: torch.nn.Module, mean: np.ndarr
                       prior_policy: dict | None = None) -> Path:
     return write_torch(path, route_payload(network, mean, std, hidden, length, card, prior_epsilon, critics,
                                            prior_policy))
+
+
+def with_rollout(payload: dict, mpc_payload: dict) -> dict:
+    """A route policy's payload whose stroke is chosen by the search of the mpc controller `mpc_payload` holds,
+    this policy's own greedy strokes filling the plans' tails (and its own plan one of them)."""
+    card = json.loads(payload["card"]["card"])
+    card["rollout"] = {"search": dict(mpc_payload["search"])}
+    return {**payload, "rollout": {"mpc": mpc_payload}, "card": {"card": json.dumps(card)}}
 
 
 def load_route_policy(path: str | Path, name: str | None = None) -> RoutePolicy:

@@ -28,6 +28,8 @@ SUMMARY = {
     "min_bell_wall_gap_d0": "least distance from any marker of the bell to any boundary marker, d0 (null in open "
                             "water and in a kinematic preview, which has no bell)",
     "coverage": "share of the boundary's sensor markers seen at the end, 0..1 (1 in a world without boundaries)",
+    "passed_target": "navigate: a near pass, the mass centre came within 1.5 d0 of the target and then drew more "
+                     "than 0.3 d0 farther from it than it had been (a team: any bell); null for explore",
     "returned_home": "explore: back at the start after exploring; navigate: false",
     "explored_at_T": "time the whole boundary had been seen, in T (null if it never was)",
     "coverage_T50": "time half of the boundary's length had been seen, in T (null if it never was)",
@@ -40,8 +42,8 @@ SUMMARY = {
     "wall_seconds": "wall-clock seconds of the run (all segments of a resumed run together)",
     "wall_seconds_per_period": "wall_seconds per simulated period",
     "contact_steps": "fluid time steps in which the walls' short-range repulsion (solver.contact) acted on the "
-                     "bell (a team: on each bell, summed; another bell's repulsion counts too) "
-                     "bell (null in a kinematic preview)",
+                     "bell (a team: on each bell, summed; another bell's repulsion counts too; null in a kinematic "
+                     "preview)",
     "crossings": "kinematic preview: sub-steps whose straight move would have crossed a wall, slid or refused "
                  "(null in a fluid run)",
     "contacts": "kinematic preview: sub-steps refused because the point would have pressed into a wall (null in a "
@@ -77,6 +79,7 @@ SWIMMER = {
     "path_length_d0": "length of this bell's track, d0",
     "min_wall_distance_d0": "least distance from this bell's mass centre to a boundary, d0",
     "min_bell_wall_gap_d0": "least distance from this bell's markers to a boundary marker, d0",
+    "passed_target": "navigate: this bell made a near pass (as the summary's key); null for explore",
     "returned_home": "explore: this bell came back to its start",
     "actions": "this bell's applied actions, as the summary's",
     "chosen_actions": "this bell's asked-for actions",
@@ -92,6 +95,11 @@ SWIMMER = {
     "policy": "this bell's controller",
     "sensor": "this bell's force sensor",
 }
+
+# a near pass (passed_target): within NEAR_PASS of the target, then LEFT_BEHIND farther than the closest approach.
+# In 879 recorded suite runs that came within 1.5 d0 the distance then grew by 0 in 869 and by at most 0.24 d0 in
+# cave corners; the passes written up as near passes (docs/results.md) drew 0.39 d0 and more away.
+NEAR_PASS, LEFT_BEHIND = 1.5 * D0, 0.3 * D0
 
 # how a run ends (summary.json's status)
 STATUSES = {
@@ -176,6 +184,7 @@ def summarise(run, status: str, message: str | None, wall_seconds: float) -> dic
         "min_wall_distance_d0": min(walls) if walls else None,
         "min_bell_wall_gap_d0": min(gaps) if gaps else None,
         "coverage": coverage,
+        "passed_target": any(b["passed_target"] for b in bells) if spec.kind == "navigate" else None,
         "returned_home": bool(every_home),
         "explored_at_T": None if np.isnan(log.explored_at) else log.explored_at,
         "coverage_T50": _coverage_time(run, 0.5),
@@ -249,6 +258,7 @@ def _bell(run, k: int, status: str) -> dict:
         "path_length_d0": path / D0,
         "min_wall_distance_d0": float(min(wall)) / D0 if np.isfinite(min(wall)) else None,
         "min_bell_wall_gap_d0": None if gaps is None else float(gaps.min()) / D0,
+        "passed_target": None if target is None else passed_target(centres[:end + 1], target),
         "returned_home": bool(home),
         "actions": {f"A{a}": int(np.sum(applied == a)) for a in range(4)},
         "chosen_actions": {f"A{a}": int(np.sum(chosen == a)) for a in range(4)},
@@ -262,6 +272,18 @@ def _bell(run, k: int, status: str) -> dict:
         "policy": _policy(run, k),
         "sensor": spec.bells[k].sensor,
     }
+
+
+def passed_target(centres, target) -> bool:
+    """Whether a track (n, 2) made a near pass: came within NEAR_PASS of `target`, then drew more than
+    LEFT_BEHIND farther from it than its closest approach so far. A bell that arrives ends its track within the
+    arrival radius; one that swings past and comes back round, or swims on, has left the target behind."""
+    d = np.hypot(*(np.asarray(centres, float) - np.asarray(target, float)).T)
+    near = np.flatnonzero(d <= NEAR_PASS)
+    if not len(near):
+        return False
+    after = d[near[0]:]
+    return bool(np.any(after - np.minimum.accumulate(after) > LEFT_BEHIND))
 
 
 def _policy(run, k: int = 0) -> dict:

@@ -39,6 +39,7 @@ from .. import controllers
 from ..episode import CONTACT_CELLS
 from ..errors import ConfigError
 from ..files import write_csv, write_text
+from ..mission.summary import passed_target
 from ..rundir import check_out, hold, read_verified, write_verified
 from ..runs import run_jobs
 from ..stats import bootstrap, median_cell, paired, paired_cell, table
@@ -83,6 +84,7 @@ def swim_instance(job: tuple):
         "min_bell_wall_gap_d0": summary.get("min_bell_wall_gap_d0"),
         "contact_states": contact, "contact": contact > 0, "contact_steps": summary.get("contact_steps"),
         "coverage": float(summary["coverage"]),
+        "passed_target": summary["passed_target"],
         "t90_T": summary["coverage_T90"] if explore else None,
         "explored_at_T": summary["explored_at_T"] if explore else None,
         "home_T": float(summary["t_over_T"]) if explore and summary["status"] == "home" else None,
@@ -156,6 +158,16 @@ def evaluate(specs: list[str], out: str | Path, settings: Evaluation = Evaluatio
         return summarise(out, suite, settings.baseline, wanted, ran=len(jobs))
 
 
+def near_pass(record: dict) -> bool | None:
+    """Whether a run passed its target (summary.json's passed_target); for runs recorded before the key was, from
+    the track kept in the record. None for explore."""
+    if record["kind"] != "navigate":
+        return None
+    if record.get("passed_target") is not None:
+        return record["passed_target"]
+    return passed_target(record["track"], record["mission"]["target"])
+
+
 def _median(values) -> float | None:
     values = [v for v in values if v is not None]
     return float(np.median(values)) if values else None
@@ -172,6 +184,7 @@ def family_entry(runs: dict[int, dict], base: dict[int, dict] | None) -> dict:
         "time_median_T": float(np.median(ok)) if len(ok) else None,
         "time_ci95_T": bootstrap(ok) if len(ok) else None,
         "contact_runs": int(sum(r["contact"] for r in rs)),
+        "near_passes": int(sum(bool(near_pass(r)) for r in rs)),
         "contact_states": int(sum(r["contact_states"] for r in rs)),
         "path_length_median_d0": _median([r["path_length_d0"] for r in rs]),
         "path_length_median_success_d0": _median([r["path_length_d0"] for r in rs if r["success"]]),
@@ -232,7 +245,7 @@ def summarise(out: str | Path, suite: Suite | None = None, baseline: str = "head
 def run_table(runs: list[dict]) -> dict[str, list]:
     runs = sorted(runs, key=lambda r: (r["family"], r["seed"], r["controller"]))
     keys = ("family", "split", "index", "seed", "controller", "status", "success", "t_over_T", "periods_limit",
-            "path_length_d0", "min_bell_wall_gap_d0", "contact_states", "coverage", "t90_T", "explored_at_T",
+            "path_length_d0", "min_bell_wall_gap_d0", "contact_states", "passed_target", "coverage", "t90_T", "explored_at_T",
             "home_T", "seconds")
     return {k: ["" if r.get(k) is None else r.get(k) for r in runs] for k in keys}
 
@@ -243,7 +256,7 @@ def markdown(summary: dict) -> str:
     for family, f in summary["families"].items():
         header = ["controller", "reached", f"mean t/T, failures at {f['periods_limit']:g}", "median t/T (95% CI)",
                   f"vs {base}, both reached (95% CI, n)", f"vs {base}, failures at the limit (95% CI, n)",
-                  "contacts: runs, states", "path / d0 (median)", "ends"]
+                  "contacts: runs, states", "near passes", "path / d0 (median)", "ends"]
         explore = f["kind"] == "explore"
         if explore:
             header[5:5] = ["T_90", "T_total", "home", "coverage"]
@@ -252,6 +265,7 @@ def markdown(summary: dict) -> str:
             row = [name, f"{e['successes']}/{e['runs']}", f"{e['time_capped_mean_T']:.2f}",
                    median_cell(e["time_median_T"], e["time_ci95_T"]), paired_cell(e.get("paired")),
                    paired_cell(e.get("paired_capped")), f"{e['contact_runs']}, {e['contact_states']}",
+                   "-" if explore else str(e["near_passes"]),
                    "-" if e["path_length_median_d0"] is None else f"{e['path_length_median_d0']:.1f}",
                    ", ".join(f"{k} {v}" for k, v in e["ends"].items())]
             if explore:
