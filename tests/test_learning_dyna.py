@@ -251,14 +251,16 @@ def test_a_route_policy_with_the_search_on_top_takes_a_plan_only_where_it_beats_
     """A file made by with_rollout: mpc's search with the network in the plans' tails. Where no plan may beat
     the network's own (an infinite margin) it swims the network's strokes; with the shipped margin it takes
     another first stroke only where that plan's rollout costs less, and on the campaign sample's decisions it
-    does somewhere, so the search is what picks the stroke."""
+    does somewhere, so the search is what picks the stroke. With `within`, only on a trip's last stretch."""
     from jellymission.controllers.route import load_route_policy, with_rollout
     from jellymission.files import read_torch, write_torch
+    from jellymission.planning.navigator import Decision
     from jellymission.swimmer.state import axis_angle
 
-    path = write_torch(tmp_path / "rollout.pt", with_rollout(read_torch(SHIPPED_DIR / "route-mpc-near.pt"),
-                                                             read_torch(SHIPPED_DIR / "mpc.pt")))
-    policy, plain = load_route_policy(path), load_controller("route-mpc-near")
+    base, search = read_torch(SHIPPED_DIR / "route-mpc-near.pt"), read_torch(SHIPPED_DIR / "mpc.pt")
+    policy = load_route_policy(write_torch(tmp_path / "rollout.pt", with_rollout(base, search)))
+    near = load_route_policy(write_torch(tmp_path / "near.pt", with_rollout(base, search, 3 * D0)))
+    plain = load_controller("route-mpc-near")
     planner = policy.planner
     assert planner.base is policy and "rollout" in json.loads(policy.meta["card"]["card"])
     plans = np.vstack([np.full((1, planner.search.free), -1), planner.plans])  # row 0: the network's own plan
@@ -271,7 +273,8 @@ def test_a_route_policy_with_the_search_on_top_takes_a_plan_only_where_it_beats_
         bearing = rng.uniform(-np.pi, np.pi)
         goal = here + 4 * D0 * np.array([np.cos(bearing), np.sin(bearing)])
         line = np.array([here, goal])
-        own, stroke = plain.act(rows[:k], goal, line), policy.act(rows[:k], goal, line)
+        to = Decision("target", goal, goal, line, 0.0)
+        own, stroke = plain.steer(rows[:k], to), policy.steer(rows[:k], to)
         if stroke != own:
             differ += 1
             table = periods(rows[:k])
@@ -279,7 +282,12 @@ def test_a_route_policy_with_the_search_on_top_takes_a_plan_only_where_it_beats_
             cost, first = planner.rollout(motion[None], past[None], axis_angle(rows[k - 1:k]), here[None], goal[None],
                                           plans, line)
             assert first[0, 0] == own and cost[0].min() < cost[0, 0]
+        assert policy.steer(rows[:k], Decision("explore", goal, goal, line, 0.0)) == stroke
+        assert near.steer(rows[:k], to) == own  # 4 d0 to go: the network
+        close = here + (goal - here) / 2
+        assert near.steer(rows[:k], Decision("home", close, close, np.array([here, close]), 0.0)) == \
+            policy.steer(rows[:k], Decision("home", close, close, np.array([here, close]), 0.0))
         planner.search, shipped = greedy, planner.search
-        assert policy.act(rows[:k], goal, line) == own
+        assert policy.steer(rows[:k], to) == own
         planner.search = shipped
     assert differ > 0

@@ -127,8 +127,23 @@ class RoutePolicy(Controller):
         self.prior_policy = None if inner is None else RoutePolicy(inner, f"{name}-prior")
         over = payload.get("rollout")  # None: the network's greedy stroke; else mpc's search with it in the tails
         self.planner = None if over is None else mpc_from_payload(over["mpc"], name, f"{name}-rollout")
+        self.within = None if over is None or over.get("within") is None else float(over["within"])
         if self.planner is not None:
             self.planner.base = self
+
+    def steer(self, rows, decision) -> int:
+        if self.planner is not None and self.searches(decision):
+            return self.planner.steer(rows, decision)
+        return super().steer(rows, decision)
+
+    def searches(self, decision) -> bool:
+        """Whether the search picks this decision's stroke: everywhere, or with `within` only on a trip's last
+        stretch (a route to the target or home no longer than that)."""
+        if self.within is None:
+            return True
+        route = decision.path if decision.route is None else decision.route
+        left = float(np.sum(np.hypot(*np.diff(route, axis=0).T))) if len(route) >= 2 else 0.0
+        return decision.mode in ("target", "home") and left <= self.within
 
     def prior_strokes(self, states: np.ndarray) -> np.ndarray:
         """The prior's stroke at each raw route state (n, state_size)."""
@@ -156,8 +171,6 @@ class RoutePolicy(Controller):
         quarter = int(rows[-1, COL["quarter"]] + 1) % 4  # of the decision to make
         if quarter != 0:
             return int(rows[-quarter, COL["action"]])
-        if self.planner is not None:
-            return self.planner.act(rows, target, path, clearance, nearest)
         return int(torch.argmax(self.logits_at(self.state_at(rows, np.asarray(target, float), path, clearance))))
 
     def logits_at(self, state: np.ndarray) -> torch.Tensor:
@@ -192,12 +205,13 @@ def save_route_policy(path: str | Path, network: torch.nn.Module, mean: np.ndarr
                                            prior_policy))
 
 
-def with_rollout(payload: dict, mpc_payload: dict) -> dict:
+def with_rollout(payload: dict, mpc_payload: dict, within: float | None = None) -> dict:
     """A route policy's payload whose stroke is chosen by the search of the mpc controller `mpc_payload` holds,
-    this policy's own greedy strokes filling the plans' tails (and its own plan one of them)."""
+    this policy's own greedy strokes filling the plans' tails (and its own plan one of them); with `within`
+    (domain units) only on a trip's last stretch that long."""
     card = json.loads(payload["card"]["card"])
-    card["rollout"] = {"search": dict(mpc_payload["search"])}
-    return {**payload, "rollout": {"mpc": mpc_payload}, "card": {"card": json.dumps(card)}}
+    card["rollout"] = {"search": dict(mpc_payload["search"]), "within_d0": None if within is None else within / D0}
+    return {**payload, "rollout": {"mpc": mpc_payload, "within": within}, "card": {"card": json.dumps(card)}}
 
 
 def load_route_policy(path: str | Path, name: str | None = None) -> RoutePolicy:
