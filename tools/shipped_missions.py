@@ -14,6 +14,10 @@ run's numbers, the commit, the command and the machine), then the shipped-missio
 and docs/results.md (between their `shipped-missions` markers) from every NAME.runs.json. A mission
 this tool has not run yet is shown from its committed summary, with the commit that committed it.
 Outputs of the runs go to DIR/NAME/run-K (default out/shipped), which the tool replaces.
+
+With --policy P the runs swim controller P in place of the mission's own, from the same K starts (so
+that they pair with the mission's runs), and only NAME.P.runs.json is written: the tables show what
+the mission files say.
 """
 
 from __future__ import annotations
@@ -82,13 +86,16 @@ def jittered(document: dict, starts, headings, k: int) -> dict:
     return {**document, "swimmer": {**document.get("swimmer", {}), **moved[0]}}
 
 
-def run_one(item: tuple[str, int, str]) -> dict:
-    """Run k of mission `name` into OUT/NAME/run-K, and its record (a job for a process pool)."""
+def run_one(item: tuple[str, int, str, str | None]) -> dict:
+    """Run k of mission `name` into OUT/NAME/run-K, and its record (a job for a process pool); `policy`
+    replaces the mission's controller."""
     from jellymission.mission import Mission
 
-    name, k, out = item
+    name, k, out, policy = item
     path = MISSIONS / f"{name}.yaml"
     document = yaml.safe_load(path.read_text())
+    if policy is not None:
+        document["policy"] = policy
     shipped = Mission.from_yaml(path)
     folder = Path(out) / name / f"run-{k}"
     shutil.rmtree(folder, ignore_errors=True)  # this tool's own scratch folder
@@ -106,25 +113,28 @@ def run_one(item: tuple[str, int, str]) -> dict:
     return record
 
 
-def run_mission(name: str, runs: int, out: Path, workers: int = 1) -> dict:
+def run_mission(name: str, runs: int, out: Path, workers: int = 1, policy: str | None = None) -> dict:
     from jellymission.runs import run_jobs
 
     made_at = commit()  # the code the runs start from, whatever changes while they go
     records = []
-    run_jobs(run_one, [(name, k, str(out)) for k in range(runs)], records.append, workers=workers)
+    run_jobs(run_one, [(name, k, str(out), policy) for k in range(runs)], records.append, workers=workers)
     records.sort(key=lambda r: r["run"])
     DOCS.mkdir(parents=True, exist_ok=True)
-    shutil.copyfile(out / name / "run-0" / "summary.json", DOCS / f"{name}.summary.json")
-    if (out / name / "run-0" / "map.png").exists():
-        shutil.copyfile(out / name / "run-0" / "map.png", DOCS / f"{name}.png")
+    if policy is None:
+        shutil.copyfile(out / name / "run-0" / "summary.json", DOCS / f"{name}.summary.json")
+        if (out / name / "run-0" / "map.png").exists():
+            shutil.copyfile(out / name / "run-0" / "map.png", DOCS / f"{name}.png")
     command = "python tools/shipped_missions.py --only " + name + (f" --runs {runs}" if runs > 1 else "")
-    command += f" --workers {workers}" if workers > 1 else ""
+    command += (f" --workers {workers}" if workers > 1 else "") + (f" --policy {policy}" if policy else "")
     entry = {"mission": name, "commit": made_at, "command": command,
              "date": datetime.now(timezone.utc).strftime("%Y-%m-%d"),
              "machine": f"{platform.machine()}, {os.cpu_count()} cores",
              "jitter": {"start_d0": JITTER_D0, "heading_deg": JITTER_DEG, "seed": "numpy default_rng(run)"},
              "runs": records}
-    (DOCS / f"{name}.runs.json").write_text(json.dumps(entry, indent=1) + "\n")
+    entry["policy"] = policy or yaml.safe_load((MISSIONS / f"{name}.yaml").read_text()).get("policy", "mpc")
+    (DOCS / (f"{name}.runs.json" if policy is None else f"{name}.{policy}.runs.json")).write_text(
+        json.dumps(entry, indent=1) + "\n")
     return entry
 
 
@@ -246,6 +256,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--runs", type=int, default=1, help="runs per mission; run 0 as written, the others jittered")
     p.add_argument("--workers", type=int, default=1, help="runs at once, each in its own process (bits as one by one)")
     p.add_argument("--out", type=Path, default=ROOT / "out" / "shipped", help="where the runs' outputs go")
+    p.add_argument("--policy", help="swim this controller instead of the mission's (records only, no tables)")
     p.add_argument("--tables", action="store_true", help="only rewrite the tables from the committed records")
     p.add_argument("--check", action="store_true", help="exit 1 if a table is not what the records give")
     args = p.parse_args(argv)
@@ -257,7 +268,9 @@ def main(argv: list[str] | None = None) -> int:
             if not (MISSIONS / f"{name}.yaml").exists():
                 p.error(f"--only: no mission missions/{name}.yaml")
         for name in names:
-            run_mission(name, args.runs, args.out, args.workers)
+            run_mission(name, args.runs, args.out, args.workers, args.policy)
+        if args.policy:
+            return 0
     return tables(args.check)
 
 
