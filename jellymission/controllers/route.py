@@ -22,7 +22,8 @@ the candidates (rollout policy improvement with the network as the base policy: 
 worse than the network by mpc's cost). The network was trained to follow a route, not to stop on its end: on
 a final approach it turned too little, passed the target 1.1-1.2 d0 off and swam on (docs/results.md, "The
 near pass"); mpc's cost prices the arrival, every plan that passes within reach of the route's end having
-arrived.
+arrived. With `within` the search acts only on a route to the target or home no longer than that, and the
+network steers alone elsewhere: everywhere, the search took mpc's faults into caves (route-arrive is 6 d0).
 
 learning/dyna.py trains it in the period map's world; a file of this format is a controller.
 """
@@ -142,7 +143,7 @@ class RoutePolicy(Controller):
         if self.within is None:
             return True
         route = decision.path if decision.route is None else decision.route
-        left = float(np.sum(np.hypot(*np.diff(route, axis=0).T))) if len(route) >= 2 else 0.0
+        left = Polyline(route).start[-1] if len(route) >= 2 else 0.0
         return decision.mode in ("target", "home") and left <= self.within
 
     def prior_strokes(self, states: np.ndarray) -> np.ndarray:
