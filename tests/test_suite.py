@@ -318,6 +318,7 @@ def test_the_summary_pairs_against_heading_and_reports_exploration(tmp_path):
              "t_over_T": t, "periods_limit": 100.0, "path_length_d0": 10.0 + seed - 1000,
              "min_bell_wall_gap_d0": 0.5, "contact_states": contact, "contact": contact > 0, "coverage": 1.0,
              "t90_T": t / 2, "explored_at_T": t * 0.8, "home_T": t if success else None, "message": None,
+             "preview_home_T": 40.0 + 10 * (seed - 1000),
              "track": [[0.5, 0.5], [0.6, 0.5]], "seconds": 1.0, "wall_seconds": 1.0, "solver": None,
              "mission": {"name": f"explore-{seed}", "kind": "explore", "dynamics": "kinematic",
                          "swimmer": {"start": [0.5, 0.5]}, "world": {"domain": [0, 0, 1, 1]}}}
@@ -334,6 +335,10 @@ def test_the_summary_pairs_against_heading_and_reports_exploration(tmp_path):
     assert e["contact_runs"] == 1 and e["contact_states"] == 2 and e["t90_median_T"] == pytest.approx(22.5)
     text = (tmp_path / "summary.md").read_text()
     assert "## explore" in text and "T_90" in text and "| mpc | 2/3 |" in text
+    # the pace: home over the preview's (40, 50, 60 T), per instance, over the runs that came home
+    assert e["pace"] == {1000: pytest.approx(1.0), 1001: pytest.approx(0.9)}
+    assert e["pace_mean"] == pytest.approx(0.95) and e["pace_max"] == pytest.approx(1.0)
+    assert "| 1001 | 50 | 60 (1.20) | 45 (0.90) |" in text and "| 1002 | 60 | 70 (1.17) | - |" in text
     assert (tmp_path / "trajectories_explore.png").is_file()
 
 

@@ -20,7 +20,10 @@ The summary is made from whatever runs are there:
   all instances both ran with failures at the limit, each with its 95% bootstrap interval;
 - contacts: runs in which the bell came within 2 cells of a boundary (the log's gaps) and how many
   states it spent there; the path length;
-- explore families: T_90 (90% of the boundary seen), T_total (all of it), home time, coverage.
+- explore families: T_90 (90% of the boundary seen), T_total (all of it), home time, coverage, and the pace:
+  each fluid run's home time over that of the instance's kinematic preview (the planner's own plan, swum by
+  a point at the bell's speeds; made beside each run, a few seconds), per instance and its mean and worst.
+  Runs recorded before the preview was kept with them are paced against the preview of the summarising code.
 
 summary.md (one table per family), summary.json, runs.csv (one row per run) and one figure per family
 (every controller's track on the same instance, the family's first seed all have run).
@@ -88,6 +91,7 @@ def swim_instance(job: tuple):
         "t90_T": summary["coverage_T90"] if explore else None,
         "explored_at_T": summary["explored_at_T"] if explore else None,
         "home_T": float(summary["t_over_T"]) if explore and summary["status"] == "home" else None,
+        "preview_home_T": preview_home(document, base_dir) if explore else None,
         "actions": summary.get("actions"),
         "message": summary.get("message"),
         "track": np.round(rows[:, [COL["centre_x"], COL["centre_y"]]], 6).tolist(),
@@ -101,6 +105,14 @@ def swim_instance(job: tuple):
         "mission": _plain(document),
     }
     return record, run
+
+
+def preview_home(document: dict, base_dir) -> float | None:
+    """When the kinematic preview of an explore mission is home (None where it is not)."""
+    from ..mission import Mission
+
+    summary, _ = Mission.from_dict({**document, "dynamics": "kinematic"}, base_dir=base_dir).swim()
+    return float(summary["t_over_T"]) if summary["status"] == "home" else None
 
 
 def run_instance(job: tuple) -> dict:
@@ -200,6 +212,10 @@ def family_entry(runs: dict[int, dict], base: dict[int, dict] | None) -> dict:
                       "t_total_median_T": _median([r["explored_at_T"] for r in rs]),
                       "home_median_T": _median([r["home_T"] for r in rs]),
                       "coverage_mean": float(np.mean([r["coverage"] for r in rs]))})
+        pace = {s: r["home_T"] / r["preview_home_T"] for s, r in runs.items() if r["home_T"] and r.get("preview_home_T")}
+        entry.update({"preview_home_T": {s: r.get("preview_home_T") for s, r in runs.items()},
+                      "pace": pace, "pace_mean": float(np.mean(list(pace.values()))) if pace else None,
+                      "pace_max": float(np.max(list(pace.values()))) if pace else None})
     if base is not None:
         both = [s for s in runs if s in base and runs[s]["success"] and base[s]["success"]]
         entry["paired"] = paired({s: runs[s]["t_over_T"] for s in both}, {s: base[s]["t_over_T"] for s in both}, both)
@@ -218,6 +234,13 @@ def summarise(out: str | Path, suite: Suite | None = None, baseline: str = "head
         runs = [r for r in runs if (r["family"], r["seed"], r["controller"]) in wanted]
     if not runs:
         raise ConfigError(f"out: no runs in {out / 'runs'}")
+    previews: dict[str, float | None] = {}
+    for r in runs:  # runs recorded before their preview was kept: the summarising code's preview
+        if r["kind"] == "explore" and "preview_home_T" not in r and suite is not None:
+            key = json.dumps(r["mission"], sort_keys=True)
+            if key not in previews:
+                previews[key] = preview_home(r["mission"], suite.base_dir)
+            r["preview_home_T"] = previews[key]
     by: dict[str, dict[str, dict[int, dict]]] = {}
     for r in runs:
         by.setdefault(r["family"], {}).setdefault(r["controller"], {})[r["seed"]] = r
@@ -259,7 +282,7 @@ def markdown(summary: dict) -> str:
                   "contacts: runs, states", "near passes", "path / d0 (median)", "ends"]
         explore = f["kind"] == "explore"
         if explore:
-            header[5:5] = ["T_90", "T_total", "home", "coverage"]
+            header[5:5] = ["T_90", "T_total", "home", "coverage", "home / preview's, mean (worst)"]
         rows = []
         for name, e in f["controllers"].items():
             row = [name, f"{e['successes']}/{e['runs']}", f"{e['time_capped_mean_T']:.2f}",
@@ -271,10 +294,31 @@ def markdown(summary: dict) -> str:
             if explore:
                 def cell(v): return "-" if v is None else f"{v:.1f}"
                 row[5:5] = [cell(e["t90_median_T"]), cell(e["t_total_median_T"]), cell(e["home_median_T"]),
-                            f"{e['coverage_mean']:.2f}"]
+                            f"{e['coverage_mean']:.2f}",
+                            "-" if e["pace_mean"] is None else f"{e['pace_mean']:.2f} ({e['pace_max']:.2f})"]
             rows.append(row)
         parts.append(f"## {family}\n\n" + table(header, rows))
+        if explore:
+            parts.append(pace_table(f["controllers"]))
     return "\n".join(parts)
+
+
+def pace_table(entries: dict[str, dict]) -> str:
+    """Per instance of an explore family: the kinematic preview's home time, and each controller's home time
+    with its ratio to the preview's."""
+    seeds = sorted({int(s) for e in entries.values() for s in e["seeds"]})
+    previews = {}
+    for e in entries.values():
+        for s, v in e["preview_home_T"].items():
+            previews.setdefault(int(s), v)
+    rows = []
+    for seed in seeds:
+        row = [str(seed), "-" if previews.get(seed) is None else f"{previews[seed]:g}"]
+        for e in entries.values():
+            home = {int(s): v for s, v in e["pace"].items()}
+            row.append("-" if seed not in home else f"{round(home[seed] * previews[seed], 2):g} ({home[seed]:.2f})")
+        rows.append(row)
+    return table(["seed", "preview home", *(f"{name}: home (/ preview)" for name in entries)], rows)
 
 
 def figure(path: Path, family: str, controllers_: dict[str, dict[int, dict]], suite: Suite | None) -> None:
