@@ -315,8 +315,8 @@ def pace_table(entries: dict[str, dict]) -> str:
     for seed in seeds:
         row = [str(seed), "-" if previews.get(seed) is None else f"{previews[seed]:g}"]
         for e in entries.values():
-            home = {int(s): v for s, v in e["pace"].items()}
-            row.append("-" if seed not in home else f"{round(home[seed] * previews[seed], 2):g} ({home[seed]:.2f})")
+            pace = {int(s): v for s, v in e["pace"].items()}
+            row.append("-" if seed not in pace else f"{round(pace[seed] * previews[seed], 2):g} ({pace[seed]:.2f})")
         rows.append(row)
     return table(["seed", "preview home", *(f"{name}: home (/ preview)" for name in entries)], rows)
 
