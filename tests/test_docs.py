@@ -2,6 +2,7 @@
 set-up commands are the ones CI runs and whose printed numbers are what the code prints; links that resolve;
 generated pages and tables that are current; and no pointer to a document outside the repository."""
 
+import importlib.util
 import re
 import subprocess
 import sys
@@ -25,6 +26,20 @@ def test_the_shipped_missions_tables_are_what_their_records_give():
     done = subprocess.run([sys.executable, str(ROOT / "tools" / "shipped_missions.py"), "--check"],
                           capture_output=True, text=True, env={"PYTHONPATH": str(ROOT)})
     assert done.returncode == 0, done.stderr
+
+
+def test_a_record_of_another_controller_is_not_shown_as_the_missions():
+    spec = importlib.util.spec_from_file_location("shipped_missions", ROOT / "tools" / "shipped_missions.py")
+    tool = importlib.util.module_from_spec(spec)
+    sys.path.insert(0, str(ROOT))
+    try:
+        spec.loader.exec_module(tool)
+    finally:
+        sys.path.remove(str(ROOT))
+    names = tool.yaml.safe_load((ROOT / "missions" / "quickstart.yaml").read_text()).get("policy", "mpc")
+    assert tool.mismatched([{"mission": "quickstart", "policy": names, "runs": []}]) == []
+    wrong = tool.mismatched([{"mission": "quickstart", "policy": "not-" + names, "runs": []}])
+    assert len(wrong) == 1 and "quickstart.runs.json" in wrong[0] and names in wrong[0]
 
 
 def test_the_readme_is_a_guide_that_links_every_docs_page():

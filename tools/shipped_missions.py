@@ -232,8 +232,26 @@ def rewrite(text: str, body: str, where: str) -> str:
     return text[:head] + "\n" + body + "\n" + text[end:]
 
 
+def mismatched(entries: list[dict]) -> list[str]:
+    """The missions whose record was made with a controller other than the one their file names: a table
+    would show another controller's runs as the mission's."""
+    wrong = []
+    for e in entries:
+        path = MISSIONS / f"{e['mission']}.yaml"
+        if "policy" in e and path.exists():
+            policy = yaml.safe_load(path.read_text()).get("policy", "mpc")
+            if e["policy"] != policy:
+                wrong.append(f"docs/missions/{e['mission']}.runs.json swam {e['policy']}, "
+                             f"missions/{e['mission']}.yaml names {policy}")
+    return wrong
+
+
 def tables(check: bool) -> int:
     made = entries()
+    wrong = mismatched(made)
+    if wrong:
+        print("error: " + "; ".join(wrong), file=sys.stderr)
+        return 1
     stale = []
     for name, form in TABLES.items():
         path = ROOT / name
