@@ -254,7 +254,8 @@ class MissionSpec(Section):
     seed: Int = Field(0, ge=0, le=2**32 - 1, description="seed of everything random in the mission, no unit")
     dynamics: Literal["fluid", "kinematic"] = Field(
         "fluid", description="'fluid': the bell in the immersed-boundary solver; 'kinematic': a planning preview "
-        "without any fluid (a point swimming 0.45 d0/T, turning 4.5 degrees per T/4)")
+        "without any fluid (a point that swims at the bell's measured speed for the channel it is in and turns at a "
+        "bounded rate, docs/planning.md#kinematic-preview)")
     solver: Solver = Field(Solver(), description="the fluid: box, grid, Reynolds number, time stepping")
     swimmer: SwimmerSpec = Field(SwimmerSpec(), description="start, heading and force sensor of the one bell")
     swimmers: list[TeamMember] | None = Field(

@@ -150,8 +150,8 @@ COLUMNS = {
                         "kinematic preview or open water)",
 }
 
-PREVIEW_NOTE = ("dynamics: kinematic is a planning preview without any fluid: a point that swims 0.45 d0/T and "
-                "turns at most 4.5 degrees per T/4; no actions, forces or flow")
+PREVIEW_NOTE = ("dynamics: kinematic is a planning preview without any fluid: a point that swims at the bell's "
+                "measured speed for the channel it is in and turns at a bounded rate; no actions, forces or flow")
 
 
 def coverage_text(coverage: float) -> str:
