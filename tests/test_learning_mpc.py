@@ -1,5 +1,6 @@
 """The period map (learning/period_map.py) and the mpc controller (learning/mpc.py), on the campaign sample."""
 
+import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -108,17 +109,22 @@ def test_a_straight_target_is_swum_at_and_a_side_target_turned_to(fitted, episod
         assert mpc.choose(motion, past, np.pi / 2, centre, target, np.array([centre, target])) == action
 
 
-def test_many_bells_choose_as_each_alone():
-    """choose_many on a batch of starts gives each the stroke and plan costs choose gives it alone."""
-    mpc = load_controller("mpc")
+def _starts(mpc, b: int, seed: int):
+    """b period ends of bells swimming about a path: motion, past strokes, axis angles, centres, pilots, path."""
     h = mpc.model.config.history
-    rng = np.random.default_rng(4)
-    b = 6
+    rng = np.random.default_rng(seed)
     motion = np.tile([0.0, 0.04, 0.0], (b, h, 1)) + rng.normal(0, [0.05, 0.005, 0.003], (b, h, 3))
     past = rng.integers(0, 4, (b, h))
     psi, centre = rng.uniform(-np.pi, np.pi, b), rng.uniform(0.5, 0.9, (b, 2))
     path = np.array([[0.6, 0.6], [1.0, 0.9], [1.1, 1.4]])
-    pilot = np.repeat(path[1:2], b, axis=0)
+    return motion, past, psi, centre, np.repeat(path[1:2], b, axis=0), path
+
+
+def test_many_bells_choose_as_each_alone():
+    """choose_many on a batch of starts gives each the stroke and plan costs choose gives it alone."""
+    mpc = load_controller("mpc")
+    b = 6
+    motion, past, psi, centre, pilot, path = _starts(mpc, b, 4)
     clearance = lambda xy: np.hypot(*(np.atleast_2d(xy) - [0.95, 0.7]).T)  # noqa: E731
     many = mpc.choose_many(motion, past, psi, centre, pilot, path, clearance)
     alone = [mpc.choose(motion[k], past[k], psi[k], centre[k], pilot[k], path, clearance) for k in range(b)]
@@ -282,3 +288,27 @@ def test_mpc_on_a_map_with_walls_asks_where_the_seen_wall_is(walled):
     assert asked == [len(plans)] * mpc.search.horizon
     assert not np.allclose(cost, open_cost)
 
+
+
+def test_the_priced_controller_of_tools_mpc_prices_swims_as_mpc_and_logs_both_prices():
+    """tools/mpc_prices.py's controller swims the strokes of the one it wraps; each line's first row is the
+    cheapest plan per first stroke, the second the same plans with no clearance, and a wall close by
+    makes the two differ."""
+    spec = importlib.util.spec_from_file_location("mpc_prices", Path(__file__).resolve().parents[1] / "tools"
+                                                  / "mpc_prices.py")
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    mpc = load_controller("mpc")
+    priced = tool.PricedMPC(mpc)
+    b = 4
+    motion, past, psi, centre, pilot, path = _starts(mpc, b, 7)
+    clearance = lambda xy: np.hypot(*(np.atleast_2d(xy) - [0.7, 0.7]).T)  # noqa: E731
+    swum = priced.choose_many(motion, past, psi, centre, pilot, path, clearance)
+    assert swum.tolist() == mpc.choose_many(motion, past, psi, centre, pilot, path, clearance).tolist()
+    plans = np.vstack([np.full((1, 2), -1), mpc.plans])
+    cost, first = mpc.rollout(motion, past, psi, centre, pilot, plans, path, clearance)
+    assert len(priced.lines) == b
+    for k, line in enumerate(priced.lines):
+        assert line["cost"] == np.round([cost[k][first[k] == a].min() for a in range(4)], 3).tolist()
+        assert line["swum"] == tool.STROKES[swum[k]]
+    assert any(line["cost"] != line["cost_no_berth"] for line in priced.lines)
