@@ -70,12 +70,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", help="the JSON lines (default out/mpc-prices/FAMILY-SEED-POLICY.jsonl)")
     args = parser.parse_args(argv)
     suite = load_suite(args.suite)
+    # a map file named here is relative to here, not to the suite file (as evaluate reads it)
+    policy = str(Path(args.policy).resolve()) if args.policy.endswith(".pt") else args.policy
     document = suite.mission(args.family, args.seed)
-    document = {**document, "policy": args.policy, "limits": {**document.get("limits", {}), "periods": args.periods}}
+    document = {**document, "policy": policy, "limits": {**document.get("limits", {}), "periods": args.periods}}
     mission = Mission.from_dict(document, base_dir=suite.base_dir)
     priced = []
-    for k in range(len(mission.controllers)):
-        inner = controllers.load(args.policy, suite.base_dir)
+    for _ in mission.spec.bells:
+        inner = controllers.load(policy)
         if not isinstance(inner, MPCController):
             parser.error(f"--policy: {args.policy} is not an mpc controller")
         priced.append(PricedMPC(inner))
