@@ -312,3 +312,22 @@ def test_the_priced_controller_of_tools_mpc_prices_swims_as_mpc_and_logs_both_pr
         assert line["cost"] == np.round([cost[k][first[k] == a].min() for a in range(4)], 3).tolist()
         assert line["swum"] == tool.STROKES[swum[k]]
     assert any(line["cost"] != line["cost_no_berth"] for line in priced.lines)
+
+
+def test_a_bell_slower_than_rest_does_not_begin_with_a_drift():
+    """Where every move is priced (the berth shrinks with the distance swum) and the pilot is behind, drifting
+    is the cheapest first stroke for a bell that travelled 0.02 d0 over its last period: it drifts under the
+    default rest (0.001 d0), not under rest = 0.05 d0. A bell that travelled 0.3 d0 is not at rest under
+    either, and the two choose alike."""
+    mpc = load_controller("mpc")
+    h = mpc.model.config.history
+    centre, pilot, psi = np.array([0.8, 0.8]), np.array([0.8, 0.4]), np.pi / 2  # the pilot behind the bell
+    clearance = lambda xy: 0.1 - np.hypot(*(np.atleast_2d(xy) - centre).T)  # noqa: E731
+    strict = MPCController(mpc.model, mpc.search.model_copy(update={"rest": 0.05 * D0}))
+
+    def first(controller, travel):
+        motion = np.tile([0.0, travel * D0, 0.0], (h, 1))
+        return controller.choose(motion, np.full(h, 3), psi, centre, pilot, np.array([centre, pilot]), clearance)
+
+    assert first(mpc, 0.02) == 3 and first(strict, 0.02) != 3
+    assert first(strict, 0.3) == first(mpc, 0.3)

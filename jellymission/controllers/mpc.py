@@ -42,8 +42,6 @@ from .period_map import FORMAT, PeriodMap, features, from_payload, history, peri
 from .polyline import Polyline, gap_to_segment
 from .settings import Search
 
-REST = 1e-3 * D0  # travel over the last period below which the bell is at rest (domain units)
-
 
 class MPCController(Controller):
     follows_path = True
@@ -86,8 +84,8 @@ class MPCController(Controller):
         # A massless bell at rest stays at rest under A3. From rest, a plan that drifts a period and then turns
         # is priced from every period as it was from the one before, and near a wall (where turning now is
         # priced by the berth) it won for ever: the explore family's tuning cave 10000 drifted 65 T at its
-        # start, its pilot behind it. The rule, row 0, never drifts.
-        resting = np.hypot(motion[:, -1, 1], motion[:, -1, 2]) < REST
+        # start, its pilot behind it. The rule, row 0, never drifts. `rest` says how slow is at rest.
+        resting = np.hypot(motion[:, -1, 1], motion[:, -1, 2]) < self.search.rest
         cost = np.where(resting[:, None] & (first == int(Action.DRIFT)), np.inf, cost)
         best = np.argmin(cost[:, 1:], axis=1) + 1
         rows = np.arange(len(cost))

@@ -58,6 +58,9 @@ class Search(Settings):
     reach: float = Field(D0, description="within this distance of the path's end a plan has arrived, domain units",
                          gt=0)
     margin: float = Field(0.0, description="a plan must beat the rule's own by more than this to be taken", ge=0)
+    rest: float = Field(1e-3 * D0, description="a bell that travelled less than this over the last period may not "
+                        "begin a plan with a drift, domain units: near rest a drift leaves the state as it was, so a "
+                        "plan that drifts first is priced as it was a period before", ge=0)
     threshold_deg: float = Field(THRESHOLD_DEG, description="the rule's turning threshold in the plans' tails, "
                                  "degrees", ge=0, lt=180)
     lookahead: float = Field(LOOKAHEAD, description="the rule's lookahead in the plans' tails, decisions", ge=0)
