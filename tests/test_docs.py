@@ -22,6 +22,13 @@ def test_the_mission_reference_is_generated_from_the_current_schema():
         "docs/mission-reference.md is stale: rerun tools/mission_reference.py"
 
 
+def test_the_recipe_reference_is_generated_from_the_current_settings():
+    made = subprocess.run([sys.executable, str(ROOT / "tools" / "recipe_reference.py")], capture_output=True,
+                          text=True, check=True, env={"PYTHONPATH": str(ROOT)}).stdout
+    assert made == (ROOT / "docs" / "recipe-reference.md").read_text(), \
+        "docs/recipe-reference.md is stale: rerun tools/recipe_reference.py"
+
+
 def test_the_shipped_missions_tables_are_what_their_records_give():
     done = subprocess.run([sys.executable, str(ROOT / "tools" / "shipped_missions.py"), "--check"],
                           capture_output=True, text=True, env={"PYTHONPATH": str(ROOT)})
