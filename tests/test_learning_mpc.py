@@ -289,7 +289,6 @@ def test_mpc_on_a_map_with_walls_asks_where_the_seen_wall_is(walled):
     assert not np.allclose(cost, open_cost)
 
 
-
 def test_the_priced_controller_of_tools_mpc_prices_swims_as_mpc_and_logs_both_prices():
     """tools/mpc_prices.py's controller swims the strokes of the one it wraps; each line's first row is the
     cheapest plan per first stroke, the second the same plans with no clearance, and a wall close by

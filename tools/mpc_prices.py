@@ -40,12 +40,19 @@ class PricedMPC(MPCController):
     def __init__(self, inner: MPCController):
         super().__init__(inner.model, inner.search, inner.name, inner.base)
         self.lines: list[dict] = []
+        self._swum = None  # the rollout the choice was made on: (cost, first)
+
+    def rollout(self, motion, past, psi, centre, target, plans, path=None, clearance=None, nearest=None,
+                along=None):
+        self._swum = super().rollout(motion, past, psi, centre, target, plans, path, clearance, nearest, along)
+        return self._swum
 
     def choose_many(self, motion, past, psi, centre, target, path=None, clearance=None, nearest=None, along=None):
         chosen = super().choose_many(motion, past, psi, centre, target, path, clearance, nearest, along)
         plans = np.vstack([np.full((1, self.search.free), -1), self.plans])
-        priced = [self.rollout(motion, past, psi, centre, target, plans, path, c, nearest, along)
-                  for c in (clearance, None)]
+        swum = self._swum
+        priced = [swum, MPCController.rollout(self, motion, past, psi, centre, target, plans, path, None, nearest,
+                                              along)]
         room = clearance(np.asarray(centre, float)) if clearance is not None else np.full(len(centre), np.inf)
         for b in range(len(centre)):
             rows = [[float(np.min(cost[b][first[b] == a])) for a in range(4)] for cost, first in priced]
@@ -87,15 +94,16 @@ def main(argv: list[str] | None = None) -> int:
     lines = [{"bell": k, "period": i, **line} for k, c in enumerate(priced) for i, line in enumerate(c.lines)]
     out.write_text("".join(json.dumps(line) + "\n" for line in lines))
     swum = Counter(line["swum"] for line in lines)
-    unpriced = Counter(STROKES[int(np.argmin(line["cost_no_berth"]))] for line in lines)
-    turned = sum(STROKES[int(np.argmin(line["cost_no_berth"]))] != line["swum"] for line in lines)
-    drifts = [line for line in lines if line["swum"] == "A3"]
-    held = sum(STROKES[int(np.argmin(line["cost_no_berth"]))] != "A3" for line in drifts)
+    unberthed = [STROKES[int(np.argmin(line["cost_no_berth"]))] for line in lines]
+    unpriced = Counter(unberthed)
+    turned = sum(u != line["swum"] for u, line in zip(unberthed, lines))
+    drifts = sum(line["swum"] == "A3" for line in lines)
+    held = sum(u != "A3" for u, line in zip(unberthed, lines) if line["swum"] == "A3")
     print(f"{args.family} {args.seed} {args.policy}: {summary['status']} at {summary['t_over_T']} T, "
           f"{len(lines)} choices, one a period")
     print("  swum:            " + ", ".join(f"{s} {swum[s]}" for s in STROKES))
     print("  best unberthed:  " + ", ".join(f"{s} {unpriced[s]}" for s in STROKES))
-    print(f"  the berth changed {turned} choices; of {len(drifts)} drifts, {held} would not have drifted without it")
+    print(f"  the berth changed {turned} choices; of {drifts} drifts, {held} would not have drifted without it")
     print(f"  -> {out}")
     return 0
 
