@@ -150,7 +150,7 @@ def _evaluation(periods: float) -> tuple[dict, np.ndarray]:
     """What `jellymission evaluate mpc --first-seed 1004 --layouts 1 --periods P` runs: (its record, the rows)."""
     suite = load_suite(ROOT / NAVIGATION)
     document = Evaluation(periods=periods).mission(suite, "single_obstacle", 1004)
-    record, run = swim_instance(("mpc", "mpc", "single_obstacle", "test", 0, 1004, document, str(suite.base_dir), None))
+    record, run = swim_instance(("mpc", "mpc", "single_obstacle", "test", 0, 1004, 0, document, str(suite.base_dir), None))
     return record, np.array(run.log.rows)
 
 

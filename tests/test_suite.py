@@ -342,6 +342,80 @@ def test_the_summary_pairs_against_heading_and_reports_exploration(tmp_path):
     assert (tmp_path / "trajectories_explore.png").is_file()
 
 
+def test_repeats_count_each_instance_by_the_median_of_its_runs(tmp_path):
+    """From run records alone: three repeats of two instances; times, successes and the paired difference
+    are by instance (the median of its repeats, a failure at the limit), contacts and ends by run."""
+    from jellymission.rundir import write_verified
+    from jellymission.suites.evaluate import run_key, summarise
+
+    (tmp_path / "runs").mkdir()
+
+    def record(controller, seed, run, t, success, contact=0):
+        r = {"controller": controller, "spec": controller, "family": "explore", "split": "tuning", "index": 0,
+             "seed": seed, "run": run, "kind": "explore", "status": "home" if success else "period_limit",
+             "success": success, "t_over_T": t, "periods_limit": 100.0, "path_length_d0": 10.0,
+             "min_bell_wall_gap_d0": 0.5, "contact_states": contact, "contact": contact > 0, "coverage": 1.0,
+             "t90_T": t / 2, "explored_at_T": t * 0.8 if success else None, "home_T": t if success else None,
+             "preview_home_T": 40.0 + run, "message": None, "track": [[0.5, 0.5], [0.6, 0.5]], "seconds": 1.0,
+             "wall_seconds": 1.0, "solver": None,
+             "mission": {"name": f"explore-{seed}", "kind": "explore", "dynamics": "kinematic",
+                         "swimmer": {"start": [0.5, 0.5]}, "world": {"domain": [0, 0, 1, 1]}}}
+        key = run_key("explore", seed, controller, run)
+        write_verified(tmp_path / "runs" / f"{key}.json", json.dumps(r).encode())
+
+    for run, (a, b, c) in enumerate(((50, 40, 80), (60, 70, 90), (55, 45, 85))):
+        record("heading", 1000, run, a, True)
+        record("mpc", 1000, run, b, True, contact=1 if run == 1 else 0)
+        record("heading", 1001, run, c, True)
+    for run, (t, ok) in enumerate(((30, True), (100, False), (100, False))):
+        record("mpc", 1001, run, t, ok)
+    assert sorted(p.name for p in (tmp_path / "runs").glob("explore__1000__mpc*.json")) == \
+        ["explore__1000__mpc.json", "explore__1000__mpc__run1.json", "explore__1000__mpc__run2.json"]
+    summary = summarise(tmp_path)
+    e = summary["families"]["explore"]["controllers"]["mpc"]
+    # 1000: median of 40, 70, 45 is 45; 1001: home once in three, so not reached, at the limit
+    assert (e["runs"], e["successes"], e["repeats"], e["repeat_runs"], e["repeat_successes"]) == (2, 1, 3, 6, 4)
+    assert e["time_capped_mean_T"] == pytest.approx((45 + 100) / 2) and e["time_median_T"] == 45
+    assert e["paired"]["layouts"] == 1 and e["paired"]["mean_diff_T"] == pytest.approx(45 - 55)
+    assert e["paired_capped"]["mean_diff_T"] == pytest.approx((45 - 55 + 100 - 85) / 2)
+    assert e["contact_runs"] == 1 and e["ends"] == {"home": 4, "period_limit": 2}
+    # the pace: the median of each repeat's home over its own preview's; 1001's median repeat is not home
+    assert e["pace"] == {1000: pytest.approx(np.median([40 / 40, 70 / 41, 45 / 42]))}
+    assert e["home_median_T"] == 45 and e["t_total_median_T"] == pytest.approx(36)
+    text = (tmp_path / "summary.md").read_text()
+    assert "| mpc | 1/2 (4/6 runs) |" in text and "median of its 3 runs" in text
+    assert f"| 1001 | 40 | 85 ({np.median([80 / 40, 90 / 41, 85 / 42]):.2f}); 80/90/85 | -; 30/-/- |" in text
+    runs_csv = (tmp_path / "runs.csv").read_text().splitlines()
+    assert runs_csv[0].startswith("family,split,index,seed,run,controller") and len(runs_csv) == 13
+
+
+def test_an_evaluation_repeats_every_instance_from_jittered_starts(tmp_path):
+    """--runs 3: repeat 0 as the suite draws it, repeats 1 and 2 moved at most 0.05 d0 and turned at most
+    2 degrees, each its own reproducible draw; a later call with the same runs runs nothing again."""
+    from jellymission.mission.jitter import repeat
+    from jellymission.suites.evaluate import read_run
+
+    settings = Evaluation(suite=TINY, families=["single_obstacle"], runs=3, periods=0.5)
+    summary = evaluate(["heading"], tmp_path, settings)
+    assert summary["ran_now"] == 3
+    entry = summary["families"]["single_obstacle"]["controllers"]["heading"]
+    assert (entry["runs"], entry["repeats"], entry["repeat_runs"]) == (1, 3, 3)
+    suite = load_suite(TINY)
+    drawn = settings.mission(suite, "single_obstacle", 1000)
+    records = [read_run(tmp_path / "runs" / f"single_obstacle__1000__heading{s}.json") for s in ("", "__run1", "__run2")]
+    assert records[0]["mission"] == drawn and [r["run"] for r in records] == [0, 1, 2]
+    for k, r in enumerate(records[1:], start=1):
+        assert r["mission"] == repeat(drawn, k, suite.base_dir)
+        moved = np.subtract(r["mission"]["swimmer"]["start"], drawn["swimmer"]["start"])
+        turned = r["mission"]["swimmer"]["heading"] - drawn["swimmer"]["heading"]
+        assert 0 < np.hypot(*moved) <= 0.05 * D0 and 0 < abs(turned) <= 2.0
+        assert r["track"][0] != records[0]["track"][0]
+    assert records[1]["mission"] != records[2]["mission"]
+    assert evaluate(["heading"], tmp_path, settings)["ran_now"] == 0
+    one = evaluate(["heading"], tmp_path, Evaluation(suite=TINY, families=["single_obstacle"], periods=0.5))
+    assert one["ran_now"] == 0 and one["families"]["single_obstacle"]["controllers"]["heading"]["repeats"] == 1
+
+
 def test_a_near_pass_is_a_target_come_within_1_5_d0_and_then_left_behind():
     """passed_target on drawn tracks, and on two recorded runs of the held-out passage 2002: route-mpc-near
     passed the target 1.07 d0 off, came about and arrived (docs/results.md), mpc went straight in."""

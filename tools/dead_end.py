@@ -11,7 +11,7 @@ so that the bell rounds a corner on the way in and on the way back; --width is w
 the bell facing the closed end 1 d0 behind its start, as two of the explore family's test caves start it
 facing the back of a room, so that it must turn round from rest before it can explore. --runs K
 runs each case K times: run 0 as written, the others from a start moved up to 0.05 d0 and a heading turned
-up to 2 degrees (tools/shipped_missions.py's jitter: one fluid run is one sample of a chaotic trip).
+up to 2 degrees (the library's jitter: one fluid run is one sample of a chaotic trip).
 
 A setting is a JSON object of mpc's `Search` fields (jellymission/controllers/settings.py); `mpc` is the
 shipped one unchanged; any other word is a controller name.
@@ -24,11 +24,11 @@ import json
 
 import numpy as np
 import shapely
-from shipped_missions import jittered  # tools/ is the script's own folder on sys.path
 
 from jellymission import controllers
 from jellymission.controllers.mpc import MPCController
 from jellymission.mission import Mission
+from jellymission.mission.jitter import jittered
 from jellymission.swimmer.state import COL
 
 ANGLE, LENGTH, HALF_WIDTH = 35.0, 1.2, 0.15

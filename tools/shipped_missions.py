@@ -5,7 +5,8 @@
 
 For each mission file in missions/ (or those named by --only), K runs: run 0 from the file's own start
 and heading (what `jellymission run missions/NAME.yaml` repeats), runs 1..K-1 from a start moved by up
-to 0.05 d0 and a heading turned by up to 2 degrees, drawn from `np.random.default_rng(k)`. A long
+to 0.05 d0 and a heading turned by up to 2 degrees, drawn from `np.random.default_rng(k)` (the library's
+jitter, jellymission/mission/jitter.py, as `jellymission evaluate --runs` repeats). A long
 mission is chaotic (a decision that flips sends the track elsewhere), so one run is one sample; with
 K > 1 the tables give the median and range of the K runs.
 
@@ -34,17 +35,15 @@ import time
 from datetime import datetime, timezone
 from pathlib import Path
 
-import numpy as np
 import yaml
 
-from jellymission.scales import D0
+from jellymission.mission.jitter import JITTER_D0, JITTER_DEG, jittered
 
 ROOT = Path(__file__).resolve().parents[1]
 MISSIONS = ROOT / "missions"
 DOCS = ROOT / "docs" / "missions"
 TABLES = {"README.md": "short", "docs/results.md": "full"}
 BEGIN, END = "<!-- shipped-missions: begin", "<!-- shipped-missions: end -->"
-JITTER_D0, JITTER_DEG = 0.05, 2.0
 # What each shipped mission shows, for the tables; a mission not named here shows its file's first line.
 SHOWS = {
     "quickstart": "past one obstacle to a target 8 d0 away",
@@ -68,22 +67,6 @@ def commit() -> str:
     """The commit the code ran at, with `+changes` when the package, solver or missions differ from it."""
     changed = git("status", "--porcelain", "--", "jellymission", "solvers", "missions")
     return git("rev-parse", "--short", "HEAD") + ("+changes" if changed else "")
-
-
-def jittered(document: dict, starts, headings, k: int) -> dict:
-    """The mission with run k's starts and headings: run 0 as written, the others moved a little (every
-    bell of a team, each by its own draw)."""
-    if k == 0:
-        return document
-    rng = np.random.default_rng(k)
-    moved = []
-    for start, heading in zip(starts, headings):
-        radius, angle = JITTER_D0 * D0 * np.sqrt(rng.uniform()), rng.uniform(0.0, 2.0 * np.pi)
-        moved.append({"start": [float(start[0] + radius * np.cos(angle)), float(start[1] + radius * np.sin(angle))],
-                      "heading": float(heading + rng.uniform(-JITTER_DEG, JITTER_DEG))})
-    if "swimmers" in document:
-        return {**document, "swimmers": [{**bell, **m} for bell, m in zip(document["swimmers"], moved)]}
-    return {**document, "swimmer": {**document.get("swimmer", {}), **moved[0]}}
 
 
 def run_one(item: tuple[str, int, str, str | None]) -> dict:

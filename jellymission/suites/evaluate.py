@@ -11,6 +11,14 @@ as `run` does, and a second call continues it from there: a stopped evaluation l
 hour-long exploration, not the hour. (On a Dask cluster the folder is the worker's: shared storage
 makes the checkpoints follow the run, and without it a run moved to another worker begins afresh.)
 A run ends as its mission ends: at contact only in a family whose template sets `limits.contact_ends`.
+
+A long trip in the fluid is chaotic (a decision that flips sends the bell elsewhere), so one run is one
+sample of it. `runs` K > 1 repeats every instance K times, repeat 0 as the suite draws it and the others
+from starts moved and turned a little (mission/jitter.py), and each instance then counts by the median of
+its repeats: its time (a failure at the family's limit), T_90, T_total, home time and pace; it is reached
+when that median is within the limit, which is when most of its repeats reached. Every statistic below is
+over instances, so repeats narrow the intervals without counting one cave as three.
+
 The summary is made from whatever runs are there:
 
 - success rate (navigate: arrived; explore: home with the whole boundary seen);
@@ -42,6 +50,7 @@ from .. import controllers
 from ..episode import CONTACT_CELLS
 from ..errors import ConfigError
 from ..files import write_csv, write_text
+from ..mission.jitter import repeat
 from ..mission.summary import passed_target
 from ..rundir import check_out, hold, read_verified, write_verified
 from ..runs import run_jobs
@@ -55,8 +64,9 @@ def _safe(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.+-]", "_", name)
 
 
-def run_key(family: str, seed: int, controller: str) -> str:
-    return f"{family}__{seed}__{_safe(controller)}"
+def run_key(family: str, seed: int, controller: str, run: int = 0) -> str:
+    """Repeat 0 keeps the key it had before repeats existed, so that old folders gain repeats beside it."""
+    return f"{family}__{seed}__{_safe(controller)}" + (f"__run{run}" if run else "")
 
 
 def _plain(document: dict) -> dict:
@@ -64,9 +74,9 @@ def _plain(document: dict) -> dict:
 
 
 def swim_instance(job: tuple):
-    """One controller on one instance: (controller name, spec, family, split, index, seed, mission dict,
-    suite folder, checkpoint folder or None) -> (the run's record, the MissionRun with its episode's log)."""
-    name, spec, family, split, index, seed, document, base_dir, checkpoints = job
+    """One controller on one instance: (controller name, spec, family, split, index, seed, repeat, mission
+    dict, suite folder, checkpoint folder or None) -> (the run's record, the MissionRun with its episode's log)."""
+    name, spec, family, split, index, seed, k, document, base_dir, checkpoints = job
     from ..mission import Mission
 
     started = time.perf_counter()
@@ -81,7 +91,7 @@ def swim_instance(job: tuple):
     explore = mission.spec.kind == "explore"
     record = {
         "controller": name, "spec": spec, "family": family, "split": split, "index": index, "seed": seed,
-        "kind": mission.spec.kind, "status": summary["status"], "success": bool(summary["reached"]),
+        "run": k, "kind": mission.spec.kind, "status": summary["status"], "success": bool(summary["reached"]),
         "t_over_T": float(summary["t_over_T"]), "periods_limit": float(mission.spec.limits.periods),
         "path_length_d0": float(summary["path_length_d0"]),
         "min_bell_wall_gap_d0": summary.get("min_bell_wall_gap_d0"),
@@ -143,30 +153,33 @@ def evaluate(specs: list[str], out: str | Path, settings: Evaluation = Evaluatio
     with hold(out, "jellymission evaluate --suite " + " ".join([str(suite_path), settings.split, *specs])):
         (out / "runs").mkdir(parents=True, exist_ok=True)
         jobs, total = [], 0
-        # instance by instance, every controller on each, so that a stopped evaluation holds paired runs
+        # instance by instance and repeat by repeat, every controller on each, so that a stopped evaluation
+        # holds paired runs
         for family in chosen:
             for index, seed in enumerate(seeds[family]):
-                plain = settings.mission(suite, family, seed)
-                for spec in specs:
-                    document = plain if sensors[spec] is None else {
-                        **plain, "swimmer": {**plain.get("swimmer", {}), "sensor": sensors[spec]}}
-                    total += 1
-                    key = run_key(family, seed, names[spec])
-                    kept = read_run(out / "runs" / f"{key}.json")
-                    if kept is not None and kept["mission"] == document and kept["spec"] == spec:
-                        continue
-                    jobs.append((names[spec], spec, family, settings.split, index, seed, document,
-                                 str(suite.base_dir), str(out / "unfinished" / key)))
+                for k in range(settings.runs):
+                    plain = repeat(settings.mission(suite, family, seed), k, suite.base_dir)
+                    for spec in specs:
+                        document = plain if sensors[spec] is None else {
+                            **plain, "swimmer": {**plain.get("swimmer", {}), "sensor": sensors[spec]}}
+                        total += 1
+                        key = run_key(family, seed, names[spec], k)
+                        kept = read_run(out / "runs" / f"{key}.json")
+                        if kept is not None and kept["mission"] == document and kept["spec"] == spec:
+                            continue
+                        jobs.append((names[spec], spec, family, settings.split, index, seed, k, document,
+                                     str(suite.base_dir), str(out / "unfinished" / key)))
         def store(record: dict) -> None:
-            path = out / "runs" / f"{run_key(record['family'], record['seed'], record['controller'])}.json"
-            write_verified(path, json.dumps(record).encode())
+            key = run_key(record["family"], record["seed"], record["controller"], record["run"])
+            write_verified(out / "runs" / f"{key}.json", json.dumps(record).encode())
 
         run_jobs(run_instance, jobs, store, settings.workers, settings.cluster, progress, done=total - len(jobs))
         try:
             (out / "unfinished").rmdir()  # every run finished and took its checkpoints away
         except OSError:
             pass
-        wanted = {(family, seed, names[spec]) for family in chosen for seed in seeds[family] for spec in specs}
+        wanted = {(family, seed, names[spec], k) for family in chosen for seed in seeds[family]
+                  for spec in specs for k in range(settings.runs)}
         return summarise(out, suite, settings.baseline, wanted, ran=len(jobs))
 
 
@@ -185,21 +198,49 @@ def _median(values) -> float | None:
     return float(np.median(values)) if values else None
 
 
-def family_entry(runs: dict[int, dict], base: dict[int, dict] | None) -> dict:
-    """The numbers of one controller on one family (runs by seed); `base`: the baseline's runs by seed."""
-    rs = list(runs.values())
-    ok = np.array([r["t_over_T"] for r in rs if r["success"]])
-    capped = {s: (r["t_over_T"] if r["success"] else r["periods_limit"]) for s, r in runs.items()}
+def _median_of_repeats(values) -> float | None:
+    """The median of one instance's repeats, a missing value (never happened) counting as later than any;
+    None when the median is missing."""
+    median = float(np.median([np.inf if v is None else v for v in values]))
+    return None if np.isinf(median) else median
+
+
+def instance(repeats: list[dict]) -> dict:
+    """One instance of one controller from its repeats (a single run: that run's own numbers)."""
+    capped = [r["t_over_T"] if r["success"] else r["periods_limit"] for r in repeats]
+    paces = [None if r.get("home_T") is None else r["home_T"] / r["preview_home_T"]
+             for r in repeats if r.get("preview_home_T")]
+    return {"success": 2 * sum(r["success"] for r in repeats) > len(repeats), "capped_T": float(np.median(capped)),
+            "path_length_d0": float(np.median([r["path_length_d0"] for r in repeats])),
+            "path_length_success_d0": _median([r["path_length_d0"] for r in repeats if r["success"]]),
+            "t90_T": _median_of_repeats([r.get("t90_T") for r in repeats]),
+            "explored_at_T": _median_of_repeats([r.get("explored_at_T") for r in repeats]),
+            "home_T": _median_of_repeats([r.get("home_T") for r in repeats]),
+            "preview_home_T": repeats[0].get("preview_home_T"),
+            "pace": _median_of_repeats(paces) if paces else None,
+            "homes_T": [r.get("home_T") for r in repeats]}
+
+
+def family_entry(runs: dict[int, list[dict]], base: dict[int, list[dict]] | None) -> dict:
+    """The numbers of one controller on one family (each seed's repeats, repeat 0 first); `base`: the
+    baseline's. Times, successes and paired differences are by instance (the median of its repeats);
+    contacts, near passes and ends count every run."""
+    rs = [r for repeats in runs.values() for r in repeats]
+    one = {s: instance(repeats) for s, repeats in runs.items()}
+    ok = np.array([i["capped_T"] for i in one.values() if i["success"]])
+    capped = {s: i["capped_T"] for s, i in one.items()}
     entry = {
-        "runs": len(rs), "successes": len(ok), "success_rate": len(ok) / len(rs),
+        "runs": len(one), "successes": len(ok), "success_rate": len(ok) / len(one),
+        "repeats": max(len(repeats) for repeats in runs.values()),
+        "repeat_runs": len(rs), "repeat_successes": int(sum(r["success"] for r in rs)),
         "time_capped_mean_T": float(np.mean(list(capped.values()))),
         "time_median_T": float(np.median(ok)) if len(ok) else None,
         "time_ci95_T": bootstrap(ok) if len(ok) else None,
         "contact_runs": int(sum(r["contact"] for r in rs)),
         "near_passes": int(sum(bool(near_pass(r)) for r in rs)),
         "contact_states": int(sum(r["contact_states"] for r in rs)),
-        "path_length_median_d0": _median([r["path_length_d0"] for r in rs]),
-        "path_length_median_success_d0": _median([r["path_length_d0"] for r in rs if r["success"]]),
+        "path_length_median_d0": _median([i["path_length_d0"] for i in one.values()]),
+        "path_length_median_success_d0": _median([i["path_length_success_d0"] for i in one.values() if i["success"]]),
         "min_gap_d0": min((r["min_bell_wall_gap_d0"] for r in rs if r["min_bell_wall_gap_d0"] is not None),
                           default=None),
         "ends": {e: sum(r["status"] == e for r in rs) for e in sorted({r["status"] for r in rs})},
@@ -208,30 +249,31 @@ def family_entry(runs: dict[int, dict], base: dict[int, dict] | None) -> dict:
     if all(r.get("actions") for r in rs):  # A0..A3 applied, summed over the runs (the paper's figure 10)
         entry["actions"] = {a: sum(r["actions"][a] for r in rs) for a in rs[0]["actions"]}
     if rs[0]["kind"] == "explore":
-        entry.update({"t90_median_T": _median([r["t90_T"] for r in rs]),
-                      "t_total_median_T": _median([r["explored_at_T"] for r in rs]),
-                      "home_median_T": _median([r["home_T"] for r in rs]),
+        entry.update({"t90_median_T": _median([i["t90_T"] for i in one.values()]),
+                      "t_total_median_T": _median([i["explored_at_T"] for i in one.values()]),
+                      "home_median_T": _median([i["home_T"] for i in one.values()]),
                       "coverage_mean": float(np.mean([r["coverage"] for r in rs]))})
-        pace = {s: r["home_T"] / r["preview_home_T"] for s, r in runs.items() if r["home_T"] and r.get("preview_home_T")}
-        entry.update({"preview_home_T": {s: r.get("preview_home_T") for s, r in runs.items()},
+        pace = {s: i["pace"] for s, i in one.items() if i["pace"] is not None}
+        entry.update({"preview_home_T": {s: i["preview_home_T"] for s, i in one.items()},
+                      "home_T": {s: i["homes_T"] for s, i in one.items()},
                       "pace": pace, "pace_mean": float(np.mean(list(pace.values()))) if pace else None,
                       "pace_max": float(np.max(list(pace.values()))) if pace else None})
     if base is not None:
-        both = [s for s in runs if s in base and runs[s]["success"] and base[s]["success"]]
-        entry["paired"] = paired({s: runs[s]["t_over_T"] for s in both}, {s: base[s]["t_over_T"] for s in both}, both)
-        common = [s for s in runs if s in base]
-        base_capped = {s: (base[s]["t_over_T"] if base[s]["success"] else base[s]["periods_limit"]) for s in common}
-        entry["paired_capped"] = paired(capped, base_capped, common)
+        base_one = {s: instance(repeats) for s, repeats in base.items()}
+        both = [s for s in one if s in base_one and one[s]["success"] and base_one[s]["success"]]
+        entry["paired"] = paired(capped, {s: i["capped_T"] for s, i in base_one.items()}, both)
+        common = [s for s in one if s in base_one]
+        entry["paired_capped"] = paired(capped, {s: base_one[s]["capped_T"] for s in common}, common)
     return entry
 
 
 def summarise(out: str | Path, suite: Suite | None = None, baseline: str = "heading",
               wanted: set | None = None, ran: int | None = None) -> dict:
-    """The summary of the runs in DIR/runs (those of `wanted` (family, seed, controller) keys, if given)."""
+    """The summary of the runs in DIR/runs (those of `wanted` (family, seed, controller, repeat) keys, if given)."""
     out = Path(out)
     runs = [r for r in (read_run(p) for p in sorted((out / "runs").glob("*.json"))) if r is not None]
     if wanted is not None:
-        runs = [r for r in runs if (r["family"], r["seed"], r["controller"]) in wanted]
+        runs = [r for r in runs if (r["family"], r["seed"], r["controller"], r.get("run", 0)) in wanted]
     if not runs:
         raise ConfigError(f"out: no runs in {out / 'runs'}")
     previews: dict[str, float | None] = {}
@@ -241,17 +283,18 @@ def summarise(out: str | Path, suite: Suite | None = None, baseline: str = "head
             if key not in previews:
                 previews[key] = preview_home(r["mission"], suite.base_dir)
             r["preview_home_T"] = previews[key]
-    by: dict[str, dict[str, dict[int, dict]]] = {}
-    for r in runs:
-        by.setdefault(r["family"], {}).setdefault(r["controller"], {})[r["seed"]] = r
+    by: dict[str, dict[str, dict[int, list[dict]]]] = {}
+    for r in sorted(runs, key=lambda r: r.get("run", 0)):
+        by.setdefault(r["family"], {}).setdefault(r["controller"], {}).setdefault(r["seed"], []).append(r)
     order = suite.families if suite is not None else []
     by = dict(sorted(by.items(), key=lambda kv: (order.index(kv[0]) if kv[0] in order else len(order), kv[0])))
     families = {}
     for family, controllers_ in by.items():
         base = controllers_.get(baseline)
         families[family] = {
-            "kind": next(iter(next(iter(controllers_.values())).values()))["kind"],
-            "periods_limit": max(r["periods_limit"] for rs in controllers_.values() for r in rs.values()),
+            "kind": next(iter(next(iter(controllers_.values())).values()))[0]["kind"],
+            "periods_limit": max(r["periods_limit"] for rs in controllers_.values() for repeats in rs.values()
+                                 for r in repeats),
             "controllers": {name: family_entry(rs, base if name != baseline else None)
                             for name, rs in sorted(controllers_.items())}}
     first = runs[0]
@@ -266,8 +309,9 @@ def summarise(out: str | Path, suite: Suite | None = None, baseline: str = "head
 
 
 def run_table(runs: list[dict]) -> dict[str, list]:
-    runs = sorted(runs, key=lambda r: (r["family"], r["seed"], r["controller"]))
-    keys = ("family", "split", "index", "seed", "controller", "status", "success", "t_over_T", "periods_limit",
+    runs = sorted(runs, key=lambda r: (r["family"], r["seed"], r["controller"], r.get("run", 0)))
+    runs = [{"run": 0, **r} for r in runs]  # records made before repeats were repeat 0
+    keys = ("family", "split", "index", "seed", "run", "controller", "status", "success", "t_over_T", "periods_limit",
             "path_length_d0", "min_bell_wall_gap_d0", "contact_states", "passed_target", "coverage", "t90_T", "explored_at_T",
             "home_T", "seconds")
     return {k: ["" if r.get(k) is None else r.get(k) for r in runs] for k in keys}
@@ -285,7 +329,10 @@ def markdown(summary: dict) -> str:
             header[5:5] = ["T_90", "T_total", "home", "coverage", "home / preview's, mean (worst)"]
         rows = []
         for name, e in f["controllers"].items():
-            row = [name, f"{e['successes']}/{e['runs']}", f"{e['time_capped_mean_T']:.2f}",
+            reached = f"{e['successes']}/{e['runs']}"
+            if e.get("repeats", 1) > 1:
+                reached += f" ({e['repeat_successes']}/{e['repeat_runs']} runs)"
+            row = [name, reached, f"{e['time_capped_mean_T']:.2f}",
                    median_cell(e["time_median_T"], e["time_ci95_T"]), paired_cell(e.get("paired")),
                    paired_cell(e.get("paired_capped")), f"{e['contact_runs']}, {e['contact_states']}",
                    "-" if explore else str(e["near_passes"]),
@@ -297,15 +344,19 @@ def markdown(summary: dict) -> str:
                             f"{e['coverage_mean']:.2f}",
                             "-" if e["pace_mean"] is None else f"{e['pace_mean']:.2f} ({e['pace_max']:.2f})"]
             rows.append(row)
-        parts.append(f"## {family}\n\n" + table(header, rows))
+        repeats = max(e.get("repeats", 1) for e in f["controllers"].values())
+        note = "" if repeats == 1 else (f"Each instance counts by the median of its {repeats} runs (repeat 0 as "
+                                        "drawn, the others jittered); contacts, near passes and ends count every run.\n\n")
+        parts.append(f"## {family}\n\n" + note + table(header, rows))
         if explore:
             parts.append(pace_table(f["controllers"]))
     return "\n".join(parts)
 
 
 def pace_table(entries: dict[str, dict]) -> str:
-    """Per instance of an explore family: the kinematic preview's home time, and each controller's home time
-    with its ratio to the preview's."""
+    """Per instance of an explore family: the kinematic preview's home time (repeat 0's), and each
+    controller's home time with its ratio to the preview's (with repeats: their medians, then every
+    repeat's home time, '-' where it was not home)."""
     seeds = sorted({int(s) for e in entries.values() for s in e["seeds"]})
     previews = {}
     for e in entries.values():
@@ -316,7 +367,16 @@ def pace_table(entries: dict[str, dict]) -> str:
         row = [str(seed), "-" if previews.get(seed) is None else f"{previews[seed]:g}"]
         for e in entries.values():
             pace = {int(s): v for s, v in e["pace"].items()}
-            row.append("-" if seed not in pace else f"{round(pace[seed] * previews[seed], 2):g} ({pace[seed]:.2f})")
+            homes = {int(s): v for s, v in e.get("home_T", {}).items()}.get(seed, [None])
+            cell = "-"
+            if seed in pace and len(homes) == 1:
+                cell = f"{homes[0]:g} ({pace[seed]:.2f})"
+            elif len(homes) > 1:
+                median = _median_of_repeats(homes)
+                cell = ("-" if median is None else f"{median:g}") + \
+                    ("" if seed not in pace else f" ({pace[seed]:.2f})") + \
+                    "; " + "/".join("-" if h is None else f"{h:g}" for h in homes)
+            row.append(cell)
         rows.append(row)
     return table(["seed", "preview home", *(f"{name}: home (/ preview)" for name in entries)], rows)
 
@@ -330,7 +390,7 @@ def figure(path: Path, family: str, controllers_: dict[str, dict[int, dict]], su
 
     common = set.intersection(*(set(rs) for rs in controllers_.values()))
     seed = min(common) if common else min(next(iter(controllers_.values())))
-    some = next(r for rs in controllers_.values() for s, r in rs.items() if s == seed)
+    some = next(repeats[0] for rs in controllers_.values() for s, repeats in rs.items() if s == seed)
     fig, ax = plt.subplots(figsize=(5, 5))
     try:
         from ..mission import Mission
@@ -349,9 +409,9 @@ def figure(path: Path, family: str, controllers_: dict[str, dict[int, dict]], su
     except (ConfigError, OSError, ValueError):  # a world that cannot be rebuilt here (a moved cave file): the tracks alone
         start, target = np.array(some["track"][0]), None
     for name, rs in sorted(controllers_.items()):
-        r = rs.get(seed)
-        if r is None:
+        if seed not in rs:
             continue
+        r = rs[seed][0]  # repeat 0: the instance as drawn
         track = np.array(r["track"])
         line, = ax.plot(track[:, 0], track[:, 1], "-", lw=1.2,
                         label=f"{name}: {r['status']} at {r['t_over_T']:.1f} T")

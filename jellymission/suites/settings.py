@@ -34,6 +34,9 @@ class Evaluation(Settings):
                                    "the split's first)")
     count: int | None = Field(None, ge=1, description="instances of each family, seeds first-seed on (default: "
                               "the split's count)", json_schema_extra={"flag": "--layouts"})
+    runs: int = Field(1, ge=1, description="runs of every instance and controller: the first as the suite draws "
+                      "it, the others from starts moved up to 0.05 d0 and turned up to 2 degrees; each instance "
+                      "then counts by the median of its runs")
     periods: float | None = Field(None, gt=0, description="period limit of every run (default: each family's)")
     resolution: int | None = Field(None, ge=4, description="grid cells per d0 of every run (default: the suite's)")
     baseline: str = Field("heading", description="the controller whose runs the paired differences are against")
