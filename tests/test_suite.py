@@ -351,7 +351,8 @@ def test_repeats_count_each_instance_by_the_median_of_its_runs(tmp_path):
     (tmp_path / "runs").mkdir()
 
     def record(controller, seed, run, t, success, contact=0):
-        r = {"controller": controller, "spec": controller, "family": "explore", "split": "tuning", "index": 0,
+        team = {"bells": 2, "min_bell_spacing_d0": 0.4 - 0.1 * run, "bell_contact_states": 3 * (run == 2)}
+        r = {**team, "controller": controller, "spec": controller, "family": "explore", "split": "tuning", "index": 0,
              "seed": seed, "run": run, "kind": "explore", "status": "home" if success else "period_limit",
              "success": success, "t_over_T": t, "periods_limit": 100.0, "path_length_d0": 10.0,
              "min_bell_wall_gap_d0": 0.5, "contact_states": contact, "contact": contact > 0, "coverage": 1.0,
@@ -384,6 +385,9 @@ def test_repeats_count_each_instance_by_the_median_of_its_runs(tmp_path):
     assert e["home_median_T"] == 45 and e["t_total_median_T"] == pytest.approx(36)
     text = (tmp_path / "summary.md").read_text()
     assert "| mpc | 1/2 (4/6 runs) |" in text and "median of its 3 runs" in text
+    # a team's bells: the runs and states within two cells of each other, and the least gap
+    assert (e["bell_contact_runs"], e["bell_contact_states"], e["min_bell_spacing_d0"]) == (2, 6, pytest.approx(0.2))
+    assert "| 2, 6 (0.200) |" in text
     assert f"| 1001 | 40 | 85 ({np.median([80 / 40, 90 / 41, 85 / 42]):.2f}); 80/90/85 | -; 30/-/- |" in text
     runs_csv = (tmp_path / "runs.csv").read_text().splitlines()
     assert runs_csv[0].startswith("family,split,index,seed,run,controller") and len(runs_csv) == 13

@@ -88,6 +88,8 @@ def swim_instance(job: tuple):
     gaps = np.min([np.array(t.gaps, dtype=float) for t in log.tracks], axis=0) if log.gaps else np.zeros(0)
     h = mission.scene.flow.grid().h if mission.scene.flow is not None else float("nan")
     contact = int(np.sum(gaps <= CONTACT_CELLS * h)) if len(gaps) else 0
+    # a team's bells within two cells of each other: the bell-bell contact states, as the walls' above
+    between = int(np.sum(np.array(log.spacing) <= CONTACT_CELLS * h)) if log.spacing else None
     explore = mission.spec.kind == "explore"
     record = {
         "controller": name, "spec": spec, "family": family, "split": split, "index": index, "seed": seed,
@@ -96,6 +98,9 @@ def swim_instance(job: tuple):
         "path_length_d0": float(summary["path_length_d0"]),
         "min_bell_wall_gap_d0": summary.get("min_bell_wall_gap_d0"),
         "contact_states": contact, "contact": contact > 0, "contact_steps": summary.get("contact_steps"),
+        "min_bell_spacing_d0": summary.get("min_bell_spacing_d0"), "bell_contact_states": between,
+        "between_bells_steps": summary.get("between_bells_steps"),
+        "contact_steps_per_bell": [b["contact_steps"] for b in summary["swimmers"]] if summary.get("swimmers") else None,
         "coverage": float(summary["coverage"]),
         "passed_target": summary["passed_target"],
         "t90_T": summary["coverage_T90"] if explore else None,
@@ -246,6 +251,12 @@ def family_entry(runs: dict[int, list[dict]], base: dict[int, list[dict]] | None
         "ends": {e: sum(r["status"] == e for r in rs) for e in sorted({r["status"] for r in rs})},
         "seeds": sorted(runs),
     }
+    if any(r.get("bells", 1) > 1 for r in rs):  # a team: how near its bells came to each other
+        spacing = [r["min_bell_spacing_d0"] for r in rs if r.get("min_bell_spacing_d0") is not None]
+        entry.update({"min_bell_spacing_d0": min(spacing) if spacing else None,
+                      "bell_contact_runs": sum(bool(r.get("bell_contact_states")) for r in rs),
+                      "bell_contact_states": sum(r.get("bell_contact_states") or 0 for r in rs),
+                      "kept_spacing_runs": len(spacing)})
     if all(r.get("actions") for r in rs):  # A0..A3 applied, summed over the runs (the paper's figure 10)
         entry["actions"] = {a: sum(r["actions"][a] for r in rs) for a in rs[0]["actions"]}
     if rs[0]["kind"] == "explore":
@@ -327,6 +338,9 @@ def markdown(summary: dict) -> str:
         explore = f["kind"] == "explore"
         if explore:
             header[5:5] = ["T_90", "T_total", "home", "coverage", "home / preview's, mean (worst)"]
+        team = any("min_bell_spacing_d0" in e for e in f["controllers"].values())
+        if team:
+            header.insert(len(header) - 2, "bells within 2 cells of each other: runs, states (least gap / d0)")
         rows = []
         for name, e in f["controllers"].items():
             reached = f"{e['successes']}/{e['runs']}"
@@ -343,6 +357,13 @@ def markdown(summary: dict) -> str:
                 row[5:5] = [cell(e["t90_median_T"]), cell(e["t_total_median_T"]), cell(e["home_median_T"]),
                             f"{e['coverage_mean']:.2f}",
                             "-" if e["pace_mean"] is None else f"{e['pace_mean']:.2f} ({e['pace_max']:.2f})"]
+            if team:
+                # runs recorded before the gap between bells was kept say so
+                known = e.get("kept_spacing_runs", 0)
+                cell = "not recorded" if not known else (
+                    f"{e['bell_contact_runs']}, {e['bell_contact_states']} ({e['min_bell_spacing_d0']:.3f})"
+                    + ("" if known == e["repeat_runs"] else f"; {known} of {e['repeat_runs']} runs recorded it"))
+                row.insert(len(row) - 2, cell)
             rows.append(row)
         repeats = max(e.get("repeats", 1) for e in f["controllers"].values())
         note = "" if repeats == 1 else (f"Each instance counts by the median of its {repeats} runs (repeat 0 as "
