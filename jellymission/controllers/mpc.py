@@ -153,7 +153,12 @@ class MPCController(Controller):
             arrived |= gap_to_segment(route.points[-1], before, position) <= search.reach
             cost -= np.where(arrived, route.start[-1], along - search.corridor * off)
             if clearance is not None:
-                cost += np.where(pricing, search.shy * np.maximum(search.berth - clearance(position), 0.0), 0.0)
+                room = clearance(position)
+                if search.berth_to_boundary and nearest is not None:
+                    # the seen wall itself, where one is within the sensor's reach (else the cells and box edge)
+                    gap = np.hypot(*(position - nearest(position)).T)
+                    room = np.where(np.isnan(gap), room, gap)
+                cost += np.where(pricing, search.shy * np.maximum(search.berth - room, 0.0), 0.0)
             goal = route.at(along + search.pilot_radius)
         return cost.reshape(bells, p), first.reshape(bells, p)
 
