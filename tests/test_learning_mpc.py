@@ -330,3 +330,40 @@ def test_a_bell_slower_than_rest_does_not_begin_with_a_drift():
 
     assert first(mpc, 0.02) == 3 and first(strict, 0.02) != 3
     assert first(strict, 0.3) == first(mpc, 0.3)
+
+
+def test_the_berth_to_the_boundary_prices_the_seen_wall_where_the_cells_see_none():
+    """A straight seen wall along y = 0.75 and a clearance that sees nothing (as the cells of a maze that has
+    not blocked it yet): with berth_to_boundary every plan is priced by its period ends' distance to the wall
+    markers, so the costs differ from the cells' by shy times the shortfall summed over the period ends,
+    and where no marker is near (NaN) the cells' clearance is the room."""
+    mpc = load_controller("mpc")
+    exact = MPCController(mpc.model, mpc.search.model_copy(update={"berth_to_boundary": True}))
+    motion, past, psi, centre, pilot, path = _starts(mpc, 3, 7)
+    wall_y = 0.75
+    nothing = lambda xy: np.full(len(np.atleast_2d(xy)), np.inf)  # noqa: E731
+    wall = lambda xy: np.column_stack([np.atleast_2d(xy)[:, 0], np.full(len(np.atleast_2d(xy)), wall_y)])  # noqa: E731
+    nowhere = lambda xy: np.full(np.atleast_2d(xy).shape, np.nan)  # noqa: E731
+    plans = np.vstack([np.full((1, 2), -1), mpc.plans])
+    cells, _ = mpc.rollout(motion, past, psi, centre, pilot, plans, path, nothing, wall)
+    marked, _ = exact.rollout(motion, past, psi, centre, pilot, plans, path, nothing, wall)
+    assert np.array_equal(exact.rollout(motion, past, psi, centre, pilot, plans, path, nothing, nowhere)[0], cells)
+    # the same rollouts, priced by hand: each period end's shortfall from the berth to the wall
+    extra = np.zeros_like(cells)
+    s = mpc.search
+    for b in range(3):
+        for j, plan in enumerate(plans):
+            ends = _period_ends(mpc, motion[b], past[b], psi[b], centre[b], pilot[b], plan, path)
+            extra[b, j] = s.shy * np.sum(np.maximum(s.berth - np.abs(ends[:, 1] - wall_y), 0.0))
+    assert extra.max() > 0 and np.allclose(marked - cells, extra, atol=1e-9)
+
+
+def _period_ends(mpc, motion, past, psi, centre, pilot, plan, path):
+    """The period ends of one plan's rollout, traced by recording the clearance's queries."""
+    ends = []
+
+    def record(xy):
+        ends.append(np.atleast_2d(xy).copy())
+        return np.full(len(ends[-1]), np.inf)
+    mpc.rollout(motion[None], past[None], np.array([psi]), centre[None], pilot[None], plan[None], path, record)
+    return np.vstack(ends)
