@@ -332,38 +332,27 @@ def test_a_bell_slower_than_rest_does_not_begin_with_a_drift():
     assert first(strict, 0.3) == first(mpc, 0.3)
 
 
-def test_the_berth_to_the_boundary_prices_the_seen_wall_where_the_cells_see_none():
-    """A straight seen wall along y = 0.75 and a clearance that sees nothing (as the cells of a maze that has
-    not blocked it yet): with berth_to_boundary every plan is priced by its period ends' distance to the wall
-    markers, so the costs differ from the cells' by shy times the shortfall summed over the period ends,
-    and where no marker is near (NaN) the cells' clearance is the room."""
+def test_a_controller_whose_berth_is_the_walls_is_handed_the_room_and_others_the_clearance():
+    """Controller.steer gives a path-following controller the decision's room (the seen wall's own distance)
+    when its berth is measured to the boundary, and the maze's clearance otherwise; mpc takes the setting
+    from its search."""
+    from jellymission.controllers.base import Controller
+    from jellymission.planning.navigator import Decision
+
+    class Keeps(Controller):
+        follows_path = True
+
+        def act(self, rows, target, path=None, clearance=None, nearest=None):
+            self.given = clearance
+            return 0
+
+    cells, wall = (lambda xy: np.zeros(len(xy))), (lambda xy: np.ones(len(xy)))  # noqa: E731
+    decision = Decision("explore", np.zeros(2), np.ones(2), np.zeros((2, 2)), 0.5, cells, None, None, wall)
+    rows = np.zeros((4, len(COL)))
+    plain, walled = Keeps(), Keeps()
+    walled.berth_to_boundary = True
+    plain.steer(rows, decision), walled.steer(rows, decision)
+    assert plain.given is cells and walled.given is wall
     mpc = load_controller("mpc")
-    exact = MPCController(mpc.model, mpc.search.model_copy(update={"berth_to_boundary": True}))
-    motion, past, psi, centre, pilot, path = _starts(mpc, 3, 7)
-    wall_y = 0.75
-    nothing = lambda xy: np.full(len(np.atleast_2d(xy)), np.inf)  # noqa: E731
-    wall = lambda xy: np.column_stack([np.atleast_2d(xy)[:, 0], np.full(len(np.atleast_2d(xy)), wall_y)])  # noqa: E731
-    nowhere = lambda xy: np.full(np.atleast_2d(xy).shape, np.nan)  # noqa: E731
-    plans = np.vstack([np.full((1, 2), -1), mpc.plans])
-    cells, _ = mpc.rollout(motion, past, psi, centre, pilot, plans, path, nothing, wall)
-    marked, _ = exact.rollout(motion, past, psi, centre, pilot, plans, path, nothing, wall)
-    assert np.array_equal(exact.rollout(motion, past, psi, centre, pilot, plans, path, nothing, nowhere)[0], cells)
-    # the same rollouts, priced by hand: each period end's shortfall from the berth to the wall
-    extra = np.zeros_like(cells)
-    s = mpc.search
-    for b in range(3):
-        for j, plan in enumerate(plans):
-            ends = _period_ends(mpc, motion[b], past[b], psi[b], centre[b], pilot[b], plan, path)
-            extra[b, j] = s.shy * np.sum(np.maximum(s.berth - np.abs(ends[:, 1] - wall_y), 0.0))
-    assert extra.max() > 0 and np.allclose(marked - cells, extra, atol=1e-9)
-
-
-def _period_ends(mpc, motion, past, psi, centre, pilot, plan, path):
-    """The period ends of one plan's rollout, traced by recording the clearance's queries."""
-    ends = []
-
-    def record(xy):
-        ends.append(np.atleast_2d(xy).copy())
-        return np.full(len(ends[-1]), np.inf)
-    mpc.rollout(motion[None], past[None], np.array([psi]), centre[None], pilot[None], plan[None], path, record)
-    return np.vstack(ends)
+    assert not mpc.berth_to_boundary
+    assert MPCController(mpc.model, mpc.search.model_copy(update={"berth_to_boundary": True})).berth_to_boundary

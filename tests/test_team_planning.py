@@ -209,6 +209,28 @@ def test_other_bells_are_obstacles_for_the_clearance_not_walls(fork):
     assert decisions[1].clearance(probes[None]).shape == (1, 4)
 
 
+def test_the_room_is_the_seen_walls_own_distance_and_other_bells_keep_off_it_too(fork):
+    """Decision.room: the distance to the nearest seen boundary marker near the bell (markers d0/20 apart, so
+    within 0.03 d0 of the wall's own distance), where the cells' clearance is off it by up to half a d0; the
+    clearance where no marker is near; for a team, no more than the gap to another bell."""
+    import shapely
+
+    starts = [np.array(TRUNK[0]), np.array(TRUNK[1])]
+    team = Team(fork, starts)
+    decisions = team.decide(starts, [True, True])
+    navigator = team.navigators[0]
+    probes = np.array([[0.5, 0.4], [0.45, 0.45], [0.55, 0.5], [0.47, 0.35]])
+    wall = np.array([min(line.distance(shapely.Point(p)) for line in fork.boundary_lines) for p in probes])
+    alone = navigator.room_at(decisions[0].nearest)
+    assert np.all(np.abs(alone(probes) - wall) < 0.03 * D0)
+    assert np.max(np.abs(navigator.clearance_at(probes) - wall)) > 0.1 * D0  # the cells are coarser
+    gap = np.maximum(np.hypot(*(probes - starts[1]).T) - D0, 0.0)
+    assert np.array_equal(decisions[0].room(probes), np.minimum(alone(probes), gap))
+    assert decisions[0].room(probes[None]).shape == (1, 4)  # the controllers' batched shapes
+    nowhere = navigator.room_at(lambda xy: np.full(np.shape(xy), np.nan))
+    assert np.array_equal(nowhere(probes), navigator.clearance_at(probes))
+
+
 def test_inactive_bells_sense_but_do_not_plan(fork):
     starts = [np.array(TRUNK[0]), np.array([2.2, 2.5])]
     team = Team(fork, starts, team=TeamConfig(communication_range=1.0))

@@ -24,6 +24,8 @@ class Controller:
 
     name: str = "controller"
     follows_path: bool = False
+    # keeps off the seen boundary by its distance to the wall itself (Decision.room), not to the maze's cells
+    berth_to_boundary: bool = False
 
     def reset(self) -> None:
         """Forget the last episode (most controllers read everything from the rows and keep nothing)."""
@@ -43,5 +45,6 @@ class Controller:
         """The action for a navigator decision: from the pilot, and the path where the controller follows it."""
         if self.follows_path:
             route = decision.path if decision.route is None else decision.route
-            return int(self.act(history(rows), decision.pilot, route, decision.clearance, decision.nearest))
+            keep_off = decision.room if self.berth_to_boundary and decision.room is not None else decision.clearance
+            return int(self.act(history(rows), decision.pilot, route, keep_off, decision.nearest))
         return int(self.act(history(rows), decision.pilot))

@@ -48,6 +48,7 @@ class MPCController(Controller):
 
     def __init__(self, model: PeriodMap, search: Search = Search(), name: str = "mpc", base=None):
         self.model, self.search, self.name = model, search, name
+        self.berth_to_boundary = search.berth_to_boundary  # then the episode hands it the wall's distance
         # base: a route policy whose strokes fill the plans' tails in place of the rule (None: the rule)
         self.base = base
         self.plans = np.array(list(itertools.product(range(4), repeat=search.free)), dtype=int).reshape(
@@ -153,12 +154,7 @@ class MPCController(Controller):
             arrived |= gap_to_segment(route.points[-1], before, position) <= search.reach
             cost -= np.where(arrived, route.start[-1], along - search.corridor * off)
             if clearance is not None:
-                room = clearance(position)
-                if search.berth_to_boundary and nearest is not None:
-                    # the seen wall itself, where one is within the sensor's reach (else the cells and box edge)
-                    gap = np.hypot(*(position - nearest(position)).T)
-                    room = np.where(np.isnan(gap), room, gap)
-                cost += np.where(pricing, search.shy * np.maximum(search.berth - room, 0.0), 0.0)
+                cost += np.where(pricing, search.shy * np.maximum(search.berth - clearance(position), 0.0), 0.0)
             goal = route.at(along + search.pilot_radius)
         return cost.reshape(bells, p), first.reshape(bells, p)
 

@@ -53,8 +53,8 @@ class Search(Settings):
     berth: float = Field(1.0 * D0, description="a period end closer than this to a seen obstacle is priced, domain "
                          "units", ge=0)
     berth_to_boundary: bool = Field(False, description="measure the berth to the nearest seen boundary marker "
-                                    "instead of the centre of the nearest blocked maze cell, which is off the wall by "
-                                    "up to half a d0 either way")
+                                    "(the navigator's room) instead of the centre of the nearest blocked maze cell, "
+                                    "which is off the wall by up to half a d0 either way")
     shy: float = Field(10.0, description="price of a unit of shortfall from the berth", ge=0)
     pilot_radius: float = Field(4 * D0, description="the tails' rule steers to the path point this far ahead, domain "
                                 "units", gt=0)

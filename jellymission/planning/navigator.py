@@ -40,6 +40,9 @@ class Decision:
     # points (n, 2) to their nearest seen boundary points (NaN rows where none is near), for controllers
     # that predict what a wall does to the swimmer
     nearest: Callable[[np.ndarray], np.ndarray] | None = None
+    # distance from points to what the swimmer must keep off, measured to the seen boundary markers themselves
+    # where one is near (the clearance elsewhere): for controllers whose berth is the wall's, not the cells'
+    room: Callable[[np.ndarray], np.ndarray] | None = None
 
 
 class Navigator:
@@ -164,7 +167,20 @@ class Navigator:
             route = lead_on(route, self.config.frontier.lead)
         # a rollout swims some 3 d0 in its 24 periods and the wall effect reaches 2 d0 beyond
         nearest = self.seen.nearest_within(position, radius + 2 * D0)
-        return Decision(self.mode, aim, goal, points, self.seen.coverage, self.clearance_at, route, nearest)
+        return Decision(self.mode, aim, goal, points, self.seen.coverage, self.clearance_at, route, nearest,
+                        self.room_at(nearest))
+
+    def room_at(self, nearest: Callable[[np.ndarray], np.ndarray]) -> Callable[[np.ndarray], np.ndarray]:
+        """Distance from points to the nearest seen boundary marker that `nearest` knows (the markers near the
+        bell), and the clearance where it knows none. A blocked cell's centre lies up to half a cell's
+        diagonal off the wall through it, and a point's cell centre as far off the point, so the cells'
+        clearance is off the wall's distance by up to half a d0 either way: more than a narrow corridor's play."""
+        def room(xy: np.ndarray) -> np.ndarray:
+            xy = np.asarray(xy, dtype=float)
+            flat = xy.reshape(-1, 2)
+            gap = np.hypot(*(flat - nearest(flat)).T)
+            return np.where(np.isnan(gap), self.clearance_at(flat), gap).reshape(xy.shape[:-1])
+        return room
 
     def clearance_at(self, xy: np.ndarray) -> np.ndarray:
         """Distance from each point to what the swimmer must keep off: the nearest blocked cell (cell
@@ -226,8 +242,9 @@ class Navigator:
             self.followed = []
             here_point = position.copy()
             radius = self.config.pilot_radius or max(self.config.sensing.radius, 4 * D0)
+            nearest = self.seen.nearest_within(position, radius + 2 * D0)
             return Decision("follow", here_point, leader, here_point[None], self.seen.coverage, self.clearance_at,
-                            np.vstack([position, leader]), self.seen.nearest_within(position, radius + 2 * D0))
+                            np.vstack([position, leader]), nearest, self.room_at(nearest))
         path = astar(self.maze, here, int(self.maze.index(leader)), passable, cell_penalty)
         if path is None:
             self.mode = "home"
@@ -244,7 +261,7 @@ class Navigator:
         radius = self.config.pilot_radius or max(self.config.sensing.radius, 4 * D0)
         nearest = self.seen.nearest_within(position, radius + 2 * D0)
         return Decision("home", home, home, home[None], self.seen.coverage, self.clearance_at,
-                        np.vstack([position, home]), nearest)
+                        np.vstack([position, home]), nearest, self.room_at(nearest))
 
     def _explore(self, position, here, passable, cell_penalty, claims=None, heading=None) -> list[int] | None:
         """Path to the current frontier goal, choosing a new one when it is cleared, reached or stale.

@@ -88,7 +88,8 @@ class Team:
                                       self._leader(i, mates, positions))
             if len(self) > 1:
                 others = np.array([p for j, p in enumerate(positions) if j != i])
-                decision = replace(decision, clearance=_keep_off(navigator.clearance_at, others))
+                decision = replace(decision, clearance=_keep_off(navigator.clearance_at, others),
+                                   room=None if decision.room is None else _keep_off(decision.room, others))
             decisions[i] = decision
         return decisions
 
