@@ -21,7 +21,8 @@ SHIPPED_DIR = Path(__file__).parent / "shipped"
 # massless bell is minus its own muscle loads.
 SHIPPED = {"force15": "force15-pressure_skin.pt", "baseline12": "baseline12.pt",
            "force15-lagrangian": "force15-lagrangian.pt", "force15-pressure_skin": "force15-pressure_skin.pt",
-           "mpc": "mpc.pt", "mpc-walls": "mpc-walls.pt", "route": "route.pt", "route-mpc-near": "route-mpc-near.pt",
+           "mpc": "mpc.pt", "mpc-walls": "mpc-walls.pt",
+           "mpc-walls-exact": "mpc-walls-exact.pt", "route": "route.pt", "route-mpc-near": "route-mpc-near.pt",
            "route-arrive": "route-arrive.pt"}
 NAMES = ("heading", *SHIPPED)
 
