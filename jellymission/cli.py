@@ -66,7 +66,8 @@ def _progress_bar(label: str, enabled: bool, unit: str):
 
     def update(done: int, total: int) -> None:
         if "bar" not in bar:
-            bar["bar"] = tqdm(total=total, desc=label, unit=unit, file=sys.stderr, leave=False)
+            # a resumed job starts part done: the bar shows that from its first line
+            bar["bar"] = tqdm(total=total, initial=done, desc=label, unit=unit, file=sys.stderr, leave=False)
         bar["bar"].update(done - bar["bar"].n)
         if done == total:
             bar["bar"].close()

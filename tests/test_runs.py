@@ -47,3 +47,14 @@ def test_workers_end_with_a_parent_killed_outright(tmp_path):
     while time.monotonic() < deadline and any(alive(pid) for pid in pids):
         time.sleep(0.2)
     assert not any(alive(pid) for pid in pids), "a worker outlived its parent"
+
+
+def test_a_resumed_jobs_bar_starts_at_what_was_done_before(capsys):
+    """The command line's progress bar opens at the runs an earlier, stopped invocation finished (run_jobs
+    reports them first), not at nothing."""
+    from jellymission.cli import _progress_bar
+
+    update = _progress_bar("evaluate", True, "run")
+    update(5, 15)
+    assert "5/15" in capsys.readouterr().err
+    update(15, 15)
