@@ -165,9 +165,14 @@ class Navigator:
         route = taut(self.maze, passable, np.vstack([position, points[1:]]), walls, self.config.cost.route_clearance)
         if self.mode == "explore":
             route = lead_on(route, self.config.frontier.lead)
+        return self._decision(self.mode, aim, goal, points, route, position)
+
+    def _decision(self, mode: str, aim, goal, points, route, position: np.ndarray) -> Decision:
+        """The decision with what the navigator knows of the walls near `position` for the controllers."""
+        radius = self.config.pilot_radius or max(self.config.sensing.radius, 4 * D0)
         # a rollout swims some 3 d0 in its 24 periods and the wall effect reaches 2 d0 beyond
         nearest = self.seen.nearest_within(position, radius + 2 * D0)
-        return Decision(self.mode, aim, goal, points, self.seen.coverage, self.clearance_at, route, nearest,
+        return Decision(mode, aim, goal, points, self.seen.coverage, self.clearance_at, route, nearest,
                         self.room_at(nearest))
 
     def room_at(self, nearest: Callable[[np.ndarray], np.ndarray]) -> Callable[[np.ndarray], np.ndarray]:
@@ -241,10 +246,8 @@ class Navigator:
         if np.hypot(*(leader - position)) <= distance:
             self.followed = []
             here_point = position.copy()
-            radius = self.config.pilot_radius or max(self.config.sensing.radius, 4 * D0)
-            nearest = self.seen.nearest_within(position, radius + 2 * D0)
-            return Decision("follow", here_point, leader, here_point[None], self.seen.coverage, self.clearance_at,
-                            np.vstack([position, leader]), nearest, self.room_at(nearest))
+            return self._decision("follow", here_point, leader, here_point[None], np.vstack([position, leader]),
+                                  position)
         path = astar(self.maze, here, int(self.maze.index(leader)), passable, cell_penalty)
         if path is None:
             self.mode = "home"
@@ -258,10 +261,7 @@ class Navigator:
         """A waiting bell at home: it keeps there, the pilot on its start."""
         self.followed = []
         home = self.home.copy()
-        radius = self.config.pilot_radius or max(self.config.sensing.radius, 4 * D0)
-        nearest = self.seen.nearest_within(position, radius + 2 * D0)
-        return Decision("home", home, home, home[None], self.seen.coverage, self.clearance_at,
-                        np.vstack([position, home]), nearest, self.room_at(nearest))
+        return self._decision("home", home, home, home[None], np.vstack([position, home]), position)
 
     def _explore(self, position, here, passable, cell_penalty, claims=None, heading=None) -> list[int] | None:
         """Path to the current frontier goal, choosing a new one when it is cleared, reached or stale.
