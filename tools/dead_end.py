@@ -1,7 +1,7 @@
 """Where exploration's time goes in the fluid: one bell explores a straight dead-end corridor (3 d0 wide,
 12 d0 long, at 35 degrees) and comes home, with `mpc`'s search settings varied, against the kinematic
 preview. One line of JSON per run: all seen and home (T), path (d0), turn strokes, the least gap to the
-wall (d0), contact steps, and the heading every period (--trace).
+wall (d0), contact steps, and every period's heading, stroke and distances along and across (--trace).
 
     python tools/dead_end.py kinematic mpc '{"free": 3}' '{"margin": 1.0}' heading [--angles 35 80] [--trace]
         [--width 3] [--bend DEG] [--runs K] [--back]
@@ -13,8 +13,9 @@ facing the back of a room, so that it must turn round from rest before it can ex
 runs each case K times: run 0 as written, the others from a start moved up to 0.05 d0 and a heading turned
 up to 2 degrees (the library's jitter: one fluid run is one sample of a chaotic trip).
 
-A setting is a JSON object of mpc's `Search` fields (jellymission/controllers/settings.py); `mpc` is the
-shipped one unchanged; any other word is a controller name.
+A setting is a JSON object of mpc's `Search` fields (jellymission/controllers/settings.py), applied to the
+shipped `mpc`, or to another shipped map controller named before it (`mpc-walls-exact{"shy": 3}`); any
+other word is a controller name.
 """
 
 from __future__ import annotations
@@ -55,9 +56,10 @@ def run(which: str, trace: bool, angle: float = ANGLE, width: float = 2 * HALF_W
     if which == "kinematic":
         summary, episode_run = Mission.from_dict({**document, "dynamics": "kinematic"}, cave=cave).swim()
     else:
-        if which.startswith("{"):
-            base = controllers.load("mpc")
-            controller = MPCController(base.model, base.search.model_copy(update=json.loads(which)), "mpc")
+        if "{" in which:
+            name, _, update = which.partition("{")
+            base = controllers.load(name or "mpc")
+            controller = MPCController(base.model, base.search.model_copy(update=json.loads("{" + update)), which)
         else:
             controller = controllers.load(which)
         summary, episode_run = Mission.from_dict(document, cave=cave).swim(controller=[controller])
@@ -69,6 +71,8 @@ def run(which: str, trace: bool, angle: float = ANGLE, width: float = 2 * HALF_W
     if trace:
         axis = rows[:, [COL["apex_x"], COL["apex_y"]]] - rows[:, [COL["centre_x"], COL["centre_y"]]]
         out["heading_every_T"] = np.round(np.degrees(np.arctan2(axis[::4, 1], axis[::4, 0])), 1).tolist()
+        out["stroke_every_T"] = rows[1::4, COL["action"]].astype(int).tolist()
+        out["across_every_T_d0"] = np.round((rows[::4][:, [COL["centre_x"], COL["centre_y"]]] - p0) @ np.array([-u[1], u[0]]) / 0.1, 2).tolist()
         out["along_every_T_d0"] = np.round((rows[::4][:, [COL["centre_x"], COL["centre_y"]]] - p0) @ u / 0.1, 2).tolist()
     return out
 
@@ -76,7 +80,7 @@ def run(which: str, trace: bool, angle: float = ANGLE, width: float = 2 * HALF_W
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("which", nargs="+", help="kinematic, mpc, a JSON object of mpc's search settings, or a controller")
-    p.add_argument("--trace", action="store_true", help="also the heading and the distance along every period")
+    p.add_argument("--trace", action="store_true", help="also the heading, the stroke and the distance along and across every period")
     p.add_argument("--angles", type=float, nargs="+", default=[ANGLE], help="the corridor's directions, degrees")
     p.add_argument("--width", type=float, default=2 * HALF_WIDTH / 0.1, help="wall to wall, d0")
     p.add_argument("--bend", type=float, default=0.0, help="the second half turned left by this much, degrees")
