@@ -83,12 +83,15 @@ def taut(
     along the path reads the first stair as the way to go. Right after an obstacle is seen, the stair
     can point away from the pilot (external_flow, docs/history.md).
 
-    A leg keeps `clearance` from blocked cells, or as much as the stretch of path it replaces keeps
-    where that is less: never nearer a wall than the path itself. With `clearance` alone, a corridor
-    narrower than twice it (the explore caves' 2.3 d0 ones, whose best cells lie 0.7-1 d0 from a blocked
-    one, against 1.5 d0) had no leg in sight, and the route was the staircase itself: 45-degree stairs
-    and, led on past the goal along the last stair (navigator.lead_on), a point beside the corridor that
-    hopped from wall to wall between decisions; the bell followed it, weaving.
+    A leg keeps `clearance` from blocked cells. Where that leaves no leg beyond the path's next point, a
+    leg keeps as much as the stretch of path it replaces keeps: never nearer a wall than the path itself.
+    With `clearance` alone, a corridor narrower than twice it (the explore caves' 2.3 d0 ones, whose best
+    cells lie 0.7-1 d0 from a blocked one, against 1.5 d0) had no leg in sight, and the route was the
+    staircase itself: 45-degree stairs and, led on past the goal along the last stair
+    (navigator.lead_on), a point beside the corridor that hopped from wall to wall between decisions;
+    the bell followed it, weaving. Only as the fallback: past an obstacle in open water the path keeps
+    some 1.41 d0, and legs held to that instead of `clearance` moved the suite's single-obstacle pin
+    (instance 1004) from 24.25 to 32.25 T.
     """
     if len(path) < 3:
         return np.asarray(path, dtype=float)
@@ -96,8 +99,11 @@ def taut(
     corners, a = [0], 0
     while a < len(path) - 1:
         later = np.arange(a + 1, len(path))
-        need = np.minimum(clearance, np.minimum.accumulate(own[a + 1:]))
-        seen = later[line_of_sight(maze, passable, path[a], path[later], walls, need)]
+        seen = later[line_of_sight(maze, passable, path[a], path[later], walls, np.full(len(later), clearance))]
+        if len(seen) == 0 or seen[-1] <= a + 1:
+            # no leg beyond the next stair: in a passage narrower than twice the clearance
+            need = np.minimum(clearance, np.minimum.accumulate(own[a + 1:]))
+            seen = later[line_of_sight(maze, passable, path[a], path[later], walls, need)]
         a = int(seen[-1]) if len(seen) else a + 1
         corners.append(a)
     return np.asarray(path, dtype=float)[corners]
