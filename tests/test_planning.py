@@ -169,33 +169,6 @@ def test_taut_route_cuts_the_staircase_and_keeps_off_what_is_seen():
         assert line_of_sight(maze, clear, a, b[None], no_walls)[0]
 
 
-def test_taut_route_runs_straight_down_a_corridor_narrower_than_twice_its_clearance():
-    maze = Maze((0.0, 0.0, 1.6, 1.6), MazeConfig(cell=0.05))
-    u = np.array([np.cos(np.radians(35)), np.sin(np.radians(35))])
-    across = np.abs((maze.centres - 0.2) @ np.array([-u[1], u[0]]))
-    # walls a cell thick either side of a corridor 2.3 d0 wide at 35 degrees to the grid
-    maze.blocked[(across > 0.115) & (across < 0.165)] = True
-    maze._clearance = None
-    passable = maze.passable(unknown_free=True) & (across < 0.115)
-    a, b = (int(maze.index(np.array(p))) for p in (0.2 + 0.1 * u, 0.2 + 1.2 * u))
-    path = maze.centres[astar(maze, a, b, passable, penalty(maze, CostConfig()))]
-    own = maze.clearance()[maze.index(path)]
-    assert own.max() < 0.15  # no cell keeps the route clearance: every leg falls back on the path's own
-    route = taut(maze, passable, path, np.zeros((0, 2, 2)), clearance=0.15)
-    assert len(route) <= 4 < len(path) // 3  # not the staircase
-    for p, q in zip(route[:-1], route[1:]):
-        assert line_of_sight(maze, passable, p, q[None], np.zeros((0, 2, 2)), np.array([own.min()]))[0]
-        assert abs(np.degrees(np.arctan2(*(q - p)[::-1])) - 35) < 12
-
-
-def test_the_lead_runs_on_from_2_d0_back_not_along_a_last_stair():
-    from jellymission.planning.navigator import lead_on
-
-    route = np.array([[0.0, 0.0], [0.3, 0.0], [0.35, 0.05]])  # a straight leg, then a 45-degree stair
-    led = lead_on(route, 0.6)
-    assert np.allclose(led[-1], route[-1] + 0.6 * np.array([0.35, 0.05]) / np.hypot(0.35, 0.05))
-
-
 def test_navigator_clearance_counts_the_domain_edge():
     world = World(domain=(0.0, 0.0, 1.6, 1.6), obstacles=[circle((0.8, 0.8), 0.1)])
     navigator = Navigator(world, (0.5, 0.5), (1.3, 1.3))

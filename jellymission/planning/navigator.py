@@ -412,15 +412,13 @@ class Navigator:
         self.trail = np.asarray(state["trail"], dtype=float).copy() if "trail" in state else np.full((4, 2), np.nan)
 
 
-def lead_on(route: np.ndarray, lead: float, back: float = 2 * D0) -> np.ndarray:
-    """The route with a point `lead` past its end, straight on from the last route point at least `back`
-    before the end (the start where none is): a short last leg, a stair of the path kept where the route
-    could not be pulled taut, points up to 45 degrees off the way on (unchanged with one point)."""
+def lead_on(route: np.ndarray, lead: float) -> np.ndarray:
+    """The route with a point `lead` past its end, straight along its last leg (unchanged with one point)."""
     if lead <= 0 or len(route) < 2:
         return route
-    far = np.flatnonzero(np.hypot(*(route[:-1] - route[-1]).T) >= back)
-    leg = route[-1] - route[far[-1] if len(far) else 0]
+    leg = route[-1] - route[-2]
     length = np.hypot(*leg)
     if length == 0:
         return route
     return np.vstack([route, route[-1] + lead * leg / length])
+

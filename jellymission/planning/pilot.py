@@ -10,12 +10,10 @@ from .maze import Maze
 
 
 def line_of_sight(
-    maze: Maze, passable: np.ndarray, eye: np.ndarray, points: np.ndarray, walls: np.ndarray,
-    need: np.ndarray | None = None,
+    maze: Maze, passable: np.ndarray, eye: np.ndarray, points: np.ndarray, walls: np.ndarray
 ) -> np.ndarray:
     """(m,) bool: the line eye -> point crosses none of the seen `walls` ((k, 2, 2) segments) and, past
-    the first cell and a half, runs through `passable` cells only, and with `need` ((m,), world units)
-    through cells at least need[i] from a blocked one.
+    the first cell and a half, runs through `passable` cells only.
 
     The start is spared because a swimmer brushing a wall has blocked cells right beside it; the exact
     wall segments still forbid any line through that wall.
@@ -29,11 +27,7 @@ def line_of_sight(
     t = np.linspace(0.0, 1.0, count)
     samples = eye + offset[:, None, :] * t[None, :, None]
     near = t[None, :] * length[:, None] < 1.5 * maze.cell
-    cells = maze.index(samples)
-    ok = passable[cells]
-    if need is not None:
-        ok &= maze.clearance()[cells] >= np.asarray(need, dtype=float)[:, None] - 1e-9
-    clear = (ok | near).all(axis=1)
+    clear = (passable[maze.index(samples)] | near).all(axis=1)
     clear[clear] = ~hidden(eye, points[clear], walls)
     return clear
 
@@ -81,29 +75,16 @@ def taut(
 
     A* on the 8-connected maze returns staircases at 45-degree steps; a controller that scores progress
     along the path reads the first stair as the way to go. Right after an obstacle is seen, the stair
-    can point away from the pilot (external_flow, docs/history.md).
-
-    A leg keeps `clearance` from blocked cells. Where that leaves no leg beyond the path's next point, a
-    leg keeps as much as the stretch of path it replaces keeps: never nearer a wall than the path itself.
-    With `clearance` alone, a corridor narrower than twice it (the explore caves' 2.3 d0 ones, whose best
-    cells lie 0.7-1 d0 from a blocked one, against 1.5 d0) had no leg in sight, and the route was the
-    staircase itself: 45-degree stairs and, led on past the goal along the last stair
-    (navigator.lead_on), a point beside the corridor that hopped from wall to wall between decisions;
-    the bell followed it, weaving. Only as the fallback: past an obstacle in open water the path keeps
-    some 1.41 d0, and legs held to that instead of `clearance` moved the suite's single-obstacle pin
-    (instance 1004) from 24.25 to 32.25 T.
+    can point away from the pilot (external_flow, docs/history.md). Where no later point is in sight (a
+    passage narrower than twice the clearance), the route keeps the path's own next point.
     """
     if len(path) < 3:
         return np.asarray(path, dtype=float)
-    own = maze.clearance()[maze.index(np.asarray(path, dtype=float))]
+    passable = passable & (maze.clearance() >= clearance)
     corners, a = [0], 0
     while a < len(path) - 1:
         later = np.arange(a + 1, len(path))
-        seen = later[line_of_sight(maze, passable, path[a], path[later], walls, np.full(len(later), clearance))]
-        if len(seen) == 0 or seen[-1] <= a + 1:
-            # no leg beyond the next stair: in a passage narrower than twice the clearance
-            need = np.minimum(clearance, np.minimum.accumulate(own[a + 1:]))
-            seen = later[line_of_sight(maze, passable, path[a], path[later], walls, need)]
+        seen = later[line_of_sight(maze, passable, path[a], path[later], walls)]
         a = int(seen[-1]) if len(seen) else a + 1
         corners.append(a)
     return np.asarray(path, dtype=float)[corners]
