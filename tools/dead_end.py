@@ -72,8 +72,9 @@ def run(which: str, trace: bool, angle: float = ANGLE, width: float = 2 * HALF_W
         axis = rows[:, [COL["apex_x"], COL["apex_y"]]] - rows[:, [COL["centre_x"], COL["centre_y"]]]
         out["heading_every_T"] = np.round(np.degrees(np.arctan2(axis[::4, 1], axis[::4, 0])), 1).tolist()
         out["stroke_every_T"] = rows[1::4, COL["action"]].astype(int).tolist()
-        out["across_every_T_d0"] = np.round((rows[::4][:, [COL["centre_x"], COL["centre_y"]]] - p0) @ np.array([-u[1], u[0]]) / 0.1, 2).tolist()
-        out["along_every_T_d0"] = np.round((rows[::4][:, [COL["centre_x"], COL["centre_y"]]] - p0) @ u / 0.1, 2).tolist()
+        offset = (rows[::4][:, [COL["centre_x"], COL["centre_y"]]] - p0) / 0.1
+        out["across_every_T_d0"] = np.round(offset @ np.array([-u[1], u[0]]), 2).tolist()
+        out["along_every_T_d0"] = np.round(offset @ u, 2).tolist()
     return out
 
 

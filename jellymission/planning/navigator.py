@@ -158,7 +158,7 @@ class Navigator:
 
     def _steer(self, position: np.ndarray, points: np.ndarray, goal: np.ndarray, passable: np.ndarray) -> Decision:
         """The decision along a planned path: the pilot on it, the route pulled taut, the walls near."""
-        radius = self.config.pilot_radius or max(self.config.sensing.radius, 4 * D0)
+        radius = self.pilot_reach
         walls = self.seen.walls_near(position, radius + self.config.sensing.marker_spacing)
         sight = self.config.cost.sight_clearance
         aim = pilot(self.maze, passable, position, points, radius, walls, goal, sight)
@@ -169,11 +169,15 @@ class Navigator:
 
     def _decision(self, mode: str, aim, goal, points, route, position: np.ndarray) -> Decision:
         """The decision with what the navigator knows of the walls near `position` for the controllers."""
-        radius = self.config.pilot_radius or max(self.config.sensing.radius, 4 * D0)
         # a rollout swims some 3 d0 in its 24 periods and the wall effect reaches 2 d0 beyond
-        nearest = self.seen.nearest_within(position, radius + 2 * D0)
+        nearest = self.seen.nearest_within(position, self.pilot_reach + 2 * D0)
         return Decision(mode, aim, goal, points, self.seen.coverage, self.clearance_at, route, nearest,
                         self.room_at(nearest))
+
+    @property
+    def pilot_reach(self) -> float:
+        """The pilot's distance along the path (NavigationConfig.pilot_radius, or its default)."""
+        return self.config.pilot_radius or max(self.config.sensing.radius, 4 * D0)
 
     def room_at(self, nearest: Callable[[np.ndarray], np.ndarray]) -> Callable[[np.ndarray], np.ndarray]:
         """Distance from points to the nearest seen boundary marker that `nearest` knows (the markers near the
