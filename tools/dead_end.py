@@ -4,14 +4,15 @@ preview. One line of JSON per run: all seen and home (T), path (d0), turn stroke
 wall (d0), contact steps, and every period's heading, stroke and distances along and across (--trace).
 
     python tools/dead_end.py kinematic mpc '{"free": 3}' '{"margin": 1.0}' heading [--angles 35 80] [--trace]
-        [--width 3] [--bend DEG] [--runs K] [--back]
+        [--width 3] [--bend DEG] [--runs K] [--back] [--planner '{"penalty_weight": 12}']
 
 --bend turns the corridor's second half by DEG degrees (left; a sharp outer corner, as the fork cave's),
 so that the bell rounds a corner on the way in and on the way back; --width is wall to wall, d0. --back starts
 the bell facing the closed end 1 d0 behind its start, as two of the explore family's test caves start it
 facing the back of a room, so that it must turn round from rest before it can explore. --runs K
 runs each case K times: run 0 as written, the others from a start moved up to 0.05 d0 and a heading turned
-up to 2 degrees (the library's jitter: one fluid run is one sample of a chaotic trip).
+up to 2 degrees (the library's jitter: one fluid run is one sample of a chaotic trip). --planner sets
+the mission's planner settings (docs/mission-reference.md), for the preview and the fluid alike.
 
 A setting is a JSON object of mpc's `Search` fields (jellymission/controllers/settings.py), applied to the
 shipped `mpc`, or to another shipped map controller named before it (`mpc-walls-exact{"shy": 3}`); any
@@ -47,11 +48,11 @@ def corridor(angle: float = ANGLE, half_width: float = HALF_WIDTH, bend: float =
 
 
 def run(which: str, trace: bool, angle: float = ANGLE, width: float = 2 * HALF_WIDTH / 0.1, bend: float = 0.0,
-        k: int = 0, back: bool = False) -> dict:
+        k: int = 0, back: bool = False, planner: dict | None = None) -> dict:
     cave, p0, u = corridor(angle, width * 0.1 / 2, bend)
     heading = angle + 180.0 if back else angle
     document = {"name": "dead_end", "kind": "explore", "swimmer": {"start": (p0 + 0.1 * u).tolist(), "heading": heading},
-                "limits": {"periods": 200}, "output": {"record": False, "map": False}}
+                "limits": {"periods": 200}, "output": {"record": False, "map": False}, "planner": planner or {}}
     document = jittered(document, [p0 + 0.1 * u], [heading], k)
     if which == "kinematic":
         summary, episode_run = Mission.from_dict({**document, "dynamics": "kinematic"}, cave=cave).swim()
@@ -64,7 +65,7 @@ def run(which: str, trace: bool, angle: float = ANGLE, width: float = 2 * HALF_W
             controller = controllers.load(which)
         summary, episode_run = Mission.from_dict(document, cave=cave).swim(controller=[controller])
     rows = np.array(episode_run.log.rows)
-    out = {"which": which, "angle": angle, "width_d0": width, "bend": bend, "back": back, "run": k, "status": summary["status"], "seen_T": summary["explored_at_T"], "home_T": summary["t_over_T"],
+    out = {"which": which, **({"planner": planner} if planner else {}), "angle": angle, "width_d0": width, "bend": bend, "back": back, "run": k, "status": summary["status"], "seen_T": summary["explored_at_T"], "home_T": summary["t_over_T"],
            "path_d0": round(summary["path_length_d0"], 2),
            "turns": int(np.sum(np.isin(rows[1:, COL["action"]], (1, 2)))) if which != "kinematic" else None,
            "gap_d0": summary["min_bell_wall_gap_d0"], "contact_steps": summary["contact_steps"]}
@@ -87,11 +88,12 @@ def main() -> None:
     p.add_argument("--bend", type=float, default=0.0, help="the second half turned left by this much, degrees")
     p.add_argument("--runs", type=int, default=1, help="runs of each case, the first as written, the others jittered")
     p.add_argument("--back", action="store_true", help="start facing the closed end behind the start")
+    p.add_argument("--planner", type=json.loads, default=None, help="the mission's planner settings, a JSON object")
     args = p.parse_args()
     for angle in args.angles:
         for which in args.which:
             for k in range(args.runs):
-                print(json.dumps(run(which, args.trace, angle, args.width, args.bend, k, args.back)), flush=True)
+                print(json.dumps(run(which, args.trace, angle, args.width, args.bend, k, args.back, args.planner)), flush=True)
 
 
 if __name__ == "__main__":

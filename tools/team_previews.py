@@ -6,7 +6,7 @@ and the team's home time over one bell's. A preview is the planner's plan, not a
 swim at the bell's speed for the channel they are in and turn at most 3.2 degrees a decision, and they
 never meet.
 
-    python tools/team_previews.py [--split test] [--json]
+    python tools/team_previews.py [--split test] [--seeds 10000 10001 20000-20006] [--json]
 """
 
 from __future__ import annotations
@@ -31,11 +31,14 @@ def preview(suite, family: str, seed: int) -> dict:
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--split", default="test", choices=["tuning", "held-out", "test"])
+    p.add_argument("--seeds", nargs="+", help="these cave seeds instead of the split's (a range as FIRST-LAST)")
     p.add_argument("--json", action="store_true")
     args = p.parse_args()
     suite = load_suite(ROOT / "missions" / "suites" / "navigation.yaml")
     rows = []
-    for seed in suite.seeds("explore", args.split):
+    seeds = suite.seeds("explore", args.split) if not args.seeds else [
+        s for word in args.seeds for s in (range(int(word.split("-")[0]), int(word.split("-")[-1]) + 1))]
+    for seed in seeds:
         rows.append({"seed": seed, **{n: preview(suite, family, seed) for n, family in FAMILIES.items()}})
     if args.json:
         print(json.dumps(rows, indent=1))
