@@ -2,7 +2,7 @@
 
 At each period's choice the watch looks for the bell back within 0.5 d0 of where it was 8 to 50 periods
 before, moving the same way (the cosine between the two periods' directions of travel above 0.7), having
-swum 3 to 20 d0 in between (tools/loops.py's loop, read once a period). While it fires, and for `--hold`
+swum 3 to 20 d0 in between (tools/loops.py's loop, `returned`, read once a period). While it fires, and for `--hold`
 periods after, the controller takes the heading rule's stroke (its plans' row 0) instead of the search's.
 The runs of the explore family's tuning caves, each as `jellymission evaluate --runs 3` draws repeat K,
 one JSON line per run (home T, how often the watch fired); `--hold 0` runs without the watch.
@@ -17,11 +17,11 @@ import json
 from pathlib import Path
 
 import numpy as np
+from loops import returned  # tools/, beside this file
 
 from jellymission import controllers
 from jellymission.mission import Mission
 from jellymission.mission.jitter import repeat
-from jellymission.scales import D0
 from jellymission.suites.schema import load_suite
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -37,18 +37,12 @@ def watched(hold: int):
     def choose_many(motion, past, psi, centre, target, path=None, clearance=None, nearest=None, along=None):
         where.append(np.asarray(centre[0], dtype=float))
         p = np.array(where)
-        i = len(p) - 1
-        if hold > 0 and i >= 9:
-            way = p[i] - p[i - 1]
-            way /= np.hypot(*way) + 1e-12
-            swum = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p, axis=0).T))])
-            for j in range(max(1, i - 50), i - 7):
-                before = p[j] - p[j - 1]
-                before /= np.hypot(*before) + 1e-12
-                if np.hypot(*(p[j] - p[i])) < 0.5 * D0 and before @ way > 0.7 and 3 * D0 < swum[i] - swum[j] < 20 * D0:
-                    watch["fired"] += watch["hold"] == 0
-                    watch["hold"] = hold
-                    break
+        step = np.diff(p, axis=0)
+        way = np.vstack([[np.nan, np.nan], step / (np.hypot(*step.T)[:, None] + 1e-12)])  # over the period before
+        swum = np.concatenate([[0.0], np.cumsum(np.hypot(*step.T))])
+        if hold > 0 and returned(p, way, swum, len(p) - 1, per_T=1) is not None:
+            watch["fired"] += watch["hold"] == 0
+            watch["hold"] = hold
         if watch["hold"] > 0:
             watch["hold"] -= 1
             rule = np.full((1, c.search.free), -1)

@@ -23,24 +23,32 @@ import numpy as np
 from jellymission.scales import D0
 
 NEAR, SAME_WAY = 0.5 * D0, 0.7
-BACK = (8 * 4, 50 * 4)  # decisions: a decision is a quarter period
+BACK_T = (8, 50)
 SWUM = (3 * D0, 20 * D0)
 
 
+def returned(p: np.ndarray, way: np.ndarray, swum: np.ndarray, i: int, per_T: int) -> int | None:
+    """The earliest point j a loop ends at point i came from (None: no loop): positions p (n, 2) taken
+    per_T times a period, their unit directions of travel `way` (NaN where there is none) and the
+    distance swum to each."""
+    j = np.arange(max(0, i - BACK_T[1] * per_T), i - BACK_T[0] * per_T + 1)
+    back = (np.hypot(*(p[j] - p[i]).T) < NEAR) & (way[j] @ way[i] > SAME_WAY) & \
+           (swum[i] - swum[j] > SWUM[0]) & (swum[i] - swum[j] < SWUM[1])
+    return int(j[back][0]) if back.any() else None
+
+
 def loop_spans(track: np.ndarray) -> list[tuple[float, float]]:
-    """(then, now) in T of each loop of a track (one centre position per decision)."""
+    """(then, now) in T of each loop of a track (one centre position per decision, four a period)."""
     p = np.asarray(track, dtype=float)
     way = np.gradient(p, axis=0)
     way /= np.hypot(*way.T)[:, None] + 1e-12
     swum = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p, axis=0).T))])
-    spans, i = [], BACK[0]
+    spans, i = [], BACK_T[0] * 4
     while i < len(p):
-        j = np.arange(max(0, i - BACK[1]), i - BACK[0] + 1)
-        back = (np.hypot(*(p[j] - p[i]).T) < NEAR) & (way[j] @ way[i] > SAME_WAY) & \
-               (swum[i] - swum[j] > SWUM[0]) & (swum[i] - swum[j] < SWUM[1])
-        if back.any():
-            spans.append((j[back][0] / 4, i / 4))
-            i += BACK[0]  # one loop is counted once
+        j = returned(p, way, swum, i, 4)
+        if j is not None:
+            spans.append((j / 4, i / 4))
+            i += BACK_T[0] * 4  # one loop is counted once
         else:
             i += 1
     return spans
