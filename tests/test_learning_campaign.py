@@ -144,7 +144,7 @@ def test_bad_campaign_file_is_one_line_exit_2_nothing_written(tmp_path, capsys, 
     assert not out.exists() and not dataset.parts_dir(out).exists()
 
 
-@pytest.mark.parametrize("name", ["shipped", "steered", "cruise"])
+@pytest.mark.parametrize("name", ["shipped", "steered", "cruise", "contact", "corners"])
 def test_committed_datasets_were_made_from_their_campaign_files(name):
     """Each committed dataset records the campaign text and identity it was collected with: the file
     beside it must still describe it under the stepping it recorded. Under today's `fast` (one-solve
@@ -177,3 +177,28 @@ def test_steered_periods_are_the_heading_rules_choice(tmp_path):
     for k in (0, 4):
         history = rows[:k + 1] if k else rows[[0, 0]]
         assert np.all(rows[k + 1:k + 5, 3] == rule.act(history, goal))
+
+
+def test_corners_and_corridors_are_drawn_within_their_ranges():
+    """A corner's bent wall lies within its distance range of the start, its arms at an angle within range;
+    a corridor's side walls keep the start their clearance off, about half of them closed at one end. The
+    boundary's sectors are a sensor's markers: their nearest is the exact nearest within a marker spacing."""
+    from shapely.geometry import LineString, Point
+
+    campaign, _ = campaigns.load(Path(__file__).resolve().parents[1] / "missions" / "campaigns" / "corners.yaml")
+    closed = 0
+    for i in range(24):
+        world, start, heading, description = campaigns.episode_world(campaign, i, np.random.default_rng([3, i]))
+        lines = [LineString(w) for w in description["walls"]]
+        gaps = [line.distance(Point(start)) / 0.1 for line in lines]
+        if description["kind"] == "corner":
+            a, apex, b = np.array(lines[0].coords)
+            angle = np.degrees(np.arccos(np.dot(a - apex, b - apex) / np.hypot(*(a - apex)) / np.hypot(*(b - apex))))
+            assert 60 - 1e-6 <= angle <= 120 + 1e-6 and 0.75 <= gaps[0] <= 2.5
+        else:
+            assert description["kind"] == "corridor" and min(gaps) >= 0.75 - 1e-9
+            closed += len(lines) == 1
+        boundary = campaigns.nearest_boundary(description)
+        exact = np.hypot(*(boundary(start[None]) - start)[0])
+        assert boundary.sectors(start[None], np.array([heading]), 8).min() == pytest.approx(exact, abs=0.005)
+    assert 3 <= closed <= 9

@@ -289,6 +289,47 @@ def test_mpc_on_a_map_with_walls_asks_where_the_seen_wall_is(walled):
     assert not np.allclose(cost, open_cost)
 
 
+def test_a_map_with_sectors_is_exactly_symmetric_reads_them_and_mpc_asks_for_them(episodes):
+    """With map.sectors the wall inputs add the nearest boundary distance per sector round the axis: the map
+    is exactly left-right symmetric with the sectors reversed in the mirror, what a sector holds changes
+    the prediction, and mpc asks a mission's markers for the sectors wherever each plan's bell is."""
+    from jellymission.geometry.sensing import NearMarkers
+
+    torch.set_num_threads(1)
+    worlds = [e.world for e in load(SAMPLE).episodes]
+    config = pm.MapConfig(members=2, steps=300, hidden=32, holdout=0.34, seed=3, walls=True, sectors=4)
+    model = fit_map.fit(episodes, config, nearest=[nearest_boundary(w) for w in worlds])
+    tables = fit_map.tables_of(episodes, [nearest_boundary(w) for w in worlds], 4)
+    assert {t.shape[1] for t in tables} == {4 + 3 + 4}
+    x, _, _ = fit_map.samples(tables, model.config.history, mirror=False)
+    assert x.shape[1] == 3 * 3 + 4 * 4 + 3 + 4
+    walled_rows = x[:, -7] > 0
+    assert walled_rows.any() and (x[walled_rows, -4:] > 0).any()
+    xm, _, _ = fit_map.samples([pm.mirror_periods(t) for t in tables], model.config.history, mirror=False)
+    assert np.allclose(xm[:, -4:], x[:, -4:][:, ::-1])
+    assert np.allclose(model.predict(xm), model.predict(x) * [-1, 1, -1], atol=1e-6)
+    moved = x.copy()
+    moved[:, -4:] = [np.exp(-0.6), 0.0, 0.0, 0.0]
+    assert not np.allclose(model.predict(moved), model.predict(x))
+    with pytest.raises(ValueError, match="sectors"):
+        pm.MapConfig(sectors=4)
+
+    mpc = MPCController(model, Search(free=1, horizon=3))
+    asked = []
+
+    class Markers(NearMarkers):
+        def sectors(self, xy, psi, count):
+            asked.append((len(xy), count))
+            return super().sectors(xy, psi, count)
+
+    h = model.config.history
+    centre, target = np.array([0.8, 0.4]), np.array([0.8, 1.0])
+    wall = Markers(np.column_stack([np.full(40, 0.74), np.linspace(0.2, 1.2, 40)]))
+    mpc.choose(np.tile([0.0, 0.045, 0.0], (h, 1)), np.zeros(h, int), np.pi / 2, centre, target,
+               np.array([centre, target]), nearest=wall)
+    assert asked == [(5, 4)] * 3
+
+
 def test_the_priced_controller_of_tools_mpc_prices_swims_as_mpc_and_logs_both_prices():
     """tools/mpc_prices.py's controller swims the strokes of the one it wraps; each line's first row is the
     cheapest plan per first stroke, the second the same plans with no clearance, and a wall close by

@@ -104,3 +104,22 @@ def test_the_nearest_seen_point_is_on_the_seen_boundary_only():
     # behind the wall (hidden from the eye) nothing of the circle is seen, and it is beyond 0.6 anyway
     assert np.all(nearest(np.array([[1.35, 0.8]]))[:, 0] == pytest.approx(0.7, abs=1e-12))
     assert np.isnan(seen.nearest_within(np.array([0.1, 0.1]), 0.05)(probes)).all()
+
+
+def test_the_sectors_hold_the_nearest_seen_marker_in_each_direction_and_mirror():
+    """Between two seen walls 0.2 and 0.3 to either side, a bell facing along them finds the near wall in
+    the sectors on its left and the far one on its right, at the distance to the line through the
+    sector's nearer edge; looking the other way along the corridor swaps them, as a mirror image does."""
+    world = World(domain=DOMAIN, walls=[wall((0.1, 1.0), (1.5, 1.0)), wall((0.1, 0.5), (1.5, 0.5))])
+    _, seen = seen_of(world, EYE, SensingConfig(radius=0.8))
+    near = seen.nearest_within(EYE, 0.8)
+    east = near.sectors(EYE[None], np.array([0.0]), 4)[0]  # sectors 0-3: ahead-left, behind-left, ...
+    # the nearest marker in a quarter-plane bounded by the perpendicular is the foot or one marker spacing
+    # (0.005) along from it: at most 0.005^2 / (2 * 0.2) = 6e-5 farther
+    assert east == pytest.approx([0.2, 0.2, 0.3, 0.3], abs=1e-4)
+    west = near.sectors(EYE[None], np.array([np.pi]), 4)[0]
+    assert west == pytest.approx(east[::-1], abs=1e-4)
+    # in eight sectors the ones 45-90 degrees off the axis see the wall no nearer than 0.2 / sin 45
+    eight = near.sectors(EYE[None], np.array([0.0]), 8)[0]
+    assert eight[0] == pytest.approx(0.2 / np.sin(np.radians(45)), rel=0.02) and eight[1] == pytest.approx(0.2, abs=1e-4)
+    assert np.isinf(seen.nearest_within(np.array([0.1, 0.1]), 0.05).sectors(EYE[None], np.zeros(1), 4)).all()

@@ -38,7 +38,7 @@ from ..swimmer.actions import Action
 from ..swimmer.state import COL, _wrap, axis_angle
 from .base import Controller
 from .heading import WINDOW, turn
-from .period_map import FORMAT, PeriodMap, features, from_payload, history, periods, wall_inputs
+from .period_map import FORMAT, PeriodMap, features, from_payload, history, periods, wall_features
 from .polyline import Polyline, gap_to_segment
 from .settings import Search
 
@@ -131,10 +131,7 @@ class MPCController(Controller):
                 action = np.where(plans[:, k] >= 0, plans[:, k], action)
             if first is None:
                 first = action.copy()
-            wall = None
-            if self.model.walls:
-                near = np.full(position.shape, np.nan) if nearest is None else nearest(position)
-                wall = wall_inputs(position, angle, near)
+            wall = wall_features(position, angle, nearest, self.model.config.sectors) if self.model.walls else None
             step = self.model.predict(features(motion, np.column_stack([past, action]), wall))
             c, s = np.cos(angle), np.sin(angle)
             before = position

@@ -26,7 +26,11 @@ Within 1 d0 of a wall the wall-blind map is three to five times worse (docs/resu
 the sensors could tell the period map"), and there the bell is held, pushed off or slowed; the decay
 length is the wall effect's range, inside which the wall study saw the deflection. A mission's map
 gives the nearest point of what the swimmer has seen, a campaign's the true boundary: within 2 d0 the
-two agree, since sight reaches 4 d0.
+two agree, since sight reaches 4 d0. With `sectors` S it reads as well, in each of S equal sectors round
+the bell's axis, exp(-d / d0) of the nearest boundary point there (0 where none is seen): the nearest
+point alone is the same beside a straight wall, a corridor and a corner's end, and beside a convex
+corner the wall-reading map under-predicted how far a turn carries (docs/results.md, "Where a dead
+end's time goes"). Mirrored, sector k is sector S - 1 - k.
 """
 
 from __future__ import annotations
@@ -95,13 +99,25 @@ def wall_inputs(centre: np.ndarray, psi: np.ndarray, near: np.ndarray) -> np.nda
                             np.where(found, reach * np.sin(bearing), 0.0)]).reshape(-1, WALL_INPUTS)
 
 
-def wall_periods(rows: np.ndarray, nearest) -> np.ndarray:
-    """(P, 3) wall inputs at the start of each period of periods(rows); `nearest` maps points (n, 2) to
-    their nearest boundary points (NaN where there is none)."""
+def wall_features(centre: np.ndarray, psi: np.ndarray, nearest, sectors: int = 0) -> np.ndarray:
+    """(n, 3 + sectors) wall inputs of bells at `centre` (n, 2) with axis angles `psi` (n,): wall_inputs() of
+    the nearest boundary point, then exp(-d / d0) of the nearest one in each sector. `nearest` is the
+    boundary as the bell knows it (geometry.sensing.NearMarkers; None: open water)."""
+    centre, psi = np.asarray(centre, dtype=float), np.asarray(psi, dtype=float)
+    if nearest is None:
+        return np.zeros((len(centre), WALL_INPUTS + sectors))
+    wall = wall_inputs(centre, psi, nearest(centre))
+    if not sectors:
+        return wall
+    return np.column_stack([wall, np.exp(-nearest.sectors(centre, psi, sectors) / D0)])
+
+
+def wall_periods(rows: np.ndarray, nearest, sectors: int = 0) -> np.ndarray:
+    """(P, 3 + sectors) wall inputs (wall_features()) at the start of each period of periods(rows)."""
     rows = np.asarray(rows, dtype=float)
     ends = period_ends(rows)[:-1]
     centre = rows[ends][:, [COL["centre_x"], COL["centre_y"]]]
-    return wall_inputs(centre, axis_angle(rows[ends]), nearest(centre))
+    return wall_features(centre, axis_angle(rows[ends]), nearest, sectors)
 
 
 def features(motion: np.ndarray, actions: np.ndarray, wall: np.ndarray | None = None) -> np.ndarray:
@@ -133,18 +149,21 @@ def mirror_periods(table: np.ndarray) -> np.ndarray:
     out[:, :3] *= _MIRROR_MOTION
     out[:, 3] = MIRROR[table[:, 3].astype(int)]
     if table.shape[1] > 4:
-        out[:, 4:] *= _MIRROR_WALL
+        out[:, 4:7] *= _MIRROR_WALL
+        out[:, 7:] = table[:, 7:][:, ::-1]  # sector k is the mirror's sector S - 1 - k
     return out
 
 
 def _mirror_inputs(x: np.ndarray, walls: int = 0) -> np.ndarray:
     """Features of the mirror image: motion's dpsi and sideways negated, left and right strokes swapped,
-    the wall's sideways bearing negated."""
+    the wall's sideways bearing negated, the sectors' order reversed."""
     length = (x.shape[-1] - walls - N_ACTIONS) // (3 + N_ACTIONS)
     motion = x[..., :3 * length] * np.tile(_MIRROR_MOTION, length)
     end = x.shape[-1] - walls
     onehot = x[..., 3 * length:end].reshape(*x.shape[:-1], length + 1, N_ACTIONS)[..., MIRROR]
-    return np.concatenate([motion, onehot.reshape(*x.shape[:-1], -1), x[..., end:] * _MIRROR_WALL[:walls]], axis=-1)
+    wall = x[..., end:end + WALL_INPUTS] * _MIRROR_WALL[:walls]
+    return np.concatenate([motion, onehot.reshape(*x.shape[:-1], -1), wall, x[..., end + WALL_INPUTS:][..., ::-1]],
+                          axis=-1)
 
 
 def _net(inputs: int, hidden: int) -> torch.nn.Module:

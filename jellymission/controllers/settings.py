@@ -33,10 +33,19 @@ class MapConfig(Settings):
     seed: int = Field(0, description="seed of the fit", ge=0)
     walls: bool = Field(False, description="read the nearest boundary point, in the bell's frame, at each period's "
                         "start")
+    sectors: int = Field(0, description="with walls, read as well the nearest boundary distance in each of this many "
+                         "equal sectors round the bell's axis, where the nearest point alone cannot tell a corner or a "
+                         "corridor from a straight wall; 0: the nearest point only", ge=0, le=32)
+
+    @model_validator(mode="after")
+    def _sectors_need_walls(self):
+        if self.sectors and not self.walls:
+            raise ValueError("sectors: the sectors are wall inputs; set walls too")
+        return self
 
     @property
     def wall_inputs(self) -> int:
-        return WALL_INPUTS if self.walls else 0
+        return WALL_INPUTS + self.sectors if self.walls else 0
 
 
 class Search(Settings):

@@ -104,21 +104,45 @@ class SeenMap:
         chosen = self.seen[edges[:, 0]] & self.seen[edges[:, 1]] & (near[edges[:, 0]] | near[edges[:, 1]])
         return self.sensor.segments[chosen]
 
-    def nearest_within(self, eye: np.ndarray, radius: float):
-        """Function from points (n, 2) to their nearest seen boundary markers among those within `radius`
-        of eye (NaN rows where none is). Markers are d0/20 apart: beyond 0.5 d0 from the boundary the
-        nearest one's distance is the boundary's within 0.001 d0, and its bearing within 3 degrees."""
+    def nearest_within(self, eye: np.ndarray, radius: float) -> NearMarkers:
+        """The seen boundary markers within `radius` of eye, asked where the nearest of them is (NaN rows
+        where none is). Markers are d0/20 apart: beyond 0.5 d0 from the boundary the nearest one's
+        distance is the boundary's within 0.001 d0, and its bearing within 3 degrees."""
         markers = self.sensor.markers.points
-        near = markers[self.seen & (np.sum((markers - eye) ** 2, axis=1) <= radius * radius)]
-
-        def nearest(xy: np.ndarray) -> np.ndarray:
-            xy = np.asarray(xy, dtype=float)
-            if not len(near):
-                return np.full(xy.shape, np.nan)
-            return near[np.argmin(np.sum((xy[:, None, :] - near[None]) ** 2, axis=2), axis=1)]
-        return nearest
+        return NearMarkers(markers[self.seen & (np.sum((markers - eye) ** 2, axis=1) <= radius * radius)])
 
     @property
     def complete(self) -> bool:
         return bool(self.seen.all())
 
+
+
+class NearMarkers:
+    """Boundary markers near a bell, as a controller reads them: called with points (n, 2), the nearest
+    marker to each (NaN rows where there are none); sectors() the nearest marker's distance in each of
+    equal sectors round each point's heading."""
+
+    def __init__(self, points: np.ndarray):
+        self.points = np.asarray(points, dtype=float).reshape(-1, 2)
+
+    def __call__(self, xy: np.ndarray) -> np.ndarray:
+        xy = np.asarray(xy, dtype=float)
+        if not len(self.points):
+            return np.full(xy.shape, np.nan)
+        return self.points[np.argmin(np.sum((xy[:, None, :] - self.points[None]) ** 2, axis=2), axis=1)]
+
+    def sectors(self, xy: np.ndarray, psi: np.ndarray, count: int) -> np.ndarray:
+        """(n, count) distance from each point to the nearest marker whose bearing from the heading psi lies in
+        sector k = [k, k + 1) * 360 / count degrees, counted anticlockwise (inf where none does). Sector k of a
+        mirror image is sector count - 1 - k of the original."""
+        xy = np.asarray(xy, dtype=float).reshape(-1, 2)
+        out = np.full((len(xy), count), np.inf)
+        if not len(self.points):
+            return out
+        d = self.points[None] - xy[:, None, :]
+        distance = np.hypot(d[..., 0], d[..., 1])
+        bearing = np.mod(np.arctan2(d[..., 1], d[..., 0]) - np.asarray(psi, dtype=float).reshape(-1, 1), 2 * np.pi)
+        sector = np.minimum((bearing * (count / (2 * np.pi))).astype(int), count - 1)
+        for k in range(count):
+            out[:, k] = np.where(sector == k, distance, np.inf).min(axis=1)
+        return out

@@ -36,12 +36,14 @@ from ..controllers import Controller, HeadingController
 from ..episode import Episode, bell_in
 from ..errors import ConfigError, GeometryError
 from ..geometry import World, circle
+from ..geometry.sensing import NearMarkers, SensingConfig
 from ..mission import schema
 from ..runs import flow_provenance, run_jobs
 from ..scales import D0
 from ..swimmer.swimmer import FlowParameters
 
-Kind = Literal["open", "wall", "cylinder"]
+Kind = Literal["open", "wall", "cylinder", "corner", "corridor"]
+KINDS = ("open", "wall", "cylinder", "corner", "corridor")
 
 
 class _Strict(BaseModel):
@@ -101,6 +103,43 @@ class Cylinder(_Strict):
         return self
 
 
+class Corner(_Strict):
+    """Two straight arms from one apex: where a cave's corridor bends. Most starts lie outside the angle,
+    beside the convex corner a bell rounds, the rest inside it."""
+
+    angle_deg: tuple[float, float] = (60.0, 120.0)
+    distance_d0: tuple[float, float] = (0.75, 2.5)
+    apex_d0: tuple[float, float] = Field((0.5, 3.0), description="the apex lies this far from the start, any way")
+    arm_d0: float = Field(7.0, gt=0, description="length of each arm, clipped to the box")
+
+    @model_validator(mode="after")
+    def _ok(self):
+        for v in (self.angle_deg, self.distance_d0, self.apex_d0):
+            _range(0.0)(v)
+        if self.angle_deg[1] >= 180:
+            raise ValueError("angle_deg: the arms' angle must be below 180 degrees")
+        return self
+
+
+class Corridor(_Strict):
+    """Two parallel walls with the bell between them, and in a share of episodes a wall across one end: a
+    cave's corridor and its dead end."""
+
+    width_d0: tuple[float, float] = (2.2, 3.2)
+    clearance_d0: float = Field(0.75, gt=0, description="least distance from the start to either side wall")
+    closed: float = Field(0.5, ge=0, le=1, description="share of corridors with a wall across one end")
+    end_d0: tuple[float, float] = Field((1.5, 5.0), description="from the start to the end wall, along the corridor")
+    length_d0: float = Field(14.0, gt=0, description="length of the side walls, clipped to the box")
+
+    @model_validator(mode="after")
+    def _ok(self):
+        _range(0.0)(self.width_d0)
+        _range(0.0)(self.end_d0)
+        if self.width_d0[0] <= 2 * self.clearance_d0:
+            raise ValueError("width_d0: the narrowest corridor must leave the start clearance_d0 from both walls")
+        return self
+
+
 class Actions(_Strict):
     weights: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
     hold_periods: tuple[int, int] = (1, 3)
@@ -130,6 +169,8 @@ class Campaign(_Strict):
     start: Start = Start()
     wall: Wall = Wall()
     cylinder: Cylinder = Cylinder()
+    corner: Corner = Corner()
+    corridor: Corridor = Corridor()
     actions: Actions = Actions()
 
     @model_validator(mode="after")
@@ -139,7 +180,7 @@ class Campaign(_Strict):
         return self
 
     def kind(self, index: int) -> Kind:
-        cycle = [k for k in ("open", "wall", "cylinder") for _ in range(self.mix.get(k, 0))]
+        cycle = [k for k in KINDS for _ in range(self.mix.get(k, 0))]
         return cycle[index % len(cycle)]
 
     def identity(self, resolved: tuple[str, float] | None = None) -> str:
@@ -153,6 +194,9 @@ class Campaign(_Strict):
                 fields["actions"].pop(key)
         if self.solver.contact == 0:
             fields["solver"].pop("contact")
+        for kind in ("corner", "corridor"):  # sections added later: a campaign that draws none keeps its identity
+            if not self.mix.get(kind):
+                fields.pop(kind)
         for key, default in (("threads", 1), ("fft_plan", "measure")):
             if fields["solver"].get(key) == default:
                 fields["solver"].pop(key)
@@ -185,20 +229,32 @@ def load(path: str | Path) -> tuple[Campaign, str]:
     return campaign, text
 
 
-def nearest_boundary(world: dict) -> Callable[[np.ndarray], np.ndarray]:
-    """For an episode's world description: the function from points (n, 2) to their nearest points on its
-    wall or cylinder (NaN rows in open water)."""
+def nearest_boundary(world: dict) -> NearMarkers:
+    """For an episode's world description: its boundary as a controller reads it. Called with points (n, 2),
+    their nearest points on its walls or cylinder, exactly (NaN rows in open water); sectors() as a mission
+    gives them, from markers spaced along the boundary as a sensor's are."""
     if world["kind"] == "wall":
         line = LineString(world["wall"])
+    elif world["kind"] in ("corner", "corridor"):
+        line = shapely.MultiLineString(world["walls"])
     elif world["kind"] == "cylinder":
         line = Point(world["cylinder"]["centre"]).buffer(world["cylinder"]["radius"], quad_segs=64).exterior
     else:
-        return lambda xy: np.full(np.shape(xy), np.nan)
+        return NearMarkers(np.zeros((0, 2)))
+    return _Boundary(line)
 
-    def nearest(xy: np.ndarray) -> np.ndarray:
+
+class _Boundary(NearMarkers):
+    def __init__(self, line):
+        parts = getattr(line, "geoms", [line])
+        spacing = SensingConfig().marker_spacing
+        super().__init__(np.vstack([shapely.get_coordinates(shapely.line_interpolate_point(
+            part, np.arange(0.0, part.length + spacing / 2, spacing))) for part in parts]))
+        self.line = line
+
+    def __call__(self, xy: np.ndarray) -> np.ndarray:
         points = shapely.points(np.asarray(xy, dtype=float))
-        return shapely.get_coordinates(shapely.line_interpolate_point(line, shapely.line_locate_point(line, points)))
-    return nearest
+        return shapely.get_coordinates(shapely.line_interpolate_point(self.line, shapely.line_locate_point(self.line, points)))
 
 
 def episode_world(campaign: Campaign, index: int, rng: np.random.Generator) -> tuple[World, np.ndarray, float, dict]:
@@ -230,6 +286,12 @@ def episode_world(campaign: Campaign, index: int, rng: np.random.Generator) -> t
                 world = World(domain=domain, walls=[line], source=f"episode {index}")
                 description.update(wall=[list(c) for c in line.coords], distance_d0=dw / D0,
                                    normal_deg=float(np.degrees(normal_angle)))
+            elif kind in ("corner", "corridor"):
+                lines = (_corner if kind == "corner" else _corridor)(campaign, start, rng, inner)
+                if lines is None:
+                    continue
+                world = World(domain=domain, walls=lines, source=f"episode {index}")
+                description.update(walls=[[list(c) for c in line.coords] for line in lines])
             else:
                 c = campaign.cylinder
                 radius = rng.uniform(*c.radius_d0) * D0
@@ -249,6 +311,46 @@ def episode_world(campaign: Campaign, index: int, rng: np.random.Generator) -> t
         description.update(start=start.tolist(), heading_deg=float(np.degrees(heading)))
         return world, start, heading, description
     raise ConfigError(f"episode {index}: no valid {kind} layout in 1000 draws; widen the campaign's ranges")
+
+
+def _corner(campaign: Campaign, start: np.ndarray, rng: np.random.Generator, inner) -> list[LineString] | None:
+    """A corner's bent wall near `start`, or None where the draw misses the corner's ranges."""
+    c = campaign.corner
+    where = rng.uniform(-np.pi, np.pi)
+    apex = start + rng.uniform(*c.apex_d0) * D0 * np.array([np.cos(where), np.sin(where)])
+    first = rng.uniform(-np.pi, np.pi)
+    second = first + np.radians(rng.uniform(*c.angle_deg))
+    arm = c.arm_d0 * D0
+    bent = LineString([apex + arm * np.array([np.cos(first), np.sin(first)]), apex,
+                       apex + arm * np.array([np.cos(second), np.sin(second)])]).intersection(inner)
+    if not isinstance(bent, LineString) or len(bent.coords) != 3:  # an arm clipped away
+        return None
+    low, high = c.distance_d0
+    return [bent] if low * D0 <= bent.distance(Point(start)) <= high * D0 else None
+
+
+def _corridor(campaign: Campaign, start: np.ndarray, rng: np.random.Generator, inner) -> list[LineString] | None:
+    """A corridor's walls round `start`, closed at one end in a share of draws; None where clipped apart."""
+    c = campaign.corridor
+    width = rng.uniform(*c.width_d0) * D0
+    angle = rng.uniform(-np.pi, np.pi)
+    along = np.array([np.cos(angle), np.sin(angle)])
+    across = np.array([-along[1], along[0]])
+    play = width / 2 - c.clearance_d0 * D0
+    middle = start + rng.uniform(-play, play) * across  # the point of the corridor's axis beside the start
+    half = c.length_d0 * D0 / 2
+    if rng.random() < c.closed:
+        end = middle + rng.uniform(*c.end_d0) * D0 * along
+        far = end - 2 * half * along
+        lines = [LineString([far + width / 2 * across, end + width / 2 * across, end - width / 2 * across,
+                             far - width / 2 * across])]
+    else:
+        lines = [LineString([middle - half * along + s * width / 2 * across, middle + half * along + s * width / 2 * across])
+                 for s in (1, -1)]
+    clipped = [line.intersection(inner) for line in lines]
+    if any(not isinstance(line, LineString) or line.length < 4 * D0 for line in clipped):
+        return None
+    return clipped
 
 
 def action_plan(campaign: Campaign, rng: np.random.Generator) -> np.ndarray:

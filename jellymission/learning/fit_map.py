@@ -48,16 +48,16 @@ def windows(tables: list[np.ndarray], length: int, unroll: int, mirror: bool = T
     return tuple(np.array(v) for v in (motion, past, actions, target, wall, group))
 
 
-def tables_of(episodes: list[np.ndarray], nearest: list | None = None) -> list[np.ndarray]:
-    """The periods() table of each episode with a whole period; given `nearest` (each episode's function
-    from points to their nearest boundary points), with its wall inputs as columns 4-6."""
+def tables_of(episodes: list[np.ndarray], nearest: list | None = None, sectors: int = 0) -> list[np.ndarray]:
+    """The periods() table of each episode with a whole period; given `nearest` (each episode's boundary,
+    campaign.nearest_boundary()), with its wall inputs (wall_periods()) as columns 4 on."""
     tables = []
     for k, rows in enumerate(episodes):
         table = periods(rows)
         if not len(table):
             continue
         if nearest is not None:
-            table = np.column_stack([table, wall_periods(rows, nearest[k])])
+            table = np.column_stack([table, wall_periods(rows, nearest[k], sectors)])
         tables.append(table)
     return tables
 
@@ -145,7 +145,7 @@ def fit(episodes: list[np.ndarray], config: MapConfig = MapConfig(), held: list[
     torch.set_num_threads(1)  # the nets are small: one thread is fastest and makes the fit repeatable
     if config.walls and nearest is None:
         raise ConfigError("map.walls: the map reads walls, but the episodes come without their worlds")
-    walled = tables_of(episodes, nearest)
+    walled = tables_of(episodes, nearest, config.sectors)
     tables = walled if config.walls else [t[:, :4] for t in walled]
     if len(tables) < 5:
         raise ConfigError(f"dataset: {len(tables)} episodes with a whole period; the map needs at least 5")

@@ -9,7 +9,7 @@ import numpy as np
 import shapely
 
 from ..geometry import World
-from ..geometry.sensing import SeenMap, Sensor
+from ..geometry.sensing import NearMarkers, SeenMap, Sensor
 from ..scales import D0
 from . import frontier as frontiers
 from .astar import astar, path_cost, penalty
@@ -37,9 +37,9 @@ class Decision:
     clearance: Callable[[np.ndarray], np.ndarray] | None = None
     # the path pulled taut (pilot.taut), start first; None: the path itself
     route: np.ndarray | None = None
-    # points (n, 2) to their nearest seen boundary points (NaN rows where none is near), for controllers
-    # that predict what a wall does to the swimmer
-    nearest: Callable[[np.ndarray], np.ndarray] | None = None
+    # the seen boundary markers near the swimmer, for controllers that predict what a wall does to it:
+    # called with points (n, 2), their nearest markers (NaN rows where none is near); sectors() round a heading
+    nearest: NearMarkers | None = None
     # distance from points to what the swimmer must keep off, measured to the seen boundary markers themselves
     # where one is near (the clearance elsewhere): for controllers whose berth is the wall's, not the cells'
     room: Callable[[np.ndarray], np.ndarray] | None = None
