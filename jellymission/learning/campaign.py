@@ -35,7 +35,7 @@ from shapely.geometry import box as shapely_box
 from ..controllers import Controller, HeadingController
 from ..episode import Episode, bell_in
 from ..errors import ConfigError, GeometryError
-from ..geometry import World, circle
+from ..geometry import World, circle, markers
 from ..geometry.sensing import NearMarkers, SensingConfig
 from ..mission import schema
 from ..runs import flow_provenance, run_jobs
@@ -246,10 +246,7 @@ def nearest_boundary(world: dict) -> NearMarkers:
 
 class _Boundary(NearMarkers):
     def __init__(self, line):
-        parts = getattr(line, "geoms", [line])
-        spacing = SensingConfig().marker_spacing
-        super().__init__(np.vstack([shapely.get_coordinates(shapely.line_interpolate_point(
-            part, np.arange(0.0, part.length + spacing / 2, spacing))) for part in parts]))
+        super().__init__(markers.sample(list(getattr(line, "geoms", [line])), SensingConfig().marker_spacing).points)
         self.line = line
 
     def __call__(self, xy: np.ndarray) -> np.ndarray:
